@@ -1,0 +1,160 @@
+//! `truth.json` and `calibration.json` (interchange §2 and §5).
+
+use crate::SurveyError;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use wobble_motion::ErrorParameters;
+
+/// The five parameters as written in files (yaw in degrees).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ParameterValues {
+    /// Latency, s.
+    pub latency_s: f64,
+    /// Roll scale.
+    pub roll_scale: f64,
+    /// Yaw misalignment, degrees.
+    pub yaw_misalignment_deg: f64,
+    /// Lever-arm error x, m.
+    pub lever_arm_error_x_m: f64,
+    /// Lever-arm error y, m.
+    pub lever_arm_error_y_m: f64,
+}
+
+impl From<ErrorParameters> for ParameterValues {
+    fn from(p: ErrorParameters) -> Self {
+        Self {
+            latency_s: p.latency_s,
+            roll_scale: p.roll_scale,
+            yaw_misalignment_deg: p.yaw_misalignment_rad.to_degrees(),
+            lever_arm_error_x_m: p.lever_arm_error_x_m,
+            lever_arm_error_y_m: p.lever_arm_error_y_m,
+        }
+    }
+}
+
+impl From<ParameterValues> for ErrorParameters {
+    fn from(p: ParameterValues) -> Self {
+        Self {
+            latency_s: p.latency_s,
+            roll_scale: p.roll_scale,
+            yaw_misalignment_rad: p.yaw_misalignment_deg.to_radians(),
+            lever_arm_error_x_m: p.lever_arm_error_x_m,
+            lever_arm_error_y_m: p.lever_arm_error_y_m,
+        }
+    }
+}
+
+/// 1σ uncertainties, same keys as [`ParameterValues`]; `None` (JSON null)
+/// where a method gives none or the parameter was not solved.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ParameterUncertainties {
+    /// Latency, s.
+    pub latency_s: Option<f64>,
+    /// Roll scale.
+    pub roll_scale: Option<f64>,
+    /// Yaw misalignment, degrees.
+    pub yaw_misalignment_deg: Option<f64>,
+    /// Lever-arm error x, m.
+    pub lever_arm_error_x_m: Option<f64>,
+    /// Lever-arm error y, m.
+    pub lever_arm_error_y_m: Option<f64>,
+}
+
+/// `truth.json`: the errors a simulation injected and its seabed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TruthDocument {
+    /// Always `wobble-truth/1`.
+    pub format: String,
+    /// The injected parameters.
+    pub parameters: ParameterValues,
+    /// The true seabed model (shape defined by the simulator).
+    pub seabed: serde_json::Value,
+    /// Anything else the simulator records (seed, motion, sonar).
+    #[serde(flatten)]
+    pub extra: serde_json::Map<String, serde_json::Value>,
+}
+
+/// `calibration.json` (interchange §5), plus optional fields wobble adds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationDocument {
+    /// Always `wobble-calibration/1`.
+    pub format: String,
+    /// The estimated parameters.
+    pub parameters: ParameterValues,
+    /// Their 1σ uncertainties (least-squares covariance s²(JᵀJ)⁻¹).
+    pub uncertainty_1sigma: ParameterUncertainties,
+    /// RMS of the residuals about the fitted surface before correction, m.
+    pub rms_before_m: f64,
+    /// RMS after correction, m.
+    pub rms_after_m: f64,
+    /// Soundings used.
+    pub soundings_used: usize,
+    /// Fitness evaluations spent.
+    pub evaluations: usize,
+    /// Anything else (solved set, correlation matrix, warnings, method).
+    #[serde(flatten)]
+    pub extra: serde_json::Map<String, serde_json::Value>,
+}
+
+/// The format tag of `truth.json`.
+pub const TRUTH_FORMAT: &str = "wobble-truth/1";
+/// The format tag of `calibration.json`.
+pub const CALIBRATION_FORMAT: &str = "wobble-calibration/1";
+
+impl TruthDocument {
+    /// A truth document for injected parameters and a seabed.
+    pub fn new(parameters: ErrorParameters, seabed: serde_json::Value) -> Self {
+        Self {
+            format: TRUTH_FORMAT.into(),
+            parameters: parameters.into(),
+            seabed,
+            extra: serde_json::Map::new(),
+        }
+    }
+    /// Reads and checks the format tag.
+    pub fn read(path: &Path) -> Result<Self, SurveyError> {
+        read_json(path, TRUTH_FORMAT)
+    }
+}
+
+impl CalibrationDocument {
+    /// Reads and checks the format tag.
+    pub fn read(path: &Path) -> Result<Self, SurveyError> {
+        read_json(path, CALIBRATION_FORMAT)
+    }
+    /// Writes atomically (temporary file, then rename).
+    pub fn write(&self, path: &Path) -> Result<(), SurveyError> {
+        let text = serde_json::to_string_pretty(self).map_err(|e| SurveyError::BadDocument {
+            path: path.into(),
+            message: e.to_string(),
+        })?;
+        crate::interchange::write_atomically(path, text.as_bytes())
+    }
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path, format: &str) -> Result<T, SurveyError> {
+    let text = std::fs::read_to_string(path).map_err(|e| SurveyError::io(path, e))?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| SurveyError::BadDocument {
+        path: path.into(),
+        message: format!("line {}: {e}", e.line()),
+    })?;
+    match value.get("format").and_then(|f| f.as_str()) {
+        Some(f) if f == format => {}
+        Some(other) => {
+            return Err(SurveyError::BadDocument {
+                path: path.into(),
+                message: format!("unknown format `{other}` (expected `{format}`)"),
+            });
+        }
+        None => {
+            return Err(SurveyError::BadDocument {
+                path: path.into(),
+                message: format!("missing field `format` (expected `{format}`)"),
+            });
+        }
+    }
+    serde_json::from_value(value).map_err(|e| SurveyError::BadDocument {
+        path: path.into(),
+        message: e.to_string(),
+    })
+}

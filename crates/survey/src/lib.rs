@@ -1,0 +1,39 @@
+//! # wobble-survey
+//!
+//! The in-memory survey model every reader produces and every algorithm
+//! consumes: installation (lever arms, mounts, waterline offset, sound
+//! speed), attitude series, navigation, pings with their beams and an
+//! optional sound-speed profile, validated once at construction, SI units
+//! inside. Also the plain-text interchange format of `interchange.md`
+//! (reader and atomic writer), the `truth.json` and `calibration.json`
+//! documents, a compact binary form (bincode, behind [`binary`]) and the
+//! format-agnostic [`SurveyReader`] contract that vendor readers implement.
+//!
+//! May depend on: `wobble-frames`, `wobble-motion`, `wobble-beam` (for the
+//! sound-speed profile type), `glam`, `serde`, `serde_json`, `bincode`,
+//! `thiserror`.
+//!
+//! ```
+//! use wobble_survey::{Installation, Navigation, NavigationSample};
+//! let nav = Navigation::new(vec![
+//!     NavigationSample { time_s: 0.0, north_m: 0.0, east_m: 0.0 },
+//!     NavigationSample { time_s: 1.0, north_m: 2.0, east_m: 0.0 },
+//! ]).unwrap();
+//! assert_eq!(nav.position_at(0.5).unwrap(), (1.0, 0.0));
+//! let inst = Installation::default();
+//! assert_eq!(inst.sound_speed_ms, 1500.0);
+//! ```
+
+pub mod binary;
+mod documents;
+mod error;
+pub mod interchange;
+mod model;
+mod reader;
+
+pub use documents::{CalibrationDocument, ParameterUncertainties, ParameterValues, TruthDocument};
+pub use error::SurveyError;
+pub use model::{Beam, Installation, Navigation, NavigationSample, Ping, Survey};
+pub use reader::SurveyReader;
+pub use wobble_beam::SoundSpeedProfile;
+pub use wobble_motion::{AttitudeSample, AttitudeSeries, ErrorParameters};
