@@ -1,14 +1,30 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
-}
+//! # wobble-sim
+//!
+//! Synthetic multibeam survey lines with known, injected wobble errors — the
+//! experiments of Yun et al. (2022) §4.1, reproducible from a seed. It builds
+//! a seabed (flat, planar slope, bi-quadratic, random roughness, sand waves),
+//! vessel motion (roll, pitch, heave, slowly varying heading), and a sonar
+//! (EM2040-like or EM1002-like); runs the forward geometry of
+//! `interchange.md` §4 (tx axis at transmit time, rx axis at receive time,
+//! receive time iterated, straight rays or a sound-speed profile); then
+//! injects the errors of §3 into the recorded attitude and installation.
+//!
+//! May depend on: `wobble-frames`, `wobble-beam`, `wobble-motion`,
+//! `wobble-survey`, `rand` (+ `rand_chacha`, `rand_distr`), `serde`.
+//!
+//! ```
+//! use wobble_sim::{SimConfig, simulate};
+//! let config = SimConfig { pings: 5, beams: Some(32), ..SimConfig::default() };
+//! let sim = simulate(&config).unwrap();
+//! assert_eq!(sim.survey.pings().len(), 5);
+//! ```
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+mod motion;
+mod seabed;
+mod simulate;
+mod sonar;
 
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
-    }
-}
+pub use motion::VesselMotion;
+pub use seabed::Seabed;
+pub use simulate::{SimConfig, SimError, Simulation, simulate};
+pub use sonar::{SonarKind, SonarModel};

@@ -1,0 +1,90 @@
+//! The reference path: plain, per-beam georeferencing of a survey under
+//! candidate error parameters, written for clarity, not speed. The fast
+//! [`crate::FitnessEvaluator`] is tested against it.
+
+use glam::DVec3;
+use wobble_beam::{ArrayPose, BeamObservation, GeometryError, RayModel, acoustic_centre_m, sounding_position};
+use wobble_motion::{ErrorParameters, MotionError};
+use wobble_survey::{Beam, Survey};
+
+/// Why one beam could not be georeferenced.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum BeamError {
+    /// Attitude lookup failed.
+    #[error(transparent)]
+    Motion(#[from] MotionError),
+    /// Geometry failed.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    /// Navigation does not cover the time.
+    #[error("time {0} s outside the navigation")]
+    Navigation(f64),
+}
+
+/// The ray model of a survey: its profile if it has one, else straight rays.
+pub fn ray_model(survey: &Survey) -> RayModel<'_> {
+    let c = survey.installation().sound_speed_ms;
+    match survey.svp() {
+        Some(profile) => RayModel::Profile {
+            profile,
+            sound_speed_at_arrays_ms: c,
+        },
+        None => RayModel::Straight { sound_speed_ms: c },
+    }
+}
+
+/// Pose of one array at `time_s` under `params` (interchange §3 inverse,
+/// §4 geometry).
+fn array_pose(survey: &Survey, params: &ErrorParameters, time_s: f64, transmit: bool) -> Result<ArrayPose, BeamError> {
+    let inst = survey.installation();
+    let att = params.corrected_sample(survey.attitude(), time_s)?;
+    let (north, east) = survey.navigation().position_at(time_s).ok_or(BeamError::Navigation(time_s))?;
+    let r = att.attitude().r_level_from_vessel();
+    let (lever, mount, axis) = if transmit {
+        (inst.lever_arm_tx_m, inst.mount_tx, DVec3::X)
+    } else {
+        (inst.lever_arm_rx_m, inst.mount_rx, DVec3::Y)
+    };
+    let lever = params.correct_lever_arm(lever);
+    Ok(ArrayPose {
+        centre_m: acoustic_centre_m(north, east, inst.ref_below_waterline_m, att.heave_m, &r, lever),
+        axis: r.apply(mount.r_vessel_from_array().apply(axis)),
+    })
+}
+
+/// Georeferences one beam: (north, east, depth) in metres.
+pub fn georeference_beam(survey: &Survey, params: &ErrorParameters, beam: &Beam) -> Result<DVec3, BeamError> {
+    let tx = array_pose(survey, params, beam.tx_time_s, true)?;
+    let rx = array_pose(survey, params, beam.rx_time_s(), false)?;
+    let obs = BeamObservation {
+        tx_steer_rad: beam.tx_steer_rad,
+        rx_steer_rad: beam.rx_steer_rad,
+        twtt_s: beam.twtt_s,
+    };
+    Ok(sounding_position(&tx, &rx, &obs, &ray_model(survey))?)
+}
+
+/// Georeferences the soundings `(ping index, beam index)` listed.
+pub fn georeference(
+    survey: &Survey,
+    params: &ErrorParameters,
+    soundings: &[crate::SoundingIndex],
+) -> Vec<Result<DVec3, BeamError>> {
+    soundings
+        .iter()
+        .map(|s| georeference_beam(survey, params, &survey.pings()[s.ping as usize].beams[s.beam as usize]))
+        .collect()
+}
+
+/// Residuals about a least-squares surface and their RMS, the plain way:
+/// georeference, then fit with [`crate::fit_surface`] (two passes).
+pub fn residuals(
+    survey: &Survey,
+    params: &ErrorParameters,
+    soundings: &[crate::SoundingIndex],
+    surface: crate::SurfaceKind,
+) -> Result<crate::SurfaceFit, BeamError> {
+    let points: Vec<DVec3> = georeference(survey, params, soundings).into_iter().collect::<Result<_, _>>()?;
+    Ok(crate::fit_surface(&points, surface))
+}

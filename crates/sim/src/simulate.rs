@@ -1,0 +1,543 @@
+//! The simulator: forward geometry of interchange §4, then error injection
+//! (§3).
+
+use crate::motion::VesselMotion;
+use crate::seabed::{Seabed, Undulation};
+use crate::sonar::{SonarKind, SonarModel};
+use glam::DVec3;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use thiserror::Error;
+use wobble_beam::{SoundSpeedProfile, acoustic_centre_m, trace_constant_gradient};
+use wobble_motion::{AttitudeSample, AttitudeSeries, ErrorParameters};
+use wobble_survey::{Beam, Installation, Navigation, NavigationSample, Ping, Survey, TruthDocument};
+
+/// Errors of the simulator.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A configuration value is out of range.
+    #[error("invalid simulation setting: {0}")]
+    Config(String),
+    /// The motion or error model failed (e.g. angles out of domain).
+    #[error(transparent)]
+    Motion(#[from] wobble_motion::MotionError),
+    /// Geometry failed for a beam.
+    #[error(transparent)]
+    Geometry(#[from] wobble_beam::GeometryError),
+    /// The survey could not be built.
+    #[error(transparent)]
+    Survey(#[from] wobble_survey::SurveyError),
+}
+
+/// What to simulate. Every field has a default (see [`Default`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimConfig {
+    /// Random seed: the same seed gives the same survey, bit for bit.
+    pub seed: u64,
+    /// Sonar kind.
+    pub sonar: SonarKind,
+    /// Number of pings.
+    pub pings: usize,
+    /// Beams per ping (`None`: the sonar's default).
+    pub beams: Option<usize>,
+    /// Nominal depth, m (`None`: 20 m for EM2040, 180 m for EM1002).
+    pub depth_m: Option<f64>,
+    /// Planar slope, degrees, dipping towards `slope_direction_deg`.
+    pub slope_deg: f64,
+    /// Direction of steepest descent of the slope, degrees from north.
+    pub slope_direction_deg: f64,
+    /// Random roughness amplitude, m (sum of short sinusoids).
+    pub roughness_m: f64,
+    /// Sand waves: (amplitude m, wavelength m), crests across the track.
+    pub sand_waves: Option<(f64, f64)>,
+    /// Replace the generated seabed with this one.
+    pub seabed: Option<Seabed>,
+    /// The errors to inject.
+    pub errors: ErrorParameters,
+    /// Trace rays through a sound-speed profile (written as svp.csv).
+    pub svp: bool,
+    /// Depth noise, 1σ, as a fraction of depth.
+    pub depth_noise_fraction: f64,
+    /// Fraction of beams dropped at random.
+    pub dropout_fraction: f64,
+    /// Line direction, degrees from north.
+    pub heading_deg: f64,
+    /// Speed over ground, m/s.
+    pub speed_ms: f64,
+    /// Multiplies every motion amplitude (1: the paper's 3–4° roll).
+    pub motion_scale: f64,
+    /// Time of the first ping, s (a large epoch exercises f64 times).
+    pub start_time_s: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            sonar: SonarKind::Em2040,
+            pings: 400,
+            beams: None,
+            depth_m: None,
+            slope_deg: 0.0,
+            slope_direction_deg: 45.0,
+            roughness_m: 0.0,
+            sand_waves: None,
+            seabed: None,
+            errors: ErrorParameters::NONE,
+            svp: false,
+            depth_noise_fraction: 0.0003,
+            dropout_fraction: 0.02,
+            heading_deg: 30.0,
+            speed_ms: 4.0,
+            motion_scale: 1.0,
+            start_time_s: 1_700_000_000.0,
+        }
+    }
+}
+
+/// A simulated line.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// The survey as the sonar recorded it (errors injected).
+    pub survey: Survey,
+    /// The injected errors and the seabed, for `truth.json`.
+    pub truth: TruthDocument,
+    /// The true attitude (before injection).
+    pub true_attitude: AttitudeSeries,
+    /// The true installation (before lever-arm errors).
+    pub true_installation: Installation,
+    /// The true sounding positions (north, east, depth), in the order of the
+    /// survey's pings and beams.
+    pub true_soundings: Vec<[f64; 3]>,
+    /// The seabed.
+    pub seabed: Seabed,
+    /// The true vessel motion.
+    pub motion: VesselMotion,
+}
+
+fn check(config: &SimConfig) -> Result<(), SimError> {
+    let bad = |m: &str| Err(SimError::Config(m.into()));
+    if config.pings == 0 {
+        return bad("pings must be at least 1");
+    }
+    if let Some(b) = config.beams {
+        if !(2..=2000).contains(&b) {
+            return bad("beams must be between 2 and 2000");
+        }
+    }
+    if let Some(d) = config.depth_m {
+        if !(d.is_finite() && d > 2.0 && d < 12_000.0) {
+            return bad("depth must be between 2 and 12000 m");
+        }
+    }
+    if !(config.slope_deg.is_finite() && config.slope_deg.abs() < 30.0) {
+        return bad("slope must be within ±30°");
+    }
+    if !(config.roughness_m.is_finite() && config.roughness_m >= 0.0) {
+        return bad("roughness must be a non-negative number of metres");
+    }
+    if !(0.0..0.9).contains(&config.dropout_fraction) {
+        return bad("dropout fraction must be in [0, 0.9)");
+    }
+    if !(config.depth_noise_fraction.is_finite() && (0.0..0.05).contains(&config.depth_noise_fraction)) {
+        return bad("depth noise fraction must be in [0, 0.05)");
+    }
+    if !(config.speed_ms.is_finite() && config.speed_ms > 0.0 && config.speed_ms < 20.0) {
+        return bad("speed must be in (0, 20) m/s");
+    }
+    let e = &config.errors;
+    if !(e.latency_s.abs() < 1.0 && (0.5..1.5).contains(&e.roll_scale) && e.yaw_misalignment_rad.abs() < 0.5) {
+        return bad("errors out of range (|latency| < 1 s, roll scale 0.5–1.5, |yaw| < 28°)");
+    }
+    if !(e.lever_arm_error_x_m.abs() < 50.0 && e.lever_arm_error_y_m.abs() < 50.0) {
+        return bad("lever-arm errors must be within ±50 m");
+    }
+    Ok(())
+}
+
+/// A shallow-water summer profile with a thermocline, scaled to `depth_m`.
+fn default_profile(depth_m: f64) -> Result<SoundSpeedProfile, SimError> {
+    let scale = (depth_m / 20.0).max(1.0);
+    let depths = [0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 14.0, 20.0, 30.0, 60.0];
+    let speeds = [1512.0, 1511.5, 1510.0, 1505.0, 1499.0, 1495.0, 1492.5, 1491.5, 1491.0, 1490.5];
+    Ok(SoundSpeedProfile::new(
+        depths.iter().map(|d| d * scale).collect(),
+        speeds.to_vec(),
+    )?)
+}
+
+fn build_seabed(config: &SimConfig, depth_m: f64, rng: &mut ChaCha8Rng) -> Seabed {
+    if let Some(s) = &config.seabed {
+        return s.clone();
+    }
+    let dir = config.slope_direction_deg.to_radians();
+    let slope = config.slope_deg.to_radians().tan();
+    let (slope_north, slope_east) = (slope * dir.cos(), slope * dir.sin());
+    let mut components = Vec::new();
+    if config.roughness_m > 0.0 {
+        for _ in 0..12 {
+            components.push(Undulation {
+                amplitude_m: config.roughness_m * rng.random_range(0.3..1.0) / 12f64.sqrt(),
+                wavelength_m: rng.random_range(4.0..40.0),
+                direction_rad: rng.random_range(0.0..std::f64::consts::TAU),
+                phase_rad: rng.random_range(0.0..std::f64::consts::TAU),
+            });
+        }
+    }
+    if let Some((amplitude_m, wavelength_m)) = config.sand_waves {
+        components.push(Undulation {
+            amplitude_m,
+            wavelength_m,
+            direction_rad: config.heading_deg.to_radians() + 0.3,
+            phase_rad: rng.random_range(0.0..std::f64::consts::TAU),
+        });
+    }
+    if components.is_empty() {
+        Seabed::Plane {
+            depth_m,
+            slope_north,
+            slope_east,
+        }
+    } else {
+        Seabed::Undulating {
+            depth_m,
+            slope_north,
+            slope_east,
+            components,
+        }
+    }
+}
+
+/// The pose of the vessel at `t`: attitude, navigation and the acoustic
+/// centre and axis of one array.
+struct Pose {
+    centre: DVec3,
+    axis: DVec3,
+}
+
+fn pose_at(
+    attitude: &AttitudeSeries,
+    navigation: &Navigation,
+    installation: &Installation,
+    t: f64,
+    tx: bool,
+) -> Result<(Pose, f64), SimError> {
+    let s = attitude.sample_at(t)?;
+    let (north, east) = navigation
+        .position_at(t)
+        .ok_or_else(|| SimError::Config(format!("time {t} outside the navigation")))?;
+    let r = s.attitude().r_level_from_vessel();
+    let (lever, mount, axis) = if tx {
+        (installation.lever_arm_tx_m, installation.mount_tx, DVec3::X)
+    } else {
+        (installation.lever_arm_rx_m, installation.mount_rx, DVec3::Y)
+    };
+    let centre = acoustic_centre_m(north, east, installation.ref_below_waterline_m, s.heave_m, &r, lever);
+    let axis = r.apply(mount.r_vessel_from_array().apply(axis));
+    Ok((Pose { centre, axis }, s.heading_rad))
+}
+
+/// Intersects the straight ray `origin + s·dir` with `depth = seabed + offset`.
+fn intersect_straight(seabed: &Seabed, offset_m: f64, origin: DVec3, dir: DVec3) -> Option<DVec3> {
+    let f = |s: f64| {
+        let p = origin + s * dir;
+        p.z - seabed.depth_at(p.x, p.y) - offset_m
+    };
+    // Bracket then Newton-bisection.
+    let (mut lo, mut hi) = (0.0, 1.0);
+    if f(lo) >= 0.0 {
+        return None;
+    }
+    while f(hi) < 0.0 {
+        hi *= 2.0;
+        if hi > 1e6 {
+            return None;
+        }
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-12 * hi {
+            break;
+        }
+    }
+    Some(origin + 0.5 * (lo + hi) * dir)
+}
+
+/// Finds the one-way time at which the ray from `start` along `dir` meets the seabed.
+fn intersect_profile(
+    seabed: &Seabed,
+    offset_m: f64,
+    start: DVec3,
+    dir: DVec3,
+    profile: &SoundSpeedProfile,
+    c_arrays: f64,
+) -> Result<Option<(f64, DVec3)>, SimError> {
+    let horizontal = DVec3::new(dir.x, dir.y, 0.0);
+    let sin_v = horizontal.length();
+    let hdir = if sin_v > 0.0 { horizontal / sin_v } else { DVec3::ZERO };
+    let p = sin_v / c_arrays;
+    let point = |tau: f64| -> Result<DVec3, SimError> {
+        let end = trace_constant_gradient(profile, start.z, p, tau)?;
+        Ok(DVec3::new(
+            start.x + end.horizontal_m * hdir.x,
+            start.y + end.horizontal_m * hdir.y,
+            end.depth_m,
+        ))
+    };
+    let f = |tau: f64| -> Result<f64, SimError> {
+        let q = point(tau)?;
+        Ok(q.z - seabed.depth_at(q.x, q.y) - offset_m)
+    };
+    let (mut lo, mut hi) = (0.0, 0.01);
+    if f(lo)? >= 0.0 {
+        return Ok(None);
+    }
+    while f(hi)? < 0.0 {
+        hi *= 2.0;
+        if hi > 100.0 {
+            return Ok(None);
+        }
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid)? < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-14 * hi {
+            break;
+        }
+    }
+    let tau = 0.5 * (lo + hi);
+    Ok(Some((tau, point(tau)?)))
+}
+
+/// Simulates one line.
+pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
+    check(config)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let sonar = SonarModel::new(config.sonar, config.beams);
+    let depth_m = config.depth_m.unwrap_or_else(|| sonar.nominal_depth_m());
+    let seabed = build_seabed(config, depth_m, &mut rng);
+    let heading = config.heading_deg.to_radians();
+    let motion = VesselMotion::random(&mut rng, heading, config.speed_ms, config.motion_scale);
+    let profile = if config.svp { Some(default_profile(depth_m)?) } else { None };
+    let mut installation = sonar.installation.clone();
+    if let Some(p) = &profile {
+        installation.sound_speed_ms = p.speed_at(installation.ref_below_waterline_m + installation.lever_arm_tx_m.z);
+    }
+    let c = installation.sound_speed_ms;
+
+    // True attitude and navigation, with a margin of 2 s plus the longest
+    // travel time around the pings.
+    let t0 = config.start_time_s;
+    let duration = (config.pings as f64 - 1.0) * sonar.ping_interval_s;
+    let max_twtt = 2.0 * 1.5 * depth_m / sonar.half_swath_rad.cos() / 1400.0;
+    let margin = 2.0 + max_twtt;
+    let attitude_step = 1.0 / sonar.attitude_rate_hz;
+    let n_att = ((duration + 2.0 * margin) / attitude_step).ceil() as usize + 1;
+    let true_attitude = AttitudeSeries::new(
+        (0..n_att)
+            .map(|i| {
+                let tau = -margin + i as f64 * attitude_step;
+                AttitudeSample::new(
+                    t0 + tau,
+                    motion.roll_at(tau),
+                    motion.pitch_at(tau),
+                    motion.heading_at(tau),
+                    motion.heave_at(tau),
+                )
+            })
+            .collect(),
+    )?;
+    let nav_step = 1.0 / sonar.navigation_rate_hz;
+    let n_nav = ((duration + 2.0 * margin) / nav_step).ceil() as usize + 1;
+    let navigation = Navigation::new(
+        (0..n_nav)
+            .map(|i| {
+                let tau = -margin + i as f64 * nav_step;
+                let (north_m, east_m) = motion.position_at(tau);
+                NavigationSample {
+                    time_s: t0 + tau,
+                    north_m,
+                    east_m,
+                }
+            })
+            .collect(),
+    )?;
+
+    let noise = Normal::new(0.0, (config.depth_noise_fraction * depth_m).max(0.0))
+        .map_err(|e| SimError::Config(e.to_string()))?;
+    let sector_tilts_rad: Vec<f64> = (0..sonar.sectors)
+        .map(|s| {
+            if sonar.sectors == 1 {
+                0.0
+            } else {
+                (-0.5 + s as f64 / (sonar.sectors - 1) as f64) * 1f64.to_radians()
+            }
+        })
+        .collect();
+
+    let mut pings = Vec::with_capacity(config.pings);
+    let mut true_soundings = Vec::new();
+    for ping_index in 0..config.pings {
+        let ping_time = t0 + ping_index as f64 * sonar.ping_interval_s;
+        let mut beams = Vec::with_capacity(sonar.beams);
+        for beam_index in 0..sonar.beams {
+            // Draw every random number for every beam, so that dropouts do
+            // not shift the noise of the others.
+            let epsilon = noise.sample(&mut rng);
+            let dropped = rng.random_range(0.0..1.0) < config.dropout_fraction;
+            if dropped {
+                continue;
+            }
+            let sector = sonar.sector_of(beam_index);
+            let tx_time_s = ping_time + sector as f64 * sonar.sector_delay_s;
+            let (tx, heading_tx) = pose_at(&true_attitude, &navigation, &installation, tx_time_s, true)?;
+            // The beam the sonar forms: roll- and pitch-stabilised, across
+            // track, with the sector's along-track tilt.
+            let across = sonar.beam_angle_rad(beam_index);
+            let tilt = sector_tilts_rad[sector];
+            let (sh, ch) = heading_tx.sin_cos();
+            let local = DVec3::new(tilt.sin(), tilt.cos() * across.sin(), tilt.cos() * across.cos());
+            let dir = DVec3::new(ch * local.x - sh * local.y, sh * local.x + ch * local.y, local.z);
+            let solved = match &profile {
+                None => {
+                    let Some(point) = intersect_straight(&seabed, epsilon, tx.centre, dir) else {
+                        continue;
+                    };
+                    let mut twtt = 2.0 * (point - tx.centre).length() / c;
+                    let mut rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
+                    for _ in 0..6 {
+                        twtt = ((point - tx.centre).length() + (point - rx.centre).length()) / c;
+                        rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
+                    }
+                    let dt = point - tx.centre;
+                    let dr = point - rx.centre;
+                    let sin_tx = dt.dot(tx.axis) / dt.length();
+                    let sin_rx = dr.dot(rx.axis) / dr.length();
+                    (point, twtt, sin_tx, sin_rx)
+                }
+                Some(prof) => {
+                    let mut twtt = 2.0 * depth_m / c;
+                    let mut found = None;
+                    for _ in 0..5 {
+                        let rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
+                        let mid = 0.5 * (tx.centre + rx.centre);
+                        let Some((tau, point)) = intersect_profile(&seabed, epsilon, mid, dir, prof, c)? else {
+                            break;
+                        };
+                        twtt = 2.0 * tau;
+                        found = Some(point);
+                    }
+                    let Some(point) = found else {
+                        continue;
+                    };
+                    let rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
+                    // Converge the receive time once more for this launch.
+                    let mid = 0.5 * (tx.centre + rx.centre);
+                    let Some((tau, point_final)) = intersect_profile(&seabed, epsilon, mid, dir, prof, c)? else {
+                        continue;
+                    };
+                    let _ = point;
+                    let twtt_final = 2.0 * tau;
+                    if (twtt_final - twtt).abs() > 1e-9 {
+                        // Not converged: skip the beam rather than record an inconsistent one.
+                        continue;
+                    }
+                    (point_final, twtt_final, dir.dot(tx.axis), dir.dot(rx.axis))
+                }
+            };
+            let (point, twtt_s, sin_tx, sin_rx) = solved;
+            beams.push(Beam {
+                beam: beam_index as u32,
+                tx_time_s,
+                twtt_s,
+                tx_steer_rad: sin_tx.clamp(-1.0, 1.0).asin(),
+                rx_steer_rad: sin_rx.clamp(-1.0, 1.0).asin(),
+                sector: sector as u16,
+            });
+            true_soundings.push(point.to_array());
+        }
+        pings.push(Ping {
+            ping: ping_index as u64,
+            beams,
+        });
+    }
+
+    // Inject the errors (§3): attitude, then lever arms.
+    let recorded_attitude = config.errors.inject_series(&true_attitude)?;
+    let mut recorded_installation = installation.clone();
+    recorded_installation.lever_arm_tx_m = config.errors.record_lever_arm(installation.lever_arm_tx_m);
+    recorded_installation.lever_arm_rx_m = config.errors.record_lever_arm(installation.lever_arm_rx_m);
+    let survey = Survey::new(recorded_installation, recorded_attitude, navigation, pings, profile)?;
+
+    let seabed_json = serde_json::to_value(&seabed).map_err(|e| SimError::Config(e.to_string()))?;
+    let mut truth = TruthDocument::new(config.errors, seabed_json);
+    truth.extra.insert("seed".into(), config.seed.into());
+    truth.extra.insert(
+        "sonar".into(),
+        serde_json::to_value(config.sonar).map_err(|e| SimError::Config(e.to_string()))?,
+    );
+    truth.extra.insert("depth_noise_fraction".into(), config.depth_noise_fraction.into());
+    truth.extra.insert(
+        "motion".into(),
+        serde_json::to_value(&motion).map_err(|e| SimError::Config(e.to_string()))?,
+    );
+    Ok(Simulation {
+        survey,
+        truth,
+        true_attitude,
+        true_installation: installation,
+        true_soundings,
+        seabed,
+        motion,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn same_seed_same_survey() {
+        let c = SimConfig { pings: 10, beams: Some(40), ..SimConfig::default() };
+        let a = simulate(&c).expect("sim");
+        let b = simulate(&c).expect("sim");
+        assert_eq!(a.survey, b.survey);
+        let d = simulate(&SimConfig { seed: 2, ..c }).expect("sim");
+        assert_ne!(a.survey, d.survey);
+    }
+
+    #[test]
+    fn soundings_lie_on_the_seabed_with_noise() {
+        let c = SimConfig { pings: 20, beams: Some(64), depth_noise_fraction: 0.0, dropout_fraction: 0.0, ..SimConfig::default() };
+        let s = simulate(&c).expect("sim");
+        assert_eq!(s.true_soundings.len(), 20 * 64);
+        for p in &s.true_soundings {
+            assert!((p[2] - s.seabed.depth_at(p[0], p[1])).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn svp_line_simulates() {
+        let c = SimConfig { pings: 4, beams: Some(32), svp: true, ..SimConfig::default() };
+        let s = simulate(&c).expect("sim");
+        assert!(s.survey.svp().is_some());
+        assert!(s.survey.beam_count() > 100);
+    }
+
+    #[test]
+    fn bad_config_is_refused() {
+        assert!(simulate(&SimConfig { pings: 0, ..SimConfig::default() }).is_err());
+        assert!(simulate(&SimConfig { depth_m: Some(-3.0), ..SimConfig::default() }).is_err());
+    }
+}
