@@ -1,8 +1,8 @@
 //! Acoustic-centre positions and the sounding position (Eq 11, interchange §4).
 
+use crate::GeometryError;
 use crate::cone::{bistatic_straight, single_apex_direction};
 use crate::raytrace::{SoundSpeedProfile, trace_constant_gradient};
-use crate::GeometryError;
 use glam::DVec3;
 use wobble_frames::{Level, Rotation, Vessel};
 
@@ -56,7 +56,8 @@ pub fn acoustic_centre_m(
     r_level_from_vessel: &Rotation<Level, Vessel>,
     lever_arm_vessel_m: DVec3,
 ) -> DVec3 {
-    DVec3::new(north_m, east_m, ref_below_waterline_m - heave_m) + r_level_from_vessel.apply(lever_arm_vessel_m)
+    DVec3::new(north_m, east_m, ref_below_waterline_m - heave_m)
+        + r_level_from_vessel.apply(lever_arm_vessel_m)
 }
 
 /// The sounding position for one beam (interchange §4): exact bistatic
@@ -87,8 +88,17 @@ pub fn sounding_position(
             let mid = 0.5 * (tx.centre_m + rx.centre_m);
             let horizontal = DVec3::new(u.x, u.y, 0.0);
             let sin_vertical = horizontal.length();
-            let end = trace_constant_gradient(profile, mid.z, sin_vertical / sound_speed_at_arrays_ms, 0.5 * beam.twtt_s)?;
-            let direction = if sin_vertical > 0.0 { horizontal / sin_vertical } else { DVec3::ZERO };
+            let end = trace_constant_gradient(
+                profile,
+                mid.z,
+                sin_vertical / sound_speed_at_arrays_ms,
+                0.5 * beam.twtt_s,
+            )?;
+            let direction = if sin_vertical > 0.0 {
+                horizontal / sin_vertical
+            } else {
+                DVec3::ZERO
+            };
             Ok(DVec3::new(
                 mid.x + end.horizontal_m * direction.x,
                 mid.y + end.horizontal_m * direction.y,
@@ -151,11 +161,38 @@ mod tests {
     fn profile_and_straight_agree_for_constant_speed_and_coincident_centres() {
         let prof = SoundSpeedProfile::new(vec![0.0, 100.0], vec![1500.0, 1500.0]).expect("valid");
         let att = Attitude::from_degrees(3.0, 1.0, 30.0).r_level_from_vessel();
-        let pose_tx = ArrayPose { centre_m: DVec3::new(0.0, 0.0, 2.0), axis: att.apply(DVec3::X) };
-        let pose_rx = ArrayPose { centre_m: DVec3::new(0.0, 0.0, 2.0), axis: att.apply(DVec3::Y) };
-        let beam = BeamObservation { tx_steer_rad: 0.01, rx_steer_rad: 0.9, twtt_s: 0.05 };
-        let a = sounding_position(&pose_tx, &pose_rx, &beam, &RayModel::Straight { sound_speed_ms: 1500.0 }).expect("ok");
-        let b = sounding_position(&pose_tx, &pose_rx, &beam, &RayModel::Profile { profile: &prof, sound_speed_at_arrays_ms: 1500.0 }).expect("ok");
+        let pose_tx = ArrayPose {
+            centre_m: DVec3::new(0.0, 0.0, 2.0),
+            axis: att.apply(DVec3::X),
+        };
+        let pose_rx = ArrayPose {
+            centre_m: DVec3::new(0.0, 0.0, 2.0),
+            axis: att.apply(DVec3::Y),
+        };
+        let beam = BeamObservation {
+            tx_steer_rad: 0.01,
+            rx_steer_rad: 0.9,
+            twtt_s: 0.05,
+        };
+        let a = sounding_position(
+            &pose_tx,
+            &pose_rx,
+            &beam,
+            &RayModel::Straight {
+                sound_speed_ms: 1500.0,
+            },
+        )
+        .expect("ok");
+        let b = sounding_position(
+            &pose_tx,
+            &pose_rx,
+            &beam,
+            &RayModel::Profile {
+                profile: &prof,
+                sound_speed_at_arrays_ms: 1500.0,
+            },
+        )
+        .expect("ok");
         assert!((a - b).length() < 1e-9, "{a:?} {b:?}");
     }
 }

@@ -35,7 +35,9 @@ impl SoundSpeedProfile {
         }
         for i in 0..depth_m.len() {
             if !depth_m[i].is_finite() || !(speed_ms[i] > 0.0 && speed_ms[i] < 10_000.0) {
-                return Err(GeometryError::InvalidProfile(format!("point {i} is not finite or not a sound speed")));
+                return Err(GeometryError::InvalidProfile(format!(
+                    "point {i} is not finite or not a sound speed"
+                )));
             }
             if i > 0 && depth_m[i] <= depth_m[i - 1] {
                 return Err(GeometryError::InvalidProfile(format!(
@@ -72,9 +74,16 @@ impl SoundSpeedProfile {
 /// A straight ray from depth `start_depth_m` with `cos_from_vertical` (the
 /// launch direction's vertical component) for `one_way_time_s` at
 /// `sound_speed_ms`.
-pub fn trace_straight(start_depth_m: f64, cos_from_vertical: f64, one_way_time_s: f64, sound_speed_ms: f64) -> RayEnd {
+pub fn trace_straight(
+    start_depth_m: f64,
+    cos_from_vertical: f64,
+    one_way_time_s: f64,
+    sound_speed_ms: f64,
+) -> RayEnd {
     let range = sound_speed_ms * one_way_time_s;
-    let sin = (1.0 - cos_from_vertical * cos_from_vertical).max(0.0).sqrt();
+    let sin = (1.0 - cos_from_vertical * cos_from_vertical)
+        .max(0.0)
+        .sqrt();
     RayEnd {
         horizontal_m: range * sin,
         depth_m: start_depth_m + range * cos_from_vertical,
@@ -97,7 +106,11 @@ pub fn trace_constant_gradient(
     snell_constant: f64,
     one_way_time_s: f64,
 ) -> Result<RayEnd, GeometryError> {
-    if !(start_depth_m.is_finite() && snell_constant.is_finite() && one_way_time_s.is_finite() && one_way_time_s >= 0.0) {
+    if !(start_depth_m.is_finite()
+        && snell_constant.is_finite()
+        && one_way_time_s.is_finite()
+        && one_way_time_s >= 0.0)
+    {
         return Err(GeometryError::InvalidInput("non-finite ray input"));
     }
     let p = snell_constant.abs();
@@ -189,7 +202,10 @@ mod tests {
             x += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
             z += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
         }
-        RayEnd { horizontal_m: x, depth_m: z }
+        RayEnd {
+            horizontal_m: x,
+            depth_m: z,
+        }
     }
 
     fn profile() -> SoundSpeedProfile {
@@ -243,6 +259,9 @@ mod tests {
     fn turning_ray_is_reported() {
         let prof = SoundSpeedProfile::new(vec![0.0, 10.0], vec![1500.0, 1600.0]).expect("valid");
         let p = 0.95 / 1500.0;
-        assert!(matches!(trace_constant_gradient(&prof, 0.0, p, 1.0), Err(GeometryError::RayTurned { .. })));
+        assert!(matches!(
+            trace_constant_gradient(&prof, 0.0, p, 1.0),
+            Err(GeometryError::RayTurned { .. })
+        ));
     }
 }

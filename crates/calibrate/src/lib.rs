@@ -1,14 +1,34 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
-}
+//! # wobble-calibrate
+//!
+//! Thin glue that turns a survey into a calibration: it builds the fitness
+//! problem from a survey, a sounding selection, the set of parameters to
+//! solve and their bounds; runs a global search of `wobble-evolve` (DE by
+//! default, or the paper's GA) on a subsample; polishes the best candidate by
+//! Levenberg–Marquardt least squares on all selected soundings (faer QR);
+//! reports 1σ uncertainties (s²(JᵀJ)⁻¹) and correlations, with warnings
+//! when a parameter is poorly observable or ends on a bound; refuses data
+//! that cannot support a calibration; and applies a calibration to produce
+//! corrected soundings.
+//!
+//! May depend on: `wobble-frames`, `wobble-motion`, `wobble-survey`,
+//! `wobble-fitness`, `wobble-evolve`, `faer`, `rand`, `serde`, `thiserror`.
+//!
+//! ```
+//! use wobble_calibrate::{Parameter, ParameterSet};
+//! let set: ParameterSet = "latency,roll_scale".parse().unwrap();
+//! assert!(set.contains(Parameter::Latency) && !set.contains(Parameter::LeverArmX));
+//! ```
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+mod apply;
+mod calibrate;
+mod feasibility;
+mod params;
+mod refine;
 
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
-    }
-}
+pub use apply::{CorrectedSounding, apply_calibration};
+pub use calibrate::{
+    CalibrateError, Calibration, CalibrationConfig, GlobalMethod, ProgressEvent, calibrate,
+};
+pub use feasibility::{MotionSummary, summarize_motion};
+pub use params::{Bounds, Parameter, ParameterSet};
+pub use refine::{Refinement, refine};

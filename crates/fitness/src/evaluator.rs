@@ -11,7 +11,9 @@ use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
 use rayon::prelude::*;
 use thiserror::Error;
-use wobble_beam::{ArrayPose, BeamObservation, RayModel, SoundSpeedProfile, acoustic_centre_m, sounding_position};
+use wobble_beam::{
+    ArrayPose, BeamObservation, RayModel, SoundSpeedProfile, acoustic_centre_m, sounding_position,
+};
 use wobble_motion::{AttitudeSample, ErrorParameters};
 use wobble_survey::Survey;
 
@@ -124,7 +126,11 @@ pub const DEFAULT_LATENCY_MARGIN_S: f64 = 0.1;
 impl FitnessEvaluator {
     /// Selects soundings with `selection` and prepares them, supporting
     /// candidate latencies within ±[`DEFAULT_LATENCY_MARGIN_S`].
-    pub fn new(survey: &Survey, selection: &SelectionConfig, surface: SurfaceKind) -> Result<Self, FitnessError> {
+    pub fn new(
+        survey: &Survey,
+        selection: &SelectionConfig,
+        surface: SurfaceKind,
+    ) -> Result<Self, FitnessError> {
         let (soundings, _) = select_soundings(survey, selection);
         Self::from_soundings(survey, &soundings, surface, DEFAULT_LATENCY_MARGIN_S)
     }
@@ -180,13 +186,18 @@ impl FitnessEvaluator {
         };
         let mut last_event: Option<(u32, u64)> = None; // (ping, tx time bits)
         for s in soundings {
-            let Some(ping) = survey.pings().get(s.ping as usize) else { continue };
-            let Some(beam) = ping.beams.get(s.beam as usize) else { continue };
+            let Some(ping) = survey.pings().get(s.ping as usize) else {
+                continue;
+            };
+            let Some(beam) = ping.beams.get(s.beam as usize) else {
+                continue;
+            };
             let (t_tx, t_rx) = (beam.tx_time_s, beam.rx_time_s());
             if t_tx - margin < a0 || t_rx + margin > a1 {
                 continue;
             }
-            let (Some((tn, te)), Some((rn, re))) = (nav.position_at(t_tx), nav.position_at(t_rx)) else {
+            let (Some((tn, te)), Some((rn, re))) = (nav.position_at(t_tx), nav.position_at(t_rx))
+            else {
                 continue;
             };
             let (Some((ti, _)), Some((ri, _))) = (att.locate(t_tx), att.locate(t_rx)) else {
@@ -305,7 +316,14 @@ impl FitnessEvaluator {
         let att = params.correct_recorded_sample(rec, time_s);
         let r = att.attitude().r_level_from_vessel();
         ArrayPose {
-            centre_m: acoustic_centre_m(north, east, self.ref_below_waterline_m, att.heave_m, &r, lever),
+            centre_m: acoustic_centre_m(
+                north,
+                east,
+                self.ref_below_waterline_m,
+                att.heave_m,
+                &r,
+                lever,
+            ),
             axis: r.apply(axis_vessel),
         }
     }
@@ -328,7 +346,13 @@ impl FitnessEvaluator {
     }
 
     #[inline]
-    fn sounding(&self, params: &ErrorParameters, tx_poses: &[ArrayPose], lever_rx: DVec3, i: usize) -> Option<DVec3> {
+    fn sounding(
+        &self,
+        params: &ErrorParameters,
+        tx_poses: &[ArrayPose],
+        lever_rx: DVec3,
+        i: usize,
+    ) -> Option<DVec3> {
         let tx = &tx_poses[self.s_event[i] as usize];
         let rx = self.pose(
             params,
@@ -360,11 +384,13 @@ impl FitnessEvaluator {
         let tx = self.tx_poses(params);
         let lever_rx = params.correct_lever_arm(self.lever_rx);
         let mut out = vec![None; self.len()];
-        out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
-            for (k, slot) in chunk.iter_mut().enumerate() {
-                *slot = self.sounding(params, &tx, lever_rx, c * CHUNK + k);
-            }
-        });
+        out.par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                for (k, slot) in chunk.iter_mut().enumerate() {
+                    *slot = self.sounding(params, &tx, lever_rx, c * CHUNK + k);
+                }
+            });
         out
     }
 
@@ -375,7 +401,9 @@ impl FitnessEvaluator {
         let mut row = [0.0; 6];
         self.surface.design_row(x, y, &mut row);
         let terms = self.surface.terms();
-        let reference: f64 = (0..terms).map(|k| row[k] * self.reference_coefficients[k]).sum();
+        let reference: f64 = (0..terms)
+            .map(|k| row[k] * self.reference_coefficients[k])
+            .sum();
         (x, y, p.z - reference)
     }
 

@@ -35,7 +35,9 @@ mod selection;
 mod surface;
 
 pub use evaluator::{FitnessError, FitnessEvaluator};
-pub use selection::{FlatAreaConfig, FlatAreaReport, FlatCell, SelectionConfig, SoundingIndex, select_soundings};
+pub use selection::{
+    FlatAreaConfig, FlatAreaReport, FlatCell, SelectionConfig, SoundingIndex, select_soundings,
+};
 pub use surface::{SurfaceFit, SurfaceKind, fit_surface};
 
 #[doc(hidden)]
@@ -48,13 +50,29 @@ pub mod doc_support {
     pub fn tiny_survey() -> Survey {
         let attitude = AttitudeSeries::new(
             (0..200)
-                .map(|i| AttitudeSample::new(i as f64 * 0.01, 0.01 * (i as f64 * 0.05).sin(), 0.0, 0.0, 0.0))
+                .map(|i| {
+                    AttitudeSample::new(
+                        i as f64 * 0.01,
+                        0.01 * (i as f64 * 0.05).sin(),
+                        0.0,
+                        0.0,
+                        0.0,
+                    )
+                })
                 .collect(),
         )
         .expect("valid");
         let navigation = Navigation::new(vec![
-            NavigationSample { time_s: 0.0, north_m: 0.0, east_m: 0.0 },
-            NavigationSample { time_s: 2.0, north_m: 8.0, east_m: 0.0 },
+            NavigationSample {
+                time_s: 0.0,
+                north_m: 0.0,
+                east_m: 0.0,
+            },
+            NavigationSample {
+                time_s: 2.0,
+                north_m: 8.0,
+                east_m: 0.0,
+            },
         ])
         .expect("valid");
         let pings = (0..10)

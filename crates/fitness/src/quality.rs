@@ -54,13 +54,22 @@ pub struct CellStdStats {
 /// Per-cell depth standard deviation with cells `along_m × across_m` in the
 /// track frame of `heading_rad` (the paper used 28 m × 7 m), over points
 /// (north, east, depth).
-pub fn gridded_depth_std(points: &[[f64; 3]], heading_rad: f64, along_m: f64, across_m: f64, min_count: usize) -> CellStdStats {
+pub fn gridded_depth_std(
+    points: &[[f64; 3]],
+    heading_rad: f64,
+    along_m: f64,
+    across_m: f64,
+    min_count: usize,
+) -> CellStdStats {
     let (s, c) = heading_rad.sin_cos();
     let mut cells: BTreeMap<(i64, i64), (usize, f64, f64)> = BTreeMap::new();
     for p in points {
         let along = p[0] * c + p[1] * s;
         let across = -p[0] * s + p[1] * c;
-        let key = ((along / along_m).floor() as i64, (across / across_m).floor() as i64);
+        let key = (
+            (along / along_m).floor() as i64,
+            (across / across_m).floor() as i64,
+        );
         let e = cells.entry(key).or_insert((0, 0.0, 0.0));
         // Welford's update.
         e.0 += 1;
@@ -75,7 +84,11 @@ pub fn gridded_depth_std(points: &[[f64; 3]], heading_rad: f64, along_m: f64, ac
         .collect();
     let max_m = cell_std_m.iter().fold(0.0f64, |m, v| m.max(*v));
     let mean_m = cell_std_m.iter().sum::<f64>() / cell_std_m.len().max(1) as f64;
-    CellStdStats { cell_std_m, max_m, mean_m }
+    CellStdStats {
+        cell_std_m,
+        max_m,
+        mean_m,
+    }
 }
 
 #[cfg(test)]

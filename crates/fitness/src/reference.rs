@@ -3,7 +3,9 @@
 //! [`crate::FitnessEvaluator`] is tested against it.
 
 use glam::DVec3;
-use wobble_beam::{ArrayPose, BeamObservation, GeometryError, RayModel, acoustic_centre_m, sounding_position};
+use wobble_beam::{
+    ArrayPose, BeamObservation, GeometryError, RayModel, acoustic_centre_m, sounding_position,
+};
 use wobble_motion::{ErrorParameters, MotionError};
 use wobble_survey::{Beam, Survey};
 
@@ -36,10 +38,18 @@ pub fn ray_model(survey: &Survey) -> RayModel<'_> {
 
 /// Pose of one array at `time_s` under `params` (interchange §3 inverse,
 /// §4 geometry).
-fn array_pose(survey: &Survey, params: &ErrorParameters, time_s: f64, transmit: bool) -> Result<ArrayPose, BeamError> {
+fn array_pose(
+    survey: &Survey,
+    params: &ErrorParameters,
+    time_s: f64,
+    transmit: bool,
+) -> Result<ArrayPose, BeamError> {
     let inst = survey.installation();
     let att = params.corrected_sample(survey.attitude(), time_s)?;
-    let (north, east) = survey.navigation().position_at(time_s).ok_or(BeamError::Navigation(time_s))?;
+    let (north, east) = survey
+        .navigation()
+        .position_at(time_s)
+        .ok_or(BeamError::Navigation(time_s))?;
     let r = att.attitude().r_level_from_vessel();
     let (lever, mount, axis) = if transmit {
         (inst.lever_arm_tx_m, inst.mount_tx, DVec3::X)
@@ -48,13 +58,24 @@ fn array_pose(survey: &Survey, params: &ErrorParameters, time_s: f64, transmit: 
     };
     let lever = params.correct_lever_arm(lever);
     Ok(ArrayPose {
-        centre_m: acoustic_centre_m(north, east, inst.ref_below_waterline_m, att.heave_m, &r, lever),
+        centre_m: acoustic_centre_m(
+            north,
+            east,
+            inst.ref_below_waterline_m,
+            att.heave_m,
+            &r,
+            lever,
+        ),
         axis: r.apply(mount.r_vessel_from_array().apply(axis)),
     })
 }
 
 /// Georeferences one beam: (north, east, depth) in metres.
-pub fn georeference_beam(survey: &Survey, params: &ErrorParameters, beam: &Beam) -> Result<DVec3, BeamError> {
+pub fn georeference_beam(
+    survey: &Survey,
+    params: &ErrorParameters,
+    beam: &Beam,
+) -> Result<DVec3, BeamError> {
     let tx = array_pose(survey, params, beam.tx_time_s, true)?;
     let rx = array_pose(survey, params, beam.rx_time_s(), false)?;
     let obs = BeamObservation {
@@ -73,7 +94,13 @@ pub fn georeference(
 ) -> Vec<Result<DVec3, BeamError>> {
     soundings
         .iter()
-        .map(|s| georeference_beam(survey, params, &survey.pings()[s.ping as usize].beams[s.beam as usize]))
+        .map(|s| {
+            georeference_beam(
+                survey,
+                params,
+                &survey.pings()[s.ping as usize].beams[s.beam as usize],
+            )
+        })
         .collect()
 }
 
@@ -85,6 +112,8 @@ pub fn residuals(
     soundings: &[crate::SoundingIndex],
     surface: crate::SurfaceKind,
 ) -> Result<crate::SurfaceFit, BeamError> {
-    let points: Vec<DVec3> = georeference(survey, params, soundings).into_iter().collect::<Result<_, _>>()?;
+    let points: Vec<DVec3> = georeference(survey, params, soundings)
+        .into_iter()
+        .collect::<Result<_, _>>()?;
     Ok(crate::fit_surface(&points, surface))
 }

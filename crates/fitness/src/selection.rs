@@ -111,7 +111,10 @@ impl Default for SelectionConfig {
 
 /// Applies a selection. Returns the soundings in survey order and, when
 /// flat-area selection ran, its report.
-pub fn select_soundings(survey: &Survey, config: &SelectionConfig) -> (Vec<SoundingIndex>, Option<FlatAreaReport>) {
+pub fn select_soundings(
+    survey: &Survey,
+    config: &SelectionConfig,
+) -> (Vec<SoundingIndex>, Option<FlatAreaReport>) {
     let pings = survey.pings();
     let (start, end) = config.ping_range.unwrap_or((0, pings.len()));
     let end = end.min(pings.len());
@@ -161,7 +164,8 @@ pub fn select_soundings(survey: &Survey, config: &SelectionConfig) -> (Vec<Sound
             port.truncate(k);
             starboard.truncate(k);
         }
-        let mut both: Vec<SoundingIndex> = port.into_iter().chain(starboard).map(|(_, i)| i).collect();
+        let mut both: Vec<SoundingIndex> =
+            port.into_iter().chain(starboard).map(|(_, i)| i).collect();
         both.sort();
         selected.extend(both);
     }
@@ -179,12 +183,18 @@ pub fn select_soundings(survey: &Survey, config: &SelectionConfig) -> (Vec<Sound
     (selected, report)
 }
 
-fn flat_area(survey: &Survey, soundings: &[SoundingIndex], config: &FlatAreaConfig) -> (Vec<SoundingIndex>, FlatAreaReport) {
+fn flat_area(
+    survey: &Survey,
+    soundings: &[SoundingIndex],
+    config: &FlatAreaConfig,
+) -> (Vec<SoundingIndex>, FlatAreaReport) {
     let located: Vec<(SoundingIndex, DVec3)> = soundings
         .iter()
         .filter_map(|s| {
             let beam = &survey.pings()[s.ping as usize].beams[s.beam as usize];
-            georeference_beam(survey, &ErrorParameters::NONE, beam).ok().map(|p| (*s, p))
+            georeference_beam(survey, &ErrorParameters::NONE, beam)
+                .ok()
+                .map(|p| (*s, p))
         })
         .collect();
     let mut depths: Vec<f64> = located.iter().map(|(_, p)| p.z).collect();
@@ -209,7 +219,10 @@ fn flat_area(survey: &Survey, soundings: &[SoundingIndex], config: &FlatAreaConf
             // Coefficients are for coordinates scaled by L: second
             // derivatives are 2·d/L², f/L², 2·g/L².
             let c = &fit.coefficients;
-            let curvature = (2.0 * c[3] / (l * l)).abs().max((c[4] / (l * l)).abs()).max((2.0 * c[5] / (l * l)).abs());
+            let curvature = (2.0 * c[3] / (l * l))
+                .abs()
+                .max((c[4] / (l * l)).abs())
+                .max((2.0 * c[5] / (l * l)).abs());
             (curvature, fit.rms_m)
         } else {
             (f64::INFINITY, f64::NAN)

@@ -93,7 +93,11 @@ mod tests {
     use proptest::prelude::*;
 
     fn assert_mat_close(a: DMat3, b: DMat3, tol: f64) {
-        for (ca, cb) in [(a.x_axis, b.x_axis), (a.y_axis, b.y_axis), (a.z_axis, b.z_axis)] {
+        for (ca, cb) in [
+            (a.x_axis, b.x_axis),
+            (a.y_axis, b.y_axis),
+            (a.z_axis, b.z_axis),
+        ] {
             assert!((ca - cb).length() < tol, "{a:?} vs {b:?}");
         }
     }

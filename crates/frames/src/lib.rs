@@ -26,5 +26,5 @@ mod attitude;
 mod rotation;
 
 pub use attitude::{Attitude, Mount};
-pub use rotation::{Array, FrameVec, Level, Rotation, Vessel, rot_x, rot_y, rot_z};
 pub use glam::{DMat3, DVec3};
+pub use rotation::{Array, FrameVec, Level, Rotation, Vessel, rot_x, rot_y, rot_z};

@@ -116,7 +116,11 @@ impl ErrorParameters {
 
     /// Inverse map at one time: interpolate the recorded series at
     /// `t + Δt`, then undo yaw misalignment, then roll scale.
-    pub fn corrected_sample(&self, recorded: &AttitudeSeries, time_s: f64) -> Result<AttitudeSample, MotionError> {
+    pub fn corrected_sample(
+        &self,
+        recorded: &AttitudeSeries,
+        time_s: f64,
+    ) -> Result<AttitudeSample, MotionError> {
         let rec = recorded.sample_at(time_s + self.latency_s)?;
         Ok(self.correct_recorded_sample(rec, time_s))
     }
@@ -230,7 +234,10 @@ mod tests {
     #[test]
     fn latency_delays_every_channel() {
         let truth = truth_series();
-        let p = ErrorParameters { latency_s: 0.015, ..ErrorParameters::NONE };
+        let p = ErrorParameters {
+            latency_s: 0.015,
+            ..ErrorParameters::NONE
+        };
         let recorded = p.inject_series(&truth).expect("ok");
         let rec = recorded.sample_at(5.0).expect("inside");
         let late = truth.sample_at(5.0 - 0.015).expect("inside");
@@ -258,7 +265,10 @@ mod tests {
 
     #[test]
     fn out_of_domain_is_an_error() {
-        let p = ErrorParameters { yaw_misalignment_rad: 0.5, ..ErrorParameters::NONE };
+        let p = ErrorParameters {
+            yaw_misalignment_rad: 0.5,
+            ..ErrorParameters::NONE
+        };
         assert!(p.record_angles(1.4, 1.4).is_err());
     }
 }

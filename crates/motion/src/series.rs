@@ -67,7 +67,13 @@ pub struct AttitudeSample {
 
 impl AttitudeSample {
     /// A sample from its fields (SI units).
-    pub const fn new(time_s: f64, roll_rad: f64, pitch_rad: f64, heading_rad: f64, heave_m: f64) -> Self {
+    pub const fn new(
+        time_s: f64,
+        roll_rad: f64,
+        pitch_rad: f64,
+        heading_rad: f64,
+        heave_m: f64,
+    ) -> Self {
         Self {
             time_s,
             roll_rad,
@@ -122,14 +128,14 @@ impl AttitudeSeries {
                     return Err(MotionError::NotFinite { index, field });
                 }
             }
-            if let Some(&previous_s) = series.time_s.last() {
-                if s.time_s <= previous_s {
-                    return Err(MotionError::TimeNotIncreasing {
-                        index,
-                        time_s: s.time_s,
-                        previous_s,
-                    });
-                }
+            if let Some(&previous_s) = series.time_s.last()
+                && s.time_s <= previous_s
+            {
+                return Err(MotionError::TimeNotIncreasing {
+                    index,
+                    time_s: s.time_s,
+                    previous_s,
+                });
             }
             let heading = if index == 0 {
                 s.heading_rad
@@ -272,7 +278,10 @@ mod tests {
         bad.roll_rad = f64::NAN;
         assert!(matches!(
             AttitudeSeries::new(vec![sample(0.0, 0.0), bad]),
-            Err(MotionError::NotFinite { index: 1, field: "roll" })
+            Err(MotionError::NotFinite {
+                index: 1,
+                field: "roll"
+            })
         ));
     }
 
@@ -297,7 +306,10 @@ mod tests {
         assert!((m.roll_rad - 0.05).abs() < 1e-15);
         assert!((m.heave_m - 0.5).abs() < 1e-15);
         assert!(s.sample_at(2.0).is_ok());
-        assert!(matches!(s.sample_at(2.0001), Err(MotionError::OutOfRange { .. })));
+        assert!(matches!(
+            s.sample_at(2.0001),
+            Err(MotionError::OutOfRange { .. })
+        ));
         assert!(s.sample_at(f64::NAN).is_err());
     }
 }

@@ -73,7 +73,11 @@ impl Seabed {
                 slope_east,
             } => depth_m + slope_north * north_m + slope_east * east_m,
             Self::BiQuadratic { coefficients: c } => {
-                c[0] + c[1] * north_m + c[2] * east_m + c[3] * north_m * north_m + c[4] * north_m * east_m + c[5] * east_m * east_m
+                c[0] + c[1] * north_m
+                    + c[2] * east_m
+                    + c[3] * north_m * north_m
+                    + c[4] * north_m * east_m
+                    + c[5] * east_m * east_m
             }
             Self::Undulating {
                 depth_m,
@@ -84,7 +88,10 @@ impl Seabed {
                 depth_m
                     + slope_north * north_m
                     + slope_east * east_m
-                    + components.iter().map(|u| u.depth(north_m, east_m)).sum::<f64>()
+                    + components
+                        .iter()
+                        .map(|u| u.depth(north_m, east_m))
+                        .sum::<f64>()
             }
         }
     }

@@ -11,7 +11,10 @@ use rand_distr::{Distribution, Normal};
 use thiserror::Error;
 use wobble_beam::{SoundSpeedProfile, acoustic_centre_m, trace_constant_gradient};
 use wobble_motion::{AttitudeSample, AttitudeSeries, ErrorParameters};
-use wobble_survey::{Beam, Installation, Navigation, NavigationSample, Ping, Survey, TruthDocument};
+use wobble_survey::interchange::representable_radians;
+use wobble_survey::{
+    Beam, Installation, Navigation, NavigationSample, Ping, Survey, TruthDocument,
+};
 
 /// Errors of the simulator.
 #[derive(Debug, Error)]
@@ -141,14 +144,19 @@ fn check(config: &SimConfig) -> Result<(), SimError> {
     if !(0.0..0.9).contains(&config.dropout_fraction) {
         return bad("dropout fraction must be in [0, 0.9)");
     }
-    if !(config.depth_noise_fraction.is_finite() && (0.0..0.05).contains(&config.depth_noise_fraction)) {
+    if !(config.depth_noise_fraction.is_finite()
+        && (0.0..0.05).contains(&config.depth_noise_fraction))
+    {
         return bad("depth noise fraction must be in [0, 0.05)");
     }
     if !(config.speed_ms.is_finite() && config.speed_ms > 0.0 && config.speed_ms < 20.0) {
         return bad("speed must be in (0, 20) m/s");
     }
     let e = &config.errors;
-    if !(e.latency_s.abs() < 1.0 && (0.5..1.5).contains(&e.roll_scale) && e.yaw_misalignment_rad.abs() < 0.5) {
+    if !(e.latency_s.abs() < 1.0
+        && (0.5..1.5).contains(&e.roll_scale)
+        && e.yaw_misalignment_rad.abs() < 0.5)
+    {
         return bad("errors out of range (|latency| < 1 s, roll scale 0.5–1.5, |yaw| < 28°)");
     }
     if !(e.lever_arm_error_x_m.abs() < 50.0 && e.lever_arm_error_y_m.abs() < 50.0) {
@@ -161,7 +169,9 @@ fn check(config: &SimConfig) -> Result<(), SimError> {
 fn default_profile(depth_m: f64) -> Result<SoundSpeedProfile, SimError> {
     let scale = (depth_m / 20.0).max(1.0);
     let depths = [0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 14.0, 20.0, 30.0, 60.0];
-    let speeds = [1512.0, 1511.5, 1510.0, 1505.0, 1499.0, 1495.0, 1492.5, 1491.5, 1491.0, 1490.5];
+    let speeds = [
+        1512.0, 1511.5, 1510.0, 1505.0, 1499.0, 1495.0, 1492.5, 1491.5, 1491.0, 1490.5,
+    ];
     Ok(SoundSpeedProfile::new(
         depths.iter().map(|d| d * scale).collect(),
         speeds.to_vec(),
@@ -234,7 +244,14 @@ fn pose_at(
     } else {
         (installation.lever_arm_rx_m, installation.mount_rx, DVec3::Y)
     };
-    let centre = acoustic_centre_m(north, east, installation.ref_below_waterline_m, s.heave_m, &r, lever);
+    let centre = acoustic_centre_m(
+        north,
+        east,
+        installation.ref_below_waterline_m,
+        s.heave_m,
+        &r,
+        lever,
+    );
     let axis = r.apply(mount.r_vessel_from_array().apply(axis));
     Ok((Pose { centre, axis }, s.heading_rad))
 }
@@ -281,7 +298,11 @@ fn intersect_profile(
 ) -> Result<Option<(f64, DVec3)>, SimError> {
     let horizontal = DVec3::new(dir.x, dir.y, 0.0);
     let sin_v = horizontal.length();
-    let hdir = if sin_v > 0.0 { horizontal / sin_v } else { DVec3::ZERO };
+    let hdir = if sin_v > 0.0 {
+        horizontal / sin_v
+    } else {
+        DVec3::ZERO
+    };
     let p = sin_v / c_arrays;
     let point = |tau: f64| -> Result<DVec3, SimError> {
         let end = trace_constant_gradient(profile, start.z, p, tau)?;
@@ -329,10 +350,15 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
     let seabed = build_seabed(config, depth_m, &mut rng);
     let heading = config.heading_deg.to_radians();
     let motion = VesselMotion::random(&mut rng, heading, config.speed_ms, config.motion_scale);
-    let profile = if config.svp { Some(default_profile(depth_m)?) } else { None };
+    let profile = if config.svp {
+        Some(default_profile(depth_m)?)
+    } else {
+        None
+    };
     let mut installation = sonar.installation.clone();
     if let Some(p) = &profile {
-        installation.sound_speed_ms = p.speed_at(installation.ref_below_waterline_m + installation.lever_arm_tx_m.z);
+        installation.sound_speed_ms =
+            p.speed_at(installation.ref_below_waterline_m + installation.lever_arm_tx_m.z);
     }
     let c = installation.sound_speed_ms;
 
@@ -401,24 +427,47 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
             }
             let sector = sonar.sector_of(beam_index);
             let tx_time_s = ping_time + sector as f64 * sonar.sector_delay_s;
-            let (tx, heading_tx) = pose_at(&true_attitude, &navigation, &installation, tx_time_s, true)?;
+            let (tx, heading_tx) =
+                pose_at(&true_attitude, &navigation, &installation, tx_time_s, true)?;
             // The beam the sonar forms: roll- and pitch-stabilised, across
             // track, with the sector's along-track tilt.
             let across = sonar.beam_angle_rad(beam_index);
             let tilt = sector_tilts_rad[sector];
             let (sh, ch) = heading_tx.sin_cos();
-            let local = DVec3::new(tilt.sin(), tilt.cos() * across.sin(), tilt.cos() * across.cos());
-            let dir = DVec3::new(ch * local.x - sh * local.y, sh * local.x + ch * local.y, local.z);
+            let local = DVec3::new(
+                tilt.sin(),
+                tilt.cos() * across.sin(),
+                tilt.cos() * across.cos(),
+            );
+            let dir = DVec3::new(
+                ch * local.x - sh * local.y,
+                sh * local.x + ch * local.y,
+                local.z,
+            );
             let solved = match &profile {
                 None => {
                     let Some(point) = intersect_straight(&seabed, epsilon, tx.centre, dir) else {
                         continue;
                     };
                     let mut twtt = 2.0 * (point - tx.centre).length() / c;
-                    let mut rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
+                    let mut rx = pose_at(
+                        &true_attitude,
+                        &navigation,
+                        &installation,
+                        tx_time_s + twtt,
+                        false,
+                    )?
+                    .0;
                     for _ in 0..6 {
                         twtt = ((point - tx.centre).length() + (point - rx.centre).length()) / c;
-                        rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
+                        rx = pose_at(
+                            &true_attitude,
+                            &navigation,
+                            &installation,
+                            tx_time_s + twtt,
+                            false,
+                        )?
+                        .0;
                     }
                     let dt = point - tx.centre;
                     let dr = point - rx.centre;
@@ -430,9 +479,18 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
                     let mut twtt = 2.0 * depth_m / c;
                     let mut found = None;
                     for _ in 0..5 {
-                        let rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
+                        let rx = pose_at(
+                            &true_attitude,
+                            &navigation,
+                            &installation,
+                            tx_time_s + twtt,
+                            false,
+                        )?
+                        .0;
                         let mid = 0.5 * (tx.centre + rx.centre);
-                        let Some((tau, point)) = intersect_profile(&seabed, epsilon, mid, dir, prof, c)? else {
+                        let Some((tau, point)) =
+                            intersect_profile(&seabed, epsilon, mid, dir, prof, c)?
+                        else {
                             break;
                         };
                         twtt = 2.0 * tau;
@@ -441,10 +499,19 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
                     let Some(point) = found else {
                         continue;
                     };
-                    let rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
+                    let rx = pose_at(
+                        &true_attitude,
+                        &navigation,
+                        &installation,
+                        tx_time_s + twtt,
+                        false,
+                    )?
+                    .0;
                     // Converge the receive time once more for this launch.
                     let mid = 0.5 * (tx.centre + rx.centre);
-                    let Some((tau, point_final)) = intersect_profile(&seabed, epsilon, mid, dir, prof, c)? else {
+                    let Some((tau, point_final)) =
+                        intersect_profile(&seabed, epsilon, mid, dir, prof, c)?
+                    else {
                         continue;
                     };
                     let _ = point;
@@ -461,8 +528,9 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
                 beam: beam_index as u32,
                 tx_time_s,
                 twtt_s,
-                tx_steer_rad: sin_tx.clamp(-1.0, 1.0).asin(),
-                rx_steer_rad: sin_rx.clamp(-1.0, 1.0).asin(),
+                // Snapped to values that survive the degree files bit for bit.
+                tx_steer_rad: representable_radians(sin_tx.clamp(-1.0, 1.0).asin()),
+                rx_steer_rad: representable_radians(sin_rx.clamp(-1.0, 1.0).asin()),
                 sector: sector as u16,
             });
             true_soundings.push(point.to_array());
@@ -476,9 +544,17 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
     // Inject the errors (§3): attitude, then lever arms.
     let recorded_attitude = config.errors.inject_series(&true_attitude)?;
     let mut recorded_installation = installation.clone();
-    recorded_installation.lever_arm_tx_m = config.errors.record_lever_arm(installation.lever_arm_tx_m);
-    recorded_installation.lever_arm_rx_m = config.errors.record_lever_arm(installation.lever_arm_rx_m);
-    let survey = Survey::new(recorded_installation, recorded_attitude, navigation, pings, profile)?;
+    recorded_installation.lever_arm_tx_m =
+        config.errors.record_lever_arm(installation.lever_arm_tx_m);
+    recorded_installation.lever_arm_rx_m =
+        config.errors.record_lever_arm(installation.lever_arm_rx_m);
+    let survey = Survey::new(
+        recorded_installation,
+        recorded_attitude,
+        navigation,
+        pings,
+        profile,
+    )?;
 
     let seabed_json = serde_json::to_value(&seabed).map_err(|e| SimError::Config(e.to_string()))?;
     let mut truth = TruthDocument::new(config.errors, seabed_json);
@@ -487,7 +563,10 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
         "sonar".into(),
         serde_json::to_value(config.sonar).map_err(|e| SimError::Config(e.to_string()))?,
     );
-    truth.extra.insert("depth_noise_fraction".into(), config.depth_noise_fraction.into());
+    truth.extra.insert(
+        "depth_noise_fraction".into(),
+        config.depth_noise_fraction.into(),
+    );
     truth.extra.insert(
         "motion".into(),
         serde_json::to_value(&motion).map_err(|e| SimError::Config(e.to_string()))?,
@@ -509,7 +588,11 @@ mod tests {
 
     #[test]
     fn same_seed_same_survey() {
-        let c = SimConfig { pings: 10, beams: Some(40), ..SimConfig::default() };
+        let c = SimConfig {
+            pings: 10,
+            beams: Some(40),
+            ..SimConfig::default()
+        };
         let a = simulate(&c).expect("sim");
         let b = simulate(&c).expect("sim");
         assert_eq!(a.survey, b.survey);
@@ -519,7 +602,13 @@ mod tests {
 
     #[test]
     fn soundings_lie_on_the_seabed_with_noise() {
-        let c = SimConfig { pings: 20, beams: Some(64), depth_noise_fraction: 0.0, dropout_fraction: 0.0, ..SimConfig::default() };
+        let c = SimConfig {
+            pings: 20,
+            beams: Some(64),
+            depth_noise_fraction: 0.0,
+            dropout_fraction: 0.0,
+            ..SimConfig::default()
+        };
         let s = simulate(&c).expect("sim");
         assert_eq!(s.true_soundings.len(), 20 * 64);
         for p in &s.true_soundings {
@@ -529,7 +618,12 @@ mod tests {
 
     #[test]
     fn svp_line_simulates() {
-        let c = SimConfig { pings: 4, beams: Some(32), svp: true, ..SimConfig::default() };
+        let c = SimConfig {
+            pings: 4,
+            beams: Some(32),
+            svp: true,
+            ..SimConfig::default()
+        };
         let s = simulate(&c).expect("sim");
         assert!(s.survey.svp().is_some());
         assert!(s.survey.beam_count() > 100);
@@ -537,7 +631,19 @@ mod tests {
 
     #[test]
     fn bad_config_is_refused() {
-        assert!(simulate(&SimConfig { pings: 0, ..SimConfig::default() }).is_err());
-        assert!(simulate(&SimConfig { depth_m: Some(-3.0), ..SimConfig::default() }).is_err());
+        assert!(
+            simulate(&SimConfig {
+                pings: 0,
+                ..SimConfig::default()
+            })
+            .is_err()
+        );
+        assert!(
+            simulate(&SimConfig {
+                depth_m: Some(-3.0),
+                ..SimConfig::default()
+            })
+            .is_err()
+        );
     }
 }

@@ -21,8 +21,8 @@ mod table;
 pub use angle::{degrees_for_file, representable_radians};
 
 use crate::{
-    AttitudeSample, AttitudeSeries, Beam, Installation, Navigation, NavigationSample, Ping, SoundSpeedProfile, Survey,
-    SurveyError, SurveyReader, TruthDocument,
+    AttitudeSample, AttitudeSeries, Beam, Installation, Navigation, NavigationSample, Ping,
+    SoundSpeedProfile, Survey, SurveyError, SurveyReader, TruthDocument,
 };
 use glam::DVec3;
 use json::Json;
@@ -83,7 +83,11 @@ pub fn read_survey_dir(dir: &Path) -> Result<Survey, SurveyError> {
     let navigation = read_navigation(&dir.join(NAVIGATION_FILE))?;
     let pings = read_beams(&dir.join(BEAMS_FILE), &attitude, &navigation)?;
     let svp_path = dir.join(SVP_FILE);
-    let svp = if svp_path.exists() { Some(read_svp(&svp_path)?) } else { None };
+    let svp = if svp_path.exists() {
+        Some(read_svp(&svp_path)?)
+    } else {
+        None
+    };
     Survey::new(installation, attitude, navigation, pings, svp)
 }
 
@@ -97,11 +101,17 @@ fn read_text(path: &Path, what: &'static str) -> Result<String, SurveyError> {
         _ => SurveyError::io(path, e),
     })?;
     String::from_utf8(bytes).map_err(|e| {
-        let valid = e.as_bytes().get(..e.utf8_error().valid_up_to()).unwrap_or_default();
+        let valid = e
+            .as_bytes()
+            .get(..e.utf8_error().valid_up_to())
+            .unwrap_or_default();
         let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
         SurveyError::io(
             path,
-            std::io::Error::new(std::io::ErrorKind::InvalidData, format!("line {line}: not valid UTF-8")),
+            std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("line {line}: not valid UTF-8"),
+            ),
         )
     })
 }
@@ -114,37 +124,62 @@ fn bad_document(path: &Path, message: impl Into<String>) -> SurveyError {
 }
 
 fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
-    let text = read_text(path, "installation: lever arms, mounts, waterline, sound speed")?;
+    let text = read_text(
+        path,
+        "installation: lever arms, mounts, waterline, sound speed",
+    )?;
     let doc = json::parse(&text).map_err(|m| bad_document(path, m))?;
     if !matches!(doc, Json::Object(_)) {
-        return Err(bad_document(path, format!("expected a JSON object, found {}", doc.kind())));
+        return Err(bad_document(
+            path,
+            format!("expected a JSON object, found {}", doc.kind()),
+        ));
     }
     match doc.get("format") {
         Some(Json::String(format)) if format == INTERCHANGE_FORMAT => {}
         Some(Json::String(other)) => {
             return Err(bad_document(
                 path,
-                format!("key `format`: unknown format version `{other}` (expected `{INTERCHANGE_FORMAT}`)"),
+                format!(
+                    "key `format`: unknown format version `{other}` (expected `{INTERCHANGE_FORMAT}`)"
+                ),
             ));
         }
         Some(other) => {
             return Err(bad_document(
                 path,
-                format!("key `format`: expected the string `{INTERCHANGE_FORMAT}`, found {}", other.kind()),
+                format!(
+                    "key `format`: expected the string `{INTERCHANGE_FORMAT}`, found {}",
+                    other.kind()
+                ),
             ));
         }
-        None => return Err(bad_document(path, format!("missing key `format` (expected `{INTERCHANGE_FORMAT}`)"))),
+        None => {
+            return Err(bad_document(
+                path,
+                format!("missing key `format` (expected `{INTERCHANGE_FORMAT}`)"),
+            ));
+        }
     }
     let number = |key: &str, value: &Json| -> Result<f64, SurveyError> {
-        let v = value
-            .as_f64()
-            .ok_or_else(|| bad_document(path, format!("key `{key}`: expected a number, found {}", value.kind())))?;
+        let v = value.as_f64().ok_or_else(|| {
+            bad_document(
+                path,
+                format!("key `{key}`: expected a number, found {}", value.kind()),
+            )
+        })?;
         if !v.is_finite() {
-            return Err(bad_document(path, format!("key `{key}`: the number is not finite")));
+            return Err(bad_document(
+                path,
+                format!("key `{key}`: the number is not finite"),
+            ));
         }
         Ok(v)
     };
-    let get = |key: &str| doc.get(key).ok_or_else(|| bad_document(path, format!("missing key `{key}`")));
+    let get = |key: &str| {
+        doc.get(key)
+            .ok_or_else(|| bad_document(path, format!("missing key `{key}`")))
+    };
     let scalar = |key: &str| get(key).and_then(|v| number(key, v));
     let triple = |key: &str| -> Result<[f64; 3], SurveyError> {
         match get(key)? {
@@ -157,11 +192,16 @@ fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
             }
             other => Err(bad_document(
                 path,
-                format!("key `{key}`: expected an array of 3 numbers, found {}", other.kind()),
+                format!(
+                    "key `{key}`: expected an array of 3 numbers, found {}",
+                    other.kind()
+                ),
             )),
         }
     };
-    let mount = |key: &str| triple(key).map(|[r, p, h]| Mount::new(r.to_radians(), p.to_radians(), h.to_radians()));
+    let mount = |key: &str| {
+        triple(key).map(|[r, p, h]| Mount::new(r.to_radians(), p.to_radians(), h.to_radians()))
+    };
     let installation = Installation {
         lever_arm_tx_m: DVec3::from_array(triple("lever_arm_tx_m")?),
         lever_arm_rx_m: DVec3::from_array(triple("lever_arm_rx_m")?),
@@ -177,12 +217,19 @@ fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
             format!("key `sound_speed_ms`: {c} m/s is not a sound speed in water"),
         ));
     }
-    installation.validate().map_err(|e| bad_document(path, e.to_string()))?;
+    installation
+        .validate()
+        .map_err(|e| bad_document(path, e.to_string()))?;
     Ok(installation)
 }
 
 /// Checks that `time` increases on the previous row's `(time, line)`.
-fn check_increasing(record: &Record, column: &str, time: f64, previous: Option<(f64, usize)>) -> Result<(), SurveyError> {
+fn check_increasing(
+    record: &Record,
+    column: &str,
+    time: f64,
+    previous: Option<(f64, usize)>,
+) -> Result<(), SurveyError> {
     match previous {
         Some((before, line)) if time <= before => Err(record.error(
             column,
@@ -193,11 +240,17 @@ fn check_increasing(record: &Record, column: &str, time: f64, previous: Option<(
 }
 
 fn too_few_samples(path: &Path, found: usize) -> SurveyError {
-    SurveyError::Invalid(format!("{}: needs at least 2 data rows, found {found}", path.display()))
+    SurveyError::Invalid(format!(
+        "{}: needs at least 2 data rows, found {found}",
+        path.display()
+    ))
 }
 
 fn read_attitude(path: &Path) -> Result<AttitudeSeries, SurveyError> {
-    let text = read_text(path, "attitude: time_s,roll_deg,pitch_deg,heading_deg,heave_m")?;
+    let text = read_text(
+        path,
+        "attitude: time_s,roll_deg,pitch_deg,heading_deg,heave_m",
+    )?;
     let table = Table::parse(path, &text)?;
     let time = table.column("time_s")?;
     let roll = table.column("roll_deg")?;
@@ -224,7 +277,8 @@ fn read_attitude(path: &Path) -> Result<AttitudeSeries, SurveyError> {
     if samples.len() < 2 {
         return Err(too_few_samples(path, samples.len()));
     }
-    AttitudeSeries::new(samples).map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
+    AttitudeSeries::new(samples)
+        .map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
 }
 
 fn read_navigation(path: &Path) -> Result<Navigation, SurveyError> {
@@ -253,8 +307,15 @@ fn read_navigation(path: &Path) -> Result<Navigation, SurveyError> {
     Navigation::new(samples).map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
 }
 
-fn read_beams(path: &Path, attitude: &AttitudeSeries, navigation: &Navigation) -> Result<Vec<Ping>, SurveyError> {
-    let text = read_text(path, "beams: ping,beam,tx_time_s,twtt_s,tx_steer_deg,rx_steer_deg")?;
+fn read_beams(
+    path: &Path,
+    attitude: &AttitudeSeries,
+    navigation: &Navigation,
+) -> Result<Vec<Ping>, SurveyError> {
+    let text = read_text(
+        path,
+        "beams: ping,beam,tx_time_s,twtt_s,tx_steer_deg,rx_steer_deg",
+    )?;
     let table = Table::parse(path, &text)?;
     let ping_col = table.column("ping")?;
     let beam_col = table.column("beam")?;
@@ -291,8 +352,12 @@ fn read_beams(path: &Path, attitude: &AttitudeSeries, navigation: &Navigation) -
                 None => 0,
             },
         };
-        if !(beam.twtt_s > 0.0) {
-            return Err(record.error(twtt.name(), format!("two-way travel time {} s is not positive", beam.twtt_s)));
+        if beam.twtt_s <= 0.0 {
+            // (Finite: `number` rejects NaN.)
+            return Err(record.error(
+                twtt.name(),
+                format!("two-way travel time {} s is not positive", beam.twtt_s),
+            ));
         }
         for (column, value) in [(tx_steer, beam.tx_steer_rad), (rx_steer, beam.rx_steer_rad)] {
             if value.abs() >= std::f64::consts::FRAC_PI_2 {
@@ -306,10 +371,16 @@ fn read_beams(path: &Path, attitude: &AttitudeSeries, navigation: &Navigation) -
         for (name, file, (start, end)) in spans {
             let span = format!("the {name} span {start}..{end} s ({file})");
             if t0 < start {
-                return Err(record.error(tx_time.name(), format!("transmit time {t0} s is before {span}")));
+                return Err(record.error(
+                    tx_time.name(),
+                    format!("transmit time {t0} s is before {span}"),
+                ));
             }
             if t0 > end {
-                return Err(record.error(tx_time.name(), format!("transmit time {t0} s is after {span}")));
+                return Err(record.error(
+                    tx_time.name(),
+                    format!("transmit time {t0} s is after {span}"),
+                ));
             }
             if t1 > end {
                 return Err(record.error(
@@ -320,7 +391,10 @@ fn read_beams(path: &Path, attitude: &AttitudeSeries, navigation: &Navigation) -
         }
         pings.entry(ping).or_default().push(beam);
     }
-    Ok(pings.into_iter().map(|(ping, beams)| Ping { ping, beams }).collect())
+    Ok(pings
+        .into_iter()
+        .map(|(ping, beams)| Ping { ping, beams })
+        .collect())
 }
 
 fn read_svp(path: &Path) -> Result<SoundSpeedProfile, SurveyError> {
@@ -347,7 +421,8 @@ fn read_svp(path: &Path) -> Result<SoundSpeedProfile, SurveyError> {
         depths.push(d);
         speeds.push(c);
     }
-    SoundSpeedProfile::new(depths, speeds).map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
+    SoundSpeedProfile::new(depths, speeds)
+        .map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
 }
 
 // ---------------------------------------------------------------------------
@@ -370,7 +445,11 @@ fn read_svp(path: &Path) -> Result<SoundSpeedProfile, SurveyError> {
 /// written (and absent after reading back); a survey without any beam is
 /// refused ([`SurveyError::Invalid`]) since the reader rejects an empty
 /// `beams.csv`.
-pub fn write_survey_dir(dir: &Path, survey: &Survey, truth: Option<&TruthDocument>) -> Result<(), SurveyError> {
+pub fn write_survey_dir(
+    dir: &Path,
+    survey: &Survey,
+    truth: Option<&TruthDocument>,
+) -> Result<(), SurveyError> {
     if survey.beam_count() == 0 {
         // beams.csv would have no data rows, which the reader rejects.
         return Err(SurveyError::Invalid(format!(
@@ -380,9 +459,15 @@ pub fn write_survey_dir(dir: &Path, survey: &Survey, truth: Option<&TruthDocumen
     }
     std::fs::create_dir_all(dir).map_err(|e| SurveyError::io(dir, e))?;
     let mut files: Vec<(&str, Vec<u8>)> = vec![
-        (INSTALLATION_FILE, installation_json(dir, survey.installation())?.into_bytes()),
+        (
+            INSTALLATION_FILE,
+            installation_json(dir, survey.installation())?.into_bytes(),
+        ),
         (ATTITUDE_FILE, attitude_csv(survey.attitude()).into_bytes()),
-        (NAVIGATION_FILE, navigation_csv(survey.navigation()).into_bytes()),
+        (
+            NAVIGATION_FILE,
+            navigation_csv(survey.navigation()).into_bytes(),
+        ),
         (BEAMS_FILE, beams_csv(survey.pings()).into_bytes()),
     ];
     if let Some(svp) = survey.svp() {
@@ -390,7 +475,8 @@ pub fn write_survey_dir(dir: &Path, survey: &Survey, truth: Option<&TruthDocumen
     }
     if let Some(truth) = truth {
         let path = dir.join(TRUTH_FILE);
-        let text = serde_json::to_string_pretty(truth).map_err(|e| bad_document(&path, e.to_string()))?;
+        let text =
+            serde_json::to_string_pretty(truth).map_err(|e| bad_document(&path, e.to_string()))?;
         files.push((TRUTH_FILE, text.into_bytes()));
     }
     // Phase 1: all temporaries (dropping the vector on an error removes them).
@@ -400,7 +486,10 @@ pub fn write_survey_dir(dir: &Path, survey: &Survey, truth: Option<&TruthDocumen
         .collect::<Result<Vec<_>, _>>()?;
     // Phase 2: the renames.
     commit_all(staged)?;
-    let stale = [(SVP_FILE, survey.svp().is_none()), (TRUTH_FILE, truth.is_none())];
+    let stale = [
+        (SVP_FILE, survey.svp().is_none()),
+        (TRUTH_FILE, truth.is_none()),
+    ];
     for (name, is_stale) in stale {
         let path = dir.join(name);
         if is_stale && path.is_file() {
@@ -441,7 +530,8 @@ fn installation_json(dir: &Path, installation: &Installation) -> Result<String, 
         sound_speed_ms: installation.sound_speed_ms,
     };
     // serde_json writes the shortest string that parses back to each f64.
-    let mut text = serde_json::to_string_pretty(&file).map_err(|e| bad_document(&dir.join(INSTALLATION_FILE), e.to_string()))?;
+    let mut text = serde_json::to_string_pretty(&file)
+        .map_err(|e| bad_document(&dir.join(INSTALLATION_FILE), e.to_string()))?;
     text.push('\n');
     Ok(text)
 }
@@ -529,14 +619,20 @@ impl Staged {
         if std::fs::symlink_metadata(target).is_ok_and(|m| m.is_dir()) {
             return Err(SurveyError::io(
                 target,
-                std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory, cannot replace it with a file"),
+                std::io::Error::new(
+                    std::io::ErrorKind::IsADirectory,
+                    "is a directory, cannot replace it with a file",
+                ),
             ));
         }
         let dir = match target.parent() {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "out".into());
         let count = TEMPORARY_COUNTER.fetch_add(1, Ordering::Relaxed);
         let temporary = dir.join(format!(".{name}.tmp-{}-{count}", std::process::id()));
         // `create_new`: never truncate (or later remove) a file this call did
@@ -560,7 +656,8 @@ impl Staged {
 
     /// Renames the temporary over the target.
     fn commit(mut self) -> Result<(), SurveyError> {
-        std::fs::rename(&self.temporary, &self.target).map_err(|e| SurveyError::io(&self.target, e))?;
+        std::fs::rename(&self.temporary, &self.target)
+            .map_err(|e| SurveyError::io(&self.target, e))?;
         self.committed = true;
         Ok(())
     }
@@ -613,7 +710,10 @@ mod tests {
         // Make the second rename fail: its temporary disappears.
         std::fs::remove_file(&b.temporary).expect("remove");
         let error = commit_all(vec![a, b, c]).expect_err("rename must fail");
-        assert!(matches!(error, SurveyError::Io { ref path, .. } if path.ends_with("b.txt")), "{error}");
+        assert!(
+            matches!(error, SurveyError::Io { ref path, .. } if path.ends_with("b.txt")),
+            "{error}"
+        );
         assert!(temporaries(dir.path()).is_empty());
         assert_eq!(std::fs::read(dir.path().join("a.txt")).expect("a"), b"a");
         assert!(!dir.path().join("c.txt").exists());

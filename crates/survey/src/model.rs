@@ -45,11 +45,21 @@ impl Installation {
         let all = [
             self.lever_arm_tx_m.to_array(),
             self.lever_arm_rx_m.to_array(),
-            [self.mount_tx.roll_rad, self.mount_tx.pitch_rad, self.mount_tx.heading_rad],
-            [self.mount_rx.roll_rad, self.mount_rx.pitch_rad, self.mount_rx.heading_rad],
+            [
+                self.mount_tx.roll_rad,
+                self.mount_tx.pitch_rad,
+                self.mount_tx.heading_rad,
+            ],
+            [
+                self.mount_rx.roll_rad,
+                self.mount_rx.pitch_rad,
+                self.mount_rx.heading_rad,
+            ],
         ];
         if all.iter().flatten().any(|v| !v.is_finite()) || !self.ref_below_waterline_m.is_finite() {
-            return Err(SurveyError::Invalid("installation holds a non-finite value".into()));
+            return Err(SurveyError::Invalid(
+                "installation holds a non-finite value".into(),
+            ));
         }
         if !(self.sound_speed_ms > 1000.0 && self.sound_speed_ms < 2000.0) {
             return Err(SurveyError::Invalid(format!(
@@ -90,10 +100,14 @@ impl Navigation {
         }
         for (i, s) in samples.iter().enumerate() {
             if !(s.time_s.is_finite() && s.north_m.is_finite() && s.east_m.is_finite()) {
-                return Err(SurveyError::Invalid(format!("navigation sample {i} is not finite")));
+                return Err(SurveyError::Invalid(format!(
+                    "navigation sample {i} is not finite"
+                )));
             }
             if i > 0 && s.time_s <= samples[i - 1].time_s {
-                return Err(SurveyError::Invalid(format!("navigation sample {i}: time does not increase")));
+                return Err(SurveyError::Invalid(format!(
+                    "navigation sample {i}: time does not increase"
+                )));
             }
         }
         Ok(Self { samples })
@@ -104,7 +118,10 @@ impl Navigation {
     }
     /// First and last time, s.
     pub fn span_s(&self) -> (f64, f64) {
-        (self.samples[0].time_s, self.samples[self.samples.len() - 1].time_s)
+        (
+            self.samples[0].time_s,
+            self.samples[self.samples.len() - 1].time_s,
+        )
     }
     /// (north, east) at `time_s`, or `None` outside the span.
     pub fn position_at(&self, time_s: f64) -> Option<(f64, f64)> {
@@ -116,7 +133,10 @@ impl Navigation {
         let i = upper.saturating_sub(1).min(self.samples.len() - 2);
         let (a, b) = (self.samples[i], self.samples[i + 1]);
         let w = (time_s - a.time_s) / (b.time_s - a.time_s);
-        Some((a.north_m + w * (b.north_m - a.north_m), a.east_m + w * (b.east_m - a.east_m)))
+        Some((
+            a.north_m + w * (b.north_m - a.north_m),
+            a.east_m + w * (b.east_m - a.east_m),
+        ))
     }
 }
 
@@ -187,20 +207,27 @@ impl Survey {
                 )));
             }
             for beam in &ping.beams {
-                let fields = [beam.tx_time_s, beam.twtt_s, beam.tx_steer_rad, beam.rx_steer_rad];
+                let fields = [
+                    beam.tx_time_s,
+                    beam.twtt_s,
+                    beam.tx_steer_rad,
+                    beam.rx_steer_rad,
+                ];
                 if fields.iter().any(|v| !v.is_finite()) {
                     return Err(SurveyError::Invalid(format!(
                         "ping {} beam {}: non-finite value",
                         ping.ping, beam.beam
                     )));
                 }
-                if !(beam.twtt_s > 0.0) {
+                if beam.twtt_s.is_nan() || beam.twtt_s <= 0.0 {
                     return Err(SurveyError::Invalid(format!(
                         "ping {} beam {}: two-way travel time {} s is not positive",
                         ping.ping, beam.beam, beam.twtt_s
                     )));
                 }
-                if beam.tx_steer_rad.abs() >= std::f64::consts::FRAC_PI_2 || beam.rx_steer_rad.abs() >= std::f64::consts::FRAC_PI_2 {
+                if beam.tx_steer_rad.abs() >= std::f64::consts::FRAC_PI_2
+                    || beam.rx_steer_rad.abs() >= std::f64::consts::FRAC_PI_2
+                {
                     return Err(SurveyError::Invalid(format!(
                         "ping {} beam {}: steering angle beyond ±90°",
                         ping.ping, beam.beam
@@ -264,7 +291,21 @@ impl Survey {
         }
     }
     /// Takes the survey apart.
-    pub fn into_parts(self) -> (Installation, AttitudeSeries, Navigation, Vec<Ping>, Option<SoundSpeedProfile>) {
-        (self.installation, self.attitude, self.navigation, self.pings, self.svp)
+    pub fn into_parts(
+        self,
+    ) -> (
+        Installation,
+        AttitudeSeries,
+        Navigation,
+        Vec<Ping>,
+        Option<SoundSpeedProfile>,
+    ) {
+        (
+            self.installation,
+            self.attitude,
+            self.navigation,
+            self.pings,
+            self.svp,
+        )
     }
 }

@@ -91,7 +91,11 @@ impl<'a> Parser<'a> {
     }
 
     fn expect_literal(&mut self, literal: &str) -> Result<(), String> {
-        if self.text.get(self.pos..).is_some_and(|rest| rest.starts_with(literal)) {
+        if self
+            .text
+            .get(self.pos..)
+            .is_some_and(|rest| rest.starts_with(literal))
+        {
             self.pos += literal.len();
             Ok(())
         } else {
@@ -219,11 +223,15 @@ impl<'a> Parser<'a> {
     }
 
     fn hex4(&mut self) -> Result<u32, String> {
-        let digits = self.text.get(self.pos..self.pos + 4).ok_or_else(|| self.error("truncated `\\u` escape"))?;
+        let digits = self
+            .text
+            .get(self.pos..self.pos + 4)
+            .ok_or_else(|| self.error("truncated `\\u` escape"))?;
         if !digits.bytes().all(|b| b.is_ascii_hexdigit()) {
             return Err(self.error("invalid `\\u` escape"));
         }
-        let value = u32::from_str_radix(digits, 16).map_err(|_| self.error("invalid `\\u` escape"))?;
+        let value =
+            u32::from_str_radix(digits, 16).map_err(|_| self.error("invalid `\\u` escape"))?;
         self.pos += 4;
         Ok(value)
     }
@@ -269,7 +277,10 @@ impl<'a> Parser<'a> {
                             } else {
                                 first
                             };
-                            out.push(char::from_u32(code).ok_or_else(|| self.error("invalid `\\u` escape"))?);
+                            out.push(
+                                char::from_u32(code)
+                                    .ok_or_else(|| self.error("invalid `\\u` escape"))?,
+                            );
                         }
                         _ => return Err(self.error("invalid escape in string")),
                     }
@@ -291,18 +302,41 @@ mod tests {
             .expect("valid");
         assert_eq!(
             doc.get("a"),
-            Some(&Json::Array(vec![Json::Number("1"), Json::Number("-2.5e-3"), Json::Number("0.1")]))
+            Some(&Json::Array(vec![
+                Json::Number("1"),
+                Json::Number("-2.5e-3"),
+                Json::Number("0.1")
+            ]))
         );
         assert_eq!(doc.get("b"), Some(&Json::String("x\"é😀".into())));
-        assert_eq!(doc.get("c").and_then(|c| c.get("e")), Some(&Json::Bool(true)));
+        assert_eq!(
+            doc.get("c").and_then(|c| c.get("e")),
+            Some(&Json::Bool(true))
+        );
         assert_eq!(Json::Number("-2.5e-3").as_f64(), Some(-2.5e-3));
     }
 
     #[test]
     fn rejects_bad_documents_with_a_line() {
         for bad in [
-            "", "{", "{\"a\":}", "{\"a\" 1}", "[1,]", "{\"a\":1,}", "01", "1.", "-", "1e", "\"abc", "\"\\x\"", "\"\\ud800\"",
-            "{\"a\":1,\"a\":2}", "nul", "{} x", "\"\\u12\"", "\"\\u+123\"",
+            "",
+            "{",
+            "{\"a\":}",
+            "{\"a\" 1}",
+            "[1,]",
+            "{\"a\":1,}",
+            "01",
+            "1.",
+            "-",
+            "1e",
+            "\"abc",
+            "\"\\x\"",
+            "\"\\ud800\"",
+            "{\"a\":1,\"a\":2}",
+            "nul",
+            "{} x",
+            "\"\\u12\"",
+            "\"\\u+123\"",
         ] {
             let error = parse(bad).expect_err(bad);
             assert!(error.starts_with("line "), "{bad}: {error}");

@@ -51,7 +51,11 @@ impl<'a> Table<'a> {
     /// [`SurveyError::EmptyTable`] when there is not even a header.
     pub(crate) fn parse(path: &'a Path, text: &'a str) -> Result<Self, SurveyError> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l)).filter(|(_, l)| !is_ignored(l));
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l))
+            .filter(|(_, l)| !is_ignored(l));
         let Some((header_line, header)) = lines.next() else {
             return Err(SurveyError::EmptyTable { path: path.into() });
         };
@@ -65,16 +69,25 @@ impl<'a> Table<'a> {
 
     /// The required column `name`.
     pub(crate) fn column(&self, name: &'static str) -> Result<Column, SurveyError> {
-        self.optional_column(name)?.ok_or_else(|| SurveyError::MissingColumn {
-            path: self.path.into(),
-            line: self.header_line,
-            column: name,
-        })
+        self.optional_column(name)?
+            .ok_or_else(|| SurveyError::MissingColumn {
+                path: self.path.into(),
+                line: self.header_line,
+                column: name,
+            })
     }
 
     /// The optional column `name`; a column named twice is an error.
-    pub(crate) fn optional_column(&self, name: &'static str) -> Result<Option<Column>, SurveyError> {
-        let mut found = self.header.iter().enumerate().filter(|(_, h)| **h == name).map(|(i, _)| i);
+    pub(crate) fn optional_column(
+        &self,
+        name: &'static str,
+    ) -> Result<Option<Column>, SurveyError> {
+        let mut found = self
+            .header
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| **h == name)
+            .map(|(i, _)| i);
         match (found.next(), found.next()) {
             (Some(index), None) => Ok(Some(Column { index, name })),
             (None, _) => Ok(None),
@@ -90,7 +103,9 @@ impl<'a> Table<'a> {
     /// [`SurveyError::EmptyTable`] when there are no data rows.
     pub(crate) fn require_rows(&self) -> Result<(), SurveyError> {
         if self.rows.is_empty() {
-            return Err(SurveyError::EmptyTable { path: self.path.into() });
+            return Err(SurveyError::EmptyTable {
+                path: self.path.into(),
+            });
         }
         Ok(())
     }
@@ -169,13 +184,21 @@ impl Record<'_> {
             Err(_) => text
                 .parse::<f64>()
                 .ok()
-                .filter(|v| v.is_finite() && v.fract() == 0.0 && *v >= 0.0 && *v < 18_446_744_073_709_551_616.0)
+                .filter(|v| {
+                    v.is_finite()
+                        && v.fract() == 0.0
+                        && *v >= 0.0
+                        && *v < 18_446_744_073_709_551_616.0
+                })
                 // In range and integral: the conversion is exact.
                 .map(|v| v as u64),
         };
-        value
-            .and_then(|v| T::try_from(v).ok())
-            .ok_or_else(|| self.error(column.name, format!("`{text}` is not a non-negative integer in range")))
+        value.and_then(|v| T::try_from(v).ok()).ok_or_else(|| {
+            self.error(
+                column.name,
+                format!("`{text}` is not a non-negative integer in range"),
+            )
+        })
     }
 }
 
@@ -196,7 +219,10 @@ mod tests {
         assert_eq!(records[0].number(a).expect("number"), 1.0);
         assert_eq!(records[1].integer::<u16>(c).expect("integer"), 6);
         assert!(table.optional_column("z").expect("ok").is_none());
-        assert!(matches!(table.column("z"), Err(SurveyError::MissingColumn { line: 3, .. })));
+        assert!(matches!(
+            table.column("z"),
+            Err(SurveyError::MissingColumn { line: 3, .. })
+        ));
     }
 
     #[test]
@@ -206,14 +232,23 @@ mod tests {
         let (a, b) = (table.column("a").expect("a"), table.column("b").expect("b"));
         let records: Vec<_> = table.records().collect();
         let first = records[0].as_ref().expect("row");
-        assert!(matches!(first.number(b), Err(SurveyError::BadField { line: 2, .. })));
+        assert!(matches!(
+            first.number(b),
+            Err(SurveyError::BadField { line: 2, .. })
+        ));
         let second = records[1].as_ref().expect("row");
         assert!(second.number(a).is_err());
         let third = records[2].as_ref().expect("row");
         assert!(third.integer::<u32>(a).is_err());
         assert!(third.integer::<u32>(b).is_err());
-        assert!(matches!(&records[3], Err(SurveyError::BadField { line: 5, .. })));
-        assert!(matches!(Table::parse(path, "# only\n\n"), Err(SurveyError::EmptyTable { .. })));
+        assert!(matches!(
+            &records[3],
+            Err(SurveyError::BadField { line: 5, .. })
+        ));
+        assert!(matches!(
+            Table::parse(path, "# only\n\n"),
+            Err(SurveyError::EmptyTable { .. })
+        ));
         let dup = Table::parse(path, "a,a\n1,2\n").expect("table");
         assert!(dup.column("a").is_err());
     }
