@@ -1,1 +1,51 @@
-fn main() {}
+//! `cargo xtask`: project automation (see the library's modules).
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "xtask", about = "wobble project automation")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Regenerate fixtures/ deterministically (or check them with --check).
+    Simulate {
+        /// Fail if the committed fixtures differ from what the generator makes now.
+        #[arg(long)]
+        check: bool,
+    },
+    /// Run the paper's experiments and write docs/results.md.
+    PaperTables {
+        /// Seeds per repeated case.
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// Pings per simulated line.
+        #[arg(long, default_value_t = 400)]
+        pings: usize,
+    },
+}
+
+fn main() -> Result<()> {
+    let root = xtask::workspace_root();
+    match Cli::parse().command {
+        Command::Simulate { check: true } => {
+            xtask::fixtures::check(&root.join("fixtures"))?;
+            println!("fixtures are up to date");
+        }
+        Command::Simulate { check: false } => {
+            let bytes = xtask::fixtures::write(&root.join("fixtures"))?;
+            println!("wrote fixtures/ ({:.1} MB)", bytes as f64 / 1e6);
+        }
+        Command::PaperTables { seeds, pings } => {
+            let text = xtask::paper::run(seeds, pings)?;
+            let path = root.join("docs/results.md");
+            std::fs::write(&path, text)?;
+            println!("wrote {}", path.display());
+        }
+    }
+    Ok(())
+}

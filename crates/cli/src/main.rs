@@ -1,1 +1,46 @@
-fn main() {}
+//! `wobble`: calibrate multibeam wobble errors (roll scale, latency, yaw
+//! misalignment, lever arms) from the flatness of the seabed.
+//!
+//! The command-line face of the workspace: argument parsing, progress bars,
+//! human output. May use every wobble crate; holds no algorithms of its own.
+
+mod commands;
+mod input;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+/// Automatic calibration of motion-sensor integration errors ("wobble") in
+/// multibeam bathymetry.
+#[derive(Parser, Debug)]
+#[command(name = "wobble", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Simulate the paper's combined case, calibrate it and print the truth beside the estimate.
+    Demo(commands::DemoArgs),
+    /// Simulate a survey line with known wobble errors into an interchange directory.
+    Simulate(commands::SimulateArgs),
+    /// Estimate the wobble parameters of a survey line.
+    Calibrate(commands::CalibrateArgs),
+    /// Apply a calibration: write corrected soundings.
+    Apply(commands::ApplyArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result: Result<()> = match cli.command {
+        Command::Demo(a) => commands::demo(a),
+        Command::Simulate(a) => commands::simulate(a),
+        Command::Calibrate(a) => commands::calibrate(a),
+        Command::Apply(a) => commands::apply(a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

@@ -1,0 +1,373 @@
+//! The subcommands.
+
+use crate::input::read_survey;
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+use wobble_calibrate::{
+    Calibration, CalibrationConfig, GlobalMethod, Parameter, ParameterSet, ProgressEvent, apply_calibration, calibrate as run_calibration,
+};
+use wobble_fitness::{SelectionConfig, SurfaceKind};
+use wobble_motion::ErrorParameters;
+use wobble_sim::{SimConfig, SonarKind, simulate as run_simulation};
+use wobble_survey::{CalibrationDocument, interchange};
+
+/// Sonar kinds on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum SonarArg {
+    /// EM2040-like: 256 beams over ±65°, 3 sectors, 8 Hz, ~20 m.
+    Em2040,
+    /// EM1002-like: 111 beams, 1 Hz, ~180 m.
+    Em1002,
+}
+
+/// Arguments of `wobble simulate`.
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// Output interchange directory (created; existing survey files are replaced).
+    pub outdir: PathBuf,
+    /// Random seed (same seed, same survey).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Injected latency, milliseconds (attitude late by this much).
+    #[arg(long, default_value_t = 10.0)]
+    pub latency_ms: f64,
+    /// Injected roll scale (recorded roll = scale × true roll).
+    #[arg(long, default_value_t = 1.02)]
+    pub roll_scale: f64,
+    /// Injected yaw misalignment of the motion sensor, degrees.
+    #[arg(long, default_value_t = 2.0)]
+    pub yaw_deg: f64,
+    /// Injected lever-arm error along x (forward), metres.
+    #[arg(long, default_value_t = 0.5)]
+    pub lever_dx: f64,
+    /// Injected lever-arm error along y (starboard), metres.
+    #[arg(long, default_value_t = 0.5)]
+    pub lever_dy: f64,
+    /// Number of pings.
+    #[arg(long, default_value_t = 400)]
+    pub pings: usize,
+    /// Beams per ping (default: 256 for em2040, 111 for em1002).
+    #[arg(long)]
+    pub beams: Option<usize>,
+    /// Nominal depth, metres (default: 20 for em2040, 180 for em1002).
+    #[arg(long)]
+    pub depth_m: Option<f64>,
+    /// Seabed slope, degrees.
+    #[arg(long, default_value_t = 0.0)]
+    pub slope_deg: f64,
+    /// Random seabed roughness amplitude, metres.
+    #[arg(long, default_value_t = 0.0)]
+    pub roughness_m: f64,
+    /// Sonar to imitate.
+    #[arg(long, value_enum, default_value_t = SonarArg::Em2040)]
+    pub sonar: SonarArg,
+    /// Trace rays through a sound-speed profile (writes svp.csv).
+    #[arg(long)]
+    pub svp: bool,
+    /// Depth noise, 1σ, as a fraction of depth.
+    #[arg(long, default_value_t = 0.0003)]
+    pub noise_fraction: f64,
+}
+
+impl SimulateArgs {
+    fn config(&self) -> SimConfig {
+        SimConfig {
+            seed: self.seed,
+            sonar: match self.sonar {
+                SonarArg::Em2040 => SonarKind::Em2040,
+                SonarArg::Em1002 => SonarKind::Em1002,
+            },
+            pings: self.pings,
+            beams: self.beams,
+            depth_m: self.depth_m,
+            slope_deg: self.slope_deg,
+            roughness_m: self.roughness_m,
+            svp: self.svp,
+            depth_noise_fraction: self.noise_fraction,
+            errors: ErrorParameters {
+                latency_s: self.latency_ms * 1e-3,
+                roll_scale: self.roll_scale,
+                yaw_misalignment_rad: self.yaw_deg.to_radians(),
+                lever_arm_error_x_m: self.lever_dx,
+                lever_arm_error_y_m: self.lever_dy,
+            },
+            ..SimConfig::default()
+        }
+    }
+}
+
+/// `wobble simulate`.
+pub fn simulate(args: SimulateArgs) -> Result<()> {
+    let sim = run_simulation(&args.config()).context("simulating")?;
+    interchange::write_survey_dir(&args.outdir, &sim.survey, Some(&sim.truth))
+        .with_context(|| format!("writing {}", args.outdir.display()))?;
+    println!(
+        "wrote {} ({} pings, {} soundings, truth.json with the injected errors)",
+        args.outdir.display(),
+        sim.survey.pings().len(),
+        sim.survey.beam_count()
+    );
+    Ok(())
+}
+
+/// Surfaces on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum SurfaceArg {
+    /// A least-squares plane (the paper).
+    Plane,
+    /// A bi-quadratic surface (paper §5.3).
+    Quadric,
+}
+
+/// Arguments of `wobble calibrate`.
+#[derive(Args, Debug)]
+pub struct CalibrateArgs {
+    /// Input: an interchange directory or a .wbs survey.
+    pub input: PathBuf,
+    /// Where to write calibration.json.
+    #[arg(long, default_value = "calibration.json")]
+    pub out: PathBuf,
+    /// Global search: de (differential evolution), ga (the paper's GA), none (least squares only).
+    #[arg(long, default_value = "de")]
+    pub method: GlobalMethod,
+    /// Seed of the global search.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Parameters to solve, comma-separated: latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y.
+    #[arg(long, default_value = "latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y")]
+    pub solve: ParameterSet,
+    /// Pings to use, as A:B (positions, B exclusive).
+    #[arg(long, value_parser = parse_range)]
+    pub pings: Option<(usize, usize)>,
+    /// Surface fitted to the soundings.
+    #[arg(long, value_enum, default_value_t = SurfaceArg::Plane)]
+    pub surface: SurfaceArg,
+    /// Keep only areas whose fitted curvature is below the threshold (paper §5.1).
+    #[arg(long)]
+    pub flat_area: bool,
+    /// Keep equal numbers of port and starboard beams per ping (the paper's symmetric soundings).
+    #[arg(long)]
+    pub symmetric: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn parse_range(s: &str) -> Result<(usize, usize), String> {
+    let (a, b) = s.split_once(':').ok_or_else(|| format!("`{s}`: expected A:B"))?;
+    let a: usize = a.trim().parse().map_err(|_| format!("`{a}` is not a ping position"))?;
+    let b: usize = b.trim().parse().map_err(|_| format!("`{b}` is not a ping position"))?;
+    if b <= a {
+        return Err(format!("`{s}`: B must be greater than A"));
+    }
+    Ok((a, b))
+}
+
+fn progress_bar(quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(0);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len} ({elapsed})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+fn run_with_progress(survey: &wobble_survey::Survey, config: &CalibrationConfig, quiet: bool) -> Result<Calibration> {
+    let bar = progress_bar(quiet);
+    let mut sink = |e: ProgressEvent| match e {
+        ProgressEvent::Global { generation, of, best_rms_m } => {
+            bar.set_length(of as u64);
+            bar.set_position(generation as u64);
+            bar.set_message(format!("global search, best RMS {:.4} m", best_rms_m));
+        }
+        ProgressEvent::Refine { iteration, rms_m } => {
+            bar.set_message(format!("refining (iteration {iteration}), RMS {rms_m:.5} m"));
+        }
+    };
+    let result = run_calibration(survey, config, &mut sink);
+    bar.finish_and_clear();
+    Ok(result?)
+}
+
+fn print_summary(cal: &Calibration, truth: Option<&ErrorParameters>, seconds: f64) {
+    let values = cal.parameters.to_array();
+    let truth_values = truth.map(|t| t.to_array());
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(
+        out,
+        "{:<18} {:>14} {:>12} {:>5}{}",
+        "parameter",
+        "estimate",
+        "± 1σ",
+        "unit",
+        if truth.is_some() { "           truth" } else { "" }
+    );
+    for p in Parameter::ALL {
+        let est = p.to_display(values[p.index()]);
+        let sigma = cal.sigma[p.index()].map(|s| format!("{:.6}", p.to_display(s))).unwrap_or_else(|| {
+            if cal.solved.contains(p) { "n/a".into() } else { "fixed".into() }
+        });
+        let t = truth_values.map(|t| format!("{:>16.6}", p.to_display(t[p.index()]))).unwrap_or_default();
+        let _ = writeln!(out, "{:<18} {:>14.6} {:>12} {:>5}{}", p.cli_name(), est, sigma, p.display_unit(), t);
+    }
+    let _ = writeln!(
+        out,
+        "RMS about the surface: {:.4} m before, {:.4} m after ({} soundings, {} evaluations, {:.2} s)",
+        cal.rms_before_m, cal.rms_after_m, cal.soundings_used, cal.evaluations, seconds
+    );
+    for w in &cal.warnings {
+        let _ = writeln!(out, "warning: {w}");
+    }
+}
+
+/// `wobble calibrate`.
+pub fn calibrate(args: CalibrateArgs) -> Result<()> {
+    let start = Instant::now();
+    let survey = read_survey(&args.input)?;
+    let config = CalibrationConfig {
+        solve: args.solve,
+        method: args.method,
+        seed: args.seed,
+        surface: match args.surface {
+            SurfaceArg::Plane => SurfaceKind::Plane,
+            SurfaceArg::Quadric => SurfaceKind::Quadric,
+        },
+        selection: SelectionConfig {
+            ping_range: args.pings,
+            symmetric: args.symmetric,
+            flat_area: args.flat_area.then(Default::default),
+            ..SelectionConfig::default()
+        },
+        ..CalibrationConfig::default()
+    };
+    let cal = run_with_progress(&survey, &config, args.quiet)
+        .with_context(|| format!("calibrating {}", args.input.display()))?;
+    cal.to_document()
+        .write(&args.out)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    print_summary(&cal, None, start.elapsed().as_secs_f64());
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// Output formats of `wobble apply`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum SoundingFormat {
+    /// CSV with header: ping,beam,north_m,east_m,depth_m.
+    Csv,
+    /// ASCII XYZ: east north depth, space separated (GIS x = east, y = north).
+    Xyz,
+}
+
+/// Arguments of `wobble apply`.
+#[derive(Args, Debug)]
+pub struct ApplyArgs {
+    /// Input: an interchange directory or a .wbs survey.
+    pub input: PathBuf,
+    /// calibration.json to apply.
+    #[arg(long)]
+    pub calibration: PathBuf,
+    /// Output file of corrected soundings.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = SoundingFormat::Csv)]
+    pub format: SoundingFormat,
+}
+
+/// `wobble apply`.
+pub fn apply(args: ApplyArgs) -> Result<()> {
+    let survey = read_survey(&args.input)?;
+    let doc = CalibrationDocument::read(&args.calibration)?;
+    let params = ErrorParameters::from(doc.parameters);
+    let (soundings, skipped) = apply_calibration(&survey, &params);
+    if soundings.is_empty() {
+        bail!("no sounding could be corrected");
+    }
+    let mut text = String::with_capacity(soundings.len() * 48);
+    match args.format {
+        SoundingFormat::Csv => {
+            text.push_str("ping,beam,north_m,east_m,depth_m\n");
+            for s in &soundings {
+                text.push_str(&format!("{},{},{:.4},{:.4},{:.4}\n", s.ping, s.beam, s.north_m, s.east_m, s.depth_m));
+            }
+        }
+        SoundingFormat::Xyz => {
+            for s in &soundings {
+                text.push_str(&format!("{:.4} {:.4} {:.4}\n", s.east_m, s.north_m, s.depth_m));
+            }
+        }
+    }
+    interchange::write_atomically(&args.out, text.as_bytes()).with_context(|| format!("writing {}", args.out.display()))?;
+    println!("wrote {} corrected soundings to {}", soundings.len(), args.out.display());
+    if skipped > 0 {
+        eprintln!("warning: {skipped} soundings could not be corrected (outside the attitude record or no geometric solution)");
+    }
+    Ok(())
+}
+
+/// Arguments of `wobble demo`.
+#[derive(Args, Debug)]
+pub struct DemoArgs {
+    /// Seed of the simulation and the search.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Pings to simulate.
+    #[arg(long, default_value_t = 400)]
+    pub pings: usize,
+    /// Keep the simulated survey here instead of a temporary directory.
+    #[arg(long)]
+    pub keep: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `wobble demo`: the paper's combined case (1.02, 10 ms, 2°, 0.5 m, 0.5 m).
+pub fn demo(args: DemoArgs) -> Result<()> {
+    let start = Instant::now();
+    let truth = ErrorParameters {
+        latency_s: 0.010,
+        roll_scale: 1.02,
+        yaw_misalignment_rad: 2f64.to_radians(),
+        lever_arm_error_x_m: 0.5,
+        lever_arm_error_y_m: 0.5,
+    };
+    let sim = run_simulation(&SimConfig {
+        seed: args.seed,
+        pings: args.pings,
+        errors: truth,
+        ..SimConfig::default()
+    })?;
+    let tmp;
+    let dir = match &args.keep {
+        Some(d) => d.clone(),
+        None => {
+            tmp = tempfile::tempdir().context("creating a temporary directory")?;
+            tmp.path().join("combined")
+        }
+    };
+    interchange::write_survey_dir(&dir, &sim.survey, Some(&sim.truth))?;
+    println!(
+        "simulated the paper's combined case: {} pings, {} soundings, EM2040-like at 20 m, in {}",
+        sim.survey.pings().len(),
+        sim.survey.beam_count(),
+        dir.display()
+    );
+    let survey = read_survey(&dir)?;
+    let config = CalibrationConfig {
+        seed: args.seed,
+        ..CalibrationConfig::default()
+    };
+    let cal = run_with_progress(&survey, &config, args.quiet)?;
+    print_summary(&cal, Some(&truth), start.elapsed().as_secs_f64());
+    Ok(())
+}
