@@ -42,24 +42,38 @@ pub fn fixtures() -> Vec<Fixture> {
         Fixture {
             name: "control",
             description: "error-free control",
-            config: SimConfig { seed: 101, ..base.clone() },
+            config: SimConfig {
+                seed: 101,
+                ..base.clone()
+            },
         },
         Fixture {
             name: "roll_scale",
             description: "roll scale 1.02",
-            config: SimConfig { seed: 102, errors: ErrorParameters { roll_scale: 1.02, ..e }, ..base.clone() },
+            config: SimConfig {
+                seed: 102,
+                errors: ErrorParameters { roll_scale: 1.02, ..e },
+                ..base.clone()
+            },
         },
         Fixture {
             name: "latency",
             description: "latency 15 ms",
-            config: SimConfig { seed: 103, errors: ErrorParameters { latency_s: 0.015, ..e }, ..base.clone() },
+            config: SimConfig {
+                seed: 103,
+                errors: ErrorParameters { latency_s: 0.015, ..e },
+                ..base.clone()
+            },
         },
         Fixture {
             name: "yaw",
             description: "yaw misalignment 2°",
             config: SimConfig {
                 seed: 104,
-                errors: ErrorParameters { yaw_misalignment_rad: 2f64.to_radians(), ..e },
+                errors: ErrorParameters {
+                    yaw_misalignment_rad: 2f64.to_radians(),
+                    ..e
+                },
                 ..base.clone()
             },
         },
@@ -68,14 +82,22 @@ pub fn fixtures() -> Vec<Fixture> {
             description: "lever-arm errors 1 m and 1 m",
             config: SimConfig {
                 seed: 105,
-                errors: ErrorParameters { lever_arm_error_x_m: 1.0, lever_arm_error_y_m: 1.0, ..e },
+                errors: ErrorParameters {
+                    lever_arm_error_x_m: 1.0,
+                    lever_arm_error_y_m: 1.0,
+                    ..e
+                },
                 ..base.clone()
             },
         },
         Fixture {
             name: "combined",
             description: "combined: 1.02, 10 ms, 2°, 0.5 m, 0.5 m",
-            config: SimConfig { seed: 106, errors: combined_errors(), ..base.clone() },
+            config: SimConfig {
+                seed: 106,
+                errors: combined_errors(),
+                ..base.clone()
+            },
         },
         Fixture {
             name: "sand_waves",
@@ -118,10 +140,16 @@ pub fn generate() -> Result<Vec<(String, Vec<u8>)>> {
         truth.extra.insert("description".into(), f.description.into());
         files.push((format!("{}.truth.json", f.name), serde_json::to_vec_pretty(&truth)?));
         if f.name == INTERCHANGE_FIXTURE {
-            let small = simulate(&SimConfig { pings: INTERCHANGE_PINGS, ..f.config.clone() })?;
+            let small = simulate(&SimConfig {
+                pings: INTERCHANGE_PINGS,
+                ..f.config.clone()
+            })?;
             let tmp = std::env::temp_dir().join(format!("wobble-fixture-{}", std::process::id()));
             interchange::write_survey_dir(&tmp, &small.survey, Some(&truth))?;
-            let mut names: Vec<_> = std::fs::read_dir(&tmp)?.filter_map(|e| e.ok()).map(|e| e.file_name()).collect();
+            let mut names: Vec<_> = std::fs::read_dir(&tmp)?
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name())
+                .collect();
             names.sort();
             for name in names {
                 let bytes = std::fs::read(tmp.join(&name))?;

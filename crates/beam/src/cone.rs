@@ -14,12 +14,7 @@ use glam::{DMat3, DVec3};
 /// `β = (s_r − g s_t)/(1 − g²)`; `|u| = 1` gives
 /// `γ² = (1 − α² − β² − 2αβg) / (1 − g²)` (since `|a × b|² = 1 − g²`). A
 /// negative `γ²` means the cones do not meet.
-pub fn single_apex_direction(
-    a_tx: DVec3,
-    a_rx: DVec3,
-    sin_tx: f64,
-    sin_rx: f64,
-) -> Result<DVec3, GeometryError> {
+pub fn single_apex_direction(a_tx: DVec3, a_rx: DVec3, sin_tx: f64, sin_rx: f64) -> Result<DVec3, GeometryError> {
     let g = a_tx.dot(a_rx);
     let one_minus_g2 = 1.0 - g * g;
     if !(one_minus_g2 > 1e-12) || !sin_tx.is_finite() || !sin_rx.is_finite() {

@@ -41,10 +41,7 @@ pub fn beam_incidence_eq7_10(tx_steer_rad: f64, rx_steer_rad: f64) -> Option<Bea
 /// `R_y(p) · R_x(r) · R_mount` (heading does not change the vertical), so
 /// that `depth = row · v_array`. This is what R11, R12, R13 of Eq 11 stand for.
 pub fn depth_row_matrix(roll_rad: f64, pitch_rad: f64, mount: &Mount) -> DVec3 {
-    let m = Attitude::new(roll_rad, pitch_rad, 0.0)
-        .r_level_from_vessel()
-        .m
-        * mount.r_vessel_from_array().m;
+    let m = Attitude::new(roll_rad, pitch_rad, 0.0).r_level_from_vessel().m * mount.r_vessel_from_array().m;
     m.row(2)
 }
 
@@ -74,14 +71,10 @@ mod tests {
     /// R11–R13 exactly as printed in Eq 11 (ΔR rx roll mount, ΔP tx pitch
     /// mount, ΔH tx heading mount).
     fn paper_r11_r13(r: f64, p: f64, dr: f64, dp: f64, dh: f64) -> DVec3 {
-        let r11 =
-            dp.cos() * p.cos() * (dh.sin() * r.sin() - dh.cos() * p.tan() - dp.tan() * r.cos());
+        let r11 = dp.cos() * p.cos() * (dh.sin() * r.sin() - dh.cos() * p.tan() - dp.tan() * r.cos());
         let r12 = dr.cos()
             * (dh.cos() * p.cos() * (r.sin() + dh.tan() * p.tan())
-                + dr.tan()
-                    * dp.sin()
-                    * p.cos()
-                    * (dh.sin() * r.sin() + r.cos() / dp.tan() - dh.cos() * p.tan()));
+                + dr.tan() * dp.sin() * p.cos() * (dh.sin() * r.sin() + r.cos() / dp.tan() - dh.cos() * p.tan()));
         let r13 = dr.cos()
             * (dp.sin() * p.cos() * (dh.sin() * r.sin() + r.cos() / dp.tan() - dh.cos() * p.tan())
                 - dr.tan() * dh.cos() * p.cos() * (dh.tan() * p.tan() + r.sin()));
@@ -130,8 +123,7 @@ mod tests {
         let printed = paper_r11_r13(0.05, 0.02, 0.01, 0.0, 0.0);
         assert!(
             !printed.is_finite()
-                || (printed - depth_row_matrix(0.05, 0.02, &Mount::new(0.01, 0.0, 0.0))).length()
-                    > 0.0
+                || (printed - depth_row_matrix(0.05, 0.02, &Mount::new(0.01, 0.0, 0.0))).length() > 0.0
         );
         assert!(depth_row_closed_form(0.05, 0.02, &Mount::new(0.01, 0.0, 0.0)).is_finite());
     }

@@ -30,9 +30,7 @@ mod position;
 mod raytrace;
 
 pub use cone::{bistatic_straight, single_apex_direction};
-pub use incidence::{
-    BeamIncidence, beam_incidence_eq7_10, depth_row_closed_form, depth_row_matrix,
-};
+pub use incidence::{BeamIncidence, beam_incidence_eq7_10, depth_row_closed_form, depth_row_matrix};
 pub use position::{ArrayPose, BeamObservation, RayModel, acoustic_centre_m, sounding_position};
 pub use raytrace::{RayEnd, SoundSpeedProfile, trace_constant_gradient, trace_straight};
 
@@ -44,9 +42,7 @@ use thiserror::Error;
 pub enum GeometryError {
     /// The tx and rx cones have no common direction (|steering| too large
     /// for the angle between the array axes).
-    #[error(
-        "tx cone (sin {sin_tx:.6}) and rx cone (sin {sin_rx:.6}) do not intersect (axes cosine {axes_cos:.6})"
-    )]
+    #[error("tx cone (sin {sin_tx:.6}) and rx cone (sin {sin_rx:.6}) do not intersect (axes cosine {axes_cos:.6})")]
     ConesDoNotIntersect {
         /// sin of the tx steering angle.
         sin_tx: f64,

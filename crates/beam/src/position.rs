@@ -56,8 +56,7 @@ pub fn acoustic_centre_m(
     r_level_from_vessel: &Rotation<Level, Vessel>,
     lever_arm_vessel_m: DVec3,
 ) -> DVec3 {
-    DVec3::new(north_m, east_m, ref_below_waterline_m - heave_m)
-        + r_level_from_vessel.apply(lever_arm_vessel_m)
+    DVec3::new(north_m, east_m, ref_below_waterline_m - heave_m) + r_level_from_vessel.apply(lever_arm_vessel_m)
 }
 
 /// The sounding position for one beam (interchange §4): exact bistatic
@@ -178,9 +177,7 @@ mod tests {
             &pose_tx,
             &pose_rx,
             &beam,
-            &RayModel::Straight {
-                sound_speed_ms: 1500.0,
-            },
+            &RayModel::Straight { sound_speed_ms: 1500.0 },
         )
         .expect("ok");
         let b = sounding_position(

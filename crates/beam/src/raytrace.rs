@@ -74,16 +74,9 @@ impl SoundSpeedProfile {
 /// A straight ray from depth `start_depth_m` with `cos_from_vertical` (the
 /// launch direction's vertical component) for `one_way_time_s` at
 /// `sound_speed_ms`.
-pub fn trace_straight(
-    start_depth_m: f64,
-    cos_from_vertical: f64,
-    one_way_time_s: f64,
-    sound_speed_ms: f64,
-) -> RayEnd {
+pub fn trace_straight(start_depth_m: f64, cos_from_vertical: f64, one_way_time_s: f64, sound_speed_ms: f64) -> RayEnd {
     let range = sound_speed_ms * one_way_time_s;
-    let sin = (1.0 - cos_from_vertical * cos_from_vertical)
-        .max(0.0)
-        .sqrt();
+    let sin = (1.0 - cos_from_vertical * cos_from_vertical).max(0.0).sqrt();
     RayEnd {
         horizontal_m: range * sin,
         depth_m: start_depth_m + range * cos_from_vertical,
@@ -106,10 +99,7 @@ pub fn trace_constant_gradient(
     snell_constant: f64,
     one_way_time_s: f64,
 ) -> Result<RayEnd, GeometryError> {
-    if !(start_depth_m.is_finite()
-        && snell_constant.is_finite()
-        && one_way_time_s.is_finite()
-        && one_way_time_s >= 0.0)
+    if !(start_depth_m.is_finite() && snell_constant.is_finite() && one_way_time_s.is_finite() && one_way_time_s >= 0.0)
     {
         return Err(GeometryError::InvalidInput("non-finite ray input"));
     }

@@ -24,14 +24,10 @@ pub struct CorrectedSounding {
 /// applied (interchange §3 inverted on the recorded data). Soundings whose
 /// geometry has no solution, or whose times lie too near the ends of the
 /// attitude record for the latency, are left out; their count is returned.
-pub fn apply_calibration(
-    survey: &Survey,
-    params: &ErrorParameters,
-) -> (Vec<CorrectedSounding>, usize) {
+pub fn apply_calibration(survey: &Survey, params: &ErrorParameters) -> (Vec<CorrectedSounding>, usize) {
     let (all, _) = select_soundings(survey, &SelectionConfig::default());
     let margin = params.latency_s.abs() + 1e-3;
-    let Ok(evaluator) = FitnessEvaluator::from_soundings(survey, &all, SurfaceKind::Plane, margin)
-    else {
+    let Ok(evaluator) = FitnessEvaluator::from_soundings(survey, &all, SurfaceKind::Plane, margin) else {
         return (Vec::new(), all.len());
     };
     let positions = evaluator.positions(params);

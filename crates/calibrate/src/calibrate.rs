@@ -9,12 +9,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 use wobble_evolve::{
-    DifferentialEvolution, GenerationReport, GeneticAlgorithm, Observer, Problem, SearchResult,
-    Strategy, Termination,
+    DifferentialEvolution, GenerationReport, GeneticAlgorithm, Observer, Problem, SearchResult, Strategy, Termination,
 };
-use wobble_fitness::{
-    FitnessError, FitnessEvaluator, SelectionConfig, SurfaceKind, select_soundings,
-};
+use wobble_fitness::{FitnessError, FitnessEvaluator, SelectionConfig, SurfaceKind, select_soundings};
 use wobble_motion::ErrorParameters;
 use wobble_survey::{CalibrationDocument, ParameterUncertainties, ParameterValues, Survey};
 
@@ -58,9 +55,7 @@ impl std::str::FromStr for GlobalMethod {
             "de" => Ok(Self::De),
             "ga" => Ok(Self::Ga),
             "none" | "local" => Ok(Self::None),
-            other => Err(format!(
-                "unknown method `{other}` (expected de, ga or none)"
-            )),
+            other => Err(format!("unknown method `{other}` (expected de, ga or none)")),
         }
     }
 }
@@ -307,9 +302,7 @@ pub fn calibrate(
         let refined = refine(&full, &set, &best, &config.bounds, |iteration, rms_m| {
             progress(ProgressEvent::Refine { iteration, rms_m })
         })
-        .ok_or_else(|| {
-            CalibrateError::Refinement("the geometry has no solution near the candidate".into())
-        })?;
+        .ok_or_else(|| CalibrateError::Refinement("the geometry has no solution near the candidate".into()))?;
         evaluations += refined.evaluations;
         best = refined.parameters;
         rms_after_m = full.rms_m(&best);
@@ -320,14 +313,7 @@ pub fn calibrate(
         }
         correlation = refined.correlation;
     }
-    let warnings = warnings(
-        &set,
-        &best,
-        &sigma,
-        correlation.as_deref(),
-        &config.bounds,
-        &motion,
-    );
+    let warnings = warnings(&set, &best, &sigma, correlation.as_deref(), &config.bounds, &motion);
     Ok(Calibration {
         parameters: best,
         solved: set,
@@ -389,11 +375,7 @@ fn warnings(
         }
     }
     if motion.roll_std_deg < 1.0 {
-        for p in [
-            Parameter::RollScale,
-            Parameter::LeverArmY,
-            Parameter::Latency,
-        ] {
+        for p in [Parameter::RollScale, Parameter::LeverArmY, Parameter::Latency] {
             if set.contains(p) {
                 out.push(format!(
                     "{} needs roll to be observable; roll standard deviation is only {:.2}°",
@@ -441,20 +423,11 @@ impl Calibration {
                 .into(),
         );
         if let Some(c) = &self.correlation {
-            extra.insert(
-                "correlation".into(),
-                serde_json::to_value(c).unwrap_or_default(),
-            );
+            extra.insert("correlation".into(), serde_json::to_value(c).unwrap_or_default());
         }
         extra.insert("warnings".into(), self.warnings.clone().into());
-        extra.insert(
-            "method".into(),
-            serde_json::to_value(self.method).unwrap_or_default(),
-        );
-        extra.insert(
-            "motion".into(),
-            serde_json::to_value(self.motion).unwrap_or_default(),
-        );
+        extra.insert("method".into(), serde_json::to_value(self.method).unwrap_or_default());
+        extra.insert("motion".into(), serde_json::to_value(self.motion).unwrap_or_default());
         CalibrationDocument {
             format: "wobble-calibration/1".into(),
             parameters: ParameterValues::from(self.parameters),

@@ -100,10 +100,7 @@ impl ParameterSet {
     }
     /// The members, in canonical order.
     pub fn members(&self) -> Vec<Parameter> {
-        Parameter::ALL
-            .into_iter()
-            .filter(|p| self.contains(*p))
-            .collect()
+        Parameter::ALL.into_iter().filter(|p| self.contains(*p)).collect()
     }
     /// Number of members.
     pub fn len(&self) -> usize {
@@ -164,13 +161,7 @@ impl Default for Bounds {
     fn default() -> Self {
         let yaw = 5f64.to_radians();
         Self {
-            ranges: [
-                (-0.05, 0.05),
-                (0.95, 1.05),
-                (-yaw, yaw),
-                (-3.0, 3.0),
-                (-3.0, 3.0),
-            ],
+            ranges: [(-0.05, 0.05), (0.95, 1.05), (-yaw, yaw), (-3.0, 3.0), (-3.0, 3.0)],
         }
     }
 }
@@ -193,10 +184,7 @@ mod tests {
     #[test]
     fn parse_and_expand() {
         let set: ParameterSet = "latency, lever_arm_y".parse().expect("parses");
-        assert_eq!(
-            set.members(),
-            vec![Parameter::Latency, Parameter::LeverArmY]
-        );
+        assert_eq!(set.members(), vec![Parameter::Latency, Parameter::LeverArmY]);
         let p = set.expand(&[0.01, 0.5], &ErrorParameters::NONE);
         assert_eq!(p.latency_s, 0.01);
         assert_eq!(p.lever_arm_error_y_m, 0.5);

@@ -64,13 +64,7 @@ fn normal_equations(columns: &[Vec<f64>], r: &[f64]) -> (Mat<f64>, Vec<f64>) {
 }
 
 /// Covariance `s²(JᵀJ)⁻¹` with `s² = Σr² / (N − k − surface terms)`.
-fn covariance(
-    jtj: &Mat<f64>,
-    sum_sq: f64,
-    n: usize,
-    k: usize,
-    surface_terms: usize,
-) -> Option<Mat<f64>> {
+fn covariance(jtj: &Mat<f64>, sum_sq: f64, n: usize, k: usize, surface_terms: usize) -> Option<Mat<f64>> {
     let dof = n.checked_sub(k + surface_terms)?.max(1) as f64;
     let s2 = sum_sq / dof;
     // Scale to unit diagonal before inverting, for conditioning.
@@ -80,9 +74,7 @@ fn covariance(
     }
     let scaled = Mat::<f64>::from_fn(k, k, |i, j| jtj[(i, j)] / (d[i] * d[j]));
     let inv = scaled.llt(Side::Lower).ok()?.inverse();
-    Some(Mat::<f64>::from_fn(k, k, |i, j| {
-        s2 * inv[(i, j)] / (d[i] * d[j])
-    }))
+    Some(Mat::<f64>::from_fn(k, k, |i, j| s2 * inv[(i, j)] / (d[i] * d[j])))
 }
 
 /// Refines `start` by Levenberg–Marquardt on the residuals of all the
@@ -133,8 +125,7 @@ pub fn refine(
             evaluations += 1;
             let cost_trial: f64 = r_trial.iter().map(|v| v * v).sum();
             if cost_trial <= cost {
-                let small =
-                    (0..k).all(|i| (trial[i] - x[i]).abs() < 1e-7 * members[i].typical_step());
+                let small = (0..k).all(|i| (trial[i] - x[i]).abs() < 1e-7 * members[i].typical_step());
                 let flat = (cost - cost_trial) <= 1e-13 * cost;
                 x = trial;
                 r = r_trial;

@@ -19,7 +19,10 @@ fn fixture(name: &str) -> (wobble_survey::Survey, ErrorParameters) {
 /// Returns (parameter errors [ms, -, deg, m, m], max |Δz| m, γ %).
 fn run(name: &str, selection: SelectionConfig) -> ([f64; 5], f64, f64) {
     let (survey, truth) = fixture(name);
-    let config = CalibrationConfig { selection, ..CalibrationConfig::default() };
+    let config = CalibrationConfig {
+        selection,
+        ..CalibrationConfig::default()
+    };
     let cal = calibrate(&survey, &config, &mut |_| {}).expect("calibrates");
     let e = cal.parameters.to_array();
     let t = truth.to_array();
@@ -91,7 +94,10 @@ fn sand_waves_with_and_without_flat_area_selection() {
     let plain = run("sand_waves", SelectionConfig::default());
     let flat = run(
         "sand_waves",
-        SelectionConfig { flat_area: Some(FlatAreaConfig::default()), ..SelectionConfig::default() },
+        SelectionConfig {
+            flat_area: Some(FlatAreaConfig::default()),
+            ..SelectionConfig::default()
+        },
     );
     println!("sand waves: without selection {plain:?}\nwith flat-area selection {flat:?}");
 }

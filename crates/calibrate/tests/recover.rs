@@ -25,8 +25,7 @@ fn recovers_the_combined_case() {
     })
     .expect("sim");
     let t = Instant::now();
-    let cal =
-        calibrate(&sim.survey, &CalibrationConfig::default(), &mut |_| {}).expect("calibrates");
+    let cal = calibrate(&sim.survey, &CalibrationConfig::default(), &mut |_| {}).expect("calibrates");
     let truth = combined();
     let p = cal.parameters;
     println!(
@@ -46,12 +45,7 @@ fn recovers_the_combined_case() {
     );
     assert!((p.latency_s - truth.latency_s).abs() < 0.3e-3);
     assert!((p.roll_scale - truth.roll_scale).abs() < 5e-4);
-    assert!(
-        (p.yaw_misalignment_rad - truth.yaw_misalignment_rad)
-            .abs()
-            .to_degrees()
-            < 0.05
-    );
+    assert!((p.yaw_misalignment_rad - truth.yaw_misalignment_rad).abs().to_degrees() < 0.05);
     assert!((p.lever_arm_error_x_m - truth.lever_arm_error_x_m).abs() < 0.01);
     assert!((p.lever_arm_error_y_m - truth.lever_arm_error_y_m).abs() < 0.01);
 }

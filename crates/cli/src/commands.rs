@@ -8,7 +8,8 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 use wobble_calibrate::{
-    Calibration, CalibrationConfig, GlobalMethod, Parameter, ParameterSet, ProgressEvent, apply_calibration, calibrate as run_calibration,
+    Calibration, CalibrationConfig, GlobalMethod, Parameter, ParameterSet, ProgressEvent, apply_calibration,
+    calibrate as run_calibration,
 };
 use wobble_fitness::{SelectionConfig, SurfaceKind};
 use wobble_motion::ErrorParameters;
@@ -183,7 +184,11 @@ fn progress_bar(quiet: bool) -> ProgressBar {
 fn run_with_progress(survey: &wobble_survey::Survey, config: &CalibrationConfig, quiet: bool) -> Result<Calibration> {
     let bar = progress_bar(quiet);
     let mut sink = |e: ProgressEvent| match e {
-        ProgressEvent::Global { generation, of, best_rms_m } => {
+        ProgressEvent::Global {
+            generation,
+            of,
+            best_rms_m,
+        } => {
             bar.set_length(of as u64);
             bar.set_position(generation as u64);
             bar.set_message(format!("global search, best RMS {:.4} m", best_rms_m));
@@ -212,11 +217,27 @@ fn print_summary(cal: &Calibration, truth: Option<&ErrorParameters>, seconds: f6
     );
     for p in Parameter::ALL {
         let est = p.to_display(values[p.index()]);
-        let sigma = cal.sigma[p.index()].map(|s| format!("{:.6}", p.to_display(s))).unwrap_or_else(|| {
-            if cal.solved.contains(p) { "n/a".into() } else { "fixed".into() }
-        });
-        let t = truth_values.map(|t| format!("{:>16.6}", p.to_display(t[p.index()]))).unwrap_or_default();
-        let _ = writeln!(out, "{:<18} {:>14.6} {:>12} {:>5}{}", p.cli_name(), est, sigma, p.display_unit(), t);
+        let sigma = cal.sigma[p.index()]
+            .map(|s| format!("{:.6}", p.to_display(s)))
+            .unwrap_or_else(|| {
+                if cal.solved.contains(p) {
+                    "n/a".into()
+                } else {
+                    "fixed".into()
+                }
+            });
+        let t = truth_values
+            .map(|t| format!("{:>16.6}", p.to_display(t[p.index()])))
+            .unwrap_or_default();
+        let _ = writeln!(
+            out,
+            "{:<18} {:>14.6} {:>12} {:>5}{}",
+            p.cli_name(),
+            est,
+            sigma,
+            p.display_unit(),
+            t
+        );
     }
     let _ = writeln!(
         out,
@@ -297,7 +318,10 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
         SoundingFormat::Csv => {
             text.push_str("ping,beam,north_m,east_m,depth_m\n");
             for s in &soundings {
-                text.push_str(&format!("{},{},{:.4},{:.4},{:.4}\n", s.ping, s.beam, s.north_m, s.east_m, s.depth_m));
+                text.push_str(&format!(
+                    "{},{},{:.4},{:.4},{:.4}\n",
+                    s.ping, s.beam, s.north_m, s.east_m, s.depth_m
+                ));
             }
         }
         SoundingFormat::Xyz => {
@@ -306,10 +330,17 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
             }
         }
     }
-    interchange::write_atomically(&args.out, text.as_bytes()).with_context(|| format!("writing {}", args.out.display()))?;
-    println!("wrote {} corrected soundings to {}", soundings.len(), args.out.display());
+    interchange::write_atomically(&args.out, text.as_bytes())
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    println!(
+        "wrote {} corrected soundings to {}",
+        soundings.len(),
+        args.out.display()
+    );
     if skipped > 0 {
-        eprintln!("warning: {skipped} soundings could not be corrected (outside the attitude record or no geometric solution)");
+        eprintln!(
+            "warning: {skipped} soundings could not be corrected (outside the attitude record or no geometric solution)"
+        );
     }
     Ok(())
 }

@@ -19,7 +19,10 @@ pub fn read_survey(path: &Path) -> Result<Survey> {
         return binary::read_survey(path).with_context(|| format!("reading binary survey {}", path.display()));
     }
     if path.is_dir() {
-        bail!("{}: a directory without beams.csv is not an interchange survey", path.display());
+        bail!(
+            "{}: a directory without beams.csv is not an interchange survey",
+            path.display()
+        );
     }
     bail!(
         "{}: unrecognised input (expected an interchange directory or a .wbs survey)",

@@ -14,8 +14,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use wobble_evolve::standard_functions::{Rastrigin, Rosenbrock, Sphere};
 use wobble_evolve::{
-    CmaEs, DeVariant, DifferentialEvolution, GeneticAlgorithm, NoObserver, Parallelism, Problem,
-    Strategy, Termination,
+    CmaEs, DeVariant, DifferentialEvolution, GeneticAlgorithm, NoObserver, Parallelism, Problem, Strategy, Termination,
 };
 
 fn measure<S: Strategy, P: Problem>(
@@ -54,10 +53,7 @@ fn measure<S: Strategy, P: Problem>(
 }
 
 fn main() {
-    let seeds: u64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(100);
+    let seeds: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(100);
     for (vname, variant) in [
         ("rand/1/bin", DeVariant::Rand1Bin),
         ("best/1/bin", DeVariant::Best1Bin),

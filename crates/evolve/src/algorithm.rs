@@ -3,8 +3,7 @@
 use rand::Rng;
 
 use crate::{
-    CmaEs, DifferentialEvolution, EvolveError, GeneticAlgorithm, Observer, Problem, SearchResult,
-    Strategy, Termination,
+    CmaEs, DifferentialEvolution, EvolveError, GeneticAlgorithm, Observer, Problem, SearchResult, Strategy, Termination,
 };
 
 /// Any of the crate's strategies, for configurations that pick one at run
@@ -82,26 +81,11 @@ mod tests {
         let de = DifferentialEvolution::default();
         let direct_ga = ga.minimize(&p, &mut ChaCha8Rng::seed_from_u64(1), &t, &mut NoObserver);
         let direct_de = de.minimize(&p, &mut ChaCha8Rng::seed_from_u64(1), &t, &mut NoObserver);
-        let via_ga = Algorithm::from(ga).minimize(
-            &p,
-            &mut ChaCha8Rng::seed_from_u64(1),
-            &t,
-            &mut NoObserver,
-        );
-        let via_de = Algorithm::from(de).minimize(
-            &p,
-            &mut ChaCha8Rng::seed_from_u64(1),
-            &t,
-            &mut NoObserver,
-        );
+        let via_ga = Algorithm::from(ga).minimize(&p, &mut ChaCha8Rng::seed_from_u64(1), &t, &mut NoObserver);
+        let via_de = Algorithm::from(de).minimize(&p, &mut ChaCha8Rng::seed_from_u64(1), &t, &mut NoObserver);
         let cma = CmaEs::default();
         let direct_cma = cma.minimize(&p, &mut ChaCha8Rng::seed_from_u64(1), &t, &mut NoObserver);
-        let via_cma = Algorithm::from(cma).minimize(
-            &p,
-            &mut ChaCha8Rng::seed_from_u64(1),
-            &t,
-            &mut NoObserver,
-        );
+        let via_cma = Algorithm::from(cma).minimize(&p, &mut ChaCha8Rng::seed_from_u64(1), &t, &mut NoObserver);
         assert_eq!(direct_cma, via_cma);
         assert_eq!(direct_ga, via_ga);
         assert_eq!(direct_de, via_de);

@@ -232,9 +232,7 @@ impl Distribution {
     }
 
     fn is_finite(&self) -> bool {
-        self.sigma.is_finite()
-            && self.mean.iter().all(|v| v.is_finite())
-            && self.cov.iter().all(|v| v.is_finite())
+        self.sigma.is_finite() && self.mean.iter().all(|v| v.is_finite()) && self.cov.iter().all(|v| v.is_finite())
     }
 }
 
@@ -253,9 +251,7 @@ impl Strategy for CmaEs {
     {
         validate_problem(problem)?;
         let bounds = problem.bounds();
-        let free: Vec<usize> = (0..bounds.len())
-            .filter(|&j| bounds[j].1 > bounds[j].0)
-            .collect();
+        let free: Vec<usize> = (0..bounds.len()).filter(|&j| bounds[j].1 > bounds[j].0).collect();
         let n = free.len();
         self.validate(n)?;
         termination.validate()?;
@@ -281,12 +277,7 @@ impl Strategy for CmaEs {
             for _ in 0..lambda {
                 let z: Vec<f64> = (0..n).map(|_| normal(rng)).collect();
                 let y = dist.transform(&z, &dist.scales);
-                let g: Vec<f64> = dist
-                    .mean
-                    .iter()
-                    .zip(&y)
-                    .map(|(m, y)| m + dist.sigma * y)
-                    .collect();
+                let g: Vec<f64> = dist.mean.iter().zip(&y).map(|(m, y)| m + dist.sigma * y).collect();
                 phenotypes.push(to_phenotype(&g));
                 steps.push(y);
             }
@@ -331,8 +322,7 @@ fn update(dist: &mut Distribution, k: &Constants, steps: &[Vec<f64>], order: &[u
     }
     let ps_norm = dist.p_sigma.iter().map(|v| v * v).sum::<f64>().sqrt();
     let correction = (1.0 - (1.0 - k.c_sigma).powf(2.0 * (g as f64 + 1.0))).sqrt();
-    let h_sigma =
-        ps_norm / correction.max(f64::MIN_POSITIVE) < (1.4 + 2.0 / (n as f64 + 1.0)) * k.chi_n;
+    let h_sigma = ps_norm / correction.max(f64::MIN_POSITIVE) < (1.4 + 2.0 / (n as f64 + 1.0)) * k.chi_n;
     let h = if h_sigma { 1.0 } else { 0.0 };
     let a_c = (k.c_c * (2.0 - k.c_c) * k.mu_eff).sqrt();
     for (p, y) in dist.p_c.iter_mut().zip(&y_w) {
@@ -343,14 +333,9 @@ fn update(dist: &mut Distribution, k: &Constants, steps: &[Vec<f64>], order: &[u
     let keep = 1.0 - k.c_1 - k.c_mu;
     for i in 0..n {
         for j in i..n {
-            let rank_mu: f64 = selected
-                .iter()
-                .zip(&k.weights)
-                .map(|(y, w)| w * y[i] * y[j])
-                .sum();
+            let rank_mu: f64 = selected.iter().zip(&k.weights).map(|(y, w)| w * y[i] * y[j]).sum();
             let old = dist.cov[i * n + j];
-            let new =
-                keep * old + k.c_1 * (dist.p_c[i] * dist.p_c[j] + delta * old) + k.c_mu * rank_mu;
+            let new = keep * old + k.c_1 * (dist.p_c[i] * dist.p_c[j] + delta * old) + k.c_mu * rank_mu;
             dist.cov[i * n + j] = new;
             dist.cov[j * n + i] = new;
         }
@@ -387,10 +372,7 @@ mod tests {
         let z: Vec<f64> = (0..20_000).map(|_| normal(&mut rng)).collect();
         let mean = z.iter().sum::<f64>() / z.len() as f64;
         let var = z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / z.len() as f64;
-        assert!(
-            mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
-            "{mean} {var}"
-        );
+        assert!(mean.abs() < 0.03 && (var - 1.0).abs() < 0.05, "{mean} {var}");
     }
 
     #[test]

@@ -231,9 +231,7 @@ impl Strategy for DifferentialEvolution {
         loop {
             progress.next_generation();
             let best = argmin(&costs);
-            let trials: Vec<Vec<f64>> = (0..n)
-                .map(|i| self.trial(rng, &population, best, i, bounds))
-                .collect();
+            let trials: Vec<Vec<f64>> = (0..n).map(|i| self.trial(rng, &population, best, i, bounds)).collect();
             let trial_costs = evaluate(problem, &trials, self.parallelism);
             progress.consider(&trials, &trial_costs);
             for (i, (trial, tc)) in trials.into_iter().zip(trial_costs).enumerate() {
@@ -288,11 +286,7 @@ mod tests {
 
     #[test]
     fn every_variant_solves_sphere() {
-        for variant in [
-            DeVariant::Rand1Bin,
-            DeVariant::Best1Bin,
-            DeVariant::CurrentToBest1Bin,
-        ] {
+        for variant in [DeVariant::Rand1Bin, DeVariant::Best1Bin, DeVariant::CurrentToBest1Bin] {
             let mut rng = ChaCha8Rng::seed_from_u64(3);
             let t = Termination::new(1000).with_cost_threshold(1e-10);
             let r = serial()
@@ -308,9 +302,7 @@ mod tests {
     #[test]
     fn fixed_parameter_and_boundary_optimum() {
         // Optimum at the upper bound of x0, x1 fixed by lower == upper.
-        let p = FnProblem::new(vec![(-1.0, 2.0), (0.5, 0.5)], |x: &[f64]| {
-            (x[0] - 3.0).powi(2) + x[1]
-        });
+        let p = FnProblem::new(vec![(-1.0, 2.0), (0.5, 0.5)], |x: &[f64]| (x[0] - 3.0).powi(2) + x[1]);
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let r = serial()
             .minimize(&p, &mut rng, &Termination::new(200), &mut NoObserver)
@@ -345,12 +337,7 @@ mod tests {
     fn zero_generations_evaluates_initial_population_only() {
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let r = serial()
-            .minimize(
-                &Sphere::new(2),
-                &mut rng,
-                &Termination::new(0),
-                &mut NoObserver,
-            )
+            .minimize(&Sphere::new(2), &mut rng, &Termination::new(0), &mut NoObserver)
             .expect("valid");
         assert_eq!((r.generations, r.evaluations), (0, 20));
         assert_eq!(r.stopped_because, StopReason::MaxGenerations);
@@ -361,13 +348,8 @@ mod tests {
         let flat = FnProblem::new(vec![(0.0, 1.0); 3], |_: &[f64]| 1.0);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let t = Termination::new(1000).with_stall(10, 1e-9);
-        let r = serial()
-            .minimize(&flat, &mut rng, &t, &mut NoObserver)
-            .expect("valid");
-        assert_eq!(
-            (r.stopped_because, r.generations),
-            (StopReason::Stalled, 10)
-        );
+        let r = serial().minimize(&flat, &mut rng, &t, &mut NoObserver).expect("valid");
+        assert_eq!((r.stopped_because, r.generations), (StopReason::Stalled, 10));
     }
 
     #[test]

@@ -367,8 +367,7 @@ impl Strategy for GeneticAlgorithm {
             population = next;
             costs = next_costs;
 
-            if let Some(reason) = progress.end_generation(&costs, children_per_generation, observer)
-            {
+            if let Some(reason) = progress.end_generation(&costs, children_per_generation, observer) {
                 return Ok(progress.finish(reason));
             }
         }
@@ -400,18 +399,8 @@ mod tests {
     fn rejects_bad_config() {
         assert!(serial().with_population_size(1).validate().is_err());
         assert!(serial().with_elite_count(50).validate().is_err());
-        assert!(
-            serial()
-                .with_crossover_probability(-0.1)
-                .validate()
-                .is_err()
-        );
-        assert!(
-            serial()
-                .with_mutation_probability(f64::NAN)
-                .validate()
-                .is_err()
-        );
+        assert!(serial().with_crossover_probability(-0.1).validate().is_err());
+        assert!(serial().with_mutation_probability(f64::NAN).validate().is_err());
         assert!(
             serial()
                 .with_crossover(Crossover::Blend { alpha: -1.0 })
@@ -421,12 +410,9 @@ mod tests {
         assert!(serial().with_mutation_shape(0.0).validate().is_err());
         let mut rng = ChaCha8Rng::seed_from_u64(0);
         assert_eq!(
-            serial().with_population_size(0).minimize(
-                &Sphere::new(2),
-                &mut rng,
-                &Termination::new(1),
-                &mut NoObserver
-            ),
+            serial()
+                .with_population_size(0)
+                .minimize(&Sphere::new(2), &mut rng, &Termination::new(1), &mut NoObserver),
             Err(EvolveError::PopulationTooSmall { got: 0, min: 2 })
         );
     }
@@ -445,12 +431,7 @@ mod tests {
             })
             .collect();
         let expected = [0.5, 1.0, 0.0, 1.0 / 3.0];
-        assert!(
-            weights
-                .iter()
-                .zip(expected)
-                .all(|(w, e)| (w - e).abs() < 1e-12)
-        );
+        assert!(weights.iter().zip(expected).all(|(w, e)| (w - e).abs() < 1e-12));
         // Negative and equal costs.
         let w = roulette_wheel(&[-3.0, -3.0]);
         assert_eq!(w, vec![1.0, 2.0]);
@@ -474,12 +455,7 @@ mod tests {
             let mut rng = ChaCha8Rng::seed_from_u64(4);
             let r = serial()
                 .with_crossover(crossover)
-                .minimize(
-                    &Sphere::new(3),
-                    &mut rng,
-                    &Termination::default(),
-                    &mut NoObserver,
-                )
+                .minimize(&Sphere::new(3), &mut rng, &Termination::default(), &mut NoObserver)
                 .expect("valid");
             assert!(r.best_cost < 1e-2, "{crossover:?}: {}", r.best_cost);
             assert_eq!(r.generations, 100);

@@ -66,9 +66,7 @@ mod tests {
         (0..n * n)
             .map(|idx| {
                 let (i, j) = (idx / n, idx % n);
-                (0..n)
-                    .map(|k| v[i * n + k] * values[k] * v[j * n + k])
-                    .sum()
+                (0..n).map(|k| v[i * n + k] * values[k] * v[j * n + k]).sum()
             })
             .collect()
     }
@@ -89,11 +87,7 @@ mod tests {
             .map(|idx| {
                 let (i, j) = (idx / n, idx % n);
                 let (lo, hi) = (i.min(j) as f64, i.max(j) as f64);
-                if i == j {
-                    10.0 + lo
-                } else {
-                    1.0 / (1.0 + lo + hi) - 0.3
-                }
+                if i == j { 10.0 + lo } else { 1.0 / (1.0 + lo + hi) - 0.3 }
             })
             .collect();
         let (values, v) = symmetric_eigen(&a, n);

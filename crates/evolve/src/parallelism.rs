@@ -39,11 +39,7 @@ pub(crate) fn evaluate<P: Problem + ?Sized>(
 
 /// A finite cost, or `+∞` for NaN and ±∞.
 pub(crate) fn sanitize(cost: f64) -> f64 {
-    if cost.is_finite() {
-        cost
-    } else {
-        f64::INFINITY
-    }
+    if cost.is_finite() { cost } else { f64::INFINITY }
 }
 
 #[cfg(test)]

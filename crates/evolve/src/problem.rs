@@ -46,18 +46,10 @@ pub fn validate_problem<P: Problem + ?Sized>(problem: &P) -> Result<(), EvolveEr
     }
     for (index, &(lower, upper)) in bounds.iter().enumerate() {
         if !lower.is_finite() || !upper.is_finite() {
-            return Err(EvolveError::NonFiniteBound {
-                index,
-                lower,
-                upper,
-            });
+            return Err(EvolveError::NonFiniteBound { index, lower, upper });
         }
         if lower > upper {
-            return Err(EvolveError::InvertedBound {
-                index,
-                lower,
-                upper,
-            });
+            return Err(EvolveError::InvertedBound { index, lower, upper });
         }
     }
     Ok(())

@@ -159,10 +159,7 @@ mod tests {
     #[test]
     fn stops_on_each_criterion() {
         let bests = [5.0, 4.0, 3.0, 3.0, 3.0, 3.0, 2.0, 1.0, 0.0];
-        assert_eq!(
-            run(&Termination::new(3), &bests, 1),
-            (StopReason::MaxGenerations, 3)
-        );
+        assert_eq!(run(&Termination::new(3), &bests, 1), (StopReason::MaxGenerations, 3));
         assert_eq!(
             run(&Termination::new(100).with_cost_threshold(1.0), &bests, 1),
             (StopReason::CostThreshold, 7)
@@ -186,10 +183,7 @@ mod tests {
     fn best_is_first_of_ties_and_budget_fraction() {
         let t = Termination::new(4).with_max_evaluations(100);
         let mut p = Progress::new(&t);
-        p.consider(
-            &[vec![1.0], vec![2.0], vec![3.0]],
-            &[f64::INFINITY, 1.0, 1.0],
-        );
+        p.consider(&[vec![1.0], vec![2.0], vec![3.0]], &[f64::INFINITY, 1.0, 1.0]);
         assert_eq!(p.best_x, vec![2.0]);
         assert_eq!(p.budget_fraction(), 0.03);
         p.next_generation();

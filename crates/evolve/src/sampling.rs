@@ -20,10 +20,7 @@ pub(crate) fn uniform<R: Rng + ?Sized>(rng: &mut R, lo: f64, hi: f64) -> f64 {
 
 /// A uniformly random point of the box `bounds`.
 pub(crate) fn random_point<R: Rng + ?Sized>(rng: &mut R, bounds: &[(f64, f64)]) -> Vec<f64> {
-    bounds
-        .iter()
-        .map(|&(lo, hi)| uniform(rng, lo, hi))
-        .collect()
+    bounds.iter().map(|&(lo, hi)| uniform(rng, lo, hi)).collect()
 }
 
 /// `x` limited to `[lo, hi]`; unlike `f64::clamp` it never panics (NaN maps
@@ -40,11 +37,7 @@ pub(crate) fn clip(x: f64, lo: f64, hi: f64) -> f64 {
 
 /// Up to `K` distinct indices in `0..n`, all different from `exclude`
 /// (`n > K` is required for them to be distinct; callers validate it).
-pub(crate) fn distinct_indices<const K: usize, R: Rng + ?Sized>(
-    rng: &mut R,
-    n: usize,
-    exclude: usize,
-) -> [usize; K] {
+pub(crate) fn distinct_indices<const K: usize, R: Rng + ?Sized>(rng: &mut R, n: usize, exclude: usize) -> [usize; K] {
     let mut out = [0usize; K];
     for k in 0..K {
         // Draw from the indices not yet taken, without rejection loops:

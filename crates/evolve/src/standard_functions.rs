@@ -113,9 +113,6 @@ mod tests {
         assert_eq!(Sphere::new(2).cost(&[1.0, 2.0]), 5.0);
         assert_eq!(Rosenbrock::new(2).cost(&[0.0, 0.0]), 1.0);
         assert!((Rastrigin::new(1).cost(&[1.0]) - 1.0).abs() < 1e-12);
-        assert_eq!(
-            Sphere::with_bounds(3, -1.0, 2.0).bounds(),
-            &[(-1.0, 2.0); 3]
-        );
+        assert_eq!(Sphere::with_bounds(3, -1.0, 2.0).bounds(), &[(-1.0, 2.0); 3]);
     }
 }

@@ -156,20 +156,10 @@ mod tests {
 
     #[test]
     fn rejects_nonsense() {
-        assert!(
-            Termination::new(1)
-                .with_cost_threshold(f64::NAN)
-                .validate()
-                .is_err()
-        );
+        assert!(Termination::new(1).with_cost_threshold(f64::NAN).validate().is_err());
         assert!(Termination::new(1).with_stall(0, 0.0).validate().is_err());
         assert!(Termination::new(1).with_stall(3, -1.0).validate().is_err());
-        assert!(
-            Termination::new(1)
-                .with_stall(3, f64::INFINITY)
-                .validate()
-                .is_err()
-        );
+        assert!(Termination::new(1).with_stall(3, f64::INFINITY).validate().is_err());
     }
 
     #[test]

@@ -7,8 +7,8 @@ use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use wobble_evolve::{
-    Algorithm, CmaEs, DifferentialEvolution, FnProblem, GenerationReport, GeneticAlgorithm,
-    NoObserver, Parallelism, SearchResult, Strategy as _, Termination, observer_fn,
+    Algorithm, CmaEs, DifferentialEvolution, FnProblem, GenerationReport, GeneticAlgorithm, NoObserver, Parallelism,
+    SearchResult, Strategy as _, Termination, observer_fn,
 };
 
 /// A bumpy cost, NaN on part of the box, on the given bounds.
@@ -68,10 +68,7 @@ fn run(alg: &Algorithm, bounds: &[(f64, f64)], seed: u64) -> SearchResult {
 fn same(a: &SearchResult, b: &SearchResult) -> bool {
     a.best_cost.to_bits() == b.best_cost.to_bits()
         && a.best_x.len() == b.best_x.len()
-        && a.best_x
-            .iter()
-            .zip(&b.best_x)
-            .all(|(x, y)| x.to_bits() == y.to_bits())
+        && a.best_x.iter().zip(&b.best_x).all(|(x, y)| x.to_bits() == y.to_bits())
         && a.evaluations == b.evaluations
         && a.generations == b.generations
         && a.stopped_because == b.stopped_because
@@ -139,10 +136,7 @@ fn serial_equals_rayon_on_a_long_run() {
             match which {
                 0 => GeneticAlgorithm::default().with_parallelism(p).into(),
                 1 => DifferentialEvolution::default().with_parallelism(p).into(),
-                _ => CmaEs::default()
-                    .with_population_size(24)
-                    .with_parallelism(p)
-                    .into(),
+                _ => CmaEs::default().with_population_size(24).with_parallelism(p).into(),
             }
         };
         let t = Termination::new(60);

@@ -7,19 +7,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use wobble_evolve::standard_functions::{Rastrigin, Rosenbrock, Sphere};
 use wobble_evolve::{
-    CmaEs, DifferentialEvolution, GeneticAlgorithm, NoObserver, Parallelism, Problem, Strategy,
-    Termination,
+    CmaEs, DifferentialEvolution, GeneticAlgorithm, NoObserver, Parallelism, Problem, Strategy, Termination,
 };
 
 const SEEDS: u64 = 20;
 
 /// Number of seeds in `0..SEEDS` whose best cost is `< target`.
-fn successes<S: Strategy, P: Problem>(
-    strategy: &S,
-    problem: &P,
-    termination: &Termination,
-    target: f64,
-) -> u64 {
+fn successes<S: Strategy, P: Problem>(strategy: &S, problem: &P, termination: &Termination, target: f64) -> u64 {
     (0..SEEDS)
         .filter(|&seed| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);

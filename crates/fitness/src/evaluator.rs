@@ -11,9 +11,7 @@ use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
 use rayon::prelude::*;
 use thiserror::Error;
-use wobble_beam::{
-    ArrayPose, BeamObservation, RayModel, SoundSpeedProfile, acoustic_centre_m, sounding_position,
-};
+use wobble_beam::{ArrayPose, BeamObservation, RayModel, SoundSpeedProfile, acoustic_centre_m, sounding_position};
 use wobble_motion::{AttitudeSample, ErrorParameters};
 use wobble_survey::Survey;
 
@@ -126,11 +124,7 @@ pub const DEFAULT_LATENCY_MARGIN_S: f64 = 0.1;
 impl FitnessEvaluator {
     /// Selects soundings with `selection` and prepares them, supporting
     /// candidate latencies within ±[`DEFAULT_LATENCY_MARGIN_S`].
-    pub fn new(
-        survey: &Survey,
-        selection: &SelectionConfig,
-        surface: SurfaceKind,
-    ) -> Result<Self, FitnessError> {
+    pub fn new(survey: &Survey, selection: &SelectionConfig, surface: SurfaceKind) -> Result<Self, FitnessError> {
         let (soundings, _) = select_soundings(survey, selection);
         Self::from_soundings(survey, &soundings, surface, DEFAULT_LATENCY_MARGIN_S)
     }
@@ -196,8 +190,7 @@ impl FitnessEvaluator {
             if t_tx - margin < a0 || t_rx + margin > a1 {
                 continue;
             }
-            let (Some((tn, te)), Some((rn, re))) = (nav.position_at(t_tx), nav.position_at(t_rx))
-            else {
+            let (Some((tn, te)), Some((rn, re))) = (nav.position_at(t_tx), nav.position_at(t_rx)) else {
                 continue;
             };
             let (Some((ti, _)), Some((ri, _))) = (att.locate(t_tx), att.locate(t_rx)) else {
@@ -316,14 +309,7 @@ impl FitnessEvaluator {
         let att = params.correct_recorded_sample(rec, time_s);
         let r = att.attitude().r_level_from_vessel();
         ArrayPose {
-            centre_m: acoustic_centre_m(
-                north,
-                east,
-                self.ref_below_waterline_m,
-                att.heave_m,
-                &r,
-                lever,
-            ),
+            centre_m: acoustic_centre_m(north, east, self.ref_below_waterline_m, att.heave_m, &r, lever),
             axis: r.apply(axis_vessel),
         }
     }
@@ -346,13 +332,7 @@ impl FitnessEvaluator {
     }
 
     #[inline]
-    fn sounding(
-        &self,
-        params: &ErrorParameters,
-        tx_poses: &[ArrayPose],
-        lever_rx: DVec3,
-        i: usize,
-    ) -> Option<DVec3> {
+    fn sounding(&self, params: &ErrorParameters, tx_poses: &[ArrayPose], lever_rx: DVec3, i: usize) -> Option<DVec3> {
         let tx = &tx_poses[self.s_event[i] as usize];
         let rx = self.pose(
             params,
@@ -384,13 +364,11 @@ impl FitnessEvaluator {
         let tx = self.tx_poses(params);
         let lever_rx = params.correct_lever_arm(self.lever_rx);
         let mut out = vec![None; self.len()];
-        out.par_chunks_mut(CHUNK)
-            .enumerate()
-            .for_each(|(c, chunk)| {
-                for (k, slot) in chunk.iter_mut().enumerate() {
-                    *slot = self.sounding(params, &tx, lever_rx, c * CHUNK + k);
-                }
-            });
+        out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
+            for (k, slot) in chunk.iter_mut().enumerate() {
+                *slot = self.sounding(params, &tx, lever_rx, c * CHUNK + k);
+            }
+        });
         out
     }
 
@@ -401,9 +379,7 @@ impl FitnessEvaluator {
         let mut row = [0.0; 6];
         self.surface.design_row(x, y, &mut row);
         let terms = self.surface.terms();
-        let reference: f64 = (0..terms)
-            .map(|k| row[k] * self.reference_coefficients[k])
-            .sum();
+        let reference: f64 = (0..terms).map(|k| row[k] * self.reference_coefficients[k]).sum();
         (x, y, p.z - reference)
     }
 

@@ -35,9 +35,7 @@ mod selection;
 mod surface;
 
 pub use evaluator::{FitnessError, FitnessEvaluator};
-pub use selection::{
-    FlatAreaConfig, FlatAreaReport, FlatCell, SelectionConfig, SoundingIndex, select_soundings,
-};
+pub use selection::{FlatAreaConfig, FlatAreaReport, FlatCell, SelectionConfig, SoundingIndex, select_soundings};
 pub use surface::{SurfaceFit, SurfaceKind, fit_surface};
 
 #[doc(hidden)]
@@ -50,15 +48,7 @@ pub mod doc_support {
     pub fn tiny_survey() -> Survey {
         let attitude = AttitudeSeries::new(
             (0..200)
-                .map(|i| {
-                    AttitudeSample::new(
-                        i as f64 * 0.01,
-                        0.01 * (i as f64 * 0.05).sin(),
-                        0.0,
-                        0.0,
-                        0.0,
-                    )
-                })
+                .map(|i| AttitudeSample::new(i as f64 * 0.01, 0.01 * (i as f64 * 0.05).sin(), 0.0, 0.0, 0.0))
                 .collect(),
         )
         .expect("valid");

@@ -66,10 +66,7 @@ pub fn gridded_depth_std(
     for p in points {
         let along = p[0] * c + p[1] * s;
         let across = -p[0] * s + p[1] * c;
-        let key = (
-            (along / along_m).floor() as i64,
-            (across / across_m).floor() as i64,
-        );
+        let key = ((along / along_m).floor() as i64, (across / across_m).floor() as i64);
         let e = cells.entry(key).or_insert((0, 0.0, 0.0));
         // Welford's update.
         e.0 += 1;

@@ -3,9 +3,7 @@
 //! [`crate::FitnessEvaluator`] is tested against it.
 
 use glam::DVec3;
-use wobble_beam::{
-    ArrayPose, BeamObservation, GeometryError, RayModel, acoustic_centre_m, sounding_position,
-};
+use wobble_beam::{ArrayPose, BeamObservation, GeometryError, RayModel, acoustic_centre_m, sounding_position};
 use wobble_motion::{ErrorParameters, MotionError};
 use wobble_survey::{Beam, Survey};
 
@@ -38,12 +36,7 @@ pub fn ray_model(survey: &Survey) -> RayModel<'_> {
 
 /// Pose of one array at `time_s` under `params` (interchange §3 inverse,
 /// §4 geometry).
-fn array_pose(
-    survey: &Survey,
-    params: &ErrorParameters,
-    time_s: f64,
-    transmit: bool,
-) -> Result<ArrayPose, BeamError> {
+fn array_pose(survey: &Survey, params: &ErrorParameters, time_s: f64, transmit: bool) -> Result<ArrayPose, BeamError> {
     let inst = survey.installation();
     let att = params.corrected_sample(survey.attitude(), time_s)?;
     let (north, east) = survey
@@ -58,24 +51,13 @@ fn array_pose(
     };
     let lever = params.correct_lever_arm(lever);
     Ok(ArrayPose {
-        centre_m: acoustic_centre_m(
-            north,
-            east,
-            inst.ref_below_waterline_m,
-            att.heave_m,
-            &r,
-            lever,
-        ),
+        centre_m: acoustic_centre_m(north, east, inst.ref_below_waterline_m, att.heave_m, &r, lever),
         axis: r.apply(mount.r_vessel_from_array().apply(axis)),
     })
 }
 
 /// Georeferences one beam: (north, east, depth) in metres.
-pub fn georeference_beam(
-    survey: &Survey,
-    params: &ErrorParameters,
-    beam: &Beam,
-) -> Result<DVec3, BeamError> {
+pub fn georeference_beam(survey: &Survey, params: &ErrorParameters, beam: &Beam) -> Result<DVec3, BeamError> {
     let tx = array_pose(survey, params, beam.tx_time_s, true)?;
     let rx = array_pose(survey, params, beam.rx_time_s(), false)?;
     let obs = BeamObservation {
@@ -94,13 +76,7 @@ pub fn georeference(
 ) -> Vec<Result<DVec3, BeamError>> {
     soundings
         .iter()
-        .map(|s| {
-            georeference_beam(
-                survey,
-                params,
-                &survey.pings()[s.ping as usize].beams[s.beam as usize],
-            )
-        })
+        .map(|s| georeference_beam(survey, params, &survey.pings()[s.ping as usize].beams[s.beam as usize]))
         .collect()
 }
 

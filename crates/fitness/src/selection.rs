@@ -111,10 +111,7 @@ impl Default for SelectionConfig {
 
 /// Applies a selection. Returns the soundings in survey order and, when
 /// flat-area selection ran, its report.
-pub fn select_soundings(
-    survey: &Survey,
-    config: &SelectionConfig,
-) -> (Vec<SoundingIndex>, Option<FlatAreaReport>) {
+pub fn select_soundings(survey: &Survey, config: &SelectionConfig) -> (Vec<SoundingIndex>, Option<FlatAreaReport>) {
     let pings = survey.pings();
     let (start, end) = config.ping_range.unwrap_or((0, pings.len()));
     let end = end.min(pings.len());
@@ -164,8 +161,7 @@ pub fn select_soundings(
             port.truncate(k);
             starboard.truncate(k);
         }
-        let mut both: Vec<SoundingIndex> =
-            port.into_iter().chain(starboard).map(|(_, i)| i).collect();
+        let mut both: Vec<SoundingIndex> = port.into_iter().chain(starboard).map(|(_, i)| i).collect();
         both.sort();
         selected.extend(both);
     }

@@ -18,18 +18,14 @@ fn combined() -> ErrorParameters {
 fn check_truth(config: SimConfig) -> (f64, f64) {
     let sim = simulate(&config).expect("simulates");
     let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
-    let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, SurfaceKind::Plane, 0.1)
-        .expect("prepares");
+    let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, SurfaceKind::Plane, 0.1).expect("prepares");
     assert_eq!(eval.len(), sim.true_soundings.len());
     let positions = eval.positions(&config.errors);
     let mut max_err: f64 = 0.0;
     let mut sum2 = 0.0;
     for (p, t) in positions.iter().zip(&sim.true_soundings) {
         let p = p.expect("solves");
-        let d = (p.z - t[2])
-            .abs()
-            .max((p.x - t[0]).abs())
-            .max((p.y - t[1]).abs());
+        let d = (p.z - t[2]).abs().max((p.x - t[0]).abs()).max((p.y - t[1]).abs());
         max_err = max_err.max(d);
         sum2 += (p.z - t[2]).powi(2);
     }
@@ -82,8 +78,7 @@ fn fast_path_equals_reference_path() {
     .expect("simulates");
     let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
     for surface in [SurfaceKind::Plane, SurfaceKind::Quadric] {
-        let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.1)
-            .expect("prepares");
+        let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.1).expect("prepares");
         for params in [
             ErrorParameters::NONE,
             combined(),
@@ -94,20 +89,12 @@ fn fast_path_equals_reference_path() {
             },
         ] {
             let fast = eval.rms_m(&params);
-            let reference = reference::residuals(&sim.survey, &params, eval.soundings(), surface)
-                .expect("solves");
+            let reference = reference::residuals(&sim.survey, &params, eval.soundings(), surface).expect("solves");
             let rel = (fast - reference.rms_m).abs() / reference.rms_m;
-            assert!(
-                rel < 1e-9,
-                "{surface:?} {params:?}: {fast} vs {}",
-                reference.rms_m
-            );
+            assert!(rel < 1e-9, "{surface:?} {params:?}: {fast} vs {}", reference.rms_m);
             let fast_res = eval.residuals(&params).expect("solves");
             for (a, b) in fast_res.iter().zip(&reference.residuals) {
-                assert!(
-                    (a - b).abs() < 1e-9 * reference.rms_m.max(1e-3),
-                    "{a} vs {b}"
-                );
+                assert!((a - b).abs() < 1e-9 * reference.rms_m.max(1e-3), "{a} vs {b}");
             }
         }
     }

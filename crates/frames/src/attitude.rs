@@ -25,18 +25,12 @@ impl Attitude {
     }
     /// An attitude from degrees (the unit of files and the CLI).
     pub fn from_degrees(roll_deg: f64, pitch_deg: f64, heading_deg: f64) -> Self {
-        Self::new(
-            roll_deg.to_radians(),
-            pitch_deg.to_radians(),
-            heading_deg.to_radians(),
-        )
+        Self::new(roll_deg.to_radians(), pitch_deg.to_radians(), heading_deg.to_radians())
     }
     /// `R_att = R_z(h) · R_y(p) · R_x(r)` (interchange §1, Eq 6 matrices):
     /// maps vessel-frame vectors into the local level frame.
     pub fn r_level_from_vessel(&self) -> Rotation<Level, Vessel> {
-        Rotation::from_matrix(
-            rot_z(self.heading_rad) * rot_y(self.pitch_rad) * rot_x(self.roll_rad),
-        )
+        Rotation::from_matrix(rot_z(self.heading_rad) * rot_y(self.pitch_rad) * rot_x(self.roll_rad))
     }
 }
 
@@ -63,11 +57,7 @@ impl Mount {
     }
     /// A mount from degrees.
     pub fn from_degrees(roll_deg: f64, pitch_deg: f64, heading_deg: f64) -> Self {
-        Self::new(
-            roll_deg.to_radians(),
-            pitch_deg.to_radians(),
-            heading_deg.to_radians(),
-        )
+        Self::new(roll_deg.to_radians(), pitch_deg.to_radians(), heading_deg.to_radians())
     }
     /// The mount angles in degrees `[roll, pitch, heading]`.
     pub fn to_degrees(&self) -> [f64; 3] {
@@ -79,9 +69,7 @@ impl Mount {
     }
     /// Maps array-frame vectors into the vessel frame.
     pub fn r_vessel_from_array(&self) -> Rotation<Vessel, Array> {
-        Rotation::from_matrix(
-            rot_z(self.heading_rad) * rot_y(self.pitch_rad) * rot_x(self.roll_rad),
-        )
+        Rotation::from_matrix(rot_z(self.heading_rad) * rot_y(self.pitch_rad) * rot_x(self.roll_rad))
     }
 }
 
@@ -93,11 +81,7 @@ mod tests {
     use proptest::prelude::*;
 
     fn assert_mat_close(a: DMat3, b: DMat3, tol: f64) {
-        for (ca, cb) in [
-            (a.x_axis, b.x_axis),
-            (a.y_axis, b.y_axis),
-            (a.z_axis, b.z_axis),
-        ] {
+        for (ca, cb) in [(a.x_axis, b.x_axis), (a.y_axis, b.y_axis), (a.z_axis, b.z_axis)] {
             assert!((ca - cb).length() < tol, "{a:?} vs {b:?}");
         }
     }
@@ -106,24 +90,12 @@ mod tests {
     fn eq6_matrices_match_the_printed_forms() {
         let (r, p, k) = (0.3_f64, -0.2_f64, 1.1_f64);
         // Eq 6 written row by row.
-        let rx = DMat3::from_cols_array_2d(&[
-            [1.0, 0.0, 0.0],
-            [0.0, r.cos(), -r.sin()],
-            [0.0, r.sin(), r.cos()],
-        ])
-        .transpose();
-        let ry = DMat3::from_cols_array_2d(&[
-            [p.cos(), 0.0, p.sin()],
-            [0.0, 1.0, 0.0],
-            [-p.sin(), 0.0, p.cos()],
-        ])
-        .transpose();
-        let rz = DMat3::from_cols_array_2d(&[
-            [k.cos(), -k.sin(), 0.0],
-            [k.sin(), k.cos(), 0.0],
-            [0.0, 0.0, 1.0],
-        ])
-        .transpose();
+        let rx = DMat3::from_cols_array_2d(&[[1.0, 0.0, 0.0], [0.0, r.cos(), -r.sin()], [0.0, r.sin(), r.cos()]])
+            .transpose();
+        let ry = DMat3::from_cols_array_2d(&[[p.cos(), 0.0, p.sin()], [0.0, 1.0, 0.0], [-p.sin(), 0.0, p.cos()]])
+            .transpose();
+        let rz = DMat3::from_cols_array_2d(&[[k.cos(), -k.sin(), 0.0], [k.sin(), k.cos(), 0.0], [0.0, 0.0, 1.0]])
+            .transpose();
         assert_mat_close(rot_x(r), rx, 1e-15);
         assert_mat_close(rot_y(p), ry, 1e-15);
         assert_mat_close(rot_z(k), rz, 1e-15);

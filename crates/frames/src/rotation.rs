@@ -30,10 +30,7 @@ impl<F> FrameVec<F> {
     }
     /// Tags an untyped vector with frame `F`.
     pub const fn from_dvec(v: DVec3) -> Self {
-        Self {
-            v,
-            _frame: PhantomData,
-        }
+        Self { v, _frame: PhantomData }
     }
 }
 
@@ -100,31 +97,19 @@ impl<A, B> Mul<FrameVec<B>> for Rotation<A, B> {
 /// and z down, positive roll puts starboard down).
 pub fn rot_x(angle_rad: f64) -> DMat3 {
     let (s, c) = angle_rad.sin_cos();
-    DMat3::from_cols(
-        DVec3::new(1.0, 0.0, 0.0),
-        DVec3::new(0.0, c, s),
-        DVec3::new(0.0, -s, c),
-    )
+    DMat3::from_cols(DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.0, c, s), DVec3::new(0.0, -s, c))
 }
 
 /// R(p) of Eq 6: rotation about y by `angle_rad` (positive pitch raises
 /// the bow).
 pub fn rot_y(angle_rad: f64) -> DMat3 {
     let (s, c) = angle_rad.sin_cos();
-    DMat3::from_cols(
-        DVec3::new(c, 0.0, -s),
-        DVec3::new(0.0, 1.0, 0.0),
-        DVec3::new(s, 0.0, c),
-    )
+    DMat3::from_cols(DVec3::new(c, 0.0, -s), DVec3::new(0.0, 1.0, 0.0), DVec3::new(s, 0.0, c))
 }
 
 /// R(κ) of Eq 6: rotation about z by `angle_rad` (positive clockwise from
 /// north seen from above, z being down).
 pub fn rot_z(angle_rad: f64) -> DMat3 {
     let (s, c) = angle_rad.sin_cos();
-    DMat3::from_cols(
-        DVec3::new(c, s, 0.0),
-        DVec3::new(-s, c, 0.0),
-        DVec3::new(0.0, 0.0, 1.0),
-    )
+    DMat3::from_cols(DVec3::new(c, s, 0.0), DVec3::new(-s, c, 0.0), DVec3::new(0.0, 0.0, 1.0))
 }

@@ -76,10 +76,7 @@ impl ErrorParameters {
             || roll_scaled.abs() > std::f64::consts::FRAC_PI_2
             || pitch_rad.abs() > std::f64::consts::FRAC_PI_2
         {
-            return Err(MotionError::OutOfDomain {
-                roll_rad,
-                pitch_rad,
-            });
+            return Err(MotionError::OutOfDomain { roll_rad, pitch_rad });
         }
         Ok((sin_roll_rec.asin(), sin_pitch_rec.asin()))
     }
@@ -116,11 +113,7 @@ impl ErrorParameters {
 
     /// Inverse map at one time: interpolate the recorded series at
     /// `t + Δt`, then undo yaw misalignment, then roll scale.
-    pub fn corrected_sample(
-        &self,
-        recorded: &AttitudeSeries,
-        time_s: f64,
-    ) -> Result<AttitudeSample, MotionError> {
+    pub fn corrected_sample(&self, recorded: &AttitudeSeries, time_s: f64) -> Result<AttitudeSample, MotionError> {
         let rec = recorded.sample_at(time_s + self.latency_s)?;
         Ok(self.correct_recorded_sample(rec, time_s))
     }

@@ -67,13 +67,7 @@ pub struct AttitudeSample {
 
 impl AttitudeSample {
     /// A sample from its fields (SI units).
-    pub const fn new(
-        time_s: f64,
-        roll_rad: f64,
-        pitch_rad: f64,
-        heading_rad: f64,
-        heave_m: f64,
-    ) -> Self {
+    pub const fn new(time_s: f64, roll_rad: f64, pitch_rad: f64, heading_rad: f64, heave_m: f64) -> Self {
         Self {
             time_s,
             roll_rad,
@@ -223,11 +217,7 @@ impl AttitudeSeries {
     pub fn sample_at(&self, time_s: f64) -> Result<AttitudeSample, MotionError> {
         let (i, w) = self.locate(time_s).ok_or_else(|| {
             let (start_s, end_s) = self.span_s();
-            MotionError::OutOfRange {
-                time_s,
-                start_s,
-                end_s,
-            }
+            MotionError::OutOfRange { time_s, start_s, end_s }
         })?;
         Ok(self.interpolate(i, w, time_s))
     }
@@ -287,8 +277,7 @@ mod tests {
 
     #[test]
     fn heading_is_unwrapped_across_north() {
-        let s = AttitudeSeries::new(vec![sample(0.0, 359.0), sample(1.0, 1.0), sample(2.0, 3.0)])
-            .expect("valid");
+        let s = AttitudeSeries::new(vec![sample(0.0, 359.0), sample(1.0, 1.0), sample(2.0, 3.0)]).expect("valid");
         let mid = s.sample_at(0.5).expect("inside");
         assert!((mid.heading_rad.to_degrees() - 360.0).abs() < 1e-9);
         let later = s.sample_at(1.5).expect("inside");
@@ -306,10 +295,7 @@ mod tests {
         assert!((m.roll_rad - 0.05).abs() < 1e-15);
         assert!((m.heave_m - 0.5).abs() < 1e-15);
         assert!(s.sample_at(2.0).is_ok());
-        assert!(matches!(
-            s.sample_at(2.0001),
-            Err(MotionError::OutOfRange { .. })
-        ));
+        assert!(matches!(s.sample_at(2.0001), Err(MotionError::OutOfRange { .. })));
         assert!(s.sample_at(f64::NAN).is_err());
     }
 }

@@ -43,26 +43,15 @@ impl VesselMotion {
     /// Random motion of the paper's kind: roll 3–4° at 8–10 s plus a second
     /// component (~1° at 12–15 s), pitch 1–2° at 5–7 s, heave 0.2–0.4 m at
     /// 6–8 s, heading wandering ±1–2° over ~100 s.
-    pub fn random<R: Rng + ?Sized>(
-        rng: &mut R,
-        heading_rad: f64,
-        speed_ms: f64,
-        motion_scale: f64,
-    ) -> Self {
+    pub fn random<R: Rng + ?Sized>(rng: &mut R, heading_rad: f64, speed_ms: f64, motion_scale: f64) -> Self {
         let mut sine = |amp_lo: f64, amp_hi: f64, per_lo: f64, per_hi: f64| Sinusoid {
             amplitude: motion_scale * rng.random_range(amp_lo..amp_hi),
             period_s: rng.random_range(per_lo..per_hi),
             phase_rad: rng.random_range(0.0..TAU),
         };
         let d = |x: f64| x.to_radians();
-        let roll = vec![
-            sine(d(3.0), d(4.0), 8.0, 10.0),
-            sine(d(0.7), d(1.2), 12.0, 15.0),
-        ];
-        let pitch = vec![
-            sine(d(1.0), d(2.0), 5.0, 7.0),
-            sine(d(0.3), d(0.6), 9.0, 11.0),
-        ];
+        let roll = vec![sine(d(3.0), d(4.0), 8.0, 10.0), sine(d(0.7), d(1.2), 12.0, 15.0)];
+        let pitch = vec![sine(d(1.0), d(2.0), 5.0, 7.0), sine(d(0.3), d(0.6), 9.0, 11.0)];
         let heave = vec![sine(0.2, 0.4, 6.0, 8.0), sine(0.05, 0.1, 10.0, 12.0)];
         let heading_wander = Sinusoid {
             amplitude: d(rng.random_range(1.0..2.0)),

@@ -88,10 +88,7 @@ impl Seabed {
                 depth_m
                     + slope_north * north_m
                     + slope_east * east_m
-                    + components
-                        .iter()
-                        .map(|u| u.depth(north_m, east_m))
-                        .sum::<f64>()
+                    + components.iter().map(|u| u.depth(north_m, east_m)).sum::<f64>()
             }
         }
     }

@@ -12,9 +12,7 @@ use thiserror::Error;
 use wobble_beam::{SoundSpeedProfile, acoustic_centre_m, trace_constant_gradient};
 use wobble_motion::{AttitudeSample, AttitudeSeries, ErrorParameters};
 use wobble_survey::interchange::representable_radians;
-use wobble_survey::{
-    Beam, Installation, Navigation, NavigationSample, Ping, Survey, TruthDocument,
-};
+use wobble_survey::{Beam, Installation, Navigation, NavigationSample, Ping, Survey, TruthDocument};
 
 /// Errors of the simulator.
 #[derive(Debug, Error)]
@@ -144,19 +142,14 @@ fn check(config: &SimConfig) -> Result<(), SimError> {
     if !(0.0..0.9).contains(&config.dropout_fraction) {
         return bad("dropout fraction must be in [0, 0.9)");
     }
-    if !(config.depth_noise_fraction.is_finite()
-        && (0.0..0.05).contains(&config.depth_noise_fraction))
-    {
+    if !(config.depth_noise_fraction.is_finite() && (0.0..0.05).contains(&config.depth_noise_fraction)) {
         return bad("depth noise fraction must be in [0, 0.05)");
     }
     if !(config.speed_ms.is_finite() && config.speed_ms > 0.0 && config.speed_ms < 20.0) {
         return bad("speed must be in (0, 20) m/s");
     }
     let e = &config.errors;
-    if !(e.latency_s.abs() < 1.0
-        && (0.5..1.5).contains(&e.roll_scale)
-        && e.yaw_misalignment_rad.abs() < 0.5)
-    {
+    if !(e.latency_s.abs() < 1.0 && (0.5..1.5).contains(&e.roll_scale) && e.yaw_misalignment_rad.abs() < 0.5) {
         return bad("errors out of range (|latency| < 1 s, roll scale 0.5–1.5, |yaw| < 28°)");
     }
     if !(e.lever_arm_error_x_m.abs() < 50.0 && e.lever_arm_error_y_m.abs() < 50.0) {
@@ -244,14 +237,7 @@ fn pose_at(
     } else {
         (installation.lever_arm_rx_m, installation.mount_rx, DVec3::Y)
     };
-    let centre = acoustic_centre_m(
-        north,
-        east,
-        installation.ref_below_waterline_m,
-        s.heave_m,
-        &r,
-        lever,
-    );
+    let centre = acoustic_centre_m(north, east, installation.ref_below_waterline_m, s.heave_m, &r, lever);
     let axis = r.apply(mount.r_vessel_from_array().apply(axis));
     Ok((Pose { centre, axis }, s.heading_rad))
 }
@@ -298,11 +284,7 @@ fn intersect_profile(
 ) -> Result<Option<(f64, DVec3)>, SimError> {
     let horizontal = DVec3::new(dir.x, dir.y, 0.0);
     let sin_v = horizontal.length();
-    let hdir = if sin_v > 0.0 {
-        horizontal / sin_v
-    } else {
-        DVec3::ZERO
-    };
+    let hdir = if sin_v > 0.0 { horizontal / sin_v } else { DVec3::ZERO };
     let p = sin_v / c_arrays;
     let point = |tau: f64| -> Result<DVec3, SimError> {
         let end = trace_constant_gradient(profile, start.z, p, tau)?;
@@ -357,8 +339,7 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
     };
     let mut installation = sonar.installation.clone();
     if let Some(p) = &profile {
-        installation.sound_speed_ms =
-            p.speed_at(installation.ref_below_waterline_m + installation.lever_arm_tx_m.z);
+        installation.sound_speed_ms = p.speed_at(installation.ref_below_waterline_m + installation.lever_arm_tx_m.z);
     }
     let c = installation.sound_speed_ms;
 
@@ -427,47 +408,24 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
             }
             let sector = sonar.sector_of(beam_index);
             let tx_time_s = ping_time + sector as f64 * sonar.sector_delay_s;
-            let (tx, heading_tx) =
-                pose_at(&true_attitude, &navigation, &installation, tx_time_s, true)?;
+            let (tx, heading_tx) = pose_at(&true_attitude, &navigation, &installation, tx_time_s, true)?;
             // The beam the sonar forms: roll- and pitch-stabilised, across
             // track, with the sector's along-track tilt.
             let across = sonar.beam_angle_rad(beam_index);
             let tilt = sector_tilts_rad[sector];
             let (sh, ch) = heading_tx.sin_cos();
-            let local = DVec3::new(
-                tilt.sin(),
-                tilt.cos() * across.sin(),
-                tilt.cos() * across.cos(),
-            );
-            let dir = DVec3::new(
-                ch * local.x - sh * local.y,
-                sh * local.x + ch * local.y,
-                local.z,
-            );
+            let local = DVec3::new(tilt.sin(), tilt.cos() * across.sin(), tilt.cos() * across.cos());
+            let dir = DVec3::new(ch * local.x - sh * local.y, sh * local.x + ch * local.y, local.z);
             let solved = match &profile {
                 None => {
                     let Some(point) = intersect_straight(&seabed, epsilon, tx.centre, dir) else {
                         continue;
                     };
                     let mut twtt = 2.0 * (point - tx.centre).length() / c;
-                    let mut rx = pose_at(
-                        &true_attitude,
-                        &navigation,
-                        &installation,
-                        tx_time_s + twtt,
-                        false,
-                    )?
-                    .0;
+                    let mut rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
                     for _ in 0..6 {
                         twtt = ((point - tx.centre).length() + (point - rx.centre).length()) / c;
-                        rx = pose_at(
-                            &true_attitude,
-                            &navigation,
-                            &installation,
-                            tx_time_s + twtt,
-                            false,
-                        )?
-                        .0;
+                        rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
                     }
                     let dt = point - tx.centre;
                     let dr = point - rx.centre;
@@ -479,18 +437,9 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
                     let mut twtt = 2.0 * depth_m / c;
                     let mut found = None;
                     for _ in 0..5 {
-                        let rx = pose_at(
-                            &true_attitude,
-                            &navigation,
-                            &installation,
-                            tx_time_s + twtt,
-                            false,
-                        )?
-                        .0;
+                        let rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
                         let mid = 0.5 * (tx.centre + rx.centre);
-                        let Some((tau, point)) =
-                            intersect_profile(&seabed, epsilon, mid, dir, prof, c)?
-                        else {
+                        let Some((tau, point)) = intersect_profile(&seabed, epsilon, mid, dir, prof, c)? else {
                             break;
                         };
                         twtt = 2.0 * tau;
@@ -499,19 +448,10 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
                     let Some(point) = found else {
                         continue;
                     };
-                    let rx = pose_at(
-                        &true_attitude,
-                        &navigation,
-                        &installation,
-                        tx_time_s + twtt,
-                        false,
-                    )?
-                    .0;
+                    let rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
                     // Converge the receive time once more for this launch.
                     let mid = 0.5 * (tx.centre + rx.centre);
-                    let Some((tau, point_final)) =
-                        intersect_profile(&seabed, epsilon, mid, dir, prof, c)?
-                    else {
+                    let Some((tau, point_final)) = intersect_profile(&seabed, epsilon, mid, dir, prof, c)? else {
                         continue;
                     };
                     let _ = point;
@@ -544,17 +484,9 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
     // Inject the errors (§3): attitude, then lever arms.
     let recorded_attitude = config.errors.inject_series(&true_attitude)?;
     let mut recorded_installation = installation.clone();
-    recorded_installation.lever_arm_tx_m =
-        config.errors.record_lever_arm(installation.lever_arm_tx_m);
-    recorded_installation.lever_arm_rx_m =
-        config.errors.record_lever_arm(installation.lever_arm_rx_m);
-    let survey = Survey::new(
-        recorded_installation,
-        recorded_attitude,
-        navigation,
-        pings,
-        profile,
-    )?;
+    recorded_installation.lever_arm_tx_m = config.errors.record_lever_arm(installation.lever_arm_tx_m);
+    recorded_installation.lever_arm_rx_m = config.errors.record_lever_arm(installation.lever_arm_rx_m);
+    let survey = Survey::new(recorded_installation, recorded_attitude, navigation, pings, profile)?;
 
     let seabed_json = serde_json::to_value(&seabed).map_err(|e| SimError::Config(e.to_string()))?;
     let mut truth = TruthDocument::new(config.errors, seabed_json);
@@ -563,10 +495,9 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
         "sonar".into(),
         serde_json::to_value(config.sonar).map_err(|e| SimError::Config(e.to_string()))?,
     );
-    truth.extra.insert(
-        "depth_noise_fraction".into(),
-        config.depth_noise_fraction.into(),
-    );
+    truth
+        .extra
+        .insert("depth_noise_fraction".into(), config.depth_noise_fraction.into());
     truth.extra.insert(
         "motion".into(),
         serde_json::to_value(&motion).map_err(|e| SimError::Config(e.to_string()))?,

@@ -15,8 +15,7 @@ fn config() -> impl bincode::config::Config {
 /// Encodes a survey to bytes.
 pub fn encode<T: serde::Serialize>(value: &T) -> Result<Vec<u8>, SurveyError> {
     let mut out = MAGIC.to_vec();
-    let body = bincode::serde::encode_to_vec(value, config())
-        .map_err(|e| SurveyError::Binary(e.to_string()))?;
+    let body = bincode::serde::encode_to_vec(value, config()).map_err(|e| SurveyError::Binary(e.to_string()))?;
     out.extend_from_slice(&body);
     Ok(out)
 }
@@ -26,13 +25,10 @@ pub fn decode<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, SurveyE
     let body = bytes
         .strip_prefix(MAGIC.as_slice())
         .ok_or_else(|| SurveyError::Binary("not a wobble binary file (bad magic)".into()))?;
-    let (value, used) = bincode::serde::decode_from_slice(body, config())
-        .map_err(|e| SurveyError::Binary(e.to_string()))?;
+    let (value, used) =
+        bincode::serde::decode_from_slice(body, config()).map_err(|e| SurveyError::Binary(e.to_string()))?;
     if used != body.len() {
-        return Err(SurveyError::Binary(format!(
-            "{} trailing bytes",
-            body.len() - used
-        )));
+        return Err(SurveyError::Binary(format!("{} trailing bytes", body.len() - used)));
     }
     Ok(value)
 }
@@ -52,7 +48,7 @@ pub fn read_survey(path: &Path) -> Result<Survey, SurveyError> {
     let (i, a, n, p, s) = survey.into_parts();
     // Re-validate: the attitude series was validated when written, but the
     // bytes could have been changed.
-    let a = wobble_motion::AttitudeSeries::new(a.samples().collect())
-        .map_err(|e| SurveyError::Invalid(e.to_string()))?;
+    let a =
+        wobble_motion::AttitudeSeries::new(a.samples().collect()).map_err(|e| SurveyError::Invalid(e.to_string()))?;
     Survey::new(i, a, n, p, s)
 }

@@ -134,11 +134,10 @@ impl CalibrationDocument {
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path, format: &str) -> Result<T, SurveyError> {
     let text = std::fs::read_to_string(path).map_err(|e| SurveyError::io(path, e))?;
-    let value: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| SurveyError::BadDocument {
-            path: path.into(),
-            message: format!("line {}: {e}", e.line()),
-        })?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| SurveyError::BadDocument {
+        path: path.into(),
+        message: format!("line {}: {e}", e.line()),
+    })?;
     match value.get("format").and_then(|f| f.as_str()) {
         Some(f) if f == format => {}
         Some(other) => {

@@ -21,8 +21,8 @@ mod table;
 pub use angle::{degrees_for_file, representable_radians};
 
 use crate::{
-    AttitudeSample, AttitudeSeries, Beam, Installation, Navigation, NavigationSample, Ping,
-    SoundSpeedProfile, Survey, SurveyError, SurveyReader, TruthDocument,
+    AttitudeSample, AttitudeSeries, Beam, Installation, Navigation, NavigationSample, Ping, SoundSpeedProfile, Survey,
+    SurveyError, SurveyReader, TruthDocument,
 };
 use glam::DVec3;
 use json::Json;
@@ -101,17 +101,11 @@ fn read_text(path: &Path, what: &'static str) -> Result<String, SurveyError> {
         _ => SurveyError::io(path, e),
     })?;
     String::from_utf8(bytes).map_err(|e| {
-        let valid = e
-            .as_bytes()
-            .get(..e.utf8_error().valid_up_to())
-            .unwrap_or_default();
+        let valid = e.as_bytes().get(..e.utf8_error().valid_up_to()).unwrap_or_default();
         let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
         SurveyError::io(
             path,
-            std::io::Error::new(
-                std::io::ErrorKind::InvalidData,
-                format!("line {line}: not valid UTF-8"),
-            ),
+            std::io::Error::new(std::io::ErrorKind::InvalidData, format!("line {line}: not valid UTF-8")),
         )
     })
 }
@@ -124,10 +118,7 @@ fn bad_document(path: &Path, message: impl Into<String>) -> SurveyError {
 }
 
 fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
-    let text = read_text(
-        path,
-        "installation: lever arms, mounts, waterline, sound speed",
-    )?;
+    let text = read_text(path, "installation: lever arms, mounts, waterline, sound speed")?;
     let doc = json::parse(&text).map_err(|m| bad_document(path, m))?;
     if !matches!(doc, Json::Object(_)) {
         return Err(bad_document(
@@ -140,9 +131,7 @@ fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
         Some(Json::String(other)) => {
             return Err(bad_document(
                 path,
-                format!(
-                    "key `format`: unknown format version `{other}` (expected `{INTERCHANGE_FORMAT}`)"
-                ),
+                format!("key `format`: unknown format version `{other}` (expected `{INTERCHANGE_FORMAT}`)"),
             ));
         }
         Some(other) => {
@@ -162,17 +151,11 @@ fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
         }
     }
     let number = |key: &str, value: &Json| -> Result<f64, SurveyError> {
-        let v = value.as_f64().ok_or_else(|| {
-            bad_document(
-                path,
-                format!("key `{key}`: expected a number, found {}", value.kind()),
-            )
-        })?;
+        let v = value
+            .as_f64()
+            .ok_or_else(|| bad_document(path, format!("key `{key}`: expected a number, found {}", value.kind())))?;
         if !v.is_finite() {
-            return Err(bad_document(
-                path,
-                format!("key `{key}`: the number is not finite"),
-            ));
+            return Err(bad_document(path, format!("key `{key}`: the number is not finite")));
         }
         Ok(v)
     };
@@ -192,16 +175,11 @@ fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
             }
             other => Err(bad_document(
                 path,
-                format!(
-                    "key `{key}`: expected an array of 3 numbers, found {}",
-                    other.kind()
-                ),
+                format!("key `{key}`: expected an array of 3 numbers, found {}", other.kind()),
             )),
         }
     };
-    let mount = |key: &str| {
-        triple(key).map(|[r, p, h]| Mount::new(r.to_radians(), p.to_radians(), h.to_radians()))
-    };
+    let mount = |key: &str| triple(key).map(|[r, p, h]| Mount::new(r.to_radians(), p.to_radians(), h.to_radians()));
     let installation = Installation {
         lever_arm_tx_m: DVec3::from_array(triple("lever_arm_tx_m")?),
         lever_arm_rx_m: DVec3::from_array(triple("lever_arm_rx_m")?),
@@ -217,9 +195,7 @@ fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
             format!("key `sound_speed_ms`: {c} m/s is not a sound speed in water"),
         ));
     }
-    installation
-        .validate()
-        .map_err(|e| bad_document(path, e.to_string()))?;
+    installation.validate().map_err(|e| bad_document(path, e.to_string()))?;
     Ok(installation)
 }
 
@@ -240,17 +216,11 @@ fn check_increasing(
 }
 
 fn too_few_samples(path: &Path, found: usize) -> SurveyError {
-    SurveyError::Invalid(format!(
-        "{}: needs at least 2 data rows, found {found}",
-        path.display()
-    ))
+    SurveyError::Invalid(format!("{}: needs at least 2 data rows, found {found}", path.display()))
 }
 
 fn read_attitude(path: &Path) -> Result<AttitudeSeries, SurveyError> {
-    let text = read_text(
-        path,
-        "attitude: time_s,roll_deg,pitch_deg,heading_deg,heave_m",
-    )?;
+    let text = read_text(path, "attitude: time_s,roll_deg,pitch_deg,heading_deg,heave_m")?;
     let table = Table::parse(path, &text)?;
     let time = table.column("time_s")?;
     let roll = table.column("roll_deg")?;
@@ -277,8 +247,7 @@ fn read_attitude(path: &Path) -> Result<AttitudeSeries, SurveyError> {
     if samples.len() < 2 {
         return Err(too_few_samples(path, samples.len()));
     }
-    AttitudeSeries::new(samples)
-        .map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
+    AttitudeSeries::new(samples).map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
 }
 
 fn read_navigation(path: &Path) -> Result<Navigation, SurveyError> {
@@ -307,15 +276,8 @@ fn read_navigation(path: &Path) -> Result<Navigation, SurveyError> {
     Navigation::new(samples).map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
 }
 
-fn read_beams(
-    path: &Path,
-    attitude: &AttitudeSeries,
-    navigation: &Navigation,
-) -> Result<Vec<Ping>, SurveyError> {
-    let text = read_text(
-        path,
-        "beams: ping,beam,tx_time_s,twtt_s,tx_steer_deg,rx_steer_deg",
-    )?;
+fn read_beams(path: &Path, attitude: &AttitudeSeries, navigation: &Navigation) -> Result<Vec<Ping>, SurveyError> {
+    let text = read_text(path, "beams: ping,beam,tx_time_s,twtt_s,tx_steer_deg,rx_steer_deg")?;
     let table = Table::parse(path, &text)?;
     let ping_col = table.column("ping")?;
     let beam_col = table.column("beam")?;
@@ -371,16 +333,10 @@ fn read_beams(
         for (name, file, (start, end)) in spans {
             let span = format!("the {name} span {start}..{end} s ({file})");
             if t0 < start {
-                return Err(record.error(
-                    tx_time.name(),
-                    format!("transmit time {t0} s is before {span}"),
-                ));
+                return Err(record.error(tx_time.name(), format!("transmit time {t0} s is before {span}")));
             }
             if t0 > end {
-                return Err(record.error(
-                    tx_time.name(),
-                    format!("transmit time {t0} s is after {span}"),
-                ));
+                return Err(record.error(tx_time.name(), format!("transmit time {t0} s is after {span}")));
             }
             if t1 > end {
                 return Err(record.error(
@@ -391,10 +347,7 @@ fn read_beams(
         }
         pings.entry(ping).or_default().push(beam);
     }
-    Ok(pings
-        .into_iter()
-        .map(|(ping, beams)| Ping { ping, beams })
-        .collect())
+    Ok(pings.into_iter().map(|(ping, beams)| Ping { ping, beams }).collect())
 }
 
 fn read_svp(path: &Path) -> Result<SoundSpeedProfile, SurveyError> {
@@ -421,8 +374,7 @@ fn read_svp(path: &Path) -> Result<SoundSpeedProfile, SurveyError> {
         depths.push(d);
         speeds.push(c);
     }
-    SoundSpeedProfile::new(depths, speeds)
-        .map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
+    SoundSpeedProfile::new(depths, speeds).map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
 }
 
 // ---------------------------------------------------------------------------
@@ -445,11 +397,7 @@ fn read_svp(path: &Path) -> Result<SoundSpeedProfile, SurveyError> {
 /// written (and absent after reading back); a survey without any beam is
 /// refused ([`SurveyError::Invalid`]) since the reader rejects an empty
 /// `beams.csv`.
-pub fn write_survey_dir(
-    dir: &Path,
-    survey: &Survey,
-    truth: Option<&TruthDocument>,
-) -> Result<(), SurveyError> {
+pub fn write_survey_dir(dir: &Path, survey: &Survey, truth: Option<&TruthDocument>) -> Result<(), SurveyError> {
     if survey.beam_count() == 0 {
         // beams.csv would have no data rows, which the reader rejects.
         return Err(SurveyError::Invalid(format!(
@@ -464,10 +412,7 @@ pub fn write_survey_dir(
             installation_json(dir, survey.installation())?.into_bytes(),
         ),
         (ATTITUDE_FILE, attitude_csv(survey.attitude()).into_bytes()),
-        (
-            NAVIGATION_FILE,
-            navigation_csv(survey.navigation()).into_bytes(),
-        ),
+        (NAVIGATION_FILE, navigation_csv(survey.navigation()).into_bytes()),
         (BEAMS_FILE, beams_csv(survey.pings()).into_bytes()),
     ];
     if let Some(svp) = survey.svp() {
@@ -475,8 +420,7 @@ pub fn write_survey_dir(
     }
     if let Some(truth) = truth {
         let path = dir.join(TRUTH_FILE);
-        let text =
-            serde_json::to_string_pretty(truth).map_err(|e| bad_document(&path, e.to_string()))?;
+        let text = serde_json::to_string_pretty(truth).map_err(|e| bad_document(&path, e.to_string()))?;
         files.push((TRUTH_FILE, text.into_bytes()));
     }
     // Phase 1: all temporaries (dropping the vector on an error removes them).
@@ -486,10 +430,7 @@ pub fn write_survey_dir(
         .collect::<Result<Vec<_>, _>>()?;
     // Phase 2: the renames.
     commit_all(staged)?;
-    let stale = [
-        (SVP_FILE, survey.svp().is_none()),
-        (TRUTH_FILE, truth.is_none()),
-    ];
+    let stale = [(SVP_FILE, survey.svp().is_none()), (TRUTH_FILE, truth.is_none())];
     for (name, is_stale) in stale {
         let path = dir.join(name);
         if is_stale && path.is_file() {
@@ -530,8 +471,8 @@ fn installation_json(dir: &Path, installation: &Installation) -> Result<String, 
         sound_speed_ms: installation.sound_speed_ms,
     };
     // serde_json writes the shortest string that parses back to each f64.
-    let mut text = serde_json::to_string_pretty(&file)
-        .map_err(|e| bad_document(&dir.join(INSTALLATION_FILE), e.to_string()))?;
+    let mut text =
+        serde_json::to_string_pretty(&file).map_err(|e| bad_document(&dir.join(INSTALLATION_FILE), e.to_string()))?;
     text.push('\n');
     Ok(text)
 }
@@ -656,8 +597,7 @@ impl Staged {
 
     /// Renames the temporary over the target.
     fn commit(mut self) -> Result<(), SurveyError> {
-        std::fs::rename(&self.temporary, &self.target)
-            .map_err(|e| SurveyError::io(&self.target, e))?;
+        std::fs::rename(&self.temporary, &self.target).map_err(|e| SurveyError::io(&self.target, e))?;
         self.committed = true;
         Ok(())
     }

@@ -57,9 +57,7 @@ impl Installation {
             ],
         ];
         if all.iter().flatten().any(|v| !v.is_finite()) || !self.ref_below_waterline_m.is_finite() {
-            return Err(SurveyError::Invalid(
-                "installation holds a non-finite value".into(),
-            ));
+            return Err(SurveyError::Invalid("installation holds a non-finite value".into()));
         }
         if !(self.sound_speed_ms > 1000.0 && self.sound_speed_ms < 2000.0) {
             return Err(SurveyError::Invalid(format!(
@@ -100,9 +98,7 @@ impl Navigation {
         }
         for (i, s) in samples.iter().enumerate() {
             if !(s.time_s.is_finite() && s.north_m.is_finite() && s.east_m.is_finite()) {
-                return Err(SurveyError::Invalid(format!(
-                    "navigation sample {i} is not finite"
-                )));
+                return Err(SurveyError::Invalid(format!("navigation sample {i} is not finite")));
             }
             if i > 0 && s.time_s <= samples[i - 1].time_s {
                 return Err(SurveyError::Invalid(format!(
@@ -118,10 +114,7 @@ impl Navigation {
     }
     /// First and last time, s.
     pub fn span_s(&self) -> (f64, f64) {
-        (
-            self.samples[0].time_s,
-            self.samples[self.samples.len() - 1].time_s,
-        )
+        (self.samples[0].time_s, self.samples[self.samples.len() - 1].time_s)
     }
     /// (north, east) at `time_s`, or `None` outside the span.
     pub fn position_at(&self, time_s: f64) -> Option<(f64, f64)> {
@@ -207,12 +200,7 @@ impl Survey {
                 )));
             }
             for beam in &ping.beams {
-                let fields = [
-                    beam.tx_time_s,
-                    beam.twtt_s,
-                    beam.tx_steer_rad,
-                    beam.rx_steer_rad,
-                ];
+                let fields = [beam.tx_time_s, beam.twtt_s, beam.tx_steer_rad, beam.rx_steer_rad];
                 if fields.iter().any(|v| !v.is_finite()) {
                     return Err(SurveyError::Invalid(format!(
                         "ping {} beam {}: non-finite value",
@@ -300,12 +288,6 @@ impl Survey {
         Vec<Ping>,
         Option<SoundSpeedProfile>,
     ) {
-        (
-            self.installation,
-            self.attitude,
-            self.navigation,
-            self.pings,
-            self.svp,
-        )
+        (self.installation, self.attitude, self.navigation, self.pings, self.svp)
     }
 }

@@ -11,8 +11,8 @@ use wobble_survey::interchange::{
     InterchangeReader, degrees_for_file, read_survey_dir, representable_radians, write_survey_dir,
 };
 use wobble_survey::{
-    AttitudeSample, AttitudeSeries, Beam, ErrorParameters, Installation, Navigation,
-    NavigationSample, Ping, SoundSpeedProfile, Survey, SurveyError, SurveyReader, TruthDocument,
+    AttitudeSample, AttitudeSeries, Beam, ErrorParameters, Installation, Navigation, NavigationSample, Ping,
+    SoundSpeedProfile, Survey, SurveyError, SurveyReader, TruthDocument,
 };
 
 // ---------------------------------------------------------------------------
@@ -83,12 +83,7 @@ fn edit(text: &str, from: &str, to: &str) -> String {
 }
 
 #[track_caller]
-fn assert_bad_field(
-    result: Result<Survey, SurveyError>,
-    file: &str,
-    line: usize,
-    column: &str,
-) -> String {
+fn assert_bad_field(result: Result<Survey, SurveyError>, file: &str, line: usize, column: &str) -> String {
     let error = result.expect_err("the read must fail");
     let message = error.to_string();
     match &error {
@@ -131,10 +126,7 @@ fn fixture_is_valid() {
     assert_eq!(survey.pings().len(), 2);
     assert_eq!(survey.beam_count(), 6);
     assert!(survey.svp().is_none());
-    assert_eq!(
-        survey.installation().mount_tx,
-        Mount::from_degrees(0.1, -0.2, 0.3)
-    );
+    assert_eq!(survey.installation().mount_tx, Mount::from_degrees(0.1, -0.2, 0.3));
     assert_eq!(survey.installation().sound_speed_ms, 1500.0);
     assert_eq!(survey.pings()[0].beams[2].rx_steer_rad, 45f64.to_radians());
     assert_eq!(survey.attitude().roll_rad()[0], 1f64.to_radians());
@@ -162,10 +154,7 @@ fn missing_beams_file() {
 
 #[test]
 fn missing_column() {
-    let text = format!(
-        "# exported\n\n{}",
-        attitude_csv().replace(",heave_m", ",heave")
-    );
+    let text = format!("# exported\n\n{}", attitude_csv().replace(",heave_m", ",heave"));
     let error = read_with("attitude.csv", &text).expect_err("must fail");
     assert!(
         matches!(&error, SurveyError::MissingColumn { path, line: 3, column: "heave_m" } if path.ends_with("attitude.csv")),
@@ -181,24 +170,14 @@ fn missing_column() {
 #[test]
 fn unparseable_number() {
     let text = edit(&navigation_csv(), "100.7,2,4", "100.7,2.x,4");
-    let message = assert_bad_field(
-        read_with("navigation.csv", &text),
-        "navigation.csv",
-        4,
-        "north_m",
-    );
+    let message = assert_bad_field(read_with("navigation.csv", &text), "navigation.csv", 4, "north_m");
     assert!(message.contains("2.x"), "{message}");
 }
 
 #[test]
 fn nan_is_rejected() {
     let text = edit(&attitude_csv(), "100.3,1,", "100.3,NaN,");
-    assert_bad_field(
-        read_with("attitude.csv", &text),
-        "attitude.csv",
-        5,
-        "roll_deg",
-    );
+    assert_bad_field(read_with("attitude.csv", &text), "attitude.csv", 5, "roll_deg");
 }
 
 #[test]
@@ -210,28 +189,15 @@ fn infinity_is_rejected() {
 #[test]
 fn attitude_times_not_increasing() {
     let text = edit(&attitude_csv(), "100.5,", "100.35,");
-    let message = assert_bad_field(
-        read_with("attitude.csv", &text),
-        "attitude.csv",
-        7,
-        "time_s",
-    );
-    assert!(
-        message.contains("line 6"),
-        "names the previous line: {message}"
-    );
+    let message = assert_bad_field(read_with("attitude.csv", &text), "attitude.csv", 7, "time_s");
+    assert!(message.contains("line 6"), "names the previous line: {message}");
 }
 
 #[test]
 fn navigation_times_not_increasing() {
     // A repeated time does not increase either.
     let text = edit(&navigation_csv(), "101.2,", "101.1,");
-    assert_bad_field(
-        read_with("navigation.csv", &text),
-        "navigation.csv",
-        9,
-        "time_s",
-    );
+    assert_bad_field(read_with("navigation.csv", &text), "navigation.csv", 9, "time_s");
 }
 
 #[test]
@@ -263,20 +229,14 @@ fn beam_received_after_attitude_span() {
 fn beam_before_navigation_span() {
     let text = edit(BEAMS, "2,0,101.2,", "2,0,100.2,");
     let message = assert_bad_field(read_with("beams.csv", &text), "beams.csv", 5, "tx_time_s");
-    assert!(
-        message.contains("navigation span 100.5..101.5 s"),
-        "{message}"
-    );
+    assert!(message.contains("navigation span 100.5..101.5 s"), "{message}");
 }
 
 #[test]
 fn beam_received_after_navigation_span() {
     let text = edit(BEAMS, "2,1,101.2,0.03,", "2,1,101.48,0.03,");
     let message = assert_bad_field(read_with("beams.csv", &text), "beams.csv", 6, "twtt_s");
-    assert!(
-        message.contains("navigation span 100.5..101.5 s"),
-        "{message}"
-    );
+    assert!(message.contains("navigation span 100.5..101.5 s"), "{message}");
 }
 
 #[test]
@@ -298,10 +258,7 @@ fn unknown_format_version() {
 fn missing_installation_key() {
     let text = edit(INSTALLATION, "\"sound_speed_ms\"", "\"speed_of_sound\"");
     let error = read_with("installation.json", &text).expect_err("must fail");
-    assert!(
-        matches!(error, SurveyError::BadDocument { .. }),
-        "{error:?}"
-    );
+    assert!(matches!(error, SurveyError::BadDocument { .. }), "{error:?}");
     let message = error.to_string();
     assert!(
         message.contains("installation.json") && message.contains("`sound_speed_ms`"),
@@ -325,10 +282,7 @@ fn installation_key_of_wrong_shape() {
 fn malformed_installation_json_names_the_line() {
     let text = edit(INSTALLATION, "0.25,", "0.25");
     let error = read_with("installation.json", &text).expect_err("must fail");
-    assert!(
-        matches!(error, SurveyError::BadDocument { .. }),
-        "{error:?}"
-    );
+    assert!(matches!(error, SurveyError::BadDocument { .. }), "{error:?}");
     let message = error.to_string();
     assert!(
         message.contains("installation.json") && message.contains("line 8"),
@@ -362,22 +316,13 @@ fn empty_file() {
 #[test]
 fn short_row_names_the_first_missing_column() {
     let text = edit(BEAMS, "1,2,101.0,0.03,0.5,45.0", "1,2,101.0,0.03");
-    let message = assert_bad_field(
-        read_with("beams.csv", &text),
-        "beams.csv",
-        4,
-        "tx_steer_deg",
-    );
+    let message = assert_bad_field(read_with("beams.csv", &text), "beams.csv", 4, "tx_steer_deg");
     assert!(message.contains("4 fields"), "{message}");
 }
 
 #[test]
 fn long_row_is_rejected() {
-    let text = edit(
-        BEAMS,
-        "1,2,101.0,0.03,0.5,45.0",
-        "1,2,101.0,0.03,0.5,45.0,7",
-    );
+    let text = edit(BEAMS, "1,2,101.0,0.03,0.5,45.0", "1,2,101.0,0.03,0.5,45.0,7");
     assert_bad_field(read_with("beams.csv", &text), "beams.csv", 4, "field 7");
 }
 
@@ -397,12 +342,7 @@ fn non_positive_travel_time() {
 #[test]
 fn steering_beyond_ninety_degrees() {
     let text = edit(BEAMS, "0.5,45.0", "0.5,90.0");
-    assert_bad_field(
-        read_with("beams.csv", &text),
-        "beams.csv",
-        4,
-        "rx_steer_deg",
-    );
+    assert_bad_field(read_with("beams.csv", &text), "beams.csv", 4, "rx_steer_deg");
 }
 
 #[test]
@@ -493,23 +433,14 @@ fn comments_and_blank_lines_anywhere() {
     let mut text = String::from("# attitude exported by hand\n\n   \n# another comment\n");
     for (i, line) in attitude_csv().lines().enumerate() {
         text += line;
-        text += if i % 3 == 0 {
-            "\r\n\n# between rows\n"
-        } else {
-            "\n"
-        };
+        text += if i % 3 == 0 { "\r\n\n# between rows\n" } else { "\n" };
     }
     text += "\n# trailing comment";
     let commented = read_with("attitude.csv", &text).unwrap();
     assert_eq!(commented, read_survey_dir(fixture().path()).unwrap());
     // Errors still name the line as in the file: the second data row is line 9.
     let broken = text.replacen("100.1,1,", "100.1,x,", 1);
-    assert_bad_field(
-        read_with("attitude.csv", &broken),
-        "attitude.csv",
-        9,
-        "roll_deg",
-    );
+    assert_bad_field(read_with("attitude.csv", &broken), "attitude.csv", 9, "roll_deg");
 }
 
 #[test]
@@ -537,10 +468,7 @@ fn high_precision_times_keep_f64_precision() {
     assert_eq!(times[0].to_bits(), expected.to_bits());
     assert_ne!(times[0], f64::from(expected as f32));
     let beam = survey.pings()[0].beams[0];
-    assert_eq!(
-        beam.tx_time_s,
-        "1668000000.133456789".parse::<f64>().unwrap()
-    );
+    assert_eq!(beam.tx_time_s, "1668000000.133456789".parse::<f64>().unwrap());
     assert_eq!(beam.twtt_s, 0.030000000001);
     for (i, pair) in times.windows(2).enumerate() {
         assert!(
@@ -562,25 +490,13 @@ fn heading_crossing_north_is_unwrapped() {
         attitude += &format!("{},0,0,{h},0\n", 100.0 + i as f64 * 0.25);
     }
     let survey = read_with("attitude.csv", &attitude).unwrap();
-    let deg: Vec<f64> = survey
-        .attitude()
-        .heading_rad()
-        .iter()
-        .map(|h| h.to_degrees())
-        .collect();
-    let want = [
-        357.0, 358.0, 359.0, 360.0, 361.0, 362.0, 361.0, 359.5, 358.0,
-    ];
+    let deg: Vec<f64> = survey.attitude().heading_rad().iter().map(|h| h.to_degrees()).collect();
+    let want = [357.0, 358.0, 359.0, 360.0, 361.0, 362.0, 361.0, 359.5, 358.0];
     for (got, want) in deg.iter().zip(want) {
         assert!((got - want).abs() < 1e-9, "{deg:?}");
     }
     // Interpolation does not swing the long way round.
-    let mid = survey
-        .attitude()
-        .sample_at(100.625)
-        .unwrap()
-        .heading_rad
-        .to_degrees();
+    let mid = survey.attitude().sample_at(100.625).unwrap().heading_rad.to_degrees();
     assert!((mid - 359.5).abs() < 1e-9, "{mid}");
 }
 
@@ -595,11 +511,7 @@ fn pings_sorted_beams_in_file_order_and_sectors() {
     let survey = read_with("beams.csv", text).unwrap();
     let numbers: Vec<u64> = survey.pings().iter().map(|p| p.ping).collect();
     assert_eq!(numbers, [3, 9]);
-    let beams: Vec<(u32, u16)> = survey.pings()[1]
-        .beams
-        .iter()
-        .map(|b| (b.beam, b.sector))
-        .collect();
+    let beams: Vec<(u32, u16)> = survey.pings()[1].beams.iter().map(|b| (b.beam, b.sector)).collect();
     assert_eq!(beams, [(5, 2), (1, 1)]);
     assert_eq!(survey.pings()[0].beams[1].sector, 1);
     // Without the column, sector 0.
@@ -635,10 +547,7 @@ fn interchange_reader_contract() {
     assert!(!reader.can_read(&dir.path().join("nowhere")));
     let empty = tempfile::tempdir().unwrap();
     assert!(!reader.can_read(empty.path()));
-    assert_eq!(
-        reader.read(dir.path()).unwrap(),
-        read_survey_dir(dir.path()).unwrap()
-    );
+    assert_eq!(reader.read(dir.path()).unwrap(), read_survey_dir(dir.path()).unwrap());
 }
 
 // ---------------------------------------------------------------------------
@@ -668,18 +577,10 @@ impl Rng {
 fn realistic_survey(seed: u64, snap: bool) -> Survey {
     let mut rng = Rng(seed | 1);
     let angle = |rad: f64| {
-        if snap {
-            representable_radians(rad)
-        } else {
-            rad
-        }
+        if snap { representable_radians(rad) } else { rad }
     };
     let t0 = 1_668_000_000.0 + rng.between(0.0, 1.0);
-    let (phase_r, phase_p, phase_h) = (
-        rng.between(0.0, 6.0),
-        rng.between(0.0, 6.0),
-        rng.between(0.0, 6.0),
-    );
+    let (phase_r, phase_p, phase_h) = (rng.between(0.0, 6.0), rng.between(0.0, 6.0), rng.between(0.0, 6.0));
     let samples: Vec<AttitudeSample> = (0..300)
         .map(|i| {
             let t = t0 + i as f64 / 50.0;
@@ -690,11 +591,7 @@ fn realistic_survey(seed: u64, snap: bool) -> Survey {
             let heading_deg = 358.0 + 0.66 * s + 0.2 * (0.3 * s + phase_h).sin();
             let heave = 0.3 * (0.8 * s).sin() + rng.between(-0.001, 0.001);
             let (r, p, h) = if snap {
-                (
-                    roll_deg.to_radians(),
-                    pitch_deg.to_radians(),
-                    heading_deg.to_radians(),
-                )
+                (roll_deg.to_radians(), pitch_deg.to_radians(), heading_deg.to_radians())
             } else {
                 // Converted another way: arbitrary doubles, not all representable.
                 let rad = |deg: f64| deg * std::f64::consts::PI / 180.0;
@@ -725,9 +622,7 @@ fn realistic_survey(seed: u64, snap: bool) -> Survey {
                         beam: b,
                         tx_time_s: ping_t + f64::from(sector) * 0.0017,
                         twtt_s: 0.03 / (1.0 - 0.5 * across.abs()) + rng.between(-1e-4, 1e-4),
-                        tx_steer_rad: angle(
-                            (0.01 * (f64::from(sector) - 1.0) + rng.between(-1e-3, 1e-3)).asin(),
-                        ),
+                        tx_steer_rad: angle((0.01 * (f64::from(sector) - 1.0) + rng.between(-1e-3, 1e-3)).asin()),
                         rx_steer_rad: angle((0.85 * across).asin()),
                         sector,
                     }
@@ -740,22 +635,10 @@ fn realistic_survey(seed: u64, snap: bool) -> Survey {
         })
         .collect();
     let installation = Installation {
-        lever_arm_tx_m: glam::DVec3::new(
-            rng.between(-2.0, 2.0),
-            rng.between(-1.0, 1.0),
-            rng.between(0.0, 3.0),
-        ),
-        lever_arm_rx_m: glam::DVec3::new(
-            rng.between(-2.0, 2.0),
-            rng.between(-1.0, 1.0),
-            rng.between(0.0, 3.0),
-        ),
+        lever_arm_tx_m: glam::DVec3::new(rng.between(-2.0, 2.0), rng.between(-1.0, 1.0), rng.between(0.0, 3.0)),
+        lever_arm_rx_m: glam::DVec3::new(rng.between(-2.0, 2.0), rng.between(-1.0, 1.0), rng.between(0.0, 3.0)),
         mount_tx: if snap {
-            Mount::from_degrees(
-                rng.between(-1.0, 1.0),
-                rng.between(-1.0, 1.0),
-                rng.between(-2.0, 2.0),
-            )
+            Mount::from_degrees(rng.between(-1.0, 1.0), rng.between(-1.0, 1.0), rng.between(-2.0, 2.0))
         } else {
             Mount::new(
                 rng.between(-0.02, 0.02),
@@ -823,10 +706,7 @@ fn write_then_read_is_bit_identical() {
         // truth.json goes through serde_json, whose default float parsing
         // may be one ulp off: compare to a tolerance.
         let truth_back = TruthDocument::read(&out.join("truth.json")).unwrap();
-        assert_eq!(
-            (&truth_back.format, &truth_back.seabed),
-            (&truth.format, &truth.seabed)
-        );
+        assert_eq!((&truth_back.format, &truth_back.seabed), (&truth.format, &truth.seabed));
         let (p, q) = (truth_back.parameters, truth.parameters);
         assert!(
             (p.latency_s - q.latency_s).abs() < 1e-15
@@ -889,10 +769,7 @@ fn unsnapped_angles_are_within_one_ulp_and_everything_else_exact() {
         (i.ref_below_waterline_m, i.sound_speed_ms),
         (j.ref_below_waterline_m, j.sound_speed_ms)
     );
-    assert!(
-        near(i.mount_tx.roll_rad, j.mount_tx.roll_rad)
-            && near(i.mount_tx.heading_rad, j.mount_tx.heading_rad)
-    );
+    assert!(near(i.mount_tx.roll_rad, j.mount_tx.roll_rad) && near(i.mount_tx.heading_rad, j.mount_tx.heading_rad));
     for (p, q) in survey.pings().iter().zip(back.pings()) {
         assert_eq!(p.ping, q.ping);
         for (x, y) in p.beams.iter().zip(&q.beams) {
@@ -922,14 +799,8 @@ fn writing_over_an_existing_survey_replaces_it() {
     write_survey_dir(dir.path(), &second, None).unwrap();
     let back = read_survey_dir(dir.path()).unwrap();
     assert_eq!(bits(&back), bits(&second));
-    assert!(
-        !dir.path().join("svp.csv").exists(),
-        "stale profile removed"
-    );
-    assert!(
-        !dir.path().join("truth.json").exists(),
-        "stale truth removed"
-    );
+    assert!(!dir.path().join("svp.csv").exists(), "stale profile removed");
+    assert!(!dir.path().join("truth.json").exists(), "stale truth removed");
     assert!(temporaries(dir.path()).is_empty());
 }
 
@@ -938,30 +809,20 @@ fn a_failed_write_leaves_the_old_survey_and_no_temporaries() {
     let dir = tempfile::tempdir().unwrap();
     let first = realistic_survey(5, true);
     write_survey_dir(dir.path(), &first, None).unwrap();
-    let before: Vec<(String, Vec<u8>)> = [
-        "installation.json",
-        "attitude.csv",
-        "navigation.csv",
-        "svp.csv",
-    ]
-    .iter()
-    .map(|n| (n.to_string(), std::fs::read(dir.path().join(n)).unwrap()))
-    .collect();
+    let before: Vec<(String, Vec<u8>)> = ["installation.json", "attitude.csv", "navigation.csv", "svp.csv"]
+        .iter()
+        .map(|n| (n.to_string(), std::fs::read(dir.path().join(n)).unwrap()))
+        .collect();
     // beams.csv becomes a (non-empty) directory: it cannot be replaced.
     std::fs::remove_file(dir.path().join("beams.csv")).unwrap();
     std::fs::create_dir(dir.path().join("beams.csv")).unwrap();
     std::fs::write(dir.path().join("beams.csv").join("keep"), b"x").unwrap();
-    let error =
-        write_survey_dir(dir.path(), &realistic_survey(6, true), None).expect_err("must fail");
+    let error = write_survey_dir(dir.path(), &realistic_survey(6, true), None).expect_err("must fail");
     assert!(
         matches!(&error, SurveyError::Io { path, .. } if path.ends_with("beams.csv")),
         "{error:?}"
     );
-    assert!(
-        temporaries(dir.path()).is_empty(),
-        "{:?}",
-        temporaries(dir.path())
-    );
+    assert!(temporaries(dir.path()).is_empty(), "{:?}", temporaries(dir.path()));
     for (name, bytes) in before {
         assert_eq!(
             std::fs::read(dir.path().join(&name)).unwrap(),
@@ -981,17 +842,7 @@ fn a_failed_write_leaves_the_old_survey_and_no_temporaries() {
 #[test]
 fn a_survey_without_beams_is_refused() {
     let (i, a, n, _, s) = realistic_survey(8, true).into_parts();
-    let empty = Survey::new(
-        i,
-        a,
-        n,
-        vec![Ping {
-            ping: 1,
-            beams: vec![],
-        }],
-        s,
-    )
-    .unwrap();
+    let empty = Survey::new(i, a, n, vec![Ping { ping: 1, beams: vec![] }], s).unwrap();
     let dir = tempfile::tempdir().unwrap();
     assert!(matches!(
         write_survey_dir(dir.path(), &empty, None),

@@ -28,11 +28,7 @@ pub fn degrees_for_file(rad: f64) -> f64 {
     if !d0.is_finite() {
         // NaN or infinite stays as is; a finite angle beyond ~3e306 rad
         // overflows in degrees: the largest finite degree value is nearest.
-        return if rad.is_finite() {
-            f64::MAX.copysign(d0)
-        } else {
-            d0
-        };
+        return if rad.is_finite() { f64::MAX.copysign(d0) } else { d0 };
     }
     if d0.to_radians().to_bits() == rad.to_bits() {
         return d0;
@@ -92,8 +88,7 @@ mod tests {
             let mut any_exact = false;
             let (mut up, mut down) = (x.to_degrees(), x.to_degrees());
             for _ in 0..64 {
-                any_exact |= up.to_radians().to_bits() == x.to_bits()
-                    || down.to_radians().to_bits() == x.to_bits();
+                any_exact |= up.to_radians().to_bits() == x.to_bits() || down.to_radians().to_bits() == x.to_bits();
                 up = up.next_up();
                 down = down.next_down();
             }
@@ -112,10 +107,7 @@ mod tests {
             let snapped = representable_radians(x);
             assert_eq!(representable_radians(snapped).to_bits(), snapped.to_bits());
         }
-        assert!(
-            exact > 15_000 && fallback > 0,
-            "exact {exact}, fallback {fallback}"
-        );
+        assert!(exact > 15_000 && fallback > 0, "exact {exact}, fallback {fallback}");
     }
 
     #[test]
@@ -124,11 +116,7 @@ mod tests {
         assert_eq!(degrees_for_file(-0.0).to_bits(), (-0.0f64).to_bits());
         for deg in [0.1, -0.15, 0.3, 45.0, 90.0, 180.0, 359.999, 720.5, -1e-9] {
             let x = f64::to_radians(deg);
-            assert_eq!(
-                degrees_for_file(x).to_radians().to_bits(),
-                x.to_bits(),
-                "{deg}"
-            );
+            assert_eq!(degrees_for_file(x).to_radians().to_bits(), x.to_bits(), "{deg}");
         }
         assert_eq!(degrees_for_file(f64::MAX), f64::MAX);
         assert!(degrees_for_file(f64::NAN).is_nan());

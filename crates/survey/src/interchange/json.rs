@@ -91,11 +91,7 @@ impl<'a> Parser<'a> {
     }
 
     fn expect_literal(&mut self, literal: &str) -> Result<(), String> {
-        if self
-            .text
-            .get(self.pos..)
-            .is_some_and(|rest| rest.starts_with(literal))
-        {
+        if self.text.get(self.pos..).is_some_and(|rest| rest.starts_with(literal)) {
             self.pos += literal.len();
             Ok(())
         } else {
@@ -230,8 +226,7 @@ impl<'a> Parser<'a> {
         if !digits.bytes().all(|b| b.is_ascii_hexdigit()) {
             return Err(self.error("invalid `\\u` escape"));
         }
-        let value =
-            u32::from_str_radix(digits, 16).map_err(|_| self.error("invalid `\\u` escape"))?;
+        let value = u32::from_str_radix(digits, 16).map_err(|_| self.error("invalid `\\u` escape"))?;
         self.pos += 4;
         Ok(value)
     }
@@ -277,10 +272,7 @@ impl<'a> Parser<'a> {
                             } else {
                                 first
                             };
-                            out.push(
-                                char::from_u32(code)
-                                    .ok_or_else(|| self.error("invalid `\\u` escape"))?,
-                            );
+                            out.push(char::from_u32(code).ok_or_else(|| self.error("invalid `\\u` escape"))?);
                         }
                         _ => return Err(self.error("invalid escape in string")),
                     }
@@ -298,8 +290,10 @@ mod tests {
 
     #[test]
     fn parses_documents_and_keeps_number_text() {
-        let doc = parse(" {\"a\": [1, -2.5e-3, 0.1], \"b\": \"x\\\"\\u00e9\\ud83d\\ude00\", \"c\": {\"d\": null, \"e\": true}} ")
-            .expect("valid");
+        let doc = parse(
+            " {\"a\": [1, -2.5e-3, 0.1], \"b\": \"x\\\"\\u00e9\\ud83d\\ude00\", \"c\": {\"d\": null, \"e\": true}} ",
+        )
+        .expect("valid");
         assert_eq!(
             doc.get("a"),
             Some(&Json::Array(vec![
@@ -309,10 +303,7 @@ mod tests {
             ]))
         );
         assert_eq!(doc.get("b"), Some(&Json::String("x\"é😀".into())));
-        assert_eq!(
-            doc.get("c").and_then(|c| c.get("e")),
-            Some(&Json::Bool(true))
-        );
+        assert_eq!(doc.get("c").and_then(|c| c.get("e")), Some(&Json::Bool(true)));
         assert_eq!(Json::Number("-2.5e-3").as_f64(), Some(-2.5e-3));
     }
 

@@ -69,19 +69,15 @@ impl<'a> Table<'a> {
 
     /// The required column `name`.
     pub(crate) fn column(&self, name: &'static str) -> Result<Column, SurveyError> {
-        self.optional_column(name)?
-            .ok_or_else(|| SurveyError::MissingColumn {
-                path: self.path.into(),
-                line: self.header_line,
-                column: name,
-            })
+        self.optional_column(name)?.ok_or_else(|| SurveyError::MissingColumn {
+            path: self.path.into(),
+            line: self.header_line,
+            column: name,
+        })
     }
 
     /// The optional column `name`; a column named twice is an error.
-    pub(crate) fn optional_column(
-        &self,
-        name: &'static str,
-    ) -> Result<Option<Column>, SurveyError> {
+    pub(crate) fn optional_column(&self, name: &'static str) -> Result<Option<Column>, SurveyError> {
         let mut found = self
             .header
             .iter()
@@ -103,9 +99,7 @@ impl<'a> Table<'a> {
     /// [`SurveyError::EmptyTable`] when there are no data rows.
     pub(crate) fn require_rows(&self) -> Result<(), SurveyError> {
         if self.rows.is_empty() {
-            return Err(SurveyError::EmptyTable {
-                path: self.path.into(),
-            });
+            return Err(SurveyError::EmptyTable { path: self.path.into() });
         }
         Ok(())
     }
@@ -184,21 +178,13 @@ impl Record<'_> {
             Err(_) => text
                 .parse::<f64>()
                 .ok()
-                .filter(|v| {
-                    v.is_finite()
-                        && v.fract() == 0.0
-                        && *v >= 0.0
-                        && *v < 18_446_744_073_709_551_616.0
-                })
+                .filter(|v| v.is_finite() && v.fract() == 0.0 && *v >= 0.0 && *v < 18_446_744_073_709_551_616.0)
                 // In range and integral: the conversion is exact.
                 .map(|v| v as u64),
         };
-        value.and_then(|v| T::try_from(v).ok()).ok_or_else(|| {
-            self.error(
-                column.name,
-                format!("`{text}` is not a non-negative integer in range"),
-            )
-        })
+        value
+            .and_then(|v| T::try_from(v).ok())
+            .ok_or_else(|| self.error(column.name, format!("`{text}` is not a non-negative integer in range")))
     }
 }
 
@@ -232,19 +218,13 @@ mod tests {
         let (a, b) = (table.column("a").expect("a"), table.column("b").expect("b"));
         let records: Vec<_> = table.records().collect();
         let first = records[0].as_ref().expect("row");
-        assert!(matches!(
-            first.number(b),
-            Err(SurveyError::BadField { line: 2, .. })
-        ));
+        assert!(matches!(first.number(b), Err(SurveyError::BadField { line: 2, .. })));
         let second = records[1].as_ref().expect("row");
         assert!(second.number(a).is_err());
         let third = records[2].as_ref().expect("row");
         assert!(third.integer::<u32>(a).is_err());
         assert!(third.integer::<u32>(b).is_err());
-        assert!(matches!(
-            &records[3],
-            Err(SurveyError::BadField { line: 5, .. })
-        ));
+        assert!(matches!(&records[3], Err(SurveyError::BadField { line: 5, .. })));
         assert!(matches!(
             Table::parse(path, "# only\n\n"),
             Err(SurveyError::EmptyTable { .. })
