@@ -1,0 +1,59 @@
+//! Binary readers for multibeam sonar files: Kongsberg EM `.all`
+//! ([`all`]), Kongsberg `.kmall` ([`kmall`]) and the Generic Sensor Format
+//! ([`gsf`]), plus a format-agnostic summary ([`inspect()`]).
+//!
+//! # Purpose
+//!
+//! wobble calibrates multibeam wobble errors from motion-sensor integration
+//! errors. This crate gets the raw ingredients out of the files: per beam
+//! the transmit time of its sector, two-way travel time, transmit steering
+//! (sector tilt) and receive steering (beam pointing angle), plus the
+//! attitude time series, positions, lever arms and mount angles per array,
+//! the waterline and the sound speed profile. It exposes them as plain typed
+//! structs close to the file (field names follow the format documents);
+//! mapping them onto wobble's survey model happens elsewhere.
+//!
+//! # Conventions
+//!
+//! * Times are `f64` seconds since 1970-01-01 (UTC, leap seconds ignored as
+//!   the sonars do).
+//! * Angles are in degrees with the sign convention *of the file*: `.all`
+//!   beam pointing angles are **positive to port**, `.kmall`
+//!   `beamAngleReRx_deg` as Kongsberg defines it, GSF beam angles as GSF
+//!   defines them. Distances are metres, sound speeds m/s.
+//! * Vessel frame of the lever arms: x forward, y starboard, z down.
+//!
+//! # Robustness
+//!
+//! Every read goes through a bounds-checked cursor that returns
+//! [`FormatError`] instead of panicking, and counts read from a file are
+//! checked against the bytes actually present before anything is allocated.
+//! The streaming readers ([`all::AllReader`], [`kmall::KmallReader`],
+//! [`gsf::GsfReader`]) read one datagram at a time into a reused buffer;
+//! damaged datagrams are skipped, damaged framing is re-synchronised, and a
+//! file ending mid-datagram ends the stream — each with a [`Warning`] —
+//! keeping everything read before.
+//!
+//! # Dependencies
+//!
+//! `std`, `thiserror` (errors), `glam` (lever arms as `DVec3`), `serde`
+//! (serialisable results; `serde_json` for the CLI's `--json`). It will
+//! later depend on wobble's survey model for the conversion into it, and on
+//! nothing else of wobble.
+
+mod cursor;
+mod error;
+mod framing;
+
+pub mod all;
+pub mod gsf;
+pub mod inspect;
+pub mod kmall;
+
+pub use error::{FormatError, Warning};
+pub use inspect::{AttitudeStream, Format, Inspection, Range, detect_format, inspect};
+
+/// [`Inspection`] as pretty-printed JSON (for `--json` output).
+pub fn inspection_json(ins: &Inspection) -> String {
+    serde_json::to_string_pretty(ins).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+}
