@@ -2,7 +2,7 @@
 //! (`interchange.md` §4).
 
 use crate::GeometryError;
-use glam::{DMat3, DVec3};
+use glam::DVec3;
 
 /// The single-apex launch direction: the unit `u` with `u·a_tx = sin θt`,
 /// `u·a_rx = sin θr` and `u_z > 0` (down); if both roots point down, the one
@@ -72,6 +72,10 @@ pub fn bistatic_straight(
     let mid = 0.5 * (o_tx + o_rx);
     let mut p = mid + 0.5 * path_length_m * u;
     let mut last_step_m = f64::INFINITY;
+    // Newton converges quadratically: once a step is below 1e-8 of the
+    // range, the remaining error is about step²/range, i.e. at the level of
+    // rounding, so that step is the last one needed.
+    let tolerance = 1e-8 * path_length_m;
     for _ in 0..30 {
         let dt = p - o_tx;
         let dr = p - o_rx;
@@ -84,16 +88,20 @@ pub fn bistatic_straight(
             dr.dot(a_rx) - lr * sin_rx,
             lt + lr - path_length_m,
         );
-        // Rows of the Jacobian: ∂f_i/∂P.
-        let j = DMat3::from_cols(a_tx - sin_tx * et, a_rx - sin_rx * er, et + er).transpose();
-        let det = j.determinant();
+        // Rows of the Jacobian ∂f_i/∂P; solve J·step = f by Cramer's rule
+        // with cross products.
+        let j1 = a_tx - sin_tx * et;
+        let j2 = a_rx - sin_rx * er;
+        let j3 = et + er;
+        let c23 = j2.cross(j3);
+        let det = j1.dot(c23);
         if !(det.abs() > 1e-300) {
             return Err(GeometryError::NoConvergence { last_step_m });
         }
-        let step = j.inverse() * f;
+        let step = (f.x * c23 + f.y * j3.cross(j1) + f.z * j1.cross(j2)) / det;
         p -= step;
         last_step_m = step.length();
-        if last_step_m < 1e-11 * (1.0 + path_length_m) {
+        if last_step_m < tolerance {
             return Ok(p);
         }
     }
@@ -155,6 +163,22 @@ mod tests {
             prop_assert!((dr.dot(b) - dr.length() * sin_r).abs() < 1e-8);
             prop_assert!((dt.length() + dr.length() - range).abs() < 1e-8);
             prop_assert!(pt.z > o_tx.z);
+        }
+    }
+
+    #[test]
+    fn stopping_rule_reaches_rounding_level() {
+        // Compare with many more iterations from the converged point.
+        let (a, b) = axes(0.08, -0.03, 1.0, Mount::default(), Mount::default());
+        let o_tx = DVec3::new(0.0, 0.0, 2.0);
+        for (sep, sr) in [(0.3f64, 1.1f64), (0.5, -1.0), (0.1, 0.2)] {
+            let o_rx = o_tx + DVec3::new(-sep, sep, 0.02);
+            let p = bistatic_straight(o_tx, a, 0.01, o_rx, b, sr.sin(), 60.0).expect("ok");
+            let dt = p - o_tx;
+            let dr = p - o_rx;
+            assert!((dt.dot(a) - dt.length() * 0.01).abs() < 1e-12);
+            assert!((dr.dot(b) - dr.length() * sr.sin()).abs() < 1e-12);
+            assert!((dt.length() + dr.length() - 60.0).abs() < 1e-12);
         }
     }
 

@@ -79,10 +79,13 @@ pub struct CalibrationConfig {
     pub global_soundings: usize,
     /// Generations of the global search.
     pub generations: usize,
-    /// Population of the global search (`None`: the method's default).
+    /// Population of the global search (`None`: 20 for DE, the paper's 50 for the GA).
     pub population: Option<usize>,
     /// Run the least-squares refinement.
     pub refine: bool,
+    /// The refinement first converges on a random subsample of at most this
+    /// many soundings, then finishes (and computes uncertainties) on all.
+    pub refine_subsample: usize,
     /// Starting / fixed parameter values.
     pub start: ErrorParameters,
     /// Fewest pings accepted.
@@ -102,10 +105,11 @@ impl Default for CalibrationConfig {
             seed: 1,
             surface: SurfaceKind::Plane,
             selection: SelectionConfig::default(),
-            global_soundings: 4000,
-            generations: 60,
+            global_soundings: 2000,
+            generations: 40,
             population: None,
             refine: true,
+            refine_subsample: 30_000,
             start: ErrorParameters::NONE,
             min_pings: 50,
             min_duration_s: 15.0,
@@ -275,10 +279,9 @@ pub fn calibrate(
         };
         let result: SearchResult = match config.method {
             GlobalMethod::De => {
-                let de = match config.population {
-                    Some(p) => DifferentialEvolution::default().with_population_size(p),
-                    None => DifferentialEvolution::default(),
-                };
+                // 20 members suffice to find the basin (the refinement does the
+                // rest): measured with `examples/budget.rs` from far starts.
+                let de = DifferentialEvolution::default().with_population_size(config.population.unwrap_or(20));
                 de.minimize(&problem, &mut rng, &termination, &mut observer)?
             }
             GlobalMethod::Ga => {
@@ -296,16 +299,25 @@ pub fn calibrate(
     }
     let mut sigma = [None; 5];
     let mut correlation = None;
-    let mut rms_after_m = full.rms_m(&best);
-    evaluations += 1;
+    let mut rms_after_m = if config.refine { f64::NAN } else { full.rms_m(&best) };
     if config.refine {
-        let refined = refine(&full, &set, &best, &config.bounds, |iteration, rms_m| {
-            progress(ProgressEvent::Refine { iteration, rms_m })
-        })
-        .ok_or_else(|| CalibrateError::Refinement("the geometry has no solution near the candidate".into()))?;
+        let mut sink = |iteration, rms_m| progress(ProgressEvent::Refine { iteration, rms_m });
+        if full.len() > 2 * config.refine_subsample && config.refine_subsample > 0 {
+            let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed);
+            let mut idx = sample(&mut rng, full.len(), config.refine_subsample).into_vec();
+            idx.sort_unstable();
+            let subset: Vec<_> = idx.into_iter().map(|i| full.soundings()[i]).collect();
+            let coarse = FitnessEvaluator::from_soundings(survey, &subset, config.surface, margin)?;
+            if let Some(r) = refine(&coarse, &set, &best, &config.bounds, &mut sink) {
+                evaluations += r.evaluations;
+                best = r.parameters;
+            }
+        }
+        let refined = refine(&full, &set, &best, &config.bounds, &mut sink)
+            .ok_or_else(|| CalibrateError::Refinement("the geometry has no solution near the candidate".into()))?;
         evaluations += refined.evaluations;
         best = refined.parameters;
-        rms_after_m = full.rms_m(&best);
+        rms_after_m = refined.rms_m;
         if let Some(s) = &refined.sigma {
             for (p, v) in set.members().iter().zip(s) {
                 sigma[p.index()] = Some(*v);

@@ -6,13 +6,14 @@
 //! equations in one pass, split into fixed chunks across threads and
 //! reduced in chunk order, so the result does not depend on the thread count.
 
+use crate::kernel::{AttitudeTable, Candidate};
 use crate::selection::{SelectionConfig, SoundingIndex, select_soundings};
 use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
 use rayon::prelude::*;
 use thiserror::Error;
-use wobble_beam::{ArrayPose, BeamObservation, RayModel, SoundSpeedProfile, acoustic_centre_m, sounding_position};
-use wobble_motion::{AttitudeSample, ErrorParameters};
+use wobble_beam::{ArrayPose, BeamObservation, RayModel, SoundSpeedProfile, sounding_position};
+use wobble_motion::ErrorParameters;
 use wobble_survey::Survey;
 
 /// Errors building an evaluator.
@@ -84,11 +85,7 @@ enum Rays {
 /// Precomputed fitness of one survey selection.
 #[derive(Debug, Clone)]
 pub struct FitnessEvaluator {
-    att_time: Vec<f64>,
-    att_roll: Vec<f64>,
-    att_pitch: Vec<f64>,
-    att_heading: Vec<f64>,
-    att_heave: Vec<f64>,
+    attitude: AttitudeTable,
     lever_tx: DVec3,
     lever_rx: DVec3,
     tx_axis_vessel: DVec3,
@@ -144,11 +141,7 @@ impl FitnessEvaluator {
         let margin = latency_margin_s.abs();
         let nav = survey.navigation();
         let mut me = Self {
-            att_time: att.times_s().to_vec(),
-            att_roll: att.roll_rad().to_vec(),
-            att_pitch: att.pitch_rad().to_vec(),
-            att_heading: att.heading_rad().to_vec(),
-            att_heave: att.heave_m().to_vec(),
+            attitude: AttitudeTable::new(att),
             lever_tx: inst.lever_arm_tx_m,
             lever_rx: inst.lever_arm_rx_m,
             tx_axis_vessel: inst.mount_tx.r_vessel_from_array().apply(DVec3::X),
@@ -269,35 +262,12 @@ impl FitnessEvaluator {
         self.latency_margin_s
     }
 
-    /// Recorded attitude at `time_s`, found by walking from sample `hint`.
-    #[inline]
-    fn recorded_at(&self, time_s: f64, hint: u32) -> AttitudeSample {
-        let t = &self.att_time;
-        let last = t.len() - 2;
-        let mut i = (hint as usize).min(last);
-        while i < last && time_s >= t[i + 1] {
-            i += 1;
-        }
-        while i > 0 && time_s < t[i] {
-            i -= 1;
-        }
-        let w = ((time_s - t[i]) / (t[i + 1] - t[i])).clamp(0.0, 1.0);
-        let lerp = |x: &[f64]| x[i] + w * (x[i + 1] - x[i]);
-        AttitudeSample::new(
-            time_s,
-            lerp(&self.att_roll),
-            lerp(&self.att_pitch),
-            lerp(&self.att_heading),
-            lerp(&self.att_heave),
-        )
-    }
-
-    /// Pose of an array under `params` (interchange §3 inverse, §4).
+    /// Pose of an array under a candidate (interchange §3 inverse, §4).
     #[inline]
     #[allow(clippy::too_many_arguments)]
     fn pose(
         &self,
-        params: &ErrorParameters,
+        candidate: &Candidate,
         time_s: f64,
         hint: u32,
         north: f64,
@@ -305,21 +275,20 @@ impl FitnessEvaluator {
         lever: DVec3,
         axis_vessel: DVec3,
     ) -> ArrayPose {
-        let rec = self.recorded_at(time_s + params.latency_s, hint);
-        let att = params.correct_recorded_sample(rec, time_s);
-        let r = att.attitude().r_level_from_vessel();
+        let (r, heave) = self.attitude.corrected(candidate, time_s, hint);
         ArrayPose {
-            centre_m: acoustic_centre_m(north, east, self.ref_below_waterline_m, att.heave_m, &r, lever),
-            axis: r.apply(axis_vessel),
+            centre_m: DVec3::new(north, east, self.ref_below_waterline_m - heave) + r * lever,
+            axis: r * axis_vessel,
         }
     }
 
     fn tx_poses(&self, params: &ErrorParameters) -> Vec<ArrayPose> {
+        let candidate = Candidate::new(params);
         let lever = params.correct_lever_arm(self.lever_tx);
         (0..self.ev_time.len())
             .map(|e| {
                 self.pose(
-                    params,
+                    &candidate,
                     self.ev_time[e],
                     self.ev_index[e],
                     self.ev_north[e],
@@ -332,10 +301,10 @@ impl FitnessEvaluator {
     }
 
     #[inline]
-    fn sounding(&self, params: &ErrorParameters, tx_poses: &[ArrayPose], lever_rx: DVec3, i: usize) -> Option<DVec3> {
+    fn sounding(&self, candidate: &Candidate, tx_poses: &[ArrayPose], lever_rx: DVec3, i: usize) -> Option<DVec3> {
         let tx = &tx_poses[self.s_event[i] as usize];
         let rx = self.pose(
-            params,
+            candidate,
             self.s_rx_time[i],
             self.s_rx_index[i],
             self.s_rx_north[i],
@@ -362,11 +331,12 @@ impl FitnessEvaluator {
     /// `params`; `None` where the geometry has no solution.
     pub fn positions(&self, params: &ErrorParameters) -> Vec<Option<DVec3>> {
         let tx = self.tx_poses(params);
+        let candidate = Candidate::new(params);
         let lever_rx = params.correct_lever_arm(self.lever_rx);
         let mut out = vec![None; self.len()];
         out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
             for (k, slot) in chunk.iter_mut().enumerate() {
-                *slot = self.sounding(params, &tx, lever_rx, c * CHUNK + k);
+                *slot = self.sounding(&candidate, &tx, lever_rx, c * CHUNK + k);
             }
         });
         out
@@ -388,6 +358,7 @@ impl FitnessEvaluator {
     /// if any sounding has no solution under `params`.
     pub fn rms_m(&self, params: &ErrorParameters) -> f64 {
         let tx = self.tx_poses(params);
+        let candidate = Candidate::new(params);
         let lever_rx = params.correct_lever_arm(self.lever_rx);
         let terms = self.surface.terms();
         let chunks = self.len().div_ceil(CHUNK);
@@ -397,7 +368,7 @@ impl FitnessEvaluator {
                 let mut acc = Accumulator::new();
                 let mut row = [0.0; 6];
                 for i in c * CHUNK..((c + 1) * CHUNK).min(self.len()) {
-                    let Some(p) = self.sounding(params, &tx, lever_rx, i) else {
+                    let Some(p) = self.sounding(&candidate, &tx, lever_rx, i) else {
                         acc.failed += 1;
                         continue;
                     };

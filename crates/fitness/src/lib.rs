@@ -29,6 +29,7 @@
 //! ```
 
 mod evaluator;
+mod kernel;
 pub mod quality;
 pub mod reference;
 mod selection;
