@@ -92,7 +92,10 @@ pub fn trace_straight(start_depth_m: f64, cos_from_vertical: f64, one_way_time_s
 /// horizontal `x = (cos β_a − cos β_b)/(p g) = p (c_b² − c_a²)/(g (cos β_a + cos β_b))`
 /// (the second form is stable as `p → 0`), `cos β = √(1 − p²c²)`. Within the
 /// last layer the end speed for a remaining time τ is, exactly,
-/// `c = 2K/(1 + K²p²)` with `K = e^{gτ} c_a/(1 + cos β_a)`.
+/// `c = 2K/(1 + K²p²)` with `K = e^{gτ} c_a/(1 + cos β_a)`. All three are
+/// evaluated in forms without cancellation (log1p, expm1, depth
+/// differences instead of speed differences divided by g), so that weak
+/// gradients lose no accuracy.
 pub fn trace_constant_gradient(
     profile: &SoundSpeedProfile,
     start_depth_m: f64,
@@ -150,23 +153,51 @@ pub fn trace_constant_gradient(
                 return Err(GeometryError::RayTurned { depth_m: z });
             }
             let cos_b = cos_b2.sqrt();
-            let t_layer = ((c_b / c) * (1.0 + cos_a) / (1.0 + cos_b)).ln() / gradient;
+            let dz_layer = bottom - z;
+            // t = ln[(c_b/c)(1 + cos_a)/(1 + cos_b)]/g written without
+            // cancellation: the ratio is 1 + q with
+            // q = (c_b − c)·B/(c(1 + cos_b)), B = (1 + cos_a) + c p²(c_b + c)/(cos_a + cos_b),
+            // and (c_b − c)/g is the layer thickness.
+            let b = (1.0 + cos_a) + c * p * p * (c_b + c) / (cos_a + cos_b);
+            let q = (c_b - c) * b / (c * (1.0 + cos_b));
+            let t_layer = dz_layer * b / (c * (1.0 + cos_b)) * ln_1p_over_x(q);
             if t_layer >= remaining {
-                let k = (gradient * remaining).exp() * c / (1.0 + cos_a);
-                let c_end = 2.0 * k / (1.0 + k * k * p * p);
+                // The speed reached after τ is c_end = 2K/(1 + K²p²),
+                // K = e^{gτ} c/(1 + cos_a); with u = e^{gτ}, A = 1 + cos_a:
+                // c_end − c = c (u − 1)(A(u + 1) − 2u)/(A + u²(2 − A)), so
+                // dz = c · (e^{gτ} − 1)/g · (A(u + 1) − 2u)/(A + u²(2 − A)).
+                let gt = gradient * remaining;
+                let u = gt.exp();
+                let a = 1.0 + cos_a;
+                let dz = c * expm1_over_g(gradient, remaining) * (a * (u + 1.0) - 2.0 * u) / (a + u * u * (2.0 - a));
+                let c_end = c + gradient * dz;
                 let cos_end = (1.0 - p * p * c_end * c_end).max(0.0).sqrt();
-                let dx = p * (c_end * c_end - c * c) / (gradient * (cos_a + cos_end));
                 return Ok(RayEnd {
-                    horizontal_m: x + dx,
-                    depth_m: z + (c_end - c) / gradient,
+                    horizontal_m: x + p * dz * (c_end + c) / (cos_a + cos_end),
+                    depth_m: z + dz,
                 });
             }
-            x += p * (c_b * c_b - c * c) / (gradient * (cos_a + cos_b));
+            x += p * dz_layer * (c_b + c) / (cos_a + cos_b);
             remaining -= t_layer;
         }
         z = bottom;
         c = c_b;
         next += 1;
+    }
+}
+
+/// `ln(1 + x)/x`, accurate near 0.
+fn ln_1p_over_x(x: f64) -> f64 {
+    if x.abs() < 1e-8 { 1.0 - 0.5 * x } else { x.ln_1p() / x }
+}
+
+/// `(e^{gτ} − 1)/g`, accurate as g → 0.
+fn expm1_over_g(g: f64, tau: f64) -> f64 {
+    let gt = g * tau;
+    if gt.abs() < 1e-8 {
+        tau * (1.0 + 0.5 * gt)
+    } else {
+        gt.exp_m1() / g
     }
 }
 
