@@ -23,8 +23,8 @@ enum Command {
         /// Seeds per repeated case.
         #[arg(long, default_value_t = 10)]
         seeds: u64,
-        /// Pings per simulated line.
-        #[arg(long, default_value_t = 400)]
+        /// Pings per simulated line (8 Hz: 800 pings ≈ 100 s, ≈ 2·10^5 soundings).
+        #[arg(long, default_value_t = 800)]
         pings: usize,
     },
 }

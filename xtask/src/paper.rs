@@ -191,11 +191,18 @@ pub fn run(seeds: u64, pings: usize) -> Result<String> {
     let mut per_method = Vec::new();
     let mut coverage = [0usize; 5];
     let mut coverage_n = 0usize;
+    let coverage_runs = 20u64;
     let mut table3 = Vec::new();
     for method in [GlobalMethod::De, GlobalMethod::Ga] {
         let mut est: Vec<[f64; 5]> = Vec::new();
         let mut times = Vec::new();
-        for i in 0..seeds {
+        // DE also runs the extra seeds of the coverage check (20 in all).
+        let runs = if method == GlobalMethod::De {
+            seeds.max(coverage_runs)
+        } else {
+            seeds
+        };
+        for i in 0..runs {
             let sim = simulate(&SimConfig {
                 seed: 300 + i,
                 errors: truth,
@@ -235,7 +242,7 @@ pub fn run(seeds: u64, pings: usize) -> Result<String> {
     )?;
     writeln!(md, "|---|---|---|---|---|---|")?;
     for (row, &k) in ORDER.iter().enumerate() {
-        let de: Vec<f64> = per_method[0].1.iter().map(|e| e[k]).collect();
+        let de: Vec<f64> = per_method[0].1.iter().take(seeds as usize).map(|e| e[k]).collect();
         let ga: Vec<f64> = per_method[1].1.iter().map(|e| e[k]).collect();
         let (dm, ds) = mean_std(&de);
         let (gm, gs) = mean_std(&ga);
@@ -253,7 +260,7 @@ pub fn run(seeds: u64, pings: usize) -> Result<String> {
             ds / paper_std[row]
         )?;
     }
-    let (dt_mean, _) = mean_std(&per_method[0].2);
+    let (dt_mean, _) = mean_std(&per_method[0].2[..seeds as usize]);
     let (gt_mean, _) = mean_std(&per_method[1].2);
     writeln!(
         md,

@@ -168,19 +168,72 @@ pub struct Calibration {
     pub method: GlobalMethod,
 }
 
-struct Search<'a> {
-    evaluator: &'a FitnessEvaluator,
+/// What the search and the refinement minimise: one line's fitness, or
+/// several lines' fitness with one parameter vector (each line keeps its own
+/// surface).
+pub trait Objective: Sync {
+    /// Soundings used.
+    fn soundings(&self) -> usize;
+    /// RMS about the surface(s), m.
+    fn rms_m(&self, params: &ErrorParameters) -> f64;
+    /// All residuals, m (`None` if the geometry fails).
+    fn residuals(&self, params: &ErrorParameters) -> Option<Vec<f64>>;
+    /// Surface coefficients fitted (for the degrees of freedom).
+    fn surface_coefficients(&self) -> usize;
+}
+
+impl Objective for FitnessEvaluator {
+    fn soundings(&self) -> usize {
+        self.len()
+    }
+    fn rms_m(&self, params: &ErrorParameters) -> f64 {
+        FitnessEvaluator::rms_m(self, params)
+    }
+    fn residuals(&self, params: &ErrorParameters) -> Option<Vec<f64>> {
+        FitnessEvaluator::residuals(self, params)
+    }
+    fn surface_coefficients(&self) -> usize {
+        self.surface().terms()
+    }
+}
+
+/// Several lines, one parameter vector.
+pub struct Joint<'a>(pub Vec<&'a FitnessEvaluator>);
+
+impl Objective for Joint<'_> {
+    fn soundings(&self) -> usize {
+        self.0.iter().map(|e| e.len()).sum()
+    }
+    fn rms_m(&self, params: &ErrorParameters) -> f64 {
+        let n: usize = self.soundings();
+        let sum: f64 = self.0.iter().map(|e| e.len() as f64 * e.rms_m(params).powi(2)).sum();
+        (sum / n.max(1) as f64).sqrt()
+    }
+    fn residuals(&self, params: &ErrorParameters) -> Option<Vec<f64>> {
+        let mut out = Vec::with_capacity(self.soundings());
+        for e in &self.0 {
+            out.extend(e.residuals(params)?);
+        }
+        Some(out)
+    }
+    fn surface_coefficients(&self) -> usize {
+        self.0.iter().map(|e| e.surface().terms()).sum()
+    }
+}
+
+struct Search<'a, O: Objective + ?Sized> {
+    objective: &'a O,
     set: ParameterSet,
     start: ErrorParameters,
     bounds: Vec<(f64, f64)>,
 }
 
-impl Problem for Search<'_> {
+impl<O: Objective + ?Sized> Problem for Search<'_, O> {
     fn bounds(&self) -> &[(f64, f64)] {
         &self.bounds
     }
     fn cost(&self, x: &[f64]) -> f64 {
-        self.evaluator.rms_m(&self.set.expand(x, &self.start))
+        self.objective.rms_m(&self.set.expand(x, &self.start))
     }
 }
 
@@ -199,12 +252,7 @@ impl Observer for Forward<'_> {
     }
 }
 
-/// Calibrates `survey`. `progress` receives events as the work goes on.
-pub fn calibrate(
-    survey: &Survey,
-    config: &CalibrationConfig,
-    progress: &mut dyn FnMut(ProgressEvent),
-) -> Result<Calibration, CalibrateError> {
+fn check_config(config: &CalibrationConfig) -> Result<(), CalibrateError> {
     if config.solve.is_empty() {
         return Err(CalibrateError::Config("no parameter to solve".into()));
     }
@@ -217,7 +265,10 @@ pub fn calibrate(
             )));
         }
     }
-    let motion = summarize_motion(survey);
+    Ok(())
+}
+
+fn check_motion(motion: &MotionSummary, config: &CalibrationConfig) -> Result<(), CalibrateError> {
     if motion.pings < config.min_pings {
         return Err(CalibrateError::InsufficientData(format!(
             "too few pings: {} (at least {} are needed, covering several roll periods)",
@@ -236,6 +287,28 @@ pub fn calibrate(
             motion.roll_std_deg, config.min_roll_std_deg
         )));
     }
+    Ok(())
+}
+
+/// One line prepared for calibration: all selected soundings, and the
+/// random subsamples of the global search and of the first refinement.
+struct PreparedLine {
+    full: FitnessEvaluator,
+    global: FitnessEvaluator,
+    coarse: Option<FitnessEvaluator>,
+}
+
+fn random_subset(full: &FitnessEvaluator, count: usize, seed: u64) -> Option<Vec<wobble_fitness::SoundingIndex>> {
+    if count == 0 || full.len() <= count {
+        return None;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut idx = sample(&mut rng, full.len(), count).into_vec();
+    idx.sort_unstable();
+    Some(idx.into_iter().map(|i| full.soundings()[i]).collect())
+}
+
+fn prepare_line(survey: &Survey, config: &CalibrationConfig, lines: usize) -> Result<PreparedLine, CalibrateError> {
     let latency_bounds = config.bounds.of(Parameter::Latency);
     let margin = if config.solve.contains(Parameter::Latency) {
         latency_bounds.0.abs().max(latency_bounds.1.abs())
@@ -250,6 +323,135 @@ pub fn calibrate(
         )));
     }
     let full = FitnessEvaluator::from_soundings(survey, &selected, config.surface, margin)?;
+    let per_line = |n: usize| n.div_ceil(lines.max(1));
+    let global = match random_subset(&full, per_line(config.global_soundings), config.seed) {
+        Some(s) => FitnessEvaluator::from_soundings(survey, &s, config.surface, margin)?,
+        None => full.clone(),
+    };
+    let coarse = if full.len() > 2 * per_line(config.refine_subsample) {
+        match random_subset(&full, per_line(config.refine_subsample), config.seed ^ 0x5eed) {
+            Some(s) => Some(FitnessEvaluator::from_soundings(survey, &s, config.surface, margin)?),
+            None => None,
+        }
+    } else {
+        None
+    };
+    Ok(PreparedLine { full, global, coarse })
+}
+
+/// Calibrates `survey`. `progress` receives events as the work goes on.
+pub fn calibrate(
+    survey: &Survey,
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<Calibration, CalibrateError> {
+    check_config(config)?;
+    let motion = summarize_motion(survey);
+    check_motion(&motion, config)?;
+    let line = prepare_line(survey, config, 1)?;
+    let coarse = line.coarse.as_ref().map(|c| c as &dyn Objective);
+    solve(&line.full, &line.global, coarse, motion, config, progress)
+}
+
+/// Several lines calibrated with one parameter vector, and each alone.
+#[derive(Debug, Clone)]
+pub struct JointCalibration {
+    /// The joint estimate (all lines, one parameter vector, a surface per line).
+    pub joint: Calibration,
+    /// Each line calibrated alone (an error where a line cannot be).
+    pub per_line: Vec<Result<Calibration, String>>,
+    /// Lines whose own estimate disagrees with the joint one: (line index,
+    /// parameter, difference in units of the combined 1σ).
+    pub inconsistent: Vec<(usize, Parameter, f64)>,
+}
+
+/// Calibrates several lines jointly: one parameter vector shared by all
+/// (the errors belong to the installation, not to a line), each line with
+/// its own fitted surface. Also calibrates each line alone and names the
+/// lines whose estimate differs from the joint one by more than 3 combined σ.
+pub fn calibrate_joint(
+    surveys: &[Survey],
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<JointCalibration, CalibrateError> {
+    check_config(config)?;
+    if surveys.is_empty() {
+        return Err(CalibrateError::Config("no line to calibrate".into()));
+    }
+    let motions: Vec<MotionSummary> = surveys.iter().map(summarize_motion).collect();
+    let total = combine_motion(&motions);
+    check_motion(&total, config)?;
+    let mut lines = Vec::new();
+    for (i, s) in surveys.iter().enumerate() {
+        let line = prepare_line(s, config, surveys.len())
+            .map_err(|e| CalibrateError::InsufficientData(format!("line {}: {e}", i + 1)))?;
+        lines.push(line);
+    }
+    let full = Joint(lines.iter().map(|l| &l.full).collect());
+    let global = Joint(lines.iter().map(|l| &l.global).collect());
+    let coarse_parts: Vec<&FitnessEvaluator> = lines.iter().map(|l| l.coarse.as_ref().unwrap_or(&l.full)).collect();
+    let any_coarse = lines.iter().any(|l| l.coarse.is_some());
+    let coarse = Joint(coarse_parts);
+    let joint = solve(
+        &full,
+        &global,
+        if any_coarse {
+            Some(&coarse as &dyn Objective)
+        } else {
+            None
+        },
+        total,
+        config,
+        progress,
+    )?;
+    let per_line: Vec<Result<Calibration, String>> = surveys
+        .iter()
+        .map(|s| calibrate(s, config, &mut |_| {}).map_err(|e| e.to_string()))
+        .collect();
+    let mut inconsistent = Vec::new();
+    let joint_values = joint.parameters.to_array();
+    for (i, line) in per_line.iter().enumerate() {
+        let Ok(line) = line else { continue };
+        let values = line.parameters.to_array();
+        for p in config.solve.members() {
+            let k = p.index();
+            if let (Some(a), Some(b)) = (line.sigma[k], joint.sigma[k]) {
+                let z = (values[k] - joint_values[k]) / (a * a + b * b).sqrt();
+                if z.abs() > 3.0 {
+                    inconsistent.push((i, p, z));
+                }
+            }
+        }
+    }
+    Ok(JointCalibration {
+        joint,
+        per_line,
+        inconsistent,
+    })
+}
+
+fn combine_motion(m: &[MotionSummary]) -> MotionSummary {
+    let pings: usize = m.iter().map(|x| x.pings).sum();
+    let w = |f: fn(&MotionSummary) -> f64| {
+        (m.iter().map(|x| x.pings as f64 * f(x).powi(2)).sum::<f64>() / pings.max(1) as f64).sqrt()
+    };
+    MotionSummary {
+        pings,
+        duration_s: m.iter().map(|x| x.duration_s).sum(),
+        roll_std_deg: w(|x| x.roll_std_deg),
+        pitch_std_deg: w(|x| x.pitch_std_deg),
+        roll_rate_rms_deg_s: w(|x| x.roll_rate_rms_deg_s),
+    }
+}
+
+fn solve(
+    full: &dyn Objective,
+    global: &dyn Objective,
+    coarse: Option<&dyn Objective>,
+    motion: MotionSummary,
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<Calibration, CalibrateError> {
     let rms_before_m = full.rms_m(&config.start);
     let set = config.solve;
     let mut evaluations = 1;
@@ -257,17 +459,8 @@ pub fn calibrate(
     let mut best = config.start;
     if config.method != GlobalMethod::None {
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-        let n = full.len();
-        let subsample = if n > config.global_soundings && config.global_soundings > 0 {
-            let mut idx = sample(&mut rng, n, config.global_soundings).into_vec();
-            idx.sort_unstable();
-            idx.into_iter().map(|i| full.soundings()[i]).collect()
-        } else {
-            full.soundings().to_vec()
-        };
-        let global = FitnessEvaluator::from_soundings(survey, &subsample, config.surface, margin)?;
         let problem = Search {
-            evaluator: &global,
+            objective: global,
             set,
             start: config.start,
             bounds: config.bounds.for_set(&set),
@@ -302,18 +495,13 @@ pub fn calibrate(
     let mut rms_after_m = if config.refine { f64::NAN } else { full.rms_m(&best) };
     if config.refine {
         let mut sink = |iteration, rms_m| progress(ProgressEvent::Refine { iteration, rms_m });
-        if full.len() > 2 * config.refine_subsample && config.refine_subsample > 0 {
-            let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ 0x5eed);
-            let mut idx = sample(&mut rng, full.len(), config.refine_subsample).into_vec();
-            idx.sort_unstable();
-            let subset: Vec<_> = idx.into_iter().map(|i| full.soundings()[i]).collect();
-            let coarse = FitnessEvaluator::from_soundings(survey, &subset, config.surface, margin)?;
-            if let Some(r) = refine(&coarse, &set, &best, &config.bounds, &mut sink) {
+        if let Some(coarse) = coarse {
+            if let Some(r) = refine(coarse, &set, &best, &config.bounds, &mut sink) {
                 evaluations += r.evaluations;
                 best = r.parameters;
             }
         }
-        let refined = refine(&full, &set, &best, &config.bounds, &mut sink)
+        let refined = refine(full, &set, &best, &config.bounds, &mut sink)
             .ok_or_else(|| CalibrateError::Refinement("the geometry has no solution near the candidate".into()))?;
         evaluations += refined.evaluations;
         best = refined.parameters;
@@ -333,7 +521,7 @@ pub fn calibrate(
         correlation,
         rms_before_m,
         rms_after_m,
-        soundings_used: full.len(),
+        soundings_used: full.soundings(),
         evaluations,
         global_best,
         motion,

@@ -26,7 +26,10 @@ mod params;
 mod refine;
 
 pub use apply::{CorrectedSounding, apply_calibration};
-pub use calibrate::{CalibrateError, Calibration, CalibrationConfig, GlobalMethod, ProgressEvent, calibrate};
+pub use calibrate::{
+    CalibrateError, Calibration, CalibrationConfig, GlobalMethod, Joint, JointCalibration, Objective, ProgressEvent,
+    calibrate, calibrate_joint,
+};
 pub use feasibility::{MotionSummary, summarize_motion};
 pub use params::{Bounds, Parameter, ParameterSet};
 pub use refine::{Refinement, refine};

@@ -1,10 +1,10 @@
 //! Levenberg–Marquardt refinement and least-squares uncertainties.
 
+use crate::calibrate::Objective;
 use crate::params::{Bounds, ParameterSet};
 use faer::Mat;
 use faer::Side;
 use faer::linalg::solvers::DenseSolveCore;
-use wobble_fitness::FitnessEvaluator;
 use wobble_motion::ErrorParameters;
 
 /// The outcome of a least-squares refinement.
@@ -29,7 +29,7 @@ pub struct Refinement {
 /// `Vec` per solved parameter). The residuals include the refit of the
 /// surface, so this is the variable-projection Jacobian.
 fn jacobian(
-    evaluator: &FitnessEvaluator,
+    evaluator: &(impl Objective + ?Sized),
     set: &ParameterSet,
     x: &[f64],
     fixed: &ErrorParameters,
@@ -80,7 +80,7 @@ fn covariance(jtj: &Mat<f64>, sum_sq: f64, n: usize, k: usize, surface_terms: us
 /// Refines `start` by Levenberg–Marquardt on the residuals of all the
 /// evaluator's soundings, keeping the solved parameters within `bounds`.
 pub fn refine(
-    evaluator: &FitnessEvaluator,
+    evaluator: &(impl Objective + ?Sized),
     set: &ParameterSet,
     start: &ErrorParameters,
     bounds: &Bounds,
@@ -147,7 +147,7 @@ pub fn refine(
     let columns = jacobian(evaluator, set, &x, start, &r)?;
     evaluations += k;
     let (jtj, _) = normal_equations(&columns, &r);
-    let cov = covariance(&jtj, cost, r.len(), k, evaluator.surface().terms());
+    let cov = covariance(&jtj, cost, r.len(), k, evaluator.surface_coefficients());
     let (sigma, correlation) = match cov {
         Some(c) => {
             let s: Vec<f64> = (0..k).map(|i| c[(i, i)].max(0.0).sqrt()).collect();

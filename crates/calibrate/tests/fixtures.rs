@@ -101,3 +101,69 @@ fn sand_waves_with_and_without_flat_area_selection() {
     );
     println!("sand waves: without selection {plain:?}\nwith flat-area selection {flat:?}");
 }
+
+/// Georeferencing each fixture with its true parameters reproduces the
+/// simulator's seabed within the injected noise: the depth residuals about
+/// the true seabed have mean ≈ 0 and standard deviation ≈ the injected
+/// 0.03 % of depth.
+#[test]
+fn true_parameters_reproduce_each_fixture_seabed() {
+    for name in [
+        "control",
+        "roll_scale",
+        "latency",
+        "yaw",
+        "lever_arm",
+        "combined",
+        "sand_waves",
+        "deep_em1002",
+    ] {
+        let (survey, truth_params) = fixture(name);
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+        let truth = TruthDocument::read(&dir.join(format!("{name}.truth.json"))).expect("truth");
+        let seabed: wobble_sim::Seabed = serde_json::from_value(truth.seabed.clone()).expect("seabed");
+        let noise_fraction = truth.extra["depth_noise_fraction"].as_f64().expect("noise");
+        let (soundings, _) = apply_calibration(&survey, &truth_params);
+        let residuals: Vec<f64> = soundings
+            .iter()
+            .map(|s| s.depth_m - seabed.depth_at(s.north_m, s.east_m))
+            .collect();
+        let n = residuals.len() as f64;
+        let mean = residuals.iter().sum::<f64>() / n;
+        let std = (residuals.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / n).sqrt();
+        let expected = noise_fraction * seabed.nominal_depth_m();
+        println!(
+            "{name}: {} soundings, residual mean {mean:+.2e} m, std {std:.5} m (injected {expected:.5} m)",
+            residuals.len()
+        );
+        assert!(mean.abs() < 4.0 * expected / n.sqrt(), "{name}: mean {mean}");
+        assert!((std / expected - 1.0).abs() < 0.05, "{name}: std {std} vs {expected}");
+    }
+}
+
+/// Without correction, the paper's Table 1 indices for our single-error
+/// fixtures are of the same order as the paper's (max |Δz| within a factor
+/// of five); docs/results.md has the full table and why they differ.
+#[test]
+fn uncorrected_table1_indices_are_of_the_papers_order() {
+    for (name, paper_max_m) in [
+        ("roll_scale", 0.073),
+        ("latency", 0.110),
+        ("yaw", 0.090),
+        ("lever_arm", 0.097),
+        ("combined", 0.160),
+    ] {
+        let (survey, truth) = fixture(name);
+        let (before, _) = apply_calibration(&survey, &ErrorParameters::NONE);
+        let (reference, _) = apply_calibration(&survey, &truth);
+        let d: Vec<f64> = before.iter().map(|s| s.depth_m).collect();
+        let r: Vec<f64> = reference.iter().map(|s| s.depth_m).collect();
+        let s = depth_difference_stats(&d, &r);
+        println!(
+            "{name}: max {:.4} m (paper {paper_max_m}), σ {:.4} m, μ {:+.4} m, γ {:.2} %",
+            s.max_abs_m, s.std_m, s.mean_m, s.beyond_0_2_percent
+        );
+        let ratio = s.max_abs_m / paper_max_m;
+        assert!((0.2..5.0).contains(&ratio), "{name}: ratio {ratio}");
+    }
+}

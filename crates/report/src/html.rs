@@ -1,0 +1,322 @@
+//! The self-contained HTML page.
+
+use crate::input::{ReportInput, ReportOptions, ReportSummary};
+use base64::Engine as _;
+use std::fmt::Write as _;
+
+/// The paper's measured-data change of the largest cell std, % (Yun et al.
+/// 2022, §4.2: 0.729 → 0.686 m).
+pub const PAPER_MAX_STD_CHANGE_PERCENT: f64 = -5.9;
+/// The paper's measured-data change of the mean cell std, % (0.215 →
+/// 0.191 m).
+pub const PAPER_MEAN_STD_CHANGE_PERCENT: f64 = -11.2;
+
+/// Escapes text for HTML.
+pub(crate) fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+fn num(v: f64, decimals: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.decimals$}").replace('-', "\u{2212}")
+    } else {
+        "\u{2014}".into()
+    }
+}
+
+fn pct(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:+.1} %").replace('-', "\u{2212}")
+    } else {
+        "\u{2014}".into()
+    }
+}
+
+/// Decimals that show `sigma` to two significant digits (estimate alike).
+fn decimals_for(sigma: Option<f64>, estimate: f64) -> usize {
+    let s = sigma.filter(|s| *s > 0.0 && s.is_finite()).unwrap_or_else(|| {
+        let e = estimate.abs();
+        if e > 0.0 { e * 1e-3 } else { 1e-3 }
+    });
+    ((1.0 - s.log10().floor()).max(0.0) as usize).min(8)
+}
+
+fn img(bytes: &[u8], alt: &str) -> String {
+    format!(
+        "<img alt=\"{}\" src=\"data:image/png;base64,{}\">",
+        escape(alt),
+        base64::engine::general_purpose::STANDARD.encode(bytes)
+    )
+}
+
+/// The page. `images` are (file name, PNG bytes, caption).
+pub(crate) fn page(
+    input: &ReportInput,
+    options: &ReportOptions,
+    summary: &ReportSummary,
+    images: &[(&str, &[u8], &str)],
+) -> String {
+    let mut h = String::new();
+    let title = if input.title.is_empty() {
+        "wobble calibration report".to_string()
+    } else {
+        format!("wobble calibration report \u{2014} {}", input.title)
+    };
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\n\
+body{{font-family:system-ui,sans-serif;margin:2em auto;max-width:1500px;padding:0 1em;color:#222}}\n\
+table{{border-collapse:collapse;margin:0.5em 0 1.5em}}\n\
+th,td{{border:1px solid #bbb;padding:0.25em 0.7em;text-align:right}}\n\
+th{{background:#eee}} td.l,th.l{{text-align:left}}\n\
+img{{max-width:100%;border:1px solid #ddd;margin:0.3em 0}}\n\
+figure{{margin:1em 0 2em}} figcaption{{color:#555;font-size:0.95em;max-width:75em}}\n\
+pre{{background:#f4f4f4;padding:0.6em;white-space:pre-wrap;word-break:break-all}}\n\
+.warn{{color:#8a4b00}} .good{{color:#116611}} .bad{{color:#aa2222}}\n\
+</style>\n</head>\n<body>\n<h1>{}</h1>\n",
+        escape(&title),
+        escape(&title)
+    );
+    let _ = writeln!(
+        h,
+        "<p>{} soundings; grid {} × {} cells of {} m (east × north); line direction {:.1}°.</p>",
+        summary.soundings,
+        summary.grid_nx,
+        summary.grid_ny,
+        summary.resolution_m,
+        input.heading_rad.to_degrees().rem_euclid(360.0)
+    );
+
+    // Summary numbers.
+    h.push_str("<h2>Before and after</h2>\n<table>\n<tr><th class=\"l\">quantity</th><th>before</th><th>after</th><th>change</th><th class=\"l\">paper, measured data (§4.2)</th></tr>\n");
+    let class = |v: f64| {
+        if v < 0.0 {
+            "good"
+        } else if v > 0.0 {
+            "bad"
+        } else {
+            ""
+        }
+    };
+    let row = |h: &mut String, name: &str, b: f64, a: f64, d: usize, paper: &str| {
+        let c = crate::change_percent(b, a);
+        let _ = writeln!(
+            h,
+            "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"{}\">{}</td><td class=\"l\">{}</td></tr>",
+            name,
+            num(b, d),
+            num(a, d),
+            class(c),
+            pct(c),
+            paper
+        );
+    };
+    row(
+        &mut h,
+        "RMS about the fitted surface, calibration soundings (m)",
+        input.rms_before_m,
+        input.rms_after_m,
+        4,
+        "",
+    );
+    row(
+        &mut h,
+        "RMS about a plane, all soundings (m)",
+        summary.plane_rms_before_m,
+        summary.plane_rms_after_m,
+        4,
+        "",
+    );
+    let cells = format!("{} × {} m cells", options.std_cell_along_m, options.std_cell_across_m);
+    row(
+        &mut h,
+        &format!("largest per-cell depth std, {cells} (m)"),
+        summary.cell_std_before.max_m,
+        summary.cell_std_after.max_m,
+        4,
+        &format!("{} (0.729 → 0.686 m)", pct(PAPER_MAX_STD_CHANGE_PERCENT)),
+    );
+    row(
+        &mut h,
+        &format!("mean per-cell depth std, {cells} (m)"),
+        summary.cell_std_before.mean_m,
+        summary.cell_std_after.mean_m,
+        4,
+        &format!("{} (0.215 → 0.191 m)", pct(PAPER_MEAN_STD_CHANGE_PERCENT)),
+    );
+    row(
+        &mut h,
+        &format!(
+            "ripple energy (along-track {} m difference variance, mm²)",
+            options.ripple_lag_m
+        ),
+        summary.ripple_energy_before_m2 * 1e6,
+        summary.ripple_energy_after_m2 * 1e6,
+        3,
+        "",
+    );
+    let reference = if summary.depth_difference_reference == "truth" {
+        "true depth"
+    } else {
+        "fitted plane"
+    };
+    let (db, da) = (&summary.depth_difference_before, &summary.depth_difference_after);
+    row(
+        &mut h,
+        &format!("max |depth − {reference}| (m)"),
+        db.max_abs_m,
+        da.max_abs_m,
+        4,
+        "",
+    );
+    row(
+        &mut h,
+        &format!("σ of depth − {reference} (m)"),
+        db.std_m,
+        da.std_m,
+        4,
+        "",
+    );
+    row(
+        &mut h,
+        &format!("μ of depth − {reference} (m)"),
+        db.mean_m,
+        da.mean_m,
+        4,
+        "",
+    );
+    row(
+        &mut h,
+        "γ: soundings beyond 0.2 % of depth (%)",
+        db.beyond_0_2_percent,
+        da.beyond_0_2_percent,
+        2,
+        "",
+    );
+    let (sb, sa) = (summary.roll_rate_slope_before, summary.roll_rate_slope_after);
+    let _ = writeln!(
+        h,
+        "<tr><td class=\"l\">outer-beam residual vs roll rate, port / starboard (mm per °/s)</td><td>{} / {}</td><td>{} / {}</td><td></td><td class=\"l\"></td></tr>",
+        num(sb.0 * 1e3, 2),
+        num(sb.1 * 1e3, 2),
+        num(sa.0 * 1e3, 2),
+        num(sa.1 * 1e3, 2)
+    );
+    h.push_str("</table>\n<p>Changes are 100 × (after − before) / before: negative is a reduction. The paper's column is Yun et al. (2022) on measured EM1002 data (three lines, 180 m depth); a simulated line need not match it.</p>\n");
+
+    // Parameters.
+    h.push_str("<h2>Parameters</h2>\n");
+    if input.parameters.is_empty() {
+        h.push_str("<p>No parameter table given.</p>\n");
+    } else {
+        h.push_str("<table>\n<tr><th class=\"l\">parameter</th><th>estimate ± 1σ</th><th class=\"l\">unit</th></tr>\n");
+        for p in &input.parameters {
+            let d = decimals_for(p.sigma, p.estimate);
+            let value = match p.sigma {
+                Some(s) => format!("{} ± {}", num(p.estimate, d), num(s, d)),
+                None => num(p.estimate, d.max(3)),
+            };
+            let _ = writeln!(
+                h,
+                "<tr><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
+                escape(&p.name),
+                value,
+                escape(&p.unit)
+            );
+        }
+        h.push_str("</table>\n");
+    }
+    if let Some(c) = &input.correlation {
+        h.push_str("<h3>Correlation</h3>\n<table>\n<tr><th></th>");
+        for n in &c.names {
+            let _ = write!(h, "<th>{}</th>", escape(n));
+        }
+        h.push_str("</tr>\n");
+        for (n, r) in c.names.iter().zip(&c.matrix) {
+            let _ = write!(h, "<tr><th class=\"l\">{}</th>", escape(n));
+            for v in r {
+                let a = if v.is_finite() { v.abs().min(1.0) } else { 0.0 };
+                let shade = (255.0 - 120.0 * a) as u8;
+                let _ = write!(
+                    h,
+                    "<td style=\"background:rgb(255,{shade},{shade})\">{}</td>",
+                    num(*v, 3)
+                );
+            }
+            h.push_str("</tr>\n");
+        }
+        h.push_str("</table>\n");
+    }
+
+    // Warnings.
+    h.push_str("<h2>Warnings</h2>\n");
+    if input.warnings.is_empty() {
+        h.push_str("<p>None.</p>\n");
+    } else {
+        h.push_str("<ul>\n");
+        for w in &input.warnings {
+            let _ = writeln!(h, "<li class=\"warn\">{}</li>", escape(w));
+        }
+        h.push_str("</ul>\n");
+    }
+
+    // Figures.
+    h.push_str("<h2>Figures</h2>\n");
+    for (name, bytes, caption) in images {
+        let _ = writeln!(
+            h,
+            "<figure>{}<figcaption><b>{}</b> — {}</figcaption></figure>",
+            img(bytes, name),
+            escape(name),
+            escape(caption)
+        );
+    }
+
+    h.push_str("<h2>Files</h2>\n<ul>\n");
+    for f in &summary.files {
+        let _ = writeln!(h, "<li><a href=\"{0}\">{0}</a></li>", escape(f));
+    }
+    h.push_str("</ul>\n<p>The <code>.asc</code> files are ESRI ASCII grids of mean depth (m, positive down; x = east, y = north, NODATA −9999) that GIS tools open; <code>soundings_after.xyz</code> holds the corrected soundings as <code>east north depth</code>.</p>\n");
+
+    h.push_str("<h2>Command line</h2>\n");
+    let _ = writeln!(
+        h,
+        "<pre>{}</pre>",
+        if input.command_line.is_empty() {
+            "(not given)".to_string()
+        } else {
+            escape(&input.command_line)
+        }
+    );
+    let _ = writeln!(
+        h,
+        "<p>Made by wobble-report {}.</p>\n</body>\n</html>",
+        env!("CARGO_PKG_VERSION")
+    );
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn escapes_and_formats() {
+        assert_eq!(escape("<a & 'b'>"), "&lt;a &amp; &#39;b&#39;&gt;");
+        assert_eq!(pct(-5.94), "\u{2212}5.9 %");
+        assert_eq!(num(f64::NAN, 2), "\u{2014}");
+        assert_eq!(decimals_for(Some(0.0123), 1.0), 3);
+        assert_eq!(decimals_for(Some(0.6), 10.5), 2);
+    }
+}
