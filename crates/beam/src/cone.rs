@@ -75,14 +75,14 @@ pub fn bistatic_straight(
     // Newton converges quadratically: once a step is below 1e-8 of the
     // range, the remaining error is about step²/range, i.e. at the level of
     // rounding, so that step is the last one needed.
-    let tolerance = 1e-8 * path_length_m;
+    let tolerance2 = (1e-8 * path_length_m).powi(2);
     for _ in 0..30 {
         let dt = p - o_tx;
         let dr = p - o_rx;
         let lt = dt.length();
         let lr = dr.length();
-        let et = dt / lt;
-        let er = dr / lr;
+        let et = dt * (1.0 / lt);
+        let er = dr * (1.0 / lr);
         let f = DVec3::new(
             dt.dot(a_tx) - lt * sin_tx,
             dr.dot(a_rx) - lr * sin_rx,
@@ -98,12 +98,13 @@ pub fn bistatic_straight(
         if !(det.abs() > 1e-300) {
             return Err(GeometryError::NoConvergence { last_step_m });
         }
-        let step = (f.x * c23 + f.y * j3.cross(j1) + f.z * j1.cross(j2)) / det;
+        let step = (f.x * c23 + f.y * j3.cross(j1) + f.z * j1.cross(j2)) * (1.0 / det);
         p -= step;
-        last_step_m = step.length();
-        if last_step_m < tolerance {
+        let step2 = step.length_squared();
+        if step2 < tolerance2 {
             return Ok(p);
         }
+        last_step_m = step2.sqrt();
     }
     Err(GeometryError::NoConvergence { last_step_m })
 }

@@ -11,7 +11,7 @@ use thiserror::Error;
 use wobble_evolve::{
     DifferentialEvolution, GenerationReport, GeneticAlgorithm, Observer, Problem, SearchResult, Strategy, Termination,
 };
-use wobble_fitness::{FitnessError, FitnessEvaluator, SelectionConfig, SurfaceKind, select_soundings};
+use wobble_fitness::{FitnessError, FitnessEvaluator, Linearization, SelectionConfig, SurfaceKind, select_soundings};
 use wobble_motion::ErrorParameters;
 use wobble_survey::{CalibrationDocument, ParameterUncertainties, ParameterValues, Survey};
 
@@ -180,6 +180,9 @@ pub trait Objective: Sync {
     fn residuals(&self, params: &ErrorParameters) -> Option<Vec<f64>>;
     /// Surface coefficients fitted (for the degrees of freedom).
     fn surface_coefficients(&self) -> usize;
+    /// Gauss–Newton sums (`JᵀJ`, `Jᵀr`, `rᵀr`) about `base` by forward
+    /// differences (see [`FitnessEvaluator::linearize`]).
+    fn linearize(&self, base: &ErrorParameters, perturbed: &[ErrorParameters], steps: &[f64]) -> Option<Linearization>;
 }
 
 impl Objective for FitnessEvaluator {
@@ -194,6 +197,9 @@ impl Objective for FitnessEvaluator {
     }
     fn surface_coefficients(&self) -> usize {
         self.surface().terms()
+    }
+    fn linearize(&self, base: &ErrorParameters, perturbed: &[ErrorParameters], steps: &[f64]) -> Option<Linearization> {
+        FitnessEvaluator::linearize(self, base, perturbed, steps)
     }
 }
 
@@ -218,6 +224,24 @@ impl Objective for Joint<'_> {
     }
     fn surface_coefficients(&self) -> usize {
         self.0.iter().map(|e| e.surface().terms()).sum()
+    }
+    fn linearize(&self, base: &ErrorParameters, perturbed: &[ErrorParameters], steps: &[f64]) -> Option<Linearization> {
+        // Each line has its own surface: the sums simply add.
+        let mut total: Option<Linearization> = None;
+        for e in &self.0 {
+            let l = e.linearize(base, perturbed, steps)?;
+            total = Some(match total {
+                None => l,
+                Some(mut t) => {
+                    t.jtj.iter_mut().zip(&l.jtj).for_each(|(a, b)| *a += b);
+                    t.jtr.iter_mut().zip(&l.jtr).for_each(|(a, b)| *a += b);
+                    t.sum_sq_m2 += l.sum_sq_m2;
+                    t.count += l.count;
+                    t
+                }
+            });
+        }
+        total
     }
 }
 

@@ -1,4 +1,9 @@
 //! Levenberg–Marquardt refinement and least-squares uncertainties.
+//!
+//! Matrix-free: each iteration asks the objective for `JᵀJ`, `Jᵀr` and
+//! `rᵀr` (accumulated in one pass over the soundings, forward differences),
+//! so no residual vector or Jacobian is stored per sounding. The small
+//! systems are solved with faer.
 
 use crate::calibrate::Objective;
 use crate::params::{Bounds, ParameterSet};
@@ -21,46 +26,34 @@ pub struct Refinement {
     pub rms_m: f64,
     /// Iterations run.
     pub iterations: usize,
-    /// Residual evaluations spent.
+    /// Fitness evaluations spent (a linearisation over k parameters counts k + 1).
     pub evaluations: usize,
 }
 
-/// Jacobian of the residuals by forward differences, column-major (one
-/// `Vec` per solved parameter). The residuals include the refit of the
-/// surface, so this is the variable-projection Jacobian.
-fn jacobian(
-    evaluator: &(impl Objective + ?Sized),
+/// Forward-difference steps: a thousandth of each parameter's typical size.
+fn steps(set: &ParameterSet) -> Vec<f64> {
+    set.members().iter().map(|p| p.typical_step() * 1e-3).collect()
+}
+
+fn linearize(
+    objective: &(impl Objective + ?Sized),
     set: &ParameterSet,
     x: &[f64],
     fixed: &ErrorParameters,
-    r0: &[f64],
-) -> Option<Vec<Vec<f64>>> {
-    let members = set.members();
-    let mut columns = Vec::with_capacity(members.len());
-    for (j, p) in members.iter().enumerate() {
-        let h = p.typical_step() * 1e-3;
-        let mut xp = x.to_vec();
-        xp[j] += h;
-        let rp = evaluator.residuals(&set.expand(&xp, fixed))?;
-        columns.push(rp.iter().zip(r0).map(|(a, b)| (a - b) / h).collect());
-    }
-    Some(columns)
-}
-
-/// `JᵀJ` (k×k) and `Jᵀr` from columns.
-fn normal_equations(columns: &[Vec<f64>], r: &[f64]) -> (Mat<f64>, Vec<f64>) {
-    let k = columns.len();
-    let mut jtj = Mat::<f64>::zeros(k, k);
-    let mut jtr = vec![0.0; k];
-    for a in 0..k {
-        for b in 0..=a {
-            let v: f64 = columns[a].iter().zip(&columns[b]).map(|(x, y)| x * y).sum();
-            jtj[(a, b)] = v;
-            jtj[(b, a)] = v;
-        }
-        jtr[a] = columns[a].iter().zip(r).map(|(x, y)| x * y).sum();
-    }
-    (jtj, jtr)
+) -> Option<(Mat<f64>, Vec<f64>, f64, usize)> {
+    let h = steps(set);
+    let base = set.expand(x, fixed);
+    let perturbed: Vec<ErrorParameters> = (0..x.len())
+        .map(|j| {
+            let mut xp = x.to_vec();
+            xp[j] += h[j];
+            set.expand(&xp, fixed)
+        })
+        .collect();
+    let l = objective.linearize(&base, &perturbed, &h)?;
+    let k = x.len();
+    let jtj = Mat::<f64>::from_fn(k, k, |i, j| l.jtj[i * k + j]);
+    Some((jtj, l.jtr, l.sum_sq_m2, l.count))
 }
 
 /// Covariance `s²(JᵀJ)⁻¹` with `s² = Σr² / (N − k − surface terms)`.
@@ -77,10 +70,10 @@ fn covariance(jtj: &Mat<f64>, sum_sq: f64, n: usize, k: usize, surface_terms: us
     Some(Mat::<f64>::from_fn(k, k, |i, j| s2 * inv[(i, j)] / (d[i] * d[j])))
 }
 
-/// Refines `start` by Levenberg–Marquardt on the residuals of all the
-/// evaluator's soundings, keeping the solved parameters within `bounds`.
+/// Refines `start` by Levenberg–Marquardt on all the objective's soundings,
+/// keeping the solved parameters within `bounds`.
 pub fn refine(
-    evaluator: &(impl Objective + ?Sized),
+    objective: &(impl Objective + ?Sized),
     set: &ParameterSet,
     start: &ErrorParameters,
     bounds: &Bounds,
@@ -90,17 +83,23 @@ pub fn refine(
     let members = set.members();
     let k = members.len();
     let limits = bounds.for_set(set);
+    let n = objective.soundings().max(1) as f64;
+    let cost_of = |x: &[f64]| {
+        let rms = objective.rms_m(&set.expand(x, start));
+        rms * rms * n
+    };
     let mut x = set.project(start);
-    let mut r = evaluator.residuals(&set.expand(&x, start))?;
+    let mut cost = cost_of(&x);
     let mut evaluations = 1;
-    let mut cost: f64 = r.iter().map(|v| v * v).sum();
+    if !cost.is_finite() {
+        return None;
+    }
     let mut lambda = 1e-6;
     let mut iterations = 0;
     for iteration in 0..40 {
         iterations = iteration + 1;
-        let columns = jacobian(evaluator, set, &x, start, &r)?;
-        evaluations += k;
-        let (jtj, jtr) = normal_equations(&columns, &r);
+        let (jtj, jtr, _, _) = linearize(objective, set, &x, start)?;
+        evaluations += k + 1;
         let mut accepted = false;
         let mut converged = false;
         for _ in 0..12 {
@@ -118,17 +117,12 @@ pub fn refine(
             let trial: Vec<f64> = (0..k)
                 .map(|i| (x[i] + step[i]).clamp(limits[i].0, limits[i].1))
                 .collect();
-            let Some(r_trial) = evaluator.residuals(&set.expand(&trial, start)) else {
-                lambda *= 10.0;
-                continue;
-            };
+            let cost_trial = cost_of(&trial);
             evaluations += 1;
-            let cost_trial: f64 = r_trial.iter().map(|v| v * v).sum();
             if cost_trial <= cost {
                 let small = (0..k).all(|i| (trial[i] - x[i]).abs() < 1e-7 * members[i].typical_step());
                 let flat = (cost - cost_trial) <= 1e-13 * cost;
                 x = trial;
-                r = r_trial;
                 cost = cost_trial;
                 lambda = (lambda / 10.0).max(1e-12);
                 accepted = true;
@@ -137,17 +131,15 @@ pub fn refine(
             }
             lambda *= 10.0;
         }
-        let n = r.len().max(1) as f64;
         on_iteration(iterations, (cost / n).sqrt());
         if !accepted || converged {
             break;
         }
     }
     let parameters = set.expand(&x, start);
-    let columns = jacobian(evaluator, set, &x, start, &r)?;
-    evaluations += k;
-    let (jtj, _) = normal_equations(&columns, &r);
-    let cov = covariance(&jtj, cost, r.len(), k, evaluator.surface_coefficients());
+    let (jtj, _, sum_sq, count) = linearize(objective, set, &x, start)?;
+    evaluations += k + 1;
+    let cov = covariance(&jtj, sum_sq, count, k, objective.surface_coefficients());
     let (sigma, correlation) = match cov {
         Some(c) => {
             let s: Vec<f64> = (0..k).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
@@ -166,7 +158,7 @@ pub fn refine(
         parameters,
         sigma,
         correlation,
-        rms_m: (cost / r.len().max(1) as f64).sqrt(),
+        rms_m: (cost / n).sqrt(),
         iterations,
         evaluations,
     })

@@ -99,7 +99,6 @@ pub struct FitnessEvaluator {
     ev_index: Vec<u32>,
     // Soundings.
     s_event: Vec<u32>,
-    s_rx_time: Vec<f64>,
     s_rx_north: Vec<f64>,
     s_rx_east: Vec<f64>,
     s_rx_index: Vec<u32>,
@@ -113,6 +112,55 @@ pub struct FitnessEvaluator {
     scale: f64,
     reference_coefficients: [f64; 6],
     latency_margin_s: f64,
+}
+
+/// Most parameters [`FitnessEvaluator::linearize`] handles at once.
+pub const MAX_LINEARIZED: usize = 8;
+
+/// Gauss–Newton sums of [`FitnessEvaluator::linearize`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linearization {
+    /// `JᵀJ`, k×k row-major.
+    pub jtj: Vec<f64>,
+    /// `Jᵀr`.
+    pub jtr: Vec<f64>,
+    /// `rᵀr`, m².
+    pub sum_sq_m2: f64,
+    /// Soundings.
+    pub count: usize,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct LinearSums {
+    ata: [[f64; 6]; 6],
+    atz: [f64; 6],
+    dtd: [[f64; MAX_LINEARIZED]; MAX_LINEARIZED],
+    dta: [[f64; 6]; MAX_LINEARIZED],
+    dtz: [f64; MAX_LINEARIZED],
+    zz: f64,
+    count: usize,
+}
+
+impl LinearSums {
+    fn add(&mut self, o: &Self) {
+        for a in 0..6 {
+            for b in 0..6 {
+                self.ata[a][b] += o.ata[a][b];
+            }
+            self.atz[a] += o.atz[a];
+        }
+        for j in 0..MAX_LINEARIZED {
+            for l in 0..MAX_LINEARIZED {
+                self.dtd[j][l] += o.dtd[j][l];
+            }
+            for a in 0..6 {
+                self.dta[j][a] += o.dta[j][a];
+            }
+            self.dtz[j] += o.dtz[j];
+        }
+        self.zz += o.zz;
+        self.count += o.count;
+    }
 }
 
 /// Default margin of latency the evaluator supports, s.
@@ -156,7 +204,6 @@ impl FitnessEvaluator {
             ev_east: Vec::new(),
             ev_index: Vec::new(),
             s_event: Vec::new(),
-            s_rx_time: Vec::new(),
             s_rx_north: Vec::new(),
             s_rx_east: Vec::new(),
             s_rx_index: Vec::new(),
@@ -171,6 +218,19 @@ impl FitnessEvaluator {
             reference_coefficients: [0.0; 6],
             latency_margin_s: margin,
         };
+        let n = soundings.len();
+        for v in [
+            &mut me.s_rx_north,
+            &mut me.s_rx_east,
+            &mut me.s_tx_steer,
+            &mut me.s_rx_steer,
+            &mut me.s_twtt,
+        ] {
+            v.reserve_exact(n);
+        }
+        me.s_event.reserve_exact(n);
+        me.s_rx_index.reserve_exact(n);
+        me.soundings.reserve_exact(n);
         let mut last_event: Option<(u32, u64)> = None; // (ping, tx time bits)
         for s in soundings {
             let Some(ping) = survey.pings().get(s.ping as usize) else {
@@ -199,7 +259,6 @@ impl FitnessEvaluator {
                 last_event = Some(key);
             }
             me.s_event.push((me.ev_time.len() - 1) as u32);
-            me.s_rx_time.push(t_rx);
             me.s_rx_north.push(rn);
             me.s_rx_east.push(re);
             me.s_rx_index.push(ri as u32);
@@ -215,30 +274,131 @@ impl FitnessEvaluator {
                 needed,
             });
         }
+        me.shrink_to_fit();
         // Conditioning: centre, scale and a reference surface from the
         // uncorrected soundings.
-        let positions = me.positions(&ErrorParameters::NONE);
-        let mut points = Vec::with_capacity(positions.len());
-        for (i, p) in positions.iter().enumerate() {
-            match p {
-                Some(p) => points.push(*p),
-                None => {
-                    return Err(FitnessError::Georeference {
-                        ping: me.soundings[i].ping,
-                        beam: me.soundings[i].beam,
-                        message: "no solution for the recorded geometry".into(),
-                    });
+        // Two streaming passes (no position is stored): centre and extent,
+        // then the normal equations of the reference surface.
+        let none = ErrorParameters::NONE;
+        let tx = me.tx_poses(&none);
+        let candidate = Candidate::new(&none);
+        let lever_rx = none.correct_lever_arm(me.lever_rx);
+        let chunks = me.len().div_ceil(CHUNK);
+        let first: Vec<Result<(DVec3, DVec3, DVec3), usize>> = (0..chunks)
+            .into_par_iter()
+            .map(|c| {
+                let (mut sum, mut lo, mut hi) = (
+                    DVec3::ZERO,
+                    DVec3::splat(f64::INFINITY),
+                    DVec3::splat(f64::NEG_INFINITY),
+                );
+                for i in c * CHUNK..((c + 1) * CHUNK).min(me.len()) {
+                    let p = me.sounding(&candidate, &tx, lever_rx, i).ok_or(i)?;
+                    sum += p;
+                    lo = lo.min(p);
+                    hi = hi.max(p);
                 }
+                Ok((sum, lo, hi))
+            })
+            .collect();
+        let (mut sum, mut lo, mut hi) = (
+            DVec3::ZERO,
+            DVec3::splat(f64::INFINITY),
+            DVec3::splat(f64::NEG_INFINITY),
+        );
+        for r in first {
+            let (s, l, h) = r.map_err(|i| FitnessError::Georeference {
+                ping: me.soundings[i].ping,
+                beam: me.soundings[i].beam,
+                message: "no solution for the recorded geometry".into(),
+            })?;
+            sum += s;
+            lo = lo.min(l);
+            hi = hi.max(h);
+        }
+        let centre = sum / me.len() as f64;
+        me.centre_n = centre.x;
+        me.centre_e = centre.y;
+        me.scale = (centre.x - lo.x)
+            .max(hi.x - centre.x)
+            .max(centre.y - lo.y)
+            .max(hi.y - centre.y)
+            .max(1.0);
+        // Reference coefficients start at zero; reduced() then gives z − 0.
+        let terms = surface.terms();
+        let partial: Vec<Accumulator> = (0..chunks)
+            .into_par_iter()
+            .map(|c| {
+                let mut acc = Accumulator::new();
+                let mut row = [0.0; 6];
+                for i in c * CHUNK..((c + 1) * CHUNK).min(me.len()) {
+                    let Some(p) = me.sounding(&candidate, &tx, lever_rx, i) else {
+                        continue;
+                    };
+                    let (x, y, _) = me.reduced(p);
+                    let z = p.z - centre.z;
+                    surface.design_row(x, y, &mut row);
+                    for a in 0..terms {
+                        for b in 0..=a {
+                            acc.ata[a][b] += row[a] * row[b];
+                        }
+                        acc.atz[a] += row[a] * z;
+                    }
+                }
+                acc
+            })
+            .collect();
+        let mut total = Accumulator::new();
+        for p in &partial {
+            total.add(p, terms);
+        }
+        for a in 0..terms {
+            for b in a + 1..terms {
+                total.ata[a][b] = total.ata[b][a];
             }
         }
-        let fit = fit_surface(&points, surface);
-        me.centre_n = fit.centre_scale.0;
-        me.centre_e = fit.centre_scale.1;
-        me.scale = fit.centre_scale.2;
-        for (i, c) in fit.coefficients.iter().enumerate() {
-            me.reference_coefficients[i] = *c;
-        }
+        let mut coefficients = solve_spd(&total.ata, &total.atz, terms).unwrap_or([0.0; 6]);
+        coefficients[0] += centre.z;
+        me.reference_coefficients = coefficients;
         Ok(me)
+    }
+
+    fn shrink_to_fit(&mut self) {
+        self.ev_time.shrink_to_fit();
+        self.ev_north.shrink_to_fit();
+        self.ev_east.shrink_to_fit();
+        self.ev_index.shrink_to_fit();
+        self.s_event.shrink_to_fit();
+        self.s_rx_north.shrink_to_fit();
+        self.s_rx_east.shrink_to_fit();
+        self.s_rx_index.shrink_to_fit();
+        self.s_tx_steer.shrink_to_fit();
+        self.s_rx_steer.shrink_to_fit();
+        self.s_twtt.shrink_to_fit();
+        self.soundings.shrink_to_fit();
+    }
+
+    /// Positions of every sounding under `params`, or `None` if any has no
+    /// solution (24 bytes per sounding, no option tags).
+    pub fn positions_all(&self, params: &ErrorParameters) -> Option<Vec<DVec3>> {
+        let tx = self.tx_poses(params);
+        let candidate = Candidate::new(params);
+        let lever_rx = params.correct_lever_arm(self.lever_rx);
+        let mut out = vec![DVec3::ZERO; self.len()];
+        let ok = out
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                for (k, slot) in chunk.iter_mut().enumerate() {
+                    match self.sounding(&candidate, &tx, lever_rx, c * CHUNK + k) {
+                        Some(p) => *slot = p,
+                        None => return false,
+                    }
+                }
+                true
+            })
+            .reduce(|| true, |a, b| a && b);
+        ok.then_some(out)
     }
 
     /// The soundings used, in order.
@@ -305,7 +465,7 @@ impl FitnessEvaluator {
         let tx = &tx_poses[self.s_event[i] as usize];
         let rx = self.pose(
             candidate,
-            self.s_rx_time[i],
+            self.ev_time[self.s_event[i] as usize] + self.s_twtt[i],
             self.s_rx_index[i],
             self.s_rx_north[i],
             self.s_rx_east[i],
@@ -410,19 +570,116 @@ impl FitnessEvaluator {
         1.0 / self.rms_m(params)
     }
 
+    /// Gauss–Newton sums about `base` without storing a residual or a
+    /// Jacobian per sounding: with `D` the forward differences of the
+    /// (reference-reduced) depths for each `perturbed[j]` over `steps[j]`, `A`
+    /// the surface design and `z` the reduced depths, the residuals are
+    /// `r = (I − P)z`, the Jacobian `J = (I − P)D` (P the projection onto A),
+    /// so `JᵀJ = DᵀD − DᵀA(AᵀA)⁻¹AᵀD`, `Jᵀr = Dᵀz − DᵀA(AᵀA)⁻¹Aᵀz` and
+    /// `rᵀr = zᵀz − zᵀA(AᵀA)⁻¹Aᵀz` are sums over soundings, accumulated in
+    /// one parallel pass in fixed chunk order. (Subtracting the reference
+    /// surface first carries the horizontal motion of the soundings across a
+    /// sloping seabed into D.) `None` if any sounding has no solution.
+    pub fn linearize(
+        &self,
+        base: &ErrorParameters,
+        perturbed: &[ErrorParameters],
+        steps: &[f64],
+    ) -> Option<Linearization> {
+        let k = perturbed.len().min(steps.len());
+        if k > MAX_LINEARIZED {
+            return None;
+        }
+        let terms = self.surface.terms();
+        let sets: Vec<(Vec<ArrayPose>, Candidate, DVec3)> = std::iter::once(base)
+            .chain(perturbed.iter().take(k))
+            .map(|p| (self.tx_poses(p), Candidate::new(p), p.correct_lever_arm(self.lever_rx)))
+            .collect();
+        let chunks = self.len().div_ceil(CHUNK);
+        let partial: Vec<Option<LinearSums>> = (0..chunks)
+            .into_par_iter()
+            .map(|c| {
+                let mut acc = LinearSums::default();
+                let mut row = [0.0; 6];
+                let mut d = [0.0; MAX_LINEARIZED];
+                for i in c * CHUNK..((c + 1) * CHUNK).min(self.len()) {
+                    let (tx, cand, lever) = &sets[0];
+                    let p0 = self.sounding(cand, tx, *lever, i)?;
+                    let (x, y, z) = self.reduced(p0);
+                    for j in 0..k {
+                        let (tx, cand, lever) = &sets[j + 1];
+                        let pj = self.sounding(cand, tx, *lever, i)?;
+                        d[j] = (self.reduced(pj).2 - z) / steps[j];
+                    }
+                    self.surface.design_row(x, y, &mut row);
+                    for a in 0..terms {
+                        for b in 0..=a {
+                            acc.ata[a][b] += row[a] * row[b];
+                        }
+                        acc.atz[a] += row[a] * z;
+                    }
+                    for j in 0..k {
+                        for l in 0..=j {
+                            acc.dtd[j][l] += d[j] * d[l];
+                        }
+                        for a in 0..terms {
+                            acc.dta[j][a] += d[j] * row[a];
+                        }
+                        acc.dtz[j] += d[j] * z;
+                    }
+                    acc.zz += z * z;
+                    acc.count += 1;
+                }
+                Some(acc)
+            })
+            .collect();
+        let mut t = LinearSums::default();
+        for p in partial {
+            t.add(&p?);
+        }
+        for a in 0..terms {
+            for b in a + 1..terms {
+                t.ata[a][b] = t.ata[b][a];
+            }
+        }
+        // (AᵀA)⁻¹ applied to Aᵀz and to each AᵀD column.
+        let w = solve_spd(&t.ata, &t.atz, terms)?;
+        let mut v = [[0.0; 6]; MAX_LINEARIZED];
+        for j in 0..k {
+            let mut col = [0.0; 6];
+            col[..terms].copy_from_slice(&t.dta[j][..terms]);
+            v[j] = solve_spd(&t.ata, &col, terms)?;
+        }
+        let dot = |a: &[f64; 6], b: &[f64; 6]| (0..terms).map(|i| a[i] * b[i]).sum::<f64>();
+        let mut jtj = vec![0.0; k * k];
+        let mut jtr = vec![0.0; k];
+        for j in 0..k {
+            for l in 0..=j {
+                let value = t.dtd[j][l] - dot(&t.dta[j], &v[l]);
+                jtj[j * k + l] = value;
+                jtj[l * k + j] = value;
+            }
+            jtr[j] = t.dtz[j] - dot(&t.dta[j], &w);
+        }
+        let mut atz = [0.0; 6];
+        atz[..terms].copy_from_slice(&t.atz[..terms]);
+        Some(Linearization {
+            jtj,
+            jtr,
+            sum_sq_m2: (t.zz - dot(&atz, &w)).max(0.0),
+            count: t.count,
+        })
+    }
+
     /// Residuals about the least-squares surface under `params` (two
     /// passes: positions, then the fit), m, in sounding order; for
     /// least-squares refinement. `None` if any sounding has no solution.
     pub fn residuals(&self, params: &ErrorParameters) -> Option<Vec<f64>> {
-        let points: Option<Vec<DVec3>> = self.positions(params).into_iter().collect();
-        let points = points?;
-        let reduced: Vec<DVec3> = points
-            .iter()
-            .map(|p| {
-                let (x, y, z) = self.reduced(*p);
-                DVec3::new(x, y, z)
-            })
-            .collect();
-        Some(fit_surface(&reduced, self.surface).residuals)
+        let mut points = self.positions_all(params)?;
+        for p in points.iter_mut() {
+            let (x, y, z) = self.reduced(*p);
+            *p = DVec3::new(x, y, z);
+        }
+        Some(fit_surface(&points, self.surface).residuals)
     }
 }

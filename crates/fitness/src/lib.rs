@@ -35,9 +35,9 @@ pub mod reference;
 mod selection;
 mod surface;
 
-pub use evaluator::{FitnessError, FitnessEvaluator};
+pub use evaluator::{FitnessError, FitnessEvaluator, Linearization, MAX_LINEARIZED};
 pub use selection::{FlatAreaConfig, FlatAreaReport, FlatCell, SelectionConfig, SoundingIndex, select_soundings};
-pub use surface::{SurfaceFit, SurfaceKind, fit_surface};
+pub use surface::{SurfaceFit, SurfaceKind, fit_surface, fit_surface_coefficients};
 
 #[doc(hidden)]
 pub mod doc_support {

@@ -87,6 +87,36 @@ pub(crate) fn solve_spd(a: &[[f64; 6]; 6], b: &[f64; 6], n: usize) -> Option<[f6
     Some(x)
 }
 
+/// The coefficients, centre and scale of [`fit_surface`], without the
+/// residuals.
+pub fn fit_surface_coefficients(points: &[DVec3], surface: SurfaceKind) -> (Vec<f64>, (f64, f64, f64)) {
+    let n_points = points.len().max(1) as f64;
+    let centre = points.iter().fold(DVec3::ZERO, |acc, p| acc + *p) / n_points;
+    let scale = points
+        .iter()
+        .map(|p| (p.x - centre.x).abs().max((p.y - centre.y).abs()))
+        .fold(0.0f64, f64::max)
+        .max(1.0);
+    let terms = surface.terms();
+    let mut ata = [[0.0; 6]; 6];
+    let mut atb = [0.0; 6];
+    let mut row = [0.0; 6];
+    for p in points {
+        surface.design_row((p.x - centre.x) / scale, (p.y - centre.y) / scale, &mut row);
+        let z = p.z - centre.z;
+        for i in 0..terms {
+            for j in 0..terms {
+                ata[i][j] += row[i] * row[j];
+            }
+            atb[i] += row[i] * z;
+        }
+    }
+    let solved = solve_spd(&ata, &atb, terms).unwrap_or([0.0; 6]);
+    let mut coefficients = solved[..terms].to_vec();
+    coefficients[0] += centre.z;
+    (coefficients, (centre.x, centre.y, scale))
+}
+
 /// Fits `surface` to the points (north, east, depth) by least squares, in
 /// two passes (centre, then normal equations), and returns the residuals.
 /// With fewer points than terms or a degenerate layout the residuals are

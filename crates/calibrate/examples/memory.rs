@@ -1,0 +1,61 @@
+//! Peak memory of a calibration: `cargo run --release -p wobble-calibrate --example memory -- PINGS`.
+//! Prints the peak resident set (VmHWM) after simulating and after calibrating.
+use wobble_calibrate::{CalibrationConfig, calibrate};
+use wobble_motion::ErrorParameters;
+use wobble_sim::{SimConfig, simulate};
+
+fn peak_kb() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+fn current_kb() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmRSS"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+fn main() {
+    let pings: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(2000);
+    let errors = ErrorParameters {
+        latency_s: 0.01,
+        roll_scale: 1.02,
+        yaw_misalignment_rad: 0.035,
+        lever_arm_error_x_m: 0.5,
+        lever_arm_error_y_m: 0.5,
+    };
+    let survey = simulate(&SimConfig {
+        pings,
+        errors,
+        ..SimConfig::default()
+    })
+    .expect("sim")
+    .survey;
+    let n = survey.beam_count();
+    // Reset the high-water mark so only the calibration is measured.
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+    let before = current_kb();
+    let t = std::time::Instant::now();
+    let cal = calibrate(&survey, &CalibrationConfig::default(), &mut |_| {}).expect("cal");
+    let peak = peak_kb();
+    println!(
+        "{n} soundings: resident before calibration {:.1} MB ({:.0} B/sounding for the survey model and simulator), peak during calibration {:.1} MB: {:.0} B per sounding above the survey; {:.2} s; latency {:.4} ms",
+        before as f64 / 1e3,
+        before as f64 * 1e3 / n as f64,
+        peak as f64 / 1e3,
+        (peak.saturating_sub(before)) as f64 * 1e3 / n as f64,
+        t.elapsed().as_secs_f64(),
+        cal.parameters.latency_s * 1e3
+    );
+}
