@@ -127,8 +127,12 @@ pub enum SurfaceArg {
 /// Arguments of `wobble calibrate`.
 #[derive(Args, Debug)]
 pub struct CalibrateArgs {
-    /// Input: an interchange directory or a .wbs survey.
-    pub input: PathBuf,
+    /// Input line(s): interchange directories, .wbs surveys, or Kongsberg .all/.kmall or GSF files (several need --joint).
+    #[arg(required = true, num_args = 1..)]
+    pub inputs: Vec<PathBuf>,
+    /// Calibrate all the given lines with one parameter vector (each keeps its own surface).
+    #[arg(long)]
+    pub joint: bool,
     /// Where to write calibration.json.
     #[arg(long, default_value = "calibration.json")]
     pub out: PathBuf,
@@ -153,6 +157,9 @@ pub struct CalibrateArgs {
     /// Keep equal numbers of port and starboard beams per ping (the paper's symmetric soundings).
     #[arg(long)]
     pub symmetric: bool,
+    /// Write the flat-area selection's cells (centre, soundings, curvature, roughness, kept) to this JSON file.
+    #[arg(long, requires = "flat_area")]
+    pub selection_report: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -252,7 +259,14 @@ fn print_summary(cal: &Calibration, truth: Option<&ErrorParameters>, seconds: f6
 /// `wobble calibrate`.
 pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     let start = Instant::now();
-    let survey = read_survey(&args.input)?;
+    if args.inputs.len() > 1 && !args.joint {
+        bail!(
+            "{} lines given: add --joint to calibrate them together, or use `wobble batch` to calibrate each alone",
+            args.inputs.len()
+        );
+    }
+    let input = args.inputs[0].clone();
+    let survey = read_survey(&input)?;
     let config = CalibrationConfig {
         solve: args.solve,
         method: args.method,
@@ -269,12 +283,107 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         },
         ..CalibrationConfig::default()
     };
-    let cal = run_with_progress(&survey, &config, args.quiet)
-        .with_context(|| format!("calibrating {}", args.input.display()))?;
+    if let Some(path) = &args.selection_report {
+        let (_, report) = wobble_fitness::select_soundings(&survey, &config.selection);
+        if let Some(report) = report {
+            let text = serde_json::to_string_pretty(&report)?;
+            interchange::write_atomically(path, text.as_bytes())
+                .with_context(|| format!("writing {}", path.display()))?;
+            println!(
+                "flat-area selection: kept {} of {} soundings in {} of {} cells of {:.1} m (details in {})",
+                report.soundings_kept,
+                report.soundings_before,
+                report.cells.iter().filter(|c| c.kept).count(),
+                report.cells.len(),
+                report.cell_size_m,
+                path.display()
+            );
+        }
+    }
+    if args.joint {
+        return calibrate_joint_lines(&args, survey, &config, start);
+    }
+    let cal =
+        run_with_progress(&survey, &config, args.quiet).with_context(|| format!("calibrating {}", input.display()))?;
     cal.to_document()
         .write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     print_summary(&cal, None, start.elapsed().as_secs_f64());
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+fn calibrate_joint_lines(
+    args: &CalibrateArgs,
+    first: wobble_survey::Survey,
+    config: &CalibrationConfig,
+    start: Instant,
+) -> Result<()> {
+    let mut surveys = vec![first];
+    for path in &args.inputs[1..] {
+        surveys.push(read_survey(path)?);
+    }
+    let bar = progress_bar(args.quiet);
+    bar.set_message("joint calibration");
+    let joint = wobble_calibrate::calibrate_joint(&surveys, config, &mut |e| {
+        if let ProgressEvent::Global { generation, of, .. } = e {
+            bar.set_length(of as u64);
+            bar.set_position(generation as u64);
+        }
+    })
+    .context("joint calibration")?;
+    bar.finish_and_clear();
+    println!("joint estimate over {} lines:", surveys.len());
+    print_summary(&joint.joint, None, start.elapsed().as_secs_f64());
+    println!("\nper line (alone):");
+    println!(
+        "{:<40} {:>11} {:>11} {:>10} {:>9} {:>9}",
+        "line", "latency ms", "roll scale", "yaw deg", "x m", "y m"
+    );
+    let mut per_line = Vec::new();
+    for (path, r) in args.inputs.iter().zip(&joint.per_line) {
+        match r {
+            Ok(c) => {
+                let p = c.parameters;
+                println!(
+                    "{:<40} {:>11.4} {:>11.6} {:>10.4} {:>9.4} {:>9.4}",
+                    path.display(),
+                    p.latency_s * 1e3,
+                    p.roll_scale,
+                    p.yaw_misalignment_rad.to_degrees(),
+                    p.lever_arm_error_x_m,
+                    p.lever_arm_error_y_m
+                );
+                per_line.push(serde_json::json!({"line": path.display().to_string(), "calibration": c.to_document()}));
+            }
+            Err(e) => {
+                println!("{:<40} cannot be calibrated alone: {e}", path.display());
+                per_line.push(serde_json::json!({"line": path.display().to_string(), "error": e}));
+            }
+        }
+    }
+    let mut inconsistent = Vec::new();
+    for (line, p, z) in &joint.inconsistent {
+        let name = args.inputs[*line].display().to_string();
+        println!(
+            "warning: {name}: {} differs from the joint estimate by {z:+.1} σ",
+            p.cli_name()
+        );
+        inconsistent.push(serde_json::json!({"line": name, "parameter": p.file_key(), "sigma": z}));
+    }
+    let mut doc = joint.joint.to_document();
+    doc.extra.insert(
+        "lines".into(),
+        args.inputs
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .into(),
+    );
+    doc.extra.insert("per_line".into(), per_line.into());
+    doc.extra.insert("inconsistent".into(), inconsistent.into());
+    doc.write(&args.out)
+        .with_context(|| format!("writing {}", args.out.display()))?;
     println!("wrote {}", args.out.display());
     Ok(())
 }
@@ -291,7 +400,7 @@ pub enum SoundingFormat {
 /// Arguments of `wobble apply`.
 #[derive(Args, Debug)]
 pub struct ApplyArgs {
-    /// Input: an interchange directory or a .wbs survey.
+    /// Input: an interchange directory, a .wbs survey, or a Kongsberg .all/.kmall or GSF file.
     pub input: PathBuf,
     /// calibration.json to apply.
     #[arg(long)]

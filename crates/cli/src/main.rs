@@ -4,8 +4,11 @@
 //! The command-line face of the workspace: argument parsing, progress bars,
 //! human output. May use every wobble crate; holds no algorithms of its own.
 
+mod batch;
 mod commands;
 mod input;
+mod inspect;
+mod report;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -29,6 +32,12 @@ enum Command {
     Calibrate(commands::CalibrateArgs),
     /// Apply a calibration: write corrected soundings.
     Apply(commands::ApplyArgs),
+    /// Shaded relief before and after, diagnostics and an HTML report of a calibration.
+    Report(report::ReportArgs),
+    /// Calibrate many lines independently, in parallel, with a summary table.
+    Batch(batch::BatchArgs),
+    /// Summarise a Kongsberg .all/.kmall or GSF file: datagrams, pings, beams, attitude, time span, depths.
+    Inspect(inspect::InspectArgs),
 }
 
 fn main() {
@@ -38,6 +47,9 @@ fn main() {
         Command::Simulate(a) => commands::simulate(a),
         Command::Calibrate(a) => commands::calibrate(a),
         Command::Apply(a) => commands::apply(a),
+        Command::Report(a) => report::report(a),
+        Command::Batch(a) => batch::batch(a),
+        Command::Inspect(a) => inspect::inspect(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

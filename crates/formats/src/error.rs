@@ -73,6 +73,15 @@ pub enum FormatError {
         /// Checksum of the bytes read.
         computed: u32,
     },
+    /// The file was read, but what it holds cannot make a survey (no
+    /// attitude, no installation, too few positions …).
+    #[error("{}: cannot build a survey: {reason}", file.display())]
+    Survey {
+        /// File read.
+        file: PathBuf,
+        /// What is missing or inconsistent.
+        reason: String,
+    },
     /// The file is none of the supported formats.
     #[error("{}: unknown format: {reason}", file.display())]
     UnknownFormat {
@@ -91,6 +100,7 @@ impl FormatError {
             | FormatError::Truncated { file, .. }
             | FormatError::Invalid { file, .. }
             | FormatError::Checksum { file, .. }
+            | FormatError::Survey { file, .. }
             | FormatError::UnknownFormat { file, .. } => {
                 if file.as_os_str().is_empty() {
                     *file = path.to_path_buf();
@@ -107,7 +117,7 @@ impl FormatError {
             | FormatError::Truncated { offset, .. }
             | FormatError::Invalid { offset, .. }
             | FormatError::Checksum { offset, .. } => Some(*offset),
-            FormatError::UnknownFormat { .. } => None,
+            FormatError::UnknownFormat { .. } | FormatError::Survey { .. } => None,
         }
     }
 

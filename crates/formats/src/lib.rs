@@ -10,8 +10,10 @@
 //! (sector tilt) and receive steering (beam pointing angle), plus the
 //! attitude time series, positions, lever arms and mount angles per array,
 //! the waterline and the sound speed profile. It exposes them as plain typed
-//! structs close to the file (field names follow the format documents);
-//! mapping them onto wobble's survey model happens elsewhere.
+//! structs close to the file (field names follow the format documents),
+//! and [`survey`] converts them into wobble's survey model
+//! ([`read_survey`], [`read_surveys`], the [`wobble_survey::SurveyReader`]s
+//! [`AllSurveyReader`], [`KmallSurveyReader`], [`GsfSurveyReader`]).
 //!
 //! # Conventions
 //!
@@ -37,9 +39,9 @@
 //! # Dependencies
 //!
 //! `std`, `thiserror` (errors), `glam` (lever arms as `DVec3`), `serde`
-//! (serialisable results; `serde_json` for the CLI's `--json`). It will
-//! later depend on wobble's survey model for the conversion into it, and on
-//! nothing else of wobble.
+//! (serialisable results; `serde_json` for the CLI's `--json`), and for the
+//! conversion wobble's `wobble-survey`, `wobble-motion`, `wobble-frames` and
+//! `wobble-beam` (nothing else of wobble).
 
 mod cursor;
 mod error;
@@ -49,9 +51,14 @@ pub mod all;
 pub mod gsf;
 pub mod inspect;
 pub mod kmall;
+pub mod survey;
 
 pub use error::{FormatError, Warning};
 pub use inspect::{AttitudeStream, Format, Inspection, Range, detect_format, inspect};
+pub use survey::{
+    AllSurveyReader, GsfSurveyReader, KmallSurveyReader, ReadOptions, SurveyRead, read_survey, read_survey_with,
+    read_surveys,
+};
 
 /// [`Inspection`] as pretty-printed JSON (for `--json` output).
 pub fn inspection_json(ins: &Inspection) -> String {

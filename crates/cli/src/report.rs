@@ -1,0 +1,95 @@
+//! `wobble report`: shaded relief before and after, diagnostics, HTML.
+
+use crate::input::read_survey;
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use std::path::PathBuf;
+use wobble_calibrate::apply_calibration;
+use wobble_motion::ErrorParameters;
+use wobble_report::{KeyedSounding, ReportInput, ReportOptions, write_report};
+use wobble_survey::{CalibrationDocument, TruthDocument};
+
+/// Arguments of `wobble report`.
+#[derive(Args, Debug)]
+pub struct ReportArgs {
+    /// Input: an interchange directory, a .wbs survey, or a Kongsberg .all/.kmall or GSF file.
+    pub input: PathBuf,
+    /// calibration.json to apply.
+    #[arg(long)]
+    pub calibration: PathBuf,
+    /// Output directory (created; only the report's own files are replaced).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Grid cell size, metres (default: chosen from the sounding spacing).
+    #[arg(long)]
+    pub resolution: Option<f64>,
+    /// truth.json of a simulation, for depth differences against the truth
+    /// (default: INPUT/truth.json when it exists).
+    #[arg(long)]
+    pub truth: Option<PathBuf>,
+}
+
+fn keyed(survey: &wobble_survey::Survey, params: &ErrorParameters) -> Vec<KeyedSounding> {
+    apply_calibration(survey, params)
+        .0
+        .into_iter()
+        .map(|s| KeyedSounding {
+            ping: s.ping,
+            beam: s.beam,
+            north_m: s.north_m,
+            east_m: s.east_m,
+            depth_m: s.depth_m,
+        })
+        .collect()
+}
+
+/// `wobble report`.
+pub fn report(args: ReportArgs) -> Result<()> {
+    let survey = read_survey(&args.input)?;
+    let doc = CalibrationDocument::read(&args.calibration)?;
+    let params = ErrorParameters::from(doc.parameters);
+    let before = keyed(&survey, &ErrorParameters::NONE);
+    let after = keyed(&survey, &params);
+    if after.is_empty() {
+        bail!("no sounding could be corrected");
+    }
+    let truth_path = args.truth.clone().or_else(|| {
+        let p = args.input.join("truth.json");
+        p.exists().then_some(p)
+    });
+    let truth_depth: Option<Vec<f64>> = match &truth_path {
+        Some(p) => {
+            let truth = TruthDocument::read(p)?;
+            let reference = keyed(&survey, &ErrorParameters::from(truth.parameters));
+            let by_key: std::collections::HashMap<(u64, u32), f64> =
+                reference.iter().map(|s| ((s.ping, s.beam), s.depth_m)).collect();
+            // One depth per corrected sounding, in the same order.
+            after.iter().map(|s| by_key.get(&(s.ping, s.beam)).copied()).collect()
+        }
+        None => None,
+    };
+    let mut input =
+        ReportInput::from_survey(&survey, &before, &after, truth_depth.as_deref()).context("preparing the report")?;
+    input.set_calibration(&doc);
+    input.command_line = std::env::args().collect::<Vec<_>>().join(" ");
+    input.title = format!("wobble report: {}", args.input.display());
+    let options = ReportOptions {
+        resolution_m: args.resolution,
+        ..ReportOptions::default()
+    };
+    let summary =
+        write_report(&args.out, &input, &options).with_context(|| format!("writing {}", args.out.display()))?;
+    println!(
+        "wrote {} ({} soundings, {:.2} m cells): cell std max {:.4} → {:.4} m ({:+.1} %), mean {:.4} → {:.4} m ({:+.1} %); open report.html",
+        args.out.display(),
+        summary.soundings,
+        summary.resolution_m,
+        summary.cell_std_before.max_m,
+        summary.cell_std_after.max_m,
+        summary.cell_std_max_change_percent,
+        summary.cell_std_before.mean_m,
+        summary.cell_std_after.mean_m,
+        summary.cell_std_mean_change_percent
+    );
+    Ok(())
+}

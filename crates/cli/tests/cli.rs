@@ -1,0 +1,233 @@
+//! End-to-end tests of the `wobble` binary: `inspect` on the real sample
+//! files (counts as in `shared/data/README.md`), `--json`, `calibrate` and
+//! `apply` on vendor files, error messages, and the simulate → calibrate →
+//! apply round trip.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const DATA_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+
+fn wobble(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wobble"))
+        .args(args)
+        .output()
+        .expect("run wobble")
+}
+
+fn text(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn sample(rel: &str) -> Option<PathBuf> {
+    let p = Path::new(DATA_DIR).join(rel);
+    if p.is_file() {
+        Some(p)
+    } else {
+        println!("note: {} not found; skipping", p.display());
+        None
+    }
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+#[test]
+fn inspect_all_matches_readme() {
+    let Some(p) = sample("all/em2040_0077_20221109_123655_Belgica.all") else {
+        return;
+    };
+    let o = wobble(&["inspect", s(&p)]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    // README: 1:4 A:8 C:4 I:1 N:10 P:8 R:1 U:1 X:9 Y:9 h:4 n:82
+    assert!(
+        out.contains("1:4 A:8 C:4 I:1 N:10 P:8 R:1 U:1 X:9 Y:9 h:4 n:82"),
+        "{out}"
+    );
+    assert!(out.contains("pings       5 (10 ping datagrams, 2 RX heads)"), "{out}");
+    assert!(out.contains("beams/ping  256 (256 valid)"), "{out}");
+    assert!(out.contains("sonar EM2040"), "{out}");
+    assert!(out.contains("A sensor 1, active: 404 samples"), "{out}");
+    assert!(out.contains("100.0 Hz"), "{out}");
+    assert!(out.contains("depth       15.01–15.38 m"), "{out}");
+    assert!(out.contains("2022-11-09 12:36"), "{out}");
+}
+
+#[test]
+fn inspect_kmall_matches_readme() {
+    let Some(p) = sample("kmall/em2040p_eg_-7360358516350552537.kmall") else {
+        return;
+    };
+    let o = wobble(&["inspect", s(&p)]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    // README: #IIP:1 #IOP:1 #MRZ(v3):25 #SKM(v1):1 #SPO:2 #CPO:2 #SVP(v1):1 #SVT:2 #SCL(v0):1
+    for c in [
+        "#IIP(v0):1",
+        "#IOP(v0):1",
+        "#MRZ(v3):25",
+        "#SKM(v1):1",
+        "#SPO(v0):2",
+        "#CPO(v0):2",
+        "#SVP(v1):1",
+        "#SVT(v0):2",
+        "#SCL(v0):1",
+    ] {
+        assert!(out.contains(c), "{c} in {out}");
+    }
+    assert!(out.contains("pings       25 "), "{out}");
+    assert!(out.contains("512 (444–479 valid)"), "{out}");
+    assert!(out.contains("#SKM sensor 0: 102 samples"), "{out}");
+    assert!(out.contains("sonar EM2040P"), "{out}");
+}
+
+#[test]
+fn inspect_gsf_matches_readme() {
+    let Some(p) = sample("gsf/em302_GSF3_08_test_file.gsf") else {
+        return;
+    };
+    let o = wobble(&["inspect", s(&p)]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    for c in [
+        "HEADER:1",
+        "SWATH_BATHY_SUMMARY:1",
+        "COMMENT:2",
+        "HISTORY:1",
+        "PROCESSING_PARAMETERS:1",
+        "SOUND_VELOCITY_PROFILE:1",
+        "SWATH_BATHYMETRY_PING:8",
+        "ATTITUDE:111",
+    ] {
+        assert!(out.contains(c), "{c} in {out}");
+    }
+    assert!(out.contains("pings       8 "), "{out}");
+    assert!(out.contains("beams/ping  432"), "{out}");
+    assert!(out.contains("10675 samples"), "{out}");
+    assert!(out.contains("4 null"), "{out}");
+    assert!(out.contains("profiles    1 (591 points)"), "{out}");
+    assert!(out.contains("sonar EM302"), "{out}");
+}
+
+#[test]
+fn inspect_json_parses() {
+    let Some(p) = sample("all/em710_g_-7041029013895133878.all") else {
+        return;
+    };
+    let o = wobble(&["inspect", s(&p), "--json"]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("valid JSON");
+    assert_eq!(v["format"], "all");
+    assert_eq!(v["pings"], 10);
+    assert_eq!(v["datagram_counts"]["N"], 10);
+    assert_eq!(v["datagram_counts"]["A"], 4);
+    assert_eq!(v["sonar_model"], "EM710");
+    assert_eq!(v["attitude"][0]["samples"], 406);
+}
+
+#[test]
+fn calibrate_a_short_sample_file_fails_clearly() {
+    let Some(p) = sample("all/em710_g_-7041029013895133878.all") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("calibration.json");
+    let o = wobble(&["calibrate", s(&p), "--out", s(&out), "--quiet"]);
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("too few pings") || err.contains("too little motion") || err.contains("span only"),
+        "{err}"
+    );
+    assert!(err.contains("em710_g"), "the message names the file: {err}");
+    // The conversion's warnings reach the user too.
+    assert!(err.contains("warning:") && err.contains("skipped"), "{err}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn apply_accepts_a_vendor_file() {
+    let Some(p) = sample("kmall/em2042_OS02_-7271638332082878302.kmall") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let cal = dir.path().join("none.json");
+    std::fs::write(
+        &cal,
+        r#"{"format": "wobble-calibration/1",
+            "parameters": {"latency_s": 0.0, "roll_scale": 1.0, "yaw_misalignment_deg": 0.0,
+                           "lever_arm_error_x_m": 0.0, "lever_arm_error_y_m": 0.0},
+            "uncertainty_1sigma": {"latency_s": null, "roll_scale": null, "yaw_misalignment_deg": null,
+                                   "lever_arm_error_x_m": null, "lever_arm_error_y_m": null},
+            "rms_before_m": 0.0, "rms_after_m": 0.0, "soundings_used": 0, "evaluations": 0}"#,
+    )
+    .expect("write");
+    let out = dir.path().join("soundings.csv");
+    let o = wobble(&["apply", s(&p), "--calibration", s(&cal), "--out", s(&out)]);
+    let (stdout, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(stdout.contains("corrected soundings"), "{stdout}");
+    let csv = std::fs::read_to_string(&out).expect("output");
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows[0], "ping,beam,north_m,east_m,depth_m");
+    assert!(rows.len() > 1000, "{} rows", rows.len());
+    // Depths of the EM2042 OS02 line: 8.0–10.1 m below the water line.
+    let depth: f64 = rows[1].rsplit(',').next().and_then(|d| d.parse().ok()).expect("depth");
+    assert!((7.5..10.5).contains(&depth), "{depth}");
+}
+
+#[test]
+fn bad_paths_name_the_file() {
+    for cmd in ["inspect", "calibrate"] {
+        let o = wobble(&[cmd, "/nonexistent/dir/line_0001.all"]);
+        let (_, err) = text(&o);
+        assert!(!o.status.success());
+        assert!(err.contains("/nonexistent/dir/line_0001.all"), "{cmd}: {err}");
+    }
+    // A file that is no sonar file at all.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let junk = dir.path().join("notes.txt");
+    std::fs::write(&junk, "not a sonar file").expect("write");
+    let o = wobble(&["inspect", s(&junk)]);
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("notes.txt"), "{err}");
+    // A damaged .all: the error names the file.
+    let bad = dir.path().join("broken.all");
+    std::fs::write(&bad, [0u8; 64]).expect("write");
+    let o = wobble(&["calibrate", s(&bad), "--quiet"]);
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("broken.all"), "{err}");
+}
+
+#[test]
+fn simulate_calibrate_apply_round_trip() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let line = dir.path().join("line");
+    let cal = dir.path().join("calibration.json");
+    let out = dir.path().join("corrected.csv");
+    let o = wobble(&["simulate", s(&line), "--pings", "160"]);
+    assert!(o.status.success(), "{}", text(&o).1);
+    let o = wobble(&["calibrate", s(&line), "--out", s(&cal), "--quiet"]);
+    assert!(o.status.success(), "{}", text(&o).1);
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&cal).expect("cal")).expect("json");
+    let p = &doc["parameters"];
+    // The simulation's defaults: 10 ms, 1.02, 2°, 0.5 m, 0.5 m.
+    assert!((p["latency_s"].as_f64().unwrap_or(0.0) - 0.010).abs() < 0.001, "{p}");
+    assert!((p["roll_scale"].as_f64().unwrap_or(0.0) - 1.02).abs() < 0.002, "{p}");
+    assert!(
+        (p["yaw_misalignment_deg"].as_f64().unwrap_or(0.0) - 2.0).abs() < 0.2,
+        "{p}"
+    );
+    let o = wobble(&["apply", s(&line), "--calibration", s(&cal), "--out", s(&out)]);
+    assert!(o.status.success(), "{}", text(&o).1);
+    let n = std::fs::read_to_string(&out).expect("out").lines().count();
+    assert!(n > 10_000, "{n}");
+}

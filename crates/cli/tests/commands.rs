@@ -1,0 +1,142 @@
+//! The main job end to end through the binary: simulate, calibrate (single
+//! and joint), apply, report and batch.
+
+use std::path::Path;
+use std::process::Command;
+
+fn wobble(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_wobble"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = wobble(args);
+    assert!(
+        out.status.success(),
+        "wobble {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn simulate(dir: &Path, seed: &str) {
+    ok(&[
+        "simulate",
+        dir.to_str().expect("utf8"),
+        "--pings",
+        "160",
+        "--seed",
+        seed,
+    ]);
+}
+
+#[test]
+fn simulate_calibrate_apply_report() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let line = tmp.path().join("line");
+    simulate(&line, "5");
+    let cal = tmp.path().join("calibration.json");
+    let out = ok(&[
+        "calibrate",
+        line.to_str().expect("utf8"),
+        "--out",
+        cal.to_str().expect("utf8"),
+        "--quiet",
+    ]);
+    assert!(
+        out.contains("latency") && out.contains("RMS about the surface"),
+        "{out}"
+    );
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&cal).expect("written")).expect("json");
+    assert_eq!(doc["format"], "wobble-calibration/1");
+    let latency = doc["parameters"]["latency_s"].as_f64().expect("latency");
+    assert!((latency - 0.010).abs() < 3e-4, "{latency}");
+    let csv = tmp.path().join("s.csv");
+    ok(&[
+        "apply",
+        line.to_str().expect("utf8"),
+        "--calibration",
+        cal.to_str().expect("utf8"),
+        "--out",
+        csv.to_str().expect("utf8"),
+    ]);
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    assert!(text.starts_with("ping,beam,north_m,east_m,depth_m\n"));
+    assert!(text.lines().count() > 30_000);
+    let xyz = tmp.path().join("s.xyz");
+    ok(&[
+        "apply",
+        line.to_str().expect("utf8"),
+        "--calibration",
+        cal.to_str().expect("utf8"),
+        "--out",
+        xyz.to_str().expect("utf8"),
+        "--format",
+        "xyz",
+    ]);
+    let first = std::fs::read_to_string(&xyz).expect("xyz");
+    assert_eq!(first.lines().next().expect("line").split(' ').count(), 3);
+    let report = tmp.path().join("report");
+    let out = ok(&[
+        "report",
+        line.to_str().expect("utf8"),
+        "--calibration",
+        cal.to_str().expect("utf8"),
+        "--out",
+        report.to_str().expect("utf8"),
+    ]);
+    assert!(out.contains("cell std"), "{out}");
+    for f in ["report.html", "relief_compare.png", "cell_std.png", "grid_after.asc"] {
+        assert!(report.join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn joint_and_batch() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let a = tmp.path().join("lines/a");
+    let b = tmp.path().join("lines/b");
+    simulate(&a, "6");
+    simulate(&b, "7");
+    let refused = wobble(&["calibrate", a.to_str().expect("utf8"), b.to_str().expect("utf8")]);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--joint"));
+    let joint = tmp.path().join("joint.json");
+    let out = ok(&[
+        "calibrate",
+        a.to_str().expect("utf8"),
+        b.to_str().expect("utf8"),
+        "--joint",
+        "--quiet",
+        "--out",
+        joint.to_str().expect("utf8"),
+    ]);
+    assert!(out.contains("joint estimate over 2 lines"), "{out}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&joint).expect("written")).expect("json");
+    assert_eq!(doc["per_line"].as_array().map(|v| v.len()), Some(2));
+    // A broken line in the batch is reported without stopping the others.
+    let bad = tmp.path().join("lines/c");
+    std::fs::create_dir_all(&bad).expect("dir");
+    std::fs::write(bad.join("beams.csv"), "nonsense\n").expect("write");
+    let results = tmp.path().join("results");
+    let lines = tmp.path().join("lines");
+    ok(&[
+        "batch",
+        lines.to_str().expect("utf8"),
+        "--out",
+        results.to_str().expect("utf8"),
+        "--jobs",
+        "2",
+    ]);
+    let summary = std::fs::read_to_string(results.join("summary.csv")).expect("summary");
+    assert_eq!(summary.lines().filter(|l| l.contains(",ok,")).count(), 2, "{summary}");
+    assert_eq!(
+        summary.lines().filter(|l| l.contains(",failed,")).count(),
+        1,
+        "{summary}"
+    );
+    assert!(results.join("a.calibration.json").exists());
+}

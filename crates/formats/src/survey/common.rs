@@ -1,0 +1,375 @@
+//! Pieces shared by the three conversions: the local level frame, attitude
+//! and navigation series, ping selection, sound-speed profiles.
+
+use glam::DVec3;
+use wobble_beam::SoundSpeedProfile;
+use wobble_frames::Attitude;
+use wobble_motion::{AttitudeSample, AttitudeSeries};
+use wobble_survey::{Navigation, NavigationSample, Ping};
+
+/// WGS 84 semi-major axis, m.
+const WGS84_A: f64 = 6_378_137.0;
+/// WGS 84 first eccentricity squared.
+const WGS84_E2: f64 = 6.694_379_990_14e-3;
+
+/// A local level frame (north, east) about an origin: equirectangular with
+/// the WGS 84 radii of curvature at the origin (meridional `M` for north,
+/// prime vertical `N·cos φ₀` for east).
+///
+/// Over the few kilometres of a survey line the scale error is
+/// `≈ Δφ·(3e²/2)·sin 2φ₀` in north and `≈ Δφ·tan φ₀` in east (a line 1 km
+/// north-south at 60° N: 0.3 mm and 0.3 m per km east of the origin meridian
+/// respectively, i.e. ~3·10⁻⁴ relative) — negligible for calibration, which
+/// depends on relative positions within a few hundred metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalFrame {
+    lat0_rad: f64,
+    lon0_rad: f64,
+    m_per_rad_north: f64,
+    m_per_rad_east: f64,
+}
+
+impl LocalFrame {
+    /// A frame with its origin at (`lat_deg`, `lon_deg`).
+    pub fn new(lat_deg: f64, lon_deg: f64) -> Self {
+        let lat0_rad = lat_deg.to_radians();
+        let s2 = lat0_rad.sin().powi(2);
+        let w = 1.0 - WGS84_E2 * s2;
+        let m = WGS84_A * (1.0 - WGS84_E2) / (w * w.sqrt());
+        let n = WGS84_A / w.sqrt();
+        Self {
+            lat0_rad,
+            lon0_rad: lon_deg.to_radians(),
+            m_per_rad_north: m,
+            m_per_rad_east: n * lat0_rad.cos(),
+        }
+    }
+
+    /// (north, east) in metres of (`lat_deg`, `lon_deg`).
+    pub fn to_local(&self, lat_deg: f64, lon_deg: f64) -> (f64, f64) {
+        let dlat = lat_deg.to_radians() - self.lat0_rad;
+        let mut dlon = lon_deg.to_radians() - self.lon0_rad;
+        // Across the antimeridian.
+        dlon = (dlon + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        (dlat * self.m_per_rad_north, dlon * self.m_per_rad_east)
+    }
+
+    /// (latitude, longitude) in degrees of (`north_m`, `east_m`).
+    pub fn to_geographic(&self, north_m: f64, east_m: f64) -> (f64, f64) {
+        (
+            (self.lat0_rad + north_m / self.m_per_rad_north).to_degrees(),
+            (self.lon0_rad + east_m / self.m_per_rad_east).to_degrees(),
+        )
+    }
+}
+
+/// One attitude sample in file units, already in wobble's sign convention
+/// (roll positive starboard down, pitch bow up, heave **up**).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RawAttitude {
+    pub time: f64,
+    pub roll_deg: f64,
+    pub pitch_deg: f64,
+    pub heading_deg: f64,
+    pub heave_up_m: f64,
+}
+
+/// Sorts, drops non-finite and repeated-time samples (with a warning) and
+/// validates the series.
+pub(crate) fn attitude_series(
+    mut samples: Vec<RawAttitude>,
+    what: &str,
+    warnings: &mut Vec<String>,
+) -> Result<AttitudeSeries, String> {
+    let total = samples.len();
+    samples.retain(|s| {
+        s.time.is_finite()
+            && s.roll_deg.is_finite()
+            && s.pitch_deg.is_finite()
+            && s.heading_deg.is_finite()
+            && s.heave_up_m.is_finite()
+    });
+    let non_finite = total - samples.len();
+    samples.sort_by(|a, b| a.time.total_cmp(&b.time));
+    let before = samples.len();
+    samples.dedup_by(|later, earlier| later.time <= earlier.time);
+    let repeated = before - samples.len();
+    if non_finite > 0 {
+        warnings.push(format!("{what}: dropped {non_finite} samples with invalid values"));
+    }
+    if repeated > 0 {
+        warnings.push(format!("{what}: dropped {repeated} samples repeating an earlier time"));
+    }
+    let converted = samples
+        .iter()
+        .map(|s| {
+            AttitudeSample::new(
+                s.time,
+                s.roll_deg.to_radians(),
+                s.pitch_deg.to_radians(),
+                s.heading_deg.to_radians(),
+                s.heave_up_m,
+            )
+        })
+        .collect();
+    AttitudeSeries::new(converted).map_err(|e| format!("{what}: {e}"))
+}
+
+/// The attitude at `time_s`, clamped to the series' span (for moving a
+/// position fix just outside the attitude record to the reference point).
+pub(crate) fn attitude_clamped(att: &AttitudeSeries, time_s: f64) -> Attitude {
+    let (a, b) = att.span_s();
+    let t = time_s.clamp(a, b);
+    att.sample_at(t)
+        .map(|s| s.attitude())
+        .unwrap_or_else(|_| Attitude::default())
+}
+
+/// One position fix in geographic coordinates.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Fix {
+    pub time: f64,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// Speed over ground, m/s.
+    pub speed_m_s: Option<f64>,
+    /// Course over ground, degrees.
+    pub course_deg: Option<f64>,
+}
+
+/// Builds the navigation of the reference point from position fixes.
+///
+/// Each fix is of a point `offset_vessel_m` from the reference point
+/// (vessel frame; zero when the fix is already the reference point's):
+/// `ref = fix − R_att(t)·offset` in the local level frame, with the attitude
+/// at the fix time (clamped to the attitude span); with `heading_only` (the
+/// fix was motion-corrected for roll and pitch to the antenna's footprint)
+/// only the heading turns the offset: `ref = fix − R_z(h)·offset`. With `extrapolate_s > 0`
+/// the series is extended at both ends by dead reckoning: the velocity of
+/// the two end fixes, or the speed and course over ground of a single fix.
+pub(crate) fn navigation(
+    fixes: &[Fix],
+    offset_vessel_m: DVec3,
+    attitude: &AttitudeSeries,
+    heading_only: bool,
+    extrapolate_s: f64,
+    what: &str,
+    warnings: &mut Vec<String>,
+) -> Result<(Navigation, LocalFrame), String> {
+    let mut fixes: Vec<Fix> = fixes
+        .iter()
+        .copied()
+        .filter(|f| f.time.is_finite() && f.lat_deg.is_finite() && f.lon_deg.is_finite())
+        .filter(|f| f.lat_deg.abs() <= 90.0 && f.lon_deg.abs() <= 360.0 && !(f.lat_deg == 0.0 && f.lon_deg == 0.0))
+        .collect();
+    fixes.sort_by(|a, b| a.time.total_cmp(&b.time));
+    fixes.dedup_by(|later, earlier| later.time <= earlier.time);
+    let Some(first) = fixes.first().copied() else {
+        return Err(format!("{what}: no valid position fix"));
+    };
+    let frame = LocalFrame::new(first.lat_deg, first.lon_deg);
+    let mut samples: Vec<NavigationSample> = fixes
+        .iter()
+        .map(|f| {
+            let (n, e) = frame.to_local(f.lat_deg, f.lon_deg);
+            let mut a = attitude_clamped(attitude, f.time);
+            if heading_only {
+                a = Attitude::new(0.0, 0.0, a.heading_rad);
+            }
+            let d = a.r_level_from_vessel().apply(offset_vessel_m);
+            NavigationSample {
+                time_s: f.time,
+                north_m: n - d.x,
+                east_m: e - d.y,
+            }
+        })
+        .collect();
+    if extrapolate_s > 0.0 {
+        let over_ground = |f: &Fix| -> Option<(f64, f64)> {
+            let (v, c) = (f.speed_m_s?, f.course_deg?.to_radians());
+            (v.is_finite() && c.is_finite()).then(|| (v * c.cos(), v * c.sin()))
+        };
+        let velocity = |a: &NavigationSample, b: &NavigationSample| {
+            let dt = b.time_s - a.time_s;
+            ((b.north_m - a.north_m) / dt, (b.east_m - a.east_m) / dt)
+        };
+        let n = samples.len();
+        let (v_start, v_end) = if n >= 2 {
+            (
+                velocity(&samples[0], &samples[1]),
+                velocity(&samples[n - 2], &samples[n - 1]),
+            )
+        } else {
+            let v = over_ground(&first).ok_or_else(|| {
+                format!("{what}: one position fix without speed and course over ground cannot be extrapolated")
+            })?;
+            (v, v)
+        };
+        let (s0, s1) = (samples[0], samples[n - 1]);
+        samples.insert(
+            0,
+            NavigationSample {
+                time_s: s0.time_s - extrapolate_s,
+                north_m: s0.north_m - v_start.0 * extrapolate_s,
+                east_m: s0.east_m - v_start.1 * extrapolate_s,
+            },
+        );
+        samples.push(NavigationSample {
+            time_s: s1.time_s + extrapolate_s,
+            north_m: s1.north_m + v_end.0 * extrapolate_s,
+            east_m: s1.east_m + v_end.1 * extrapolate_s,
+        });
+        warnings.push(format!(
+            "{what}: navigation extrapolated by {extrapolate_s:.2} s at both ends by dead reckoning \
+             ({} position fixes)",
+            fixes.len()
+        ));
+    }
+    if samples.len() < 2 {
+        return Err(format!(
+            "{what}: navigation needs at least 2 position fixes, the file holds {} \
+             (extrapolating the navigation would allow one)",
+            samples.len()
+        ));
+    }
+    let nav = Navigation::new(samples).map_err(|e| format!("{what}: {e}"))?;
+    Ok((nav, frame))
+}
+
+/// Keeps the pings whose every beam's transmit and receive times lie inside
+/// both the attitude and the navigation spans; reports the rest in a warning.
+pub(crate) fn keep_covered_pings(
+    pings: Vec<Ping>,
+    attitude: (f64, f64),
+    navigation: (f64, f64),
+    warnings: &mut Vec<String>,
+) -> Vec<Ping> {
+    let total = pings.len();
+    let (mut out_att, mut out_nav) = (0usize, 0usize);
+    let kept: Vec<Ping> = pings
+        .into_iter()
+        .filter(|p| {
+            let t0 = p.beams.iter().map(|b| b.tx_time_s).fold(f64::INFINITY, f64::min);
+            let t1 = p.beams.iter().map(|b| b.rx_time_s()).fold(f64::NEG_INFINITY, f64::max);
+            let in_att = t0 >= attitude.0 && t1 <= attitude.1;
+            let in_nav = t0 >= navigation.0 && t1 <= navigation.1;
+            if !in_att {
+                out_att += 1;
+            } else if !in_nav {
+                out_nav += 1;
+            }
+            in_att && in_nav
+        })
+        .collect();
+    if out_att > 0 || out_nav > 0 {
+        warnings.push(format!(
+            "skipped {} of {total} pings: {out_att} outside the attitude record ({:.3}–{:.3} s), \
+             {out_nav} more outside the navigation ({:.3}–{:.3} s)",
+            out_att + out_nav,
+            attitude.0,
+            attitude.1,
+            navigation.0,
+            navigation.1
+        ));
+    }
+    kept
+}
+
+/// A profile from (depth, speed) points: sorted, repeated depths dropped.
+pub(crate) fn sound_speed_profile(
+    points: impl Iterator<Item = (f64, f64)>,
+    warnings: &mut Vec<String>,
+) -> Option<SoundSpeedProfile> {
+    let mut p: Vec<(f64, f64)> = points
+        .filter(|(d, c)| d.is_finite() && c.is_finite() && *c > 1000.0 && *c < 2000.0)
+        .collect();
+    p.sort_by(|a, b| a.0.total_cmp(&b.0));
+    p.dedup_by(|later, earlier| later.0 <= earlier.0);
+    if p.is_empty() {
+        return None;
+    }
+    match SoundSpeedProfile::new(p.iter().map(|x| x.0).collect(), p.iter().map(|x| x.1).collect()) {
+        Ok(prof) => Some(prof),
+        Err(e) => {
+            warnings.push(format!("sound speed profile ignored: {e}"));
+            None
+        }
+    }
+}
+
+/// Warns when the profile's speed at the transmitter's depth differs from
+/// the sonar's own sound speed at the transducer by more than 5 m/s (the
+/// profile may not be the one the sonar used; see `docs/validation.md`).
+pub(crate) fn check_profile_speed(
+    svp: Option<&SoundSpeedProfile>,
+    tx_depth_m: f64,
+    sound_speed_ms: f64,
+    warnings: &mut Vec<String>,
+) {
+    if let Some(p) = svp {
+        let c = p.speed_at(tx_depth_m);
+        if (c - sound_speed_ms).abs() > 5.0 {
+            warnings.push(format!(
+                "the profile gives {c:.1} m/s at the transducer depth ({tx_depth_m:.2} m) but the sonar recorded \
+                 {sound_speed_ms:.1} m/s there: the profile may not be the one the sonar used"
+            ));
+        }
+    }
+}
+
+/// Unwraps a 16-bit ping counter into an increasing number.
+#[derive(Debug, Default)]
+pub(crate) struct CounterUnwrap {
+    last: Option<u16>,
+    offset: u64,
+}
+
+impl CounterUnwrap {
+    /// The unwrapped value of `counter` (which follows the previous one in time).
+    pub(crate) fn next(&mut self, counter: u16) -> u64 {
+        if let Some(last) = self.last
+            && counter < last
+            && last - counter > 0x8000
+        {
+            self.offset += 0x1_0000;
+        }
+        self.last = Some(counter);
+        self.offset + u64::from(counter)
+    }
+}
+
+/// Median of finite values.
+pub(crate) fn median(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let mut v: Vec<f64> = values.filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn local_frame_round_trip_and_scale() {
+        let f = LocalFrame::new(51.0, 3.0);
+        let (n, e) = f.to_local(51.001, 3.001);
+        // 0.001° of latitude ≈ 111.2 m; of longitude at 51° ≈ 70.2 m.
+        assert!((n - 111.25).abs() < 0.2, "{n}");
+        assert!((e - 70.1).abs() < 0.2, "{e}");
+        let (lat, lon) = f.to_geographic(n, e);
+        assert!((lat - 51.001).abs() < 1e-12 && (lon - 3.001).abs() < 1e-12);
+        let g = LocalFrame::new(0.0, 179.9999);
+        let (_, e) = g.to_local(0.0, -179.9999);
+        assert!((e - 22.26).abs() < 0.1, "{e}");
+    }
+
+    #[test]
+    fn counter_unwraps() {
+        let mut u = CounterUnwrap::default();
+        let v: Vec<u64> = [65534u16, 65535, 0, 1].iter().map(|&c| u.next(c)).collect();
+        assert_eq!(v, vec![65534, 65535, 65536, 65537]);
+    }
+}

@@ -1,0 +1,226 @@
+//! Conversion of the vendor files into wobble's survey model
+//! ([`wobble_survey::Survey`]): [`read_survey`] (one survey, any format),
+//! [`read_surveys`] (one survey per RX head) and the [`SurveyReader`]
+//! implementations [`AllSurveyReader`], [`KmallSurveyReader`] and
+//! [`GsfSurveyReader`].
+//!
+//! # What every conversion does
+//!
+//! * **Reference point** = the motion sensor (interchange §1). Lever arms are
+//!   the installation's array positions minus the motion sensor's
+//!   (vessel frame, x forward, y starboard, z down: Kongsberg's installation
+//!   frame is the same, so no sign changes). `ref_below_waterline_m` is the
+//!   motion sensor's z minus the water line's z (`MSZ − WLZ` for `.all`,
+//!   `ATTI_n Z − EMXI:SWLZ` for `.kmall`).
+//! * **Attitude**: the active sensor only. Kongsberg roll is positive port up
+//!   (= starboard down, wobble's sign), pitch bow up (same); heave is
+//!   positive **down** in `.all` `A` and `.kmall` KM binary samples and is
+//!   negated (wobble's heave is positive up). Samples repeating a time are
+//!   dropped.
+//! * **Navigation**: latitude/longitude to a local north/east frame,
+//!   equirectangular about the first fix ([`LocalFrame`]), moved to the
+//!   reference point with the installation's offsets and the attitude at the
+//!   fix time: `.all` `P` positions are the antenna's, moved by
+//!   `P{n} − MS` (turned by the full attitude when `P{n}M=0` — the
+//!   positions then equal the NMEA input — and by the heading only when
+//!   `P{n}M=1`, the sonar's roll/pitch motion-corrected positions);
+//!   `.kmall` `#SPO` corrected positions are the vessel reference point's,
+//!   moved by `−ATTI_n`. Optional dead reckoning beyond the first and last
+//!   fix ([`ReadOptions::nav_extrapolation_s`]; GSF always extends past the
+//!   last ping by its longest travel time).
+//! * **Pings**: one [`Ping`](wobble_survey::Ping) per ping counter and RX
+//!   head, the counter unwrapped past 65535 (`.kmall`: one per `#MRZ`,
+//!   ping number = `pingCnt` × the largest `rxFansPerPing` + `rxFanIndex`,
+//!   so dual-swath fans stay apart). Beams: transmit
+//!   time = ping time + the sector's transmit delay, two-way travel time,
+//!   tx steering = sector tilt, rx steering = beam pointing angle re the RX
+//!   array converted to **starboard positive** (both Kongsberg formats give
+//!   it positive to port). Rx steering stays relative to the RX array: its
+//!   mount (including heads tilted ±35° or turned 180°) is in
+//!   `Installation::mount_rx`. Invalid detections are dropped (`.all`:
+//!   detection info bit 7 or negative real-time cleaning; `.kmall`: not a
+//!   valid main detection; extra detections are not used; GSF: flagged).
+//!   Pings any of whose beams transmit or receive outside the attitude or
+//!   navigation span are skipped, with a count in a warning.
+//! * **Dual RX heads** (EM2040 STC=3 `.all`, `.kmall` `numRxTransducers` 2):
+//!   the two RX arrays have different mounts, which one
+//!   [`Installation`](wobble_survey::Installation) cannot hold. [`read_surveys`]
+//!   returns one survey per head; [`read_survey`] and the `SurveyReader`s
+//!   read [`ReadOptions::rx_head`] (head 1 by default) and say so in a
+//!   warning.
+//!
+//! Format specifics are in the module docs of the conversions and in
+//! `README.md`.
+
+mod all;
+mod common;
+mod gsf;
+mod kmall;
+
+use std::path::Path;
+
+pub use common::LocalFrame;
+use wobble_survey::{Survey, SurveyError, SurveyReader};
+
+use crate::{Format, FormatError, detect_format};
+
+/// How to convert a file into a survey.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadOptions {
+    /// RX head to read with [`read_survey_with`] (1 or 2; 1 = the `.all`
+    /// `R1S` head / `.kmall` RX transducer index 0).
+    pub rx_head: u8,
+    /// Extend the navigation this many seconds beyond the first and last
+    /// position fix by dead reckoning (0: never; pings outside the fixes
+    /// are skipped). Short files with 1–2 fixes need this; on real survey
+    /// lines it only recovers the pings of the first and last second.
+    pub nav_extrapolation_s: f64,
+    /// Subtract the motion sensor's roll/pitch/heading offsets (`.all`
+    /// `MSR/MSP/MSG`, `.kmall` `ATTI_n R/P/H`) from the recorded attitude.
+    /// Off by default: Kongsberg logs attitude as received, and whether the
+    /// sonar applies these offsets is not settled by the sample files (see
+    /// `docs/validation.md`).
+    pub apply_motion_sensor_offsets: bool,
+    /// Keep `.all` beams that the real-time cleaning flagged (negative
+    /// cleaning info) as long as the detection itself is valid.
+    pub keep_cleaned_beams: bool,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        Self {
+            rx_head: 1,
+            nav_extrapolation_s: 0.0,
+            apply_motion_sensor_offsets: false,
+            keep_cleaned_beams: false,
+        }
+    }
+}
+
+/// One survey converted from a file, with what the conversion had to say.
+#[derive(Debug, Clone)]
+pub struct SurveyRead {
+    /// The survey.
+    pub survey: Survey,
+    /// Everything skipped, assumed or recovered from (reader warnings first).
+    pub warnings: Vec<String>,
+    /// RX head (1-based).
+    pub rx_head: u8,
+    /// System serial number of the RX head, where the file gives one.
+    pub rx_serial: Option<u32>,
+    /// A one-line description ("EM2040 .all, RX head 2 (serial 2031, array S3)").
+    pub description: String,
+}
+
+/// Reads any supported file into one survey with the default options
+/// (head 1 of a dual-RX system, no navigation extrapolation).
+pub fn read_survey(path: impl AsRef<Path>) -> Result<(Survey, Vec<String>), FormatError> {
+    read_survey_with(path, &ReadOptions::default())
+}
+
+/// Reads any supported file into one survey (RX head `options.rx_head`).
+pub fn read_survey_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<(Survey, Vec<String>), FormatError> {
+    let path = path.as_ref();
+    let r = match detect_format(path)? {
+        Format::All => all::read(path, options, Some(options.rx_head))?,
+        Format::Kmall => kmall::read(path, options, Some(options.rx_head))?,
+        Format::Gsf => vec![gsf::read(path, options)?],
+    };
+    let mut r = r.into_iter();
+    match r.next() {
+        Some(one) => Ok((one.survey, one.warnings)),
+        None => Err(survey_error(path, format!("no RX head {}", options.rx_head))),
+    }
+}
+
+/// Reads any supported file into one survey per RX head.
+pub fn read_surveys(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Vec<SurveyRead>, FormatError> {
+    let path = path.as_ref();
+    match detect_format(path)? {
+        Format::All => all::read(path, options, None),
+        Format::Kmall => kmall::read(path, options, None),
+        Format::Gsf => Ok(vec![gsf::read(path, options)?]),
+    }
+}
+
+pub(crate) fn survey_error(path: &Path, reason: impl Into<String>) -> FormatError {
+    FormatError::Survey {
+        file: path.to_path_buf(),
+        reason: reason.into(),
+    }
+}
+
+fn to_survey_error(path: &Path, e: FormatError) -> SurveyError {
+    match e {
+        FormatError::Io { source, .. } => SurveyError::io(path, source),
+        other => SurveyError::BadDocument {
+            path: path.to_path_buf(),
+            message: other.to_string(),
+        },
+    }
+}
+
+fn has_extension(path: &Path, ext: &str) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case(ext))
+}
+
+fn detected(path: &Path, format: Format) -> bool {
+    path.is_file() && detect_format(path).is_ok_and(|f| f == format)
+}
+
+macro_rules! survey_reader {
+    ($(#[$doc:meta])* $name:ident, $format:expr, $label:literal, $ext:literal) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Default, PartialEq)]
+        pub struct $name {
+            /// Conversion options.
+            pub options: ReadOptions,
+        }
+
+        impl SurveyReader for $name {
+            fn format_name(&self) -> &'static str {
+                $label
+            }
+            fn can_read(&self, path: &Path) -> bool {
+                (has_extension(path, $ext) && path.is_file()) || detected(path, $format)
+            }
+            /// Reads RX head `options.rx_head`; the conversion warnings are
+            /// dropped (use [`read_survey_with`] to get them).
+            fn read(&self, path: &Path) -> Result<Survey, SurveyError> {
+                if !detected(path, $format) {
+                    return Err(SurveyError::BadDocument {
+                        path: path.to_path_buf(),
+                        message: format!("not a {} file", $label),
+                    });
+                }
+                read_survey_with(path, &self.options)
+                    .map(|(s, _)| s)
+                    .map_err(|e| to_survey_error(path, e))
+            }
+        }
+    };
+}
+
+survey_reader!(
+    /// Kongsberg EM `.all` files (see the [`survey`](self) module docs).
+    AllSurveyReader,
+    Format::All,
+    "kongsberg-all",
+    "all"
+);
+survey_reader!(
+    /// Kongsberg `.kmall` files (see the [`survey`](self) module docs).
+    KmallSurveyReader,
+    Format::Kmall,
+    "kongsberg-kmall",
+    "kmall"
+);
+survey_reader!(
+    /// GSF files; GSF carries no installation, see [`read_survey`] and `README.md`.
+    GsfSurveyReader,
+    Format::Gsf,
+    "gsf",
+    "gsf"
+);
