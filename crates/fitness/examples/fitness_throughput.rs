@@ -1,4 +1,4 @@
-//! Measures fitness throughput: `cargo run --release -p wobble-fitness --example throughput -- [pings] [evals]`.
+//! Measures fitness throughput: `cargo run --release -p wobble-fitness --example fitness_throughput -- [pings] [evals]`.
 use std::time::Instant;
 use wobble_fitness::{FitnessEvaluator, SelectionConfig, SurfaceKind, select_soundings};
 use wobble_motion::ErrorParameters;
