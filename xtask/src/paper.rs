@@ -432,6 +432,73 @@ pub fn run(seeds: u64, pings: usize) -> Result<String> {
             }
         }
     }
+    // --- Joint calibration across lines.
+    writeln!(md, "\n## Joint calibration — five weak-motion lines\n")?;
+    writeln!(
+        md,
+        "Five 200-ping lines (25 s each) with a fifth of the default motion (roll ≈ 0.7°, pitch ≈ 0.3°), headings 0°, 72°, …, \
+         combined errors. Each line alone, then `calibrate_joint` (one parameter vector, a plane per line). \
+         Errors against the truth, ± 1σ:\n"
+    )?;
+    writeln!(
+        md,
+        "| line | latency (ms) | roll scale | yaw (°) | lever x (m) | lever y (m) |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|")?;
+    let weak: Vec<wobble_survey::Survey> = (0..5)
+        .map(|i| {
+            simulate(&SimConfig {
+                seed: 600 + i,
+                pings: 200,
+                motion_scale: 0.2,
+                heading_deg: 72.0 * i as f64,
+                errors: truth,
+                ..SimConfig::default()
+            })
+            .map(|s| s.survey)
+        })
+        .collect::<Result<_, _>>()?;
+    let weak_config = CalibrationConfig {
+        min_roll_std_deg: 0.2,
+        ..CalibrationConfig::default()
+    };
+    let joint = wobble_calibrate::calibrate_joint(&weak, &weak_config, &mut |_| {})?;
+    let row = |label: String, cal: &Calibration, md: &mut String| -> Result<()> {
+        let e = display(&cal.parameters);
+        let s = sigma_display(cal);
+        writeln!(
+            md,
+            "| {label} | {:+.3} ± {:.3} | {:+.5} ± {:.5} | {:+.4} ± {:.4} | {:+.4} ± {:.4} | {:+.4} ± {:.4} |",
+            e[0] - t[0],
+            s[0],
+            e[1] - t[1],
+            s[1],
+            e[2] - t[2],
+            s[2],
+            e[3] - t[3],
+            s[3],
+            e[4] - t[4],
+            s[4]
+        )?;
+        Ok(())
+    };
+    for (i, r) in joint.per_line.iter().enumerate() {
+        match r {
+            Ok(c) => row(format!("line {} alone", i + 1), c, &mut md)?,
+            Err(e) => writeln!(md, "| line {} alone | refused: {e} |||||", i + 1)?,
+        }
+    }
+    row("**joint**".into(), &joint.joint, &mut md)?;
+    writeln!(
+        md,
+        "\nLines flagged inconsistent with the joint estimate (> 3 combined σ): {}.",
+        if joint.inconsistent.is_empty() {
+            "none".to_string()
+        } else {
+            format!("{:?}", joint.inconsistent)
+        }
+    )?;
+
     writeln!(md, "\nTotal run time {:.0} s.", started.elapsed().as_secs_f64())?;
     Ok(md)
 }
