@@ -42,6 +42,12 @@
 //! (serialisable results; `serde_json` for the CLI's `--json`), and for the
 //! conversion wobble's `wobble-survey`, `wobble-motion`, `wobble-frames` and
 //! `wobble-beam` (nothing else of wobble).
+//!
+//! ```
+//! use wobble_formats::inspect::detect_bytes;
+//! // Bytes that are no sonar file are recognised as none.
+//! assert_eq!(detect_bytes(b"definitely not multibeam data"), None);
+//! ```
 
 mod cursor;
 mod error;
