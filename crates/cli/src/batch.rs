@@ -179,11 +179,11 @@ pub fn batch(args: BatchArgs) -> Result<()> {
                         }
                     }
                     Err(e) => {
-                        eprintln!("[{n}/{total}] {}: FAILED: {e:#}", line.display());
+                        eprintln!("[{n}/{total}] {}: FAILED: {}", line.display(), crate::describe(&e));
                         LineResult {
                             line: line.display().to_string(),
                             status: "failed",
-                            error: Some(format!("{e:#}")),
+                            error: Some(crate::describe(&e)),
                             parameters: None,
                             uncertainty_1sigma: None,
                             rms_before_m: None,
