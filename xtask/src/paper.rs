@@ -432,6 +432,54 @@ pub fn run(seeds: u64, pings: usize) -> Result<String> {
             }
         }
     }
+    // --- Coverage of the uncertainties on many lines.
+    let coverage_seeds = 60u64;
+    writeln!(
+        md,
+        "\n## Honest uncertainties — {coverage_seeds} fresh 400-ping lines\n"
+    )?;
+    writeln!(
+        md,
+        "| parameter | within 1σ (68 % expected) | within 2σ (95 % expected) | RMS of (estimate − truth)/σ (1 expected) |"
+    )?;
+    writeln!(md, "|---|---|---|---|")?;
+    let (mut one, mut two, mut z2) = ([0usize; 5], [0usize; 5], [0.0f64; 5]);
+    for seed in 0..coverage_seeds {
+        let sim = simulate(&SimConfig {
+            seed: 1000 + seed,
+            pings: 400,
+            errors: truth,
+            ..SimConfig::default()
+        })?;
+        let (cal, _) = run_cal(
+            &sim,
+            &CalibrationConfig {
+                seed,
+                ..CalibrationConfig::default()
+            },
+        )?;
+        let e = display(&cal.parameters);
+        let s = sigma_display(&cal);
+        for k in 0..5 {
+            let z = (e[k] - t[k]) / s[k];
+            z2[k] += z * z;
+            one[k] += usize::from(z.abs() <= 1.0);
+            two[k] += usize::from(z.abs() <= 2.0);
+        }
+    }
+    for (row, &k) in ORDER.iter().enumerate() {
+        writeln!(
+            md,
+            "| {} | {}/{coverage_seeds} ({:.0} %) | {}/{coverage_seeds} ({:.0} %) | {:.2} |",
+            NAMES[row],
+            one[k],
+            100.0 * one[k] as f64 / coverage_seeds as f64,
+            two[k],
+            100.0 * two[k] as f64 / coverage_seeds as f64,
+            (z2[k] / coverage_seeds as f64).sqrt()
+        )?;
+    }
+
     // --- Joint calibration across lines.
     writeln!(md, "\n## Joint calibration — five weak-motion lines\n")?;
     writeln!(

@@ -49,6 +49,7 @@
 //! assert_eq!(detect_bytes(b"definitely not multibeam data"), None);
 //! ```
 
+mod any;
 mod cursor;
 mod error;
 mod framing;
@@ -59,6 +60,7 @@ pub mod inspect;
 pub mod kmall;
 pub mod survey;
 
+pub use any::{InputError, read_any};
 pub use error::{FormatError, Warning};
 pub use inspect::{AttitudeStream, Format, Inspection, Range, detect_format, inspect};
 pub use survey::{

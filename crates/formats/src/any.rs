@@ -1,0 +1,106 @@
+//! Reading any supported input into a survey: an interchange directory, a
+//! binary `.wbs` survey, or a Kongsberg `.all` / `.kmall` or GSF file. The
+//! one place the CLI and the Python bindings share.
+
+use crate::{Format, FormatError, detect_format};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+use wobble_survey::{Survey, SurveyError, SurveyReader, binary, interchange::InterchangeReader};
+
+/// Why an input could not be read.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum InputError {
+    /// Nothing at the path.
+    #[error("{0}: no such file or directory")]
+    NotFound(PathBuf),
+    /// Something there, but no survey wobble reads.
+    #[error("{path}: {reason}")]
+    Unrecognised {
+        /// The path.
+        path: PathBuf,
+        /// What was expected.
+        reason: &'static str,
+    },
+    /// An interchange directory or `.wbs` file that failed to read.
+    #[error("reading {kind} {}: {source}", path.display())]
+    Survey {
+        /// "interchange survey" or "binary survey".
+        kind: &'static str,
+        /// The path.
+        path: PathBuf,
+        /// The cause.
+        source: SurveyError,
+    },
+    /// A vendor file that failed to read or convert.
+    #[error("reading {format} file {}: {source}", path.display())]
+    Vendor {
+        /// The detected format.
+        format: Format,
+        /// The path.
+        path: PathBuf,
+        /// The cause.
+        source: FormatError,
+    },
+}
+
+/// Whether `path` is a vendor sonar file (by extension or content).
+fn vendor_format(path: &Path) -> Option<Format> {
+    if !path.is_file() {
+        return None;
+    }
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let by_ext = matches!(ext.as_deref(), Some("all" | "kmall" | "gsf"));
+    match detect_format(path) {
+        Ok(f) if by_ext || ext.as_deref() != Some("wbs") => Some(f),
+        _ => None,
+    }
+}
+
+/// Reads an interchange directory, a binary (`.wbs`) survey, or a Kongsberg
+/// `.all` / `.kmall` or GSF file (RX head 1 of a dual-head system). Returns
+/// the survey and the conversion's warnings, each prefixed with the path.
+pub fn read_any(path: &Path) -> Result<(Survey, Vec<String>), InputError> {
+    if !path.exists() {
+        return Err(InputError::NotFound(path.into()));
+    }
+    let interchange = InterchangeReader;
+    if interchange.can_read(path) {
+        return interchange
+            .read(path)
+            .map(|s| (s, Vec::new()))
+            .map_err(|source| InputError::Survey {
+                kind: "interchange survey",
+                path: path.into(),
+                source,
+            });
+    }
+    if path.extension().is_some_and(|e| e == "wbs") {
+        return binary::read_survey(path)
+            .map(|s| (s, Vec::new()))
+            .map_err(|source| InputError::Survey {
+                kind: "binary survey",
+                path: path.into(),
+                source,
+            });
+    }
+    if path.is_dir() {
+        return Err(InputError::Unrecognised {
+            path: path.into(),
+            reason: "a directory without beams.csv is not an interchange survey",
+        });
+    }
+    if let Some(format) = vendor_format(path) {
+        let (survey, warnings) = crate::read_survey(path).map_err(|source| InputError::Vendor {
+            format,
+            path: path.into(),
+            source,
+        })?;
+        let warnings = warnings.iter().map(|w| format!("{}: {w}", path.display())).collect();
+        return Ok((survey, warnings));
+    }
+    Err(InputError::Unrecognised {
+        path: path.into(),
+        reason: "unrecognised input (expected an interchange directory, a .wbs survey, or a .all, .kmall or .gsf file)",
+    })
+}

@@ -1,0 +1,350 @@
+//! The Rust side of the bindings, free of Python: reading any input,
+//! simulating, calibrating and applying, with errors as `anyhow` chains
+//! worded as the CLI words them (`wobble` prints `error: {e:#}`; the Python
+//! module raises `WobbleError` with the same `{e:#}` text).
+
+use anyhow::{Context, Result, bail};
+use std::path::Path;
+use wobble_calibrate::{CalibrationConfig, GlobalMethod, ParameterSet, apply_calibration};
+use wobble_fitness::{SelectionConfig, SurfaceKind};
+use wobble_motion::{AttitudeSeries, ErrorParameters};
+use wobble_sim::{SimConfig, SonarKind};
+use wobble_survey::{Survey, binary, interchange};
+
+/// The parameters `calibrate` solves unless told otherwise (the CLI's default).
+pub const DEFAULT_SOLVE: &str = "latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y";
+
+/// Reads an interchange directory, a binary (`.wbs`) survey, or a Kongsberg
+/// `.all` / `.kmall` or GSF file, exactly as `wobble calibrate` does (both
+/// use `wobble_formats::read_any`). The conversion's warnings (which the CLI
+/// prints to stderr) are returned as `"PATH: warning"` strings.
+pub fn read_survey(path: &Path) -> Result<(Survey, Vec<String>)> {
+    Ok(wobble_formats::read_any(path)?)
+}
+
+/// A survey as bytes (the `.wbs` encoding), for pickling.
+pub fn encode_survey(survey: &Survey) -> Result<Vec<u8>> {
+    binary::encode(survey).context("encoding the survey")
+}
+
+/// A survey from [`encode_survey`]'s bytes, re-validated as a `.wbs` file is.
+pub fn decode_survey(bytes: &[u8]) -> Result<Survey> {
+    let survey: Survey = binary::decode(bytes).context("decoding a pickled survey")?;
+    let (installation, attitude, navigation, pings, svp) = survey.into_parts();
+    let attitude = AttitudeSeries::new(attitude.samples().collect()).context("decoding a pickled survey")?;
+    Survey::new(installation, attitude, navigation, pings, svp).context("decoding a pickled survey")
+}
+
+/// First transmit and last receive time of any beam, s (`None` without beams).
+pub fn time_span(survey: &Survey) -> Option<(f64, f64)> {
+    let beams = survey.pings().iter().flat_map(|p| p.beams.iter());
+    let (lo, hi) = beams.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| {
+        (lo.min(b.tx_time_s), hi.max(b.rx_time_s()))
+    });
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// The options of `wobble simulate`, with the CLI's defaults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateOptions {
+    /// Random seed.
+    pub seed: u64,
+    /// Number of pings.
+    pub pings: usize,
+    /// Injected latency, ms.
+    pub latency_ms: f64,
+    /// Injected roll scale.
+    pub roll_scale: f64,
+    /// Injected yaw misalignment, degrees.
+    pub yaw_deg: f64,
+    /// Injected lever-arm error x, m.
+    pub lever_dx: f64,
+    /// Injected lever-arm error y, m.
+    pub lever_dy: f64,
+    /// Beams per ping (`None`: the sonar's default).
+    pub beams: Option<usize>,
+    /// Nominal depth, m (`None`: the sonar's default).
+    pub depth_m: Option<f64>,
+    /// Seabed slope, degrees.
+    pub slope_deg: f64,
+    /// Seabed roughness amplitude, m.
+    pub roughness_m: f64,
+    /// `em2040` or `em1002`.
+    pub sonar: String,
+    /// Trace rays through a sound-speed profile.
+    pub svp: bool,
+    /// Depth noise, 1σ, as a fraction of depth.
+    pub noise_fraction: f64,
+}
+
+impl Default for SimulateOptions {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            pings: 400,
+            latency_ms: 10.0,
+            roll_scale: 1.02,
+            yaw_deg: 2.0,
+            lever_dx: 0.5,
+            lever_dy: 0.5,
+            beams: None,
+            depth_m: None,
+            slope_deg: 0.0,
+            roughness_m: 0.0,
+            sonar: "em2040".into(),
+            svp: false,
+            noise_fraction: 0.0003,
+        }
+    }
+}
+
+impl SimulateOptions {
+    /// The simulator's configuration, built as `wobble simulate` builds it.
+    pub fn config(&self) -> Result<SimConfig> {
+        let sonar = match self.sonar.to_ascii_lowercase().as_str() {
+            "em2040" => SonarKind::Em2040,
+            "em1002" => SonarKind::Em1002,
+            other => bail!("unknown sonar `{other}` (expected em2040 or em1002)"),
+        };
+        Ok(SimConfig {
+            seed: self.seed,
+            sonar,
+            pings: self.pings,
+            beams: self.beams,
+            depth_m: self.depth_m,
+            slope_deg: self.slope_deg,
+            roughness_m: self.roughness_m,
+            svp: self.svp,
+            depth_noise_fraction: self.noise_fraction,
+            errors: ErrorParameters {
+                latency_s: self.latency_ms * 1e-3,
+                roll_scale: self.roll_scale,
+                yaw_misalignment_rad: self.yaw_deg.to_radians(),
+                lever_arm_error_x_m: self.lever_dx,
+                lever_arm_error_y_m: self.lever_dy,
+            },
+            ..SimConfig::default()
+        })
+    }
+}
+
+/// `wobble simulate`: simulates a line and writes it, with `truth.json`, as
+/// an interchange directory. Returns (pings, soundings).
+pub fn simulate(outdir: &Path, options: &SimulateOptions) -> Result<(usize, usize)> {
+    let sim = wobble_sim::simulate(&options.config()?).context("simulating")?;
+    interchange::write_survey_dir(outdir, &sim.survey, Some(&sim.truth))
+        .with_context(|| format!("writing {}", outdir.display()))?;
+    Ok((sim.survey.pings().len(), sim.survey.beam_count()))
+}
+
+/// The options of `wobble calibrate` (one line), with the CLI's defaults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CalibrateOptions {
+    /// `de`, `ga` or `none`.
+    pub method: String,
+    /// Seed of the global search.
+    pub seed: u64,
+    /// Comma-separated parameters to solve.
+    pub solve: String,
+    /// `plane` or `quadric`.
+    pub surface: String,
+    /// Ping positions `A..B` to use.
+    pub pings: Option<(usize, usize)>,
+    /// Equal numbers of port and starboard beams per ping.
+    pub symmetric: bool,
+    /// Automatic flat-area selection.
+    pub flat_area: bool,
+}
+
+impl Default for CalibrateOptions {
+    fn default() -> Self {
+        Self {
+            method: "de".into(),
+            seed: 1,
+            solve: DEFAULT_SOLVE.into(),
+            surface: "plane".into(),
+            pings: None,
+            symmetric: false,
+            flat_area: false,
+        }
+    }
+}
+
+impl CalibrateOptions {
+    /// The calibration's configuration, built as `wobble calibrate` builds it.
+    pub fn config(&self) -> Result<CalibrationConfig> {
+        let method: GlobalMethod = self
+            .method
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("invalid method `{}`: {e}", self.method))?;
+        let solve: ParameterSet = self
+            .solve
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("invalid solve `{}`: {e}", self.solve))?;
+        let surface = match self.surface.as_str() {
+            "plane" => SurfaceKind::Plane,
+            "quadric" => SurfaceKind::Quadric,
+            other => bail!("invalid surface `{other}`: expected plane or quadric"),
+        };
+        if let Some((a, b)) = self.pings {
+            if b <= a {
+                bail!("invalid pings `{a}:{b}`: B must be greater than A");
+            }
+        }
+        Ok(CalibrationConfig {
+            solve,
+            method,
+            seed: self.seed,
+            surface,
+            selection: SelectionConfig {
+                ping_range: self.pings,
+                symmetric: self.symmetric,
+                flat_area: self.flat_area.then(Default::default),
+                ..SelectionConfig::default()
+            },
+            ..CalibrationConfig::default()
+        })
+    }
+}
+
+/// Calibrates one line as `wobble calibrate LINE` does and returns the
+/// `calibration.json` document as JSON text (the file the CLI writes, before
+/// pretty-printing). `label` names the line in the error chain.
+pub fn calibrate(survey: &Survey, label: &str, options: &CalibrateOptions) -> Result<String> {
+    let config = options.config()?;
+    let cal =
+        wobble_calibrate::calibrate(survey, &config, &mut |_| {}).with_context(|| format!("calibrating {label}"))?;
+    serde_json::to_string(&cal.to_document()).context("encoding the calibration")
+}
+
+/// Corrected soundings as columns.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Columns {
+    /// Ping numbers.
+    pub ping: Vec<u64>,
+    /// Beam numbers.
+    pub beam: Vec<u32>,
+    /// North, m.
+    pub north_m: Vec<f64>,
+    /// East, m.
+    pub east_m: Vec<f64>,
+    /// Depth below the static waterline, m.
+    pub depth_m: Vec<f64>,
+    /// Soundings that could not be corrected.
+    pub skipped: usize,
+}
+
+/// `wobble apply`: every sounding georeferenced with `params` applied.
+/// Fails, as the CLI does, when no sounding could be corrected.
+pub fn apply(survey: &Survey, params: &ErrorParameters) -> Result<Columns> {
+    let (soundings, skipped) = apply_calibration(survey, params);
+    if soundings.is_empty() {
+        bail!("no sounding could be corrected");
+    }
+    let mut c = Columns {
+        skipped,
+        ..Columns::default()
+    };
+    for s in &soundings {
+        c.ping.push(s.ping);
+        c.beam.push(s.beam);
+        c.north_m.push(s.north_m);
+        c.east_m.push(s.east_m);
+        c.depth_m.push(s.depth_m);
+    }
+    Ok(c)
+}
+
+/// The CLI's warning for soundings `apply` left out.
+pub fn skipped_warning(skipped: usize) -> String {
+    format!("{skipped} soundings could not be corrected (outside the attitude record or no geometric solution)")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small_line(dir: &Path, pings: usize) -> std::path::PathBuf {
+        let out = dir.join("line");
+        let options = SimulateOptions {
+            pings,
+            beams: Some(32),
+            ..SimulateOptions::default()
+        };
+        let (p, s) = simulate(&out, &options).expect("simulate");
+        assert_eq!(p, pings);
+        assert!(s > 0);
+        out
+    }
+
+    #[test]
+    fn defaults_are_the_cli_defaults() {
+        let sim = SimulateOptions::default().config().expect("config");
+        assert_eq!(sim.seed, 1);
+        assert_eq!(sim.pings, 400);
+        assert_eq!(sim.errors.latency_s, 0.010);
+        assert_eq!(sim.errors.roll_scale, 1.02);
+        assert_eq!(sim.errors.yaw_misalignment_rad, 2f64.to_radians());
+        assert_eq!(sim.sonar, SonarKind::Em2040);
+        let cal = CalibrateOptions::default().config().expect("config");
+        assert_eq!(cal, CalibrationConfig::default());
+    }
+
+    #[test]
+    fn bad_options_are_refused_with_the_parsers_words() {
+        let bad = |f: fn(&mut CalibrateOptions)| {
+            let mut o = CalibrateOptions::default();
+            f(&mut o);
+            format!("{:#}", o.config().expect_err("bad option"))
+        };
+        assert!(bad(|o| o.method = "sa".into()).contains("unknown method `sa` (expected de, ga or none)"));
+        assert!(bad(|o| o.solve = "latency,pitch".into()).contains("unknown parameter `pitch`"));
+        assert!(bad(|o| o.solve = String::new()).contains("no parameter to solve"));
+        assert!(bad(|o| o.surface = "cubic".into()).contains("expected plane or quadric"));
+        assert!(bad(|o| o.pings = Some((5, 5))).contains("B must be greater than A"));
+        let sonar = SimulateOptions {
+            sonar: "em712".into(),
+            ..SimulateOptions::default()
+        };
+        assert!(format!("{:#}", sonar.config().expect_err("bad sonar")).contains("unknown sonar `em712`"));
+    }
+
+    #[test]
+    fn inputs_are_read_or_refused_as_the_cli_does() {
+        let tmp = tempfile::tempdir().expect("tempdir");
+        let missing = tmp.path().join("nope");
+        let e = read_survey(&missing).expect_err("missing");
+        assert_eq!(
+            format!("{e:#}"),
+            format!("{}: no such file or directory", missing.display())
+        );
+        let e = read_survey(tmp.path()).expect_err("empty dir");
+        assert!(format!("{e:#}").ends_with("a directory without beams.csv is not an interchange survey"));
+        let line = small_line(tmp.path(), 20);
+        let (survey, warnings) = read_survey(&line).expect("read");
+        assert!(warnings.is_empty());
+        assert_eq!(survey.pings().len(), 20);
+        let (t0, t1) = time_span(&survey).expect("span");
+        assert!(t1 > t0 && t0 > 1.6e9);
+        let bytes = encode_survey(&survey).expect("encode");
+        assert_eq!(decode_survey(&bytes).expect("decode"), survey);
+        let e = decode_survey(b"garbage").expect_err("garbage");
+        assert!(format!("{e:#}").starts_with("decoding a pickled survey: "));
+    }
+
+    #[test]
+    fn too_short_a_line_is_refused_with_the_cli_chain() {
+        let tmp = tempfile::tempdir().expect("tempdir");
+        let line = small_line(tmp.path(), 20);
+        let (survey, _) = read_survey(&line).expect("read");
+        let e = calibrate(&survey, "L", &CalibrateOptions::default()).expect_err("too short");
+        assert!(
+            format!("{e:#}").starts_with("calibrating L: cannot calibrate: "),
+            "{e:#}"
+        );
+        let cols = apply(&survey, &ErrorParameters::NONE).expect("apply");
+        assert_eq!(cols.ping.len() + cols.skipped, survey.beam_count());
+        assert_eq!(cols.ping.len(), cols.depth_m.len());
+        assert!(cols.depth_m.iter().all(|d| (d - 20.0).abs() < 5.0));
+    }
+}

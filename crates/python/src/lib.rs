@@ -1,0 +1,399 @@
+//! # wobble-python
+//!
+//! Python bindings of wobble: the extension module `wobble._wobble`,
+//! re-exported by the Python package `wobble` (`python/wobble/`), built
+//! with maturin (`maturin build --release -m crates/python/Cargo.toml`).
+//! `docs/python.md` is the user's guide.
+//!
+//! - `read_survey(path) -> Survey`: an interchange directory, a `.wbs`
+//!   survey, or a Kongsberg `.all` / `.kmall` or GSF file (as the CLI reads
+//!   them);
+//! - `simulate(outdir, *, seed=1, pings=400, ...) -> str`: `wobble simulate`;
+//! - `calibrate(survey_or_path, *, method="de", seed=1, solve=..., surface="plane") -> dict`:
+//!   `wobble calibrate`, returning the `calibration.json` document;
+//! - `apply(survey_or_path, calibration) -> dict` of NumPy arrays (`ping`,
+//!   `beam`, `north_m`, `east_m`, `depth_m`): `wobble apply`;
+//! - `WobbleError` (a `ValueError`) carries the CLI's error text.
+//!
+//! The Rust work runs with the interpreter detached (the GIL released), so
+//! Python threads, Dask's threaded workers included, run calibrations in
+//! parallel. Functions and `Survey` objects pickle, so Dask and
+//! `multiprocessing` can ship them to other processes.
+//!
+//! May depend on: every wobble library crate (like the CLI, it is a face of
+//! the workspace and holds no algorithms), `pyo3`, `numpy`, `anyhow`,
+//! `serde_json`.
+
+mod engine;
+
+use numpy::PyArray1;
+use pyo3::exceptions::{PyTypeError, PyUserWarning, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyTuple};
+use std::ffi::CString;
+use std::path::PathBuf;
+use std::sync::Arc;
+use wobble_motion::ErrorParameters;
+use wobble_survey::{CalibrationDocument, ParameterValues};
+
+pyo3::create_exception!(
+    wobble,
+    WobbleError,
+    PyValueError,
+    "An error reported by wobble; the message is the CLI's (`error: ...` without the prefix)."
+);
+
+/// An `anyhow` chain as a `WobbleError`, worded as the CLI prints it.
+fn wobble_err(e: anyhow::Error) -> PyErr {
+    WobbleError::new_err(format!("{e:#}"))
+}
+
+/// Issues a Python `UserWarning` (the CLI prints these to stderr).
+fn warn(py: Python<'_>, message: &str) -> PyResult<()> {
+    let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
+    PyErr::warn(py, &py.get_type::<PyUserWarning>(), &text, 1)
+}
+
+/// A survey line in memory: installation, attitude, navigation, pings.
+///
+/// Made by `wobble.read_survey(path)` or `wobble.Survey(path)`. Immutable;
+/// pickles (as the `.wbs` encoding), so it can be sent to Dask workers,
+/// though sending a path to shared storage is cheaper.
+#[pyclass(frozen, module = "wobble", name = "Survey")]
+pub struct PySurvey {
+    inner: Arc<wobble_survey::Survey>,
+    source: Option<String>,
+    warnings: Vec<String>,
+}
+
+impl PySurvey {
+    fn read(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let (survey, warnings) = py.detach(|| engine::read_survey(&path)).map_err(wobble_err)?;
+        for w in &warnings {
+            warn(py, w)?;
+        }
+        Ok(Self {
+            inner: Arc::new(survey),
+            source: Some(path.display().to_string()),
+            warnings,
+        })
+    }
+}
+
+#[pymethods]
+impl PySurvey {
+    /// Reads a survey: `Survey(path)` is `read_survey(path)`.
+    #[new]
+    fn new(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        Self::read(py, path)
+    }
+
+    /// Number of pings.
+    #[getter]
+    fn pings(&self) -> usize {
+        self.inner.pings().len()
+    }
+
+    /// Number of soundings (beams of all pings).
+    #[getter]
+    fn soundings(&self) -> usize {
+        self.inner.beam_count()
+    }
+
+    /// `(first transmit, last receive)` time of any beam, seconds since
+    /// 1970-01-01 UTC, or `None` without beams.
+    #[getter]
+    fn time_span(&self) -> Option<(f64, f64)> {
+        engine::time_span(&self.inner)
+    }
+
+    /// Seconds from the first transmit to the last receive (0 without beams).
+    #[getter]
+    fn duration_s(&self) -> f64 {
+        engine::time_span(&self.inner).map_or(0.0, |(a, b)| b - a)
+    }
+
+    /// First and last ping numbers, or `None` without pings.
+    #[getter]
+    fn ping_numbers(&self) -> Option<(u64, u64)> {
+        let p = self.inner.pings();
+        Some((p.first()?.ping, p.last()?.ping))
+    }
+
+    /// Whether the survey has a sound-speed profile (rays are traced).
+    #[getter]
+    fn has_svp(&self) -> bool {
+        self.inner.svp().is_some()
+    }
+
+    /// The path it was read from (`None` if unknown).
+    #[getter]
+    fn source(&self) -> Option<String> {
+        self.source.clone()
+    }
+
+    /// The reader's warnings (vendor files), also issued as `UserWarning`s.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+
+    fn __repr__(&self) -> String {
+        let source = self
+            .source
+            .as_deref()
+            .map(|s| format!(" from {s:?}"))
+            .unwrap_or_default();
+        format!(
+            "<wobble.Survey{source}: {} pings, {} soundings, {:.1} s>",
+            self.pings(),
+            self.soundings(),
+            self.duration_s()
+        )
+    }
+
+    /// Pickle support: the survey's `.wbs` bytes, its source and warnings.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let me = slf.get();
+        let inner = Arc::clone(&me.inner);
+        let bytes = py.detach(|| engine::encode_survey(&inner)).map_err(wobble_err)?;
+        let rebuild = py.get_type::<PySurvey>().getattr("_from_pickle")?;
+        let args = (PyBytes::new(py, &bytes), me.source.clone(), me.warnings.clone());
+        PyTuple::new(py, [rebuild, args.into_pyobject(py)?.into_any()])
+    }
+
+    /// Rebuilds a pickled survey (see `__reduce__`).
+    #[classmethod]
+    fn _from_pickle(
+        _cls: &Bound<'_, pyo3::types::PyType>,
+        py: Python<'_>,
+        bytes: Vec<u8>,
+        source: Option<String>,
+        warnings: Vec<String>,
+    ) -> PyResult<Self> {
+        let survey = py.detach(|| engine::decode_survey(&bytes)).map_err(wobble_err)?;
+        Ok(Self {
+            inner: Arc::new(survey),
+            source,
+            warnings,
+        })
+    }
+}
+
+/// A `Survey` argument or a path to read (the functions take either).
+fn survey_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<(Arc<wobble_survey::Survey>, String)> {
+    if let Ok(s) = obj.cast::<PySurvey>() {
+        let s = s.get();
+        return Ok((
+            Arc::clone(&s.inner),
+            s.source.clone().unwrap_or_else(|| "survey".into()),
+        ));
+    }
+    let Ok(path) = obj.extract::<PathBuf>() else {
+        let kind = obj.get_type().name()?;
+        return Err(PyTypeError::new_err(format!(
+            "expected a wobble.Survey or a path (str or os.PathLike), got {kind}"
+        )));
+    };
+    let s = PySurvey::read(py, path)?;
+    let label = s.source.clone().unwrap_or_default();
+    Ok((s.inner, label))
+}
+
+/// Reads a survey line: an interchange directory, a binary `.wbs` survey, or
+/// a Kongsberg `.all` / `.kmall` or GSF file (RX head 1 of a dual-head
+/// system). Vendor conversion warnings are issued as `UserWarning`s and kept
+/// in `Survey.warnings`. Raises `WobbleError` with the CLI's message.
+#[pyfunction]
+fn read_survey(py: Python<'_>, path: PathBuf) -> PyResult<PySurvey> {
+    PySurvey::read(py, path)
+}
+
+/// Simulates a survey line with known wobble errors into the interchange
+/// directory `outdir` (with `truth.json`), as `wobble simulate` does, and
+/// returns `outdir` as a string. Options as the CLI's: `latency_ms` (attitude
+/// late by this much), `roll_scale`, `yaw_deg`, `lever_dx` / `lever_dy` (m),
+/// `beams` and `depth_m` (None: the sonar's default), `slope_deg`,
+/// `roughness_m`, `sonar` ("em2040" or "em1002"), `svp`, `noise_fraction`.
+#[pyfunction]
+#[pyo3(signature = (
+    outdir, *, seed=1, pings=400, latency_ms=10.0, roll_scale=1.02, yaw_deg=2.0, lever_dx=0.5, lever_dy=0.5,
+    beams=None, depth_m=None, slope_deg=0.0, roughness_m=0.0, sonar="em2040", svp=false, noise_fraction=0.0003
+))]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one keyword argument per `wobble simulate` option"
+)]
+fn simulate(
+    py: Python<'_>,
+    outdir: PathBuf,
+    seed: u64,
+    pings: usize,
+    latency_ms: f64,
+    roll_scale: f64,
+    yaw_deg: f64,
+    lever_dx: f64,
+    lever_dy: f64,
+    beams: Option<usize>,
+    depth_m: Option<f64>,
+    slope_deg: f64,
+    roughness_m: f64,
+    sonar: &str,
+    svp: bool,
+    noise_fraction: f64,
+) -> PyResult<String> {
+    let options = engine::SimulateOptions {
+        seed,
+        pings,
+        latency_ms,
+        roll_scale,
+        yaw_deg,
+        lever_dx,
+        lever_dy,
+        beams,
+        depth_m,
+        slope_deg,
+        roughness_m,
+        sonar: sonar.to_owned(),
+        svp,
+        noise_fraction,
+    };
+    py.detach(|| engine::simulate(&outdir, &options)).map_err(wobble_err)?;
+    Ok(outdir.display().to_string())
+}
+
+/// Estimates the wobble parameters of one line, as `wobble calibrate LINE`
+/// does, and returns the `calibration.json` document as a dict
+/// (`parameters`, `uncertainty_1sigma`, `rms_before_m`, `rms_after_m`,
+/// `soundings_used`, `evaluations`, `solved`, `correlation`, `warnings`,
+/// `method`, `motion`). `survey_or_path` is a `Survey` or a path to read;
+/// `method` is "de", "ga" or "none"; `solve` a comma-separated subset of
+/// latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y; `surface`
+/// "plane" or "quadric"; `pings` an optional `(A, B)` range of ping
+/// positions. Same inputs and seed, same result as the CLI, bit for bit.
+/// Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (
+    survey_or_path, *, method="de", seed=1, solve=engine::DEFAULT_SOLVE, surface="plane", pings=None,
+    symmetric=false, flat_area=false
+))]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one keyword argument per `wobble calibrate` option"
+)]
+fn calibrate<'py>(
+    py: Python<'py>,
+    survey_or_path: &Bound<'py, PyAny>,
+    method: &str,
+    seed: u64,
+    solve: &str,
+    surface: &str,
+    pings: Option<(usize, usize)>,
+    symmetric: bool,
+    flat_area: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let options = engine::CalibrateOptions {
+        method: method.to_owned(),
+        seed,
+        solve: solve.to_owned(),
+        surface: surface.to_owned(),
+        pings,
+        symmetric,
+        flat_area,
+    };
+    // Refuse bad options before reading a large file.
+    options.config().map_err(wobble_err)?;
+    let (survey, label) = survey_arg(py, survey_or_path)?;
+    let json = py
+        .detach(|| engine::calibrate(&survey, &label, &options))
+        .map_err(wobble_err)?;
+    py.import("json")?.call_method1("loads", (json,))
+}
+
+/// The parameters of a calibration: a dict as `calibrate` returns (or
+/// `json.load` of a calibration.json gives), or a path to calibration.json.
+fn calibration_arg(obj: &Bound<'_, PyAny>) -> PyResult<ErrorParameters> {
+    if let Ok(dict) = obj.cast::<PyDict>() {
+        if let Some(format) = dict.get_item("format")? {
+            let format: String = format.extract()?;
+            if format != "wobble-calibration/1" {
+                return Err(WobbleError::new_err(format!(
+                    "calibration: unknown format `{format}` (expected `wobble-calibration/1`)"
+                )));
+            }
+        }
+        let Some(params) = dict.get_item("parameters")? else {
+            return Err(WobbleError::new_err(
+                "calibration: missing field `parameters` (expected a calibration.json document as wobble.calibrate returns)",
+            ));
+        };
+        let params = params.cast::<PyDict>()?;
+        let field = |key: &str| -> PyResult<f64> {
+            match params.get_item(key)? {
+                Some(v) => v.extract::<f64>(),
+                None => Err(WobbleError::new_err(format!(
+                    "calibration: `parameters` has no field `{key}`"
+                ))),
+            }
+        };
+        let values = ParameterValues {
+            latency_s: field("latency_s")?,
+            roll_scale: field("roll_scale")?,
+            yaw_misalignment_deg: field("yaw_misalignment_deg")?,
+            lever_arm_error_x_m: field("lever_arm_error_x_m")?,
+            lever_arm_error_y_m: field("lever_arm_error_y_m")?,
+        };
+        return Ok(values.into());
+    }
+    let Ok(path) = obj.extract::<PathBuf>() else {
+        let kind = obj.get_type().name()?;
+        return Err(PyTypeError::new_err(format!(
+            "expected a calibration dict or a path to calibration.json, got {kind}"
+        )));
+    };
+    let doc = CalibrationDocument::read(&path).map_err(|e| wobble_err(e.into()))?;
+    Ok(doc.parameters.into())
+}
+
+/// Applies a calibration, as `wobble apply` does: every sounding of
+/// `survey_or_path` georeferenced with the errors corrected. `calibration`
+/// is a dict as `calibrate` returns (or a path to calibration.json).
+/// Returns a dict of NumPy arrays of equal length: `ping` (uint64), `beam`
+/// (uint32), `north_m`, `east_m`, `depth_m` (float64; depth below the static
+/// waterline). Soundings that cannot be corrected are left out, with a
+/// `UserWarning`; none at all raises `WobbleError`. Runs without the GIL.
+#[pyfunction]
+fn apply<'py>(
+    py: Python<'py>,
+    survey_or_path: &Bound<'py, PyAny>,
+    calibration: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let params = calibration_arg(calibration)?;
+    // A clean ModuleNotFoundError, rather than rust-numpy's panic, without NumPy.
+    py.import("numpy")?;
+    let (survey, _) = survey_arg(py, survey_or_path)?;
+    let c = py.detach(|| engine::apply(&survey, &params)).map_err(wobble_err)?;
+    if c.skipped > 0 {
+        warn(py, &engine::skipped_warning(c.skipped))?;
+    }
+    let out = PyDict::new(py);
+    out.set_item("ping", PyArray1::from_vec(py, c.ping))?;
+    out.set_item("beam", PyArray1::from_vec(py, c.beam))?;
+    out.set_item("north_m", PyArray1::from_vec(py, c.north_m))?;
+    out.set_item("east_m", PyArray1::from_vec(py, c.east_m))?;
+    out.set_item("depth_m", PyArray1::from_vec(py, c.depth_m))?;
+    Ok(out)
+}
+
+/// wobble: calibrate multibeam sonar wobble errors (roll scale, latency, yaw
+/// misalignment, X/Y lever arms) from the flatness of the seabed.
+#[pymodule(name = "_wobble")]
+mod wobble_module {
+    #[pymodule_export]
+    use super::{PySurvey, WobbleError, apply, calibrate, read_survey, simulate};
+
+    #[pymodule_export]
+    #[allow(non_upper_case_globals, reason = "Python's name for a package version")]
+    const __version__: &str = env!("CARGO_PKG_VERSION");
+}

@@ -1,0 +1,247 @@
+"""Checks of the `wobble` Python module against the `wobble` CLI.
+
+Run by test_dask.py (which .ci/python-test.sh runs); also runnable alone
+(`python crates/python/tests/test_api.py`) or under pytest. Needs the wheel
+installed and the CLI binary (WOBBLE_BIN, default target/release/wobble).
+"""
+
+import json
+import os
+import pickle
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import traceback
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+import wobble
+
+REPO = Path(__file__).resolve().parents[3]
+PINGS = 200
+
+
+def wobble_bin():
+    """The CLI binary the bindings are checked against."""
+    return os.environ.get("WOBBLE_BIN") or str(REPO / "target" / "release" / "wobble")
+
+
+def cli(*args, check=True):
+    """Runs the CLI; returns the completed process."""
+    p = subprocess.run([wobble_bin(), *map(str, args)], capture_output=True, text=True)
+    if check and p.returncode != 0:
+        raise AssertionError(f"wobble {' '.join(map(str, args))} failed: {p.stderr}")
+    return p
+
+
+def cli_calibration(line, out):
+    """calibration.json written by `wobble calibrate LINE --out OUT --quiet`."""
+    cli("calibrate", line, "--out", out, "--quiet")
+    return json.loads(Path(out).read_text())
+
+
+def rel_close(a, b, rel=1e-12):
+    return a == b or abs(a - b) <= rel * max(abs(a), abs(b))
+
+
+def assert_same_calibration(got, want, what):
+    """The bindings' dict against the CLI's calibration.json."""
+    for key, w in want["parameters"].items():
+        g = got["parameters"][key]
+        assert rel_close(g, w), f"{what}: {key} = {g!r}, the CLI says {w!r}"
+    for key in ("rms_before_m", "rms_after_m"):
+        assert rel_close(got[key], want[key]), f"{what}: {key} = {got[key]!r}, the CLI says {want[key]!r}"
+    for key in ("format", "soundings_used", "evaluations", "solved", "method", "warnings"):
+        assert got[key] == want[key], f"{what}: {key} = {got[key]!r}, the CLI says {want[key]!r}"
+
+
+# Where the tests write; the runner points it at a temporary directory.
+WORK = None
+_LINE = {}
+
+
+def workdir(name):
+    """A fresh directory for one test under WORK (or a new temporary one)."""
+    base = Path(WORK) if WORK else Path(tempfile.mkdtemp(prefix="wobble-api-"))
+    d = base / name
+    d.mkdir(parents=True, exist_ok=True)
+    return d
+
+
+def line():
+    """One simulated line (seed 7), made once per process."""
+    if "path" not in _LINE:
+        tmp = workdir("line7")
+        _LINE["tmp"] = str(tmp)
+        _LINE["path"] = wobble.simulate(tmp / "line", seed=7, pings=PINGS)
+    return _LINE["path"]
+
+
+def test_simulate_writes_what_the_cli_writes():
+    tmp = workdir("simulate")
+    ours = wobble.simulate(Path(tmp) / "py", seed=3, pings=60, beams=48, latency_ms=15.0, yaw_deg=-1.0)
+    assert ours == str(Path(tmp) / "py")
+    cli("simulate", Path(tmp) / "cli", "--seed", 3, "--pings", 60, "--beams", 48, "--latency-ms", 15, "--yaw-deg=-1")
+    for name in sorted(os.listdir(ours)):
+        a = (Path(ours) / name).read_bytes()
+        b = (Path(tmp) / "cli" / name).read_bytes()
+        assert a == b, f"{name} differs from the CLI's"
+    truth = json.loads((Path(ours) / "truth.json").read_text())
+    assert truth["parameters"]["latency_s"] == 0.015
+
+
+def test_survey_properties():
+    s = wobble.read_survey(line())
+    assert isinstance(s, wobble.Survey)
+    assert s.pings == PINGS
+    out = cli("simulate", Path(_LINE["tmp"]) / "again", "--seed", 7, "--pings", PINGS).stdout
+    assert f"{s.soundings} soundings" in out, out
+    t0, t1 = s.time_span
+    assert 1.6e9 < t0 < t1 and abs(s.duration_s - (t1 - t0)) < 1e-9
+    assert 15.0 < s.duration_s < 60.0, s.duration_s
+    first, last = s.ping_numbers
+    assert last > first
+    assert s.source == line() and s.warnings == [] and s.has_svp is False
+    assert repr(s).startswith("<wobble.Survey from ") and f"{PINGS} pings" in repr(s)
+    same = wobble.Survey(Path(line()))
+    assert same.soundings == s.soundings
+    wbs = wobble.read_survey(REPO / "fixtures" / "combined.wbs")
+    assert wbs.pings > 0 and wbs.soundings > 0 and wbs.source.endswith("combined.wbs")
+
+
+def test_survey_and_functions_pickle():
+    s = wobble.read_survey(line())
+    back = pickle.loads(pickle.dumps(s))
+    assert (back.pings, back.soundings, back.time_span, back.source) == (s.pings, s.soundings, s.time_span, s.source)
+    assert pickle.loads(pickle.dumps(wobble.calibrate)) is wobble.calibrate
+    err = pickle.loads(pickle.dumps(wobble.WobbleError("x")))
+    assert isinstance(err, wobble.WobbleError) and str(err) == "x"
+
+
+def test_calibrate_matches_the_cli_from_path_and_survey():
+    want = cli_calibration(line(), Path(_LINE["tmp"]) / "cli.json")
+    from_path = wobble.calibrate(line())
+    assert_same_calibration(from_path, want, "calibrate(path)")
+    assert from_path == want, "the dict is not calibration.json"
+    s = pickle.loads(pickle.dumps(wobble.read_survey(line())))
+    assert_same_calibration(wobble.calibrate(s), want, "calibrate(unpickled Survey)")
+    two = wobble.calibrate(line(), solve="latency,roll_scale", method="none", seed=2)
+    assert two["solved"] == ["latency_s", "roll_scale"], two["solved"]
+    assert two["parameters"]["lever_arm_error_x_m"] == 0.0
+
+
+def test_errors_carry_the_cli_messages():
+    tmp = Path(line()).parent
+    missing = str(tmp / "no-such-line")
+    p = cli("calibrate", missing, "--out", os.devnull, "--quiet", check=False)
+    assert p.returncode == 1
+    try:
+        wobble.calibrate(missing)
+        raise AssertionError("no error")
+    except wobble.WobbleError as e:
+        assert isinstance(e, ValueError)
+        assert p.stderr.strip() == f"error: {e}", (p.stderr, str(e))
+    short = wobble.simulate(tmp / "short", pings=30, beams=32)
+    junk = tmp / "junk.all"
+    junk.write_bytes(b"not a Kongsberg file" * 8)
+    for bad, start in [(short, f"calibrating {short}: cannot calibrate: "), (junk, f"reading Kongsberg .all file {junk}")]:
+        p = cli("calibrate", bad, "--out", os.devnull, "--quiet", check=False)
+        try:
+            wobble.calibrate(bad)
+            raise AssertionError("no error")
+        except wobble.WobbleError as e:
+            assert str(e).startswith(start), str(e)
+            assert p.stderr.strip() == f"error: {e}", (p.stderr, str(e))
+    for kwargs, words in [
+        ({"method": "sa"}, "unknown method `sa` (expected de, ga or none)"),
+        ({"solve": "latency,pitch"}, "unknown parameter `pitch`"),
+        ({"surface": "cubic"}, "expected plane or quadric"),
+    ]:
+        try:
+            wobble.calibrate(missing, **kwargs)
+            raise AssertionError("no error")
+        except wobble.WobbleError as e:
+            assert words in str(e), str(e)
+    try:
+        wobble.calibrate(42)
+        raise AssertionError("no error")
+    except TypeError as e:
+        assert "expected a wobble.Survey or a path" in str(e)
+
+
+def test_apply_matches_the_cli():
+    tmp = Path(_LINE["tmp"])
+    cal_path = tmp / "apply-cal.json"
+    cal = cli_calibration(line(), cal_path)
+    cli("apply", line(), "--calibration", cal_path, "--out", tmp / "s.csv")
+    want = np.loadtxt(tmp / "s.csv", delimiter=",", skiprows=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        got = wobble.apply(line(), cal)
+        from_file = wobble.apply(wobble.read_survey(line()), str(cal_path))
+    assert sorted(got) == ["beam", "depth_m", "east_m", "north_m", "ping"]
+    assert got["ping"].dtype == np.uint64 and got["beam"].dtype == np.uint32 and got["depth_m"].dtype == np.float64
+    assert len(got["ping"]) == len(want), (len(got["ping"]), len(want))
+    assert np.array_equal(got["ping"], want[:, 0]) and np.array_equal(got["beam"], want[:, 1])
+    for i, key in enumerate(["north_m", "east_m", "depth_m"], start=2):
+        assert np.max(np.abs(got[key] - want[:, i])) <= 0.5e-4 + 1e-9, key  # the CSV has 4 decimals
+        assert np.array_equal(got[key], from_file[key])
+    try:
+        wobble.apply(line(), {"format": "wobble-truth/1", "parameters": {}})
+        raise AssertionError("no error")
+    except wobble.WobbleError as e:
+        assert "unknown format `wobble-truth/1`" in str(e)
+
+
+def test_calibrate_releases_the_gil():
+    done = threading.Event()
+    result = {}
+
+    def work():
+        try:
+            result["cal"] = wobble.calibrate(line())
+        finally:
+            done.set()
+
+    t = threading.Thread(target=work)
+    start = time.perf_counter()
+    t.start()
+    ticks = 0
+    while not done.is_set():
+        # Pure Python: runs only while the calibration has the GIL released.
+        sum(range(2000))
+        ticks += 1
+    t.join()
+    seconds = time.perf_counter() - start
+    assert "cal" in result
+    # Held GIL: a handful of ticks (switch interval 5 ms); released: thousands.
+    assert ticks > 200 * seconds, f"{ticks} ticks in {seconds:.2f} s"
+
+
+TESTS = [v for k, v in list(globals().items()) if k.startswith("test_") and callable(v)]
+
+
+def run(tests):
+    """Runs the tests; returns (passed, failed)."""
+    passed = failed = 0
+    for t in tests:
+        start = time.perf_counter()
+        try:
+            t()
+            passed += 1
+            print(f"PASS {t.__name__} ({time.perf_counter() - start:.1f} s)", flush=True)
+        except Exception:  # noqa: BLE001 — report every failure, keep going
+            failed += 1
+            print(f"FAIL {t.__name__}\n{traceback.format_exc()}", flush=True)
+    return passed, failed
+
+
+if __name__ == "__main__":
+    with tempfile.TemporaryDirectory(prefix="wobble-api-") as WORK:
+        p, f = run(TESTS)
+    print(f"{p} passed, {f} failed")
+    sys.exit(1 if f else 0)
