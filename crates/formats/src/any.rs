@@ -23,24 +23,24 @@ pub enum InputError {
         reason: &'static str,
     },
     /// An interchange directory or `.wbs` file that failed to read.
-    #[error("reading {kind} {}: {source}", path.display())]
+    #[error("reading {kind} {}: {cause}", path.display())]
     Survey {
         /// "interchange survey" or "binary survey".
         kind: &'static str,
         /// The path.
         path: PathBuf,
-        /// The cause.
-        source: SurveyError,
+        /// The cause (said in the message).
+        cause: SurveyError,
     },
     /// A vendor file that failed to read or convert.
-    #[error("reading {format} file {}: {source}", path.display())]
+    #[error("reading {format} file {}: {cause}", path.display())]
     Vendor {
         /// The detected format.
         format: Format,
         /// The path.
         path: PathBuf,
-        /// The cause.
-        source: FormatError,
+        /// The cause (said in the message).
+        cause: FormatError,
     },
 }
 
@@ -69,19 +69,19 @@ pub fn read_any(path: &Path) -> Result<(Survey, Vec<String>), InputError> {
         return interchange
             .read(path)
             .map(|s| (s, Vec::new()))
-            .map_err(|source| InputError::Survey {
+            .map_err(|cause| InputError::Survey {
                 kind: "interchange survey",
                 path: path.into(),
-                source,
+                cause,
             });
     }
     if path.extension().is_some_and(|e| e == "wbs") {
         return binary::read_survey(path)
             .map(|s| (s, Vec::new()))
-            .map_err(|source| InputError::Survey {
+            .map_err(|cause| InputError::Survey {
                 kind: "binary survey",
                 path: path.into(),
-                source,
+                cause,
             });
     }
     if path.is_dir() {
@@ -91,10 +91,10 @@ pub fn read_any(path: &Path) -> Result<(Survey, Vec<String>), InputError> {
         });
     }
     if let Some(format) = vendor_format(path) {
-        let (survey, warnings) = crate::read_survey(path).map_err(|source| InputError::Vendor {
+        let (survey, warnings) = crate::read_survey(path).map_err(|cause| InputError::Vendor {
             format,
             path: path.into(),
-            source,
+            cause,
         })?;
         let warnings = warnings.iter().map(|w| format!("{}: {w}", path.display())).collect();
         return Ok((survey, warnings));

@@ -13,15 +13,14 @@ use serde::Serialize;
 #[non_exhaustive]
 pub enum FormatError {
     /// The operating system failed to open, seek or read the file.
-    #[error("{}: I/O error at byte {offset}: {source}", file.display())]
+    #[error("{}: I/O error at byte {offset}: {cause}", file.display())]
     Io {
         /// File being read.
         file: PathBuf,
         /// Byte offset of the failed operation.
         offset: u64,
-        /// Underlying error.
-        #[source]
-        source: std::io::Error,
+        /// Underlying error (said in the message, so not also a `source`).
+        cause: std::io::Error,
     },
     /// A field does not fit in the bytes left in its datagram.
     #[error(
@@ -121,11 +120,11 @@ impl FormatError {
         }
     }
 
-    pub(crate) fn io(file: &Path, offset: u64, source: std::io::Error) -> Self {
+    pub(crate) fn io(file: &Path, offset: u64, cause: std::io::Error) -> Self {
         FormatError::Io {
             file: file.to_path_buf(),
             offset,
-            source,
+            cause,
         }
     }
 }

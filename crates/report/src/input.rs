@@ -18,21 +18,21 @@ pub enum ReportError {
     #[error("cannot encode an image: {0}")]
     Image(String),
     /// A file or directory could not be written, renamed or read.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The path.
         path: PathBuf,
         /// The error.
-        #[source]
-        source: std::io::Error,
+        /// The cause (said in the message, so not also a `source`).
+        cause: std::io::Error,
     },
 }
 
 impl ReportError {
-    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+    pub(crate) fn io(path: impl Into<PathBuf>, cause: std::io::Error) -> Self {
         Self::Io {
             path: path.into(),
-            source,
+            cause,
         }
     }
 }

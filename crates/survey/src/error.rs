@@ -8,12 +8,12 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum SurveyError {
     /// An I/O error on `path`.
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (said in the message, so not also a `source`).
+        cause: std::io::Error,
     },
     /// A required file of a survey directory is missing.
     #[error("{path}: missing file ({what})")]
@@ -69,10 +69,10 @@ pub enum SurveyError {
 
 impl SurveyError {
     /// An I/O error with its path.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+    pub fn io(path: impl Into<PathBuf>, cause: std::io::Error) -> Self {
         Self::Io {
             path: path.into(),
-            source,
+            cause,
         }
     }
 }

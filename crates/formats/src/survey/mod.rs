@@ -152,7 +152,7 @@ pub(crate) fn survey_error(path: &Path, reason: impl Into<String>) -> FormatErro
 
 fn to_survey_error(path: &Path, e: FormatError) -> SurveyError {
     match e {
-        FormatError::Io { source, .. } => SurveyError::io(path, source),
+        FormatError::Io { cause, .. } => SurveyError::io(path, cause),
         other => SurveyError::BadDocument {
             path: path.to_path_buf(),
             message: other.to_string(),
