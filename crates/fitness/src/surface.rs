@@ -122,42 +122,21 @@ pub fn fit_surface_coefficients(points: &[DVec3], surface: SurfaceKind) -> (Vec<
 /// With fewer points than terms or a degenerate layout the residuals are
 /// about the mean depth.
 pub fn fit_surface(points: &[DVec3], surface: SurfaceKind) -> SurfaceFit {
-    let n_points = points.len().max(1) as f64;
-    let centre = points.iter().fold(DVec3::ZERO, |acc, p| acc + *p) / n_points;
-    let scale = points
-        .iter()
-        .map(|p| (p.x - centre.x).abs().max((p.y - centre.y).abs()))
-        .fold(0.0f64, f64::max)
-        .max(1.0);
+    let (coefficients, (cn, ce, scale)) = fit_surface_coefficients(points, surface);
     let terms = surface.terms();
-    let mut ata = [[0.0; 6]; 6];
-    let mut atb = [0.0; 6];
     let mut row = [0.0; 6];
-    for p in points {
-        surface.design_row((p.x - centre.x) / scale, (p.y - centre.y) / scale, &mut row);
-        let z = p.z - centre.z;
-        for i in 0..terms {
-            for j in 0..terms {
-                ata[i][j] += row[i] * row[j];
-            }
-            atb[i] += row[i] * z;
-        }
-    }
-    let coefficients = solve_spd(&ata, &atb, terms).unwrap_or([0.0; 6]);
     let residuals: Vec<f64> = points
         .iter()
         .map(|p| {
-            surface.design_row((p.x - centre.x) / scale, (p.y - centre.y) / scale, &mut row);
+            surface.design_row((p.x - cn) / scale, (p.y - ce) / scale, &mut row);
             let model: f64 = (0..terms).map(|i| row[i] * coefficients[i]).sum();
-            p.z - centre.z - model
+            p.z - model
         })
         .collect();
-    let rms_m = (residuals.iter().map(|r| r * r).sum::<f64>() / n_points).sqrt();
-    let mut coefficients = coefficients[..terms].to_vec();
-    coefficients[0] += centre.z;
+    let rms_m = (residuals.iter().map(|r| r * r).sum::<f64>() / points.len().max(1) as f64).sqrt();
     SurfaceFit {
         coefficients,
-        centre_scale: (centre.x, centre.y, scale),
+        centre_scale: (cn, ce, scale),
         residuals,
         rms_m,
     }
