@@ -47,7 +47,33 @@ fn main() {
     let _ = std::fs::write("/proc/self/clear_refs", "5");
     let before = current_kb();
     let t = std::time::Instant::now();
-    let cal = calibrate(&survey, &CalibrationConfig::default(), &mut |_| {}).expect("cal");
+    let mut last_kind = 0u8;
+    let phase_start = std::time::Instant::now();
+    let cal = calibrate(&survey, &CalibrationConfig::default(), &mut |e| {
+        let kind = match e {
+            wobble_calibrate::ProgressEvent::Global { .. } => 1,
+            wobble_calibrate::ProgressEvent::Refine { .. } => 2,
+        };
+        if kind != last_kind {
+            eprintln!(
+                "{:.2} s: {}",
+                phase_start.elapsed().as_secs_f64(),
+                if kind == 1 {
+                    "global search starts"
+                } else {
+                    "refinement starts"
+                }
+            );
+            last_kind = kind;
+        }
+        if let wobble_calibrate::ProgressEvent::Refine { iteration, rms_m } = e {
+            eprintln!(
+                "{:.2} s: refine iteration {iteration}, rms {rms_m:.6}",
+                phase_start.elapsed().as_secs_f64()
+            );
+        }
+    })
+    .expect("cal");
     let peak = peak_kb();
     println!(
         "{n} soundings: resident before calibration {:.1} MB ({:.0} B/sounding for the survey model and simulator), peak during calibration {:.1} MB: {:.0} B per sounding above the survey; {:.2} s; latency {:.4} ms",

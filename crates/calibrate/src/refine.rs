@@ -30,9 +30,20 @@ pub struct Refinement {
     pub evaluations: usize,
 }
 
-/// Forward-difference steps: a thousandth of each parameter's typical size.
+/// Forward-difference steps: a thousandth of each parameter's typical size,
+/// except latency: the attitude is interpolated linearly between samples
+/// (10–20 ms apart), so the fitness is piecewise smooth in latency and a
+/// step of 0.1 ms (a secant over many sample alignments) gives the
+/// Gauss–Newton step that converges in one or two iterations, where an
+/// infinitesimal step sees only one segment's slope.
 fn steps(set: &ParameterSet) -> Vec<f64> {
-    set.members().iter().map(|p| p.typical_step() * 1e-3).collect()
+    set.members()
+        .iter()
+        .map(|p| match p {
+            crate::params::Parameter::Latency => 1e-4,
+            _ => p.typical_step() * 1e-3,
+        })
+        .collect()
 }
 
 fn linearize(
@@ -96,12 +107,17 @@ pub fn refine(
     }
     let mut lambda = 1e-6;
     let mut iterations = 0;
+    // The last linearisation, kept for the covariance when the final step
+    // was statistically negligible (the Jacobian does not change over it).
+    let mut last: Option<(Mat<f64>, f64, usize)> = None;
+    let surface_terms = objective.surface_coefficients();
     for iteration in 0..40 {
         iterations = iteration + 1;
-        let (jtj, jtr, _, _) = linearize(objective, set, &x, start)?;
+        let (jtj, jtr, sum_sq, count) = linearize(objective, set, &x, start)?;
         evaluations += k + 1;
         let mut accepted = false;
         let mut converged = false;
+        let mut negligible = false;
         for _ in 0..12 {
             let a = Mat::<f64>::from_fn(k, k, |i, j| {
                 jtj[(i, j)] + if i == j { lambda * jtj[(i, i)] } else { 0.0 }
@@ -122,24 +138,39 @@ pub fn refine(
             if cost_trial <= cost {
                 let small = (0..k).all(|i| (trial[i] - x[i]).abs() < 1e-7 * members[i].typical_step());
                 let flat = (cost - cost_trial) <= 1e-13 * cost;
+                // A step below a twentieth of each parameter's 1σ changes
+                // nothing that can be measured: the model is near-linear over
+                // it, so this step landed on the minimum.
+                negligible = covariance(&jtj, sum_sq, count, k, surface_terms)
+                    .is_some_and(|c| (0..k).all(|i| (trial[i] - x[i]).abs() <= 0.05 * c[(i, i)].max(0.0).sqrt()));
                 x = trial;
                 cost = cost_trial;
                 lambda = (lambda / 10.0).max(1e-12);
                 accepted = true;
-                converged = small || flat;
+                converged = small || flat || negligible;
                 break;
             }
             lambda *= 10.0;
         }
         on_iteration(iterations, (cost / n).sqrt());
+        last = Some((jtj, sum_sq, count));
         if !accepted || converged {
+            if !negligible {
+                last = None;
+            }
             break;
         }
     }
     let parameters = set.expand(&x, start);
-    let (jtj, _, sum_sq, count) = linearize(objective, set, &x, start)?;
-    evaluations += k + 1;
-    let cov = covariance(&jtj, sum_sq, count, k, objective.surface_coefficients());
+    let (jtj, sum_sq, count) = match last {
+        Some(l) => l,
+        None => {
+            let (jtj, _, sum_sq, count) = linearize(objective, set, &x, start)?;
+            evaluations += k + 1;
+            (jtj, sum_sq, count)
+        }
+    };
+    let cov = covariance(&jtj, sum_sq, count, k, surface_terms);
     let (sigma, correlation) = match cov {
         Some(c) => {
             let s: Vec<f64> = (0..k).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
