@@ -27,6 +27,7 @@ pub enum SonarArg {
 
 /// Arguments of `wobble simulate`.
 #[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct SimulateArgs {
     /// Output interchange directory (created; existing survey files are replaced).
     pub outdir: PathBuf,
@@ -72,6 +73,15 @@ pub struct SimulateArgs {
     /// Depth noise, 1σ, as a fraction of depth.
     #[arg(long, default_value_t = 0.0003)]
     pub noise_fraction: f64,
+    /// Line direction, degrees clockwise from north.
+    #[arg(long, default_value_t = 30.0)]
+    pub heading_deg: f64,
+    /// Speed over ground, metres per second.
+    #[arg(long, default_value_t = 4.0)]
+    pub speed_ms: f64,
+    /// Multiplies every motion amplitude (1: roll 3–4°, pitch 1–2°, heave 0.2–0.4 m).
+    #[arg(long, default_value_t = 1.0)]
+    pub motion_scale: f64,
 }
 
 impl SimulateArgs {
@@ -89,6 +99,9 @@ impl SimulateArgs {
             roughness_m: self.roughness_m,
             svp: self.svp,
             depth_noise_fraction: self.noise_fraction,
+            heading_deg: self.heading_deg,
+            speed_ms: self.speed_ms,
+            motion_scale: self.motion_scale,
             errors: ErrorParameters {
                 latency_s: self.latency_ms * 1e-3,
                 roll_scale: self.roll_scale,
