@@ -140,3 +140,27 @@ fn joint_and_batch() {
     );
     assert!(results.join("a.calibration.json").exists());
 }
+
+#[test]
+fn negative_injected_values_are_accepted() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let line = tmp.path().join("neg");
+    ok(&[
+        "simulate",
+        line.to_str().expect("utf8"),
+        "--pings",
+        "20",
+        "--latency-ms",
+        "-25",
+        "--yaw-deg",
+        "-3",
+        "--lever-dx",
+        "-1.5",
+        "--heading-deg",
+        "0",
+    ]);
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(line.join("truth.json")).expect("truth")).expect("json");
+    assert_eq!(truth["parameters"]["latency_s"].as_f64(), Some(-0.025));
+    assert_eq!(truth["parameters"]["lever_arm_error_x_m"].as_f64(), Some(-1.5));
+}
