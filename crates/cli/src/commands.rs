@@ -164,6 +164,12 @@ pub struct CalibrateArgs {
     /// Surface fitted to the soundings.
     #[arg(long, value_enum, default_value_t = SurfaceArg::Plane)]
     pub surface: SurfaceArg,
+    /// Keep only beams with |across-track distance| at most this, metres.
+    #[arg(long)]
+    pub max_across_m: Option<f64>,
+    /// Keep only beams with |rx steering| in MIN:MAX, degrees (e.g. 10:60).
+    #[arg(long, value_parser = parse_angle_range)]
+    pub beam_angles: Option<(f64, f64)>,
     /// Keep only areas whose fitted curvature is below the threshold (paper §5.1).
     #[arg(long)]
     pub flat_area: bool,
@@ -176,6 +182,24 @@ pub struct CalibrateArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+fn parse_angle_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}`: expected MIN:MAX in degrees"))?;
+    let a: f64 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{a}` is not an angle in degrees"))?;
+    let b: f64 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{b}` is not an angle in degrees"))?;
+    if !(0.0 <= a && a < b && b <= 90.0) {
+        return Err(format!("`{s}`: need 0 ≤ MIN < MAX ≤ 90"));
+    }
+    Ok((a, b))
 }
 
 fn parse_range(s: &str) -> Result<(usize, usize), String> {
@@ -291,6 +315,9 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         selection: SelectionConfig {
             ping_range: args.pings,
             symmetric: args.symmetric,
+            max_across_track_m: args.max_across_m,
+            min_abs_beam_angle_deg: args.beam_angles.map_or(0.0, |r| r.0),
+            max_abs_beam_angle_deg: args.beam_angles.map_or(90.0, |r| r.1),
             flat_area: args.flat_area.then(Default::default),
             ..SelectionConfig::default()
         },
