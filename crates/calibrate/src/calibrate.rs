@@ -339,10 +339,26 @@ fn prepare_line(survey: &Survey, config: &CalibrationConfig, lines: usize) -> Re
     } else {
         config.start.latency_s.abs()
     } + 1e-3;
-    let (selected, _) = select_soundings(survey, &config.selection);
+    let (selected, flat) = select_soundings(survey, &config.selection);
     if selected.len() < 200 {
+        let why = match &flat {
+            Some(r) => format!(
+                ": the flat-area selection kept {} of {} soundings ({} of {} cells of {:.1} m have a curvature of at most {} per metre); this seabed has too little flat area for it, so calibrate without it on the flattest stretch (--pings A:B) or on a flatter line",
+                r.soundings_kept,
+                r.soundings_before,
+                r.cells.iter().filter(|c| c.kept).count(),
+                r.cells.len(),
+                r.cell_size_m,
+                config
+                    .selection
+                    .flat_area
+                    .as_ref()
+                    .map_or(0.0, |f| f.max_curvature_per_m)
+            ),
+            None => String::new(),
+        };
         return Err(CalibrateError::InsufficientData(format!(
-            "only {} soundings selected (at least 200 are needed)",
+            "only {} soundings selected (at least 200 are needed){why}",
             selected.len()
         )));
     }
