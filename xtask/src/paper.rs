@@ -162,6 +162,17 @@ pub fn run(seeds: u64, pings: usize) -> Result<String> {
         }
         single_rows.push((label.to_string(), paper_single_estimates[i], *errors, cal, secs));
     }
+    writeln!(
+        md,
+        "\nWhy the \"before\" rows differ from the paper's while being of the same order: the paper's line is a real EM2040 \
+         survey in Wellington harbour (20.3 m) with its own motion, ours a simulated line with roll 3–4° at 8–10 s (peak \
+         roll rate ≈ 2.5–3°/s) and pitch 1–2°. Latency errors scale with the roll *rate*: the paper's vessel evidently \
+         rolled faster (its 15 ms gives 0.11 m, ours 0.03 m, and γ 4.6 % against 0 %). Roll-scale errors scale with the \
+         roll *angle*, which is alike (0.073 against 0.066 m). Lever-arm errors lift the whole swath by Δx sin p − Δy sin r \
+         (Eq 4), larger with our 3–4° roll (γ 58 % against 31 %). The paper's μ equals its σ in every row, which suggests \
+         it reports the mean of |Δz|; we give the signed mean and, in brackets, the mean of |Δz|. The \"after\" rows differ \
+         because our estimates are 10–100× closer to the truth (below): the residual depth errors are sub-millimetre.\n"
+    )?;
     writeln!(md, "\nEstimates (paper's single-error estimates beside ours):\n")?;
     writeln!(md, "| case | paper | ours (all five solved) ± 1σ | time (s) |")?;
     writeln!(md, "|---|---|---|---|")?;
