@@ -96,11 +96,15 @@ pub struct FitnessEvaluator {
     ev_time: Vec<f64>,
     ev_north: Vec<f64>,
     ev_east: Vec<f64>,
+    ev_nav_index: Vec<u32>,
+    // Navigation (the receive positions are interpolated per evaluation,
+    // exactly as `Navigation::position_at` does, instead of stored).
+    nav_time: Vec<f64>,
+    nav_north: Vec<f64>,
+    nav_east: Vec<f64>,
     ev_index: Vec<u32>,
     // Soundings.
     s_event: Vec<u32>,
-    s_rx_north: Vec<f64>,
-    s_rx_east: Vec<f64>,
     s_rx_index: Vec<u32>,
     s_tx_steer: Vec<f64>,
     s_rx_steer: Vec<f64>,
@@ -202,10 +206,12 @@ impl FitnessEvaluator {
             ev_time: Vec::new(),
             ev_north: Vec::new(),
             ev_east: Vec::new(),
+            ev_nav_index: Vec::new(),
+            nav_time: nav.samples().iter().map(|s| s.time_s).collect(),
+            nav_north: nav.samples().iter().map(|s| s.north_m).collect(),
+            nav_east: nav.samples().iter().map(|s| s.east_m).collect(),
             ev_index: Vec::new(),
             s_event: Vec::new(),
-            s_rx_north: Vec::new(),
-            s_rx_east: Vec::new(),
             s_rx_index: Vec::new(),
             s_tx_steer: Vec::new(),
             s_rx_steer: Vec::new(),
@@ -219,13 +225,7 @@ impl FitnessEvaluator {
             latency_margin_s: margin,
         };
         let n = soundings.len();
-        for v in [
-            &mut me.s_rx_north,
-            &mut me.s_rx_east,
-            &mut me.s_tx_steer,
-            &mut me.s_rx_steer,
-            &mut me.s_twtt,
-        ] {
+        for v in [&mut me.s_tx_steer, &mut me.s_rx_steer, &mut me.s_twtt] {
             v.reserve_exact(n);
         }
         me.s_event.reserve_exact(n);
@@ -243,7 +243,7 @@ impl FitnessEvaluator {
             if t_tx - margin < a0 || t_rx + margin > a1 {
                 continue;
             }
-            let (Some((tn, te)), Some((rn, re))) = (nav.position_at(t_tx), nav.position_at(t_rx)) else {
+            let (Some((tn, te)), Some(_)) = (nav.position_at(t_tx), nav.position_at(t_rx)) else {
                 continue;
             };
             let (Some((ti, _)), Some((ri, _))) = (att.locate(t_tx), att.locate(t_rx)) else {
@@ -255,12 +255,13 @@ impl FitnessEvaluator {
                 me.ev_time.push(t_tx);
                 me.ev_north.push(tn);
                 me.ev_east.push(te);
+                let upper = me.nav_time.partition_point(|&t| t <= t_tx);
+                me.ev_nav_index
+                    .push(upper.saturating_sub(1).min(me.nav_time.len() - 2) as u32);
                 me.ev_index.push(ti as u32);
                 last_event = Some(key);
             }
             me.s_event.push((me.ev_time.len() - 1) as u32);
-            me.s_rx_north.push(rn);
-            me.s_rx_east.push(re);
             me.s_rx_index.push(ri as u32);
             me.s_tx_steer.push(beam.tx_steer_rad);
             me.s_rx_steer.push(beam.rx_steer_rad);
@@ -367,10 +368,9 @@ impl FitnessEvaluator {
         self.ev_time.shrink_to_fit();
         self.ev_north.shrink_to_fit();
         self.ev_east.shrink_to_fit();
+        self.ev_nav_index.shrink_to_fit();
         self.ev_index.shrink_to_fit();
         self.s_event.shrink_to_fit();
-        self.s_rx_north.shrink_to_fit();
-        self.s_rx_east.shrink_to_fit();
         self.s_rx_index.shrink_to_fit();
         self.s_tx_steer.shrink_to_fit();
         self.s_rx_steer.shrink_to_fit();
@@ -460,15 +460,35 @@ impl FitnessEvaluator {
             .collect()
     }
 
+    /// Navigation at `time_s` (≥ the time of sample `hint`), the same
+    /// interval and arithmetic as `Navigation::position_at`.
+    #[inline]
+    fn navigation_at(&self, time_s: f64, hint: u32) -> (f64, f64) {
+        let t = &self.nav_time;
+        let last = t.len() - 2;
+        let mut i = (hint as usize).min(last);
+        while i < last && t[i + 1] <= time_s {
+            i += 1;
+        }
+        let w = (time_s - t[i]) / (t[i + 1] - t[i]);
+        (
+            self.nav_north[i] + w * (self.nav_north[i + 1] - self.nav_north[i]),
+            self.nav_east[i] + w * (self.nav_east[i + 1] - self.nav_east[i]),
+        )
+    }
+
     #[inline]
     fn sounding(&self, candidate: &Candidate, tx_poses: &[ArrayPose], lever_rx: DVec3, i: usize) -> Option<DVec3> {
-        let tx = &tx_poses[self.s_event[i] as usize];
+        let event = self.s_event[i] as usize;
+        let tx = &tx_poses[event];
+        let rx_time = self.ev_time[event] + self.s_twtt[i];
+        let (rx_north, rx_east) = self.navigation_at(rx_time, self.ev_nav_index[event]);
         let rx = self.pose(
             candidate,
-            self.ev_time[self.s_event[i] as usize] + self.s_twtt[i],
+            rx_time,
             self.s_rx_index[i],
-            self.s_rx_north[i],
-            self.s_rx_east[i],
+            rx_north,
+            rx_east,
             lever_rx,
             self.rx_axis_vessel,
         );
