@@ -31,7 +31,9 @@ mod raytrace;
 
 pub use cone::{bistatic_straight, single_apex_direction};
 pub use incidence::{BeamIncidence, beam_incidence_eq7_10, depth_row_closed_form, depth_row_matrix};
-pub use position::{ArrayPose, BeamObservation, RayModel, acoustic_centre_m, sounding_position};
+pub use position::{
+    ArrayPose, BeamObservation, RayModel, acoustic_centre_m, sounding_position, sounding_position_from_sines,
+};
 pub use raytrace::{RayEnd, SoundSpeedProfile, trace_constant_gradient, trace_straight};
 
 use thiserror::Error;

@@ -67,8 +67,26 @@ pub fn sounding_position(
     beam: &BeamObservation,
     rays: &RayModel<'_>,
 ) -> Result<DVec3, GeometryError> {
-    let sin_tx = beam.tx_steer_rad.sin();
-    let sin_rx = beam.rx_steer_rad.sin();
+    sounding_position_from_sines(
+        tx,
+        rx,
+        beam.tx_steer_rad.sin(),
+        beam.rx_steer_rad.sin(),
+        beam.twtt_s,
+        rays,
+    )
+}
+
+/// [`sounding_position`] from the sines of the steering angles (which do
+/// not change between evaluations, so callers in loops compute them once).
+pub fn sounding_position_from_sines(
+    tx: &ArrayPose,
+    rx: &ArrayPose,
+    sin_tx: f64,
+    sin_rx: f64,
+    twtt_s: f64,
+    rays: &RayModel<'_>,
+) -> Result<DVec3, GeometryError> {
     match *rays {
         RayModel::Straight { sound_speed_ms } => bistatic_straight(
             tx.centre_m,
@@ -77,7 +95,7 @@ pub fn sounding_position(
             rx.centre_m,
             rx.axis,
             sin_rx,
-            sound_speed_ms * beam.twtt_s,
+            sound_speed_ms * twtt_s,
         ),
         RayModel::Profile {
             profile,
@@ -87,12 +105,7 @@ pub fn sounding_position(
             let mid = 0.5 * (tx.centre_m + rx.centre_m);
             let horizontal = DVec3::new(u.x, u.y, 0.0);
             let sin_vertical = horizontal.length();
-            let end = trace_constant_gradient(
-                profile,
-                mid.z,
-                sin_vertical / sound_speed_at_arrays_ms,
-                0.5 * beam.twtt_s,
-            )?;
+            let end = trace_constant_gradient(profile, mid.z, sin_vertical / sound_speed_at_arrays_ms, 0.5 * twtt_s)?;
             let direction = if sin_vertical > 0.0 {
                 horizontal / sin_vertical
             } else {

@@ -7,12 +7,13 @@
 //! reduced in chunk order, so the result does not depend on the thread count.
 
 use crate::kernel::{AttitudeTable, Candidate};
+use crate::lanes::{BlockConstants, BlockInputs, BlockOutputs, LANES, straight_block, vectorised};
 use crate::selection::{SelectionConfig, SoundingIndex, select_soundings};
 use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
 use rayon::prelude::*;
 use thiserror::Error;
-use wobble_beam::{ArrayPose, BeamObservation, RayModel, SoundSpeedProfile, sounding_position};
+use wobble_beam::{ArrayPose, RayModel, SoundSpeedProfile, sounding_position_from_sines};
 use wobble_motion::ErrorParameters;
 use wobble_survey::Survey;
 
@@ -82,6 +83,18 @@ enum Rays {
     Profile(SoundSpeedProfile, f64),
 }
 
+/// What one candidate fixes for a whole evaluation.
+struct Context {
+    arch: pulp::Arch,
+    candidate: Candidate,
+    tx_poses: Vec<ArrayPose>,
+    lever_rx: DVec3,
+    block: BlockConstants,
+}
+
+/// Positions of one block of soundings (`None`: no solution).
+type BlockPositions = [Option<DVec3>; LANES];
+
 /// Precomputed fitness of one survey selection.
 #[derive(Debug, Clone)]
 pub struct FitnessEvaluator {
@@ -106,8 +119,8 @@ pub struct FitnessEvaluator {
     // Soundings.
     s_event: Vec<u32>,
     s_rx_index: Vec<u32>,
-    s_tx_steer: Vec<f64>,
-    s_rx_steer: Vec<f64>,
+    s_sin_tx: Vec<f64>,
+    s_sin_rx: Vec<f64>,
     s_twtt: Vec<f64>,
     soundings: Vec<SoundingIndex>,
     surface: SurfaceKind,
@@ -213,8 +226,8 @@ impl FitnessEvaluator {
             ev_index: Vec::new(),
             s_event: Vec::new(),
             s_rx_index: Vec::new(),
-            s_tx_steer: Vec::new(),
-            s_rx_steer: Vec::new(),
+            s_sin_tx: Vec::new(),
+            s_sin_rx: Vec::new(),
             s_twtt: Vec::new(),
             soundings: Vec::new(),
             surface,
@@ -225,7 +238,7 @@ impl FitnessEvaluator {
             latency_margin_s: margin,
         };
         let n = soundings.len();
-        for v in [&mut me.s_tx_steer, &mut me.s_rx_steer, &mut me.s_twtt] {
+        for v in [&mut me.s_sin_tx, &mut me.s_sin_rx, &mut me.s_twtt] {
             v.reserve_exact(n);
         }
         me.s_event.reserve_exact(n);
@@ -263,8 +276,8 @@ impl FitnessEvaluator {
             }
             me.s_event.push((me.ev_time.len() - 1) as u32);
             me.s_rx_index.push(ri as u32);
-            me.s_tx_steer.push(beam.tx_steer_rad);
-            me.s_rx_steer.push(beam.rx_steer_rad);
+            me.s_sin_tx.push(beam.tx_steer_rad.sin());
+            me.s_sin_rx.push(beam.rx_steer_rad.sin());
             me.s_twtt.push(beam.twtt_s);
             me.soundings.push(*s);
         }
@@ -280,10 +293,7 @@ impl FitnessEvaluator {
         // uncorrected soundings.
         // Two streaming passes (no position is stored): centre and extent,
         // then the normal equations of the reference surface.
-        let none = ErrorParameters::NONE;
-        let tx = me.tx_poses(&none);
-        let candidate = Candidate::new(&none);
-        let lever_rx = none.correct_lever_arm(me.lever_rx);
+        let ctx = me.context(&ErrorParameters::NONE);
         let chunks = me.len().div_ceil(CHUNK);
         let first: Vec<Result<(DVec3, DVec3, DVec3), usize>> = (0..chunks)
             .into_par_iter()
@@ -293,13 +303,18 @@ impl FitnessEvaluator {
                     DVec3::splat(f64::INFINITY),
                     DVec3::splat(f64::NEG_INFINITY),
                 );
-                for i in c * CHUNK..((c + 1) * CHUNK).min(me.len()) {
-                    let p = me.sounding(&candidate, &tx, lever_rx, i).ok_or(i)?;
-                    sum += p;
-                    lo = lo.min(p);
-                    hi = hi.max(p);
-                }
-                Ok((sum, lo, hi))
+                let mut missing = None;
+                me.for_each_position(&ctx, c, |i, p| match p {
+                    Some(p) => {
+                        sum += p;
+                        lo = lo.min(p);
+                        hi = hi.max(p);
+                    }
+                    None => {
+                        missing.get_or_insert(i);
+                    }
+                });
+                missing.map_or(Ok((sum, lo, hi)), Err)
             })
             .collect();
         let (mut sum, mut lo, mut hi) = (
@@ -332,9 +347,9 @@ impl FitnessEvaluator {
             .map(|c| {
                 let mut acc = Accumulator::new();
                 let mut row = [0.0; 6];
-                for i in c * CHUNK..((c + 1) * CHUNK).min(me.len()) {
-                    let Some(p) = me.sounding(&candidate, &tx, lever_rx, i) else {
-                        continue;
+                me.for_each_position(&ctx, c, |_, p| {
+                    let Some(p) = p else {
+                        return;
                     };
                     let (x, y, _) = me.reduced(p);
                     let z = p.z - centre.z;
@@ -345,7 +360,7 @@ impl FitnessEvaluator {
                         }
                         acc.atz[a] += row[a] * z;
                     }
-                }
+                });
                 acc
             })
             .collect();
@@ -372,8 +387,8 @@ impl FitnessEvaluator {
         self.ev_index.shrink_to_fit();
         self.s_event.shrink_to_fit();
         self.s_rx_index.shrink_to_fit();
-        self.s_tx_steer.shrink_to_fit();
-        self.s_rx_steer.shrink_to_fit();
+        self.s_sin_tx.shrink_to_fit();
+        self.s_sin_rx.shrink_to_fit();
         self.s_twtt.shrink_to_fit();
         self.soundings.shrink_to_fit();
     }
@@ -381,21 +396,18 @@ impl FitnessEvaluator {
     /// Positions of every sounding under `params`, or `None` if any has no
     /// solution (24 bytes per sounding, no option tags).
     pub fn positions_all(&self, params: &ErrorParameters) -> Option<Vec<DVec3>> {
-        let tx = self.tx_poses(params);
-        let candidate = Candidate::new(params);
-        let lever_rx = params.correct_lever_arm(self.lever_rx);
+        let ctx = self.context(params);
         let mut out = vec![DVec3::ZERO; self.len()];
         let ok = out
             .par_chunks_mut(CHUNK)
             .enumerate()
             .map(|(c, chunk)| {
-                for (k, slot) in chunk.iter_mut().enumerate() {
-                    match self.sounding(&candidate, &tx, lever_rx, c * CHUNK + k) {
-                        Some(p) => *slot = p,
-                        None => return false,
-                    }
-                }
-                true
+                let mut ok = true;
+                self.for_each_position(&ctx, c, |i, p| match p {
+                    Some(p) => chunk[i - c * CHUNK] = p,
+                    None => ok = false,
+                });
+                ok
             })
             .reduce(|| true, |a, b| a && b);
         ok.then_some(out)
@@ -478,9 +490,10 @@ impl FitnessEvaluator {
     }
 
     #[inline]
-    fn sounding(&self, candidate: &Candidate, tx_poses: &[ArrayPose], lever_rx: DVec3, i: usize) -> Option<DVec3> {
+    fn sounding(&self, ctx: &Context, i: usize) -> Option<DVec3> {
+        let (candidate, lever_rx) = (&ctx.candidate, ctx.lever_rx);
         let event = self.s_event[i] as usize;
-        let tx = &tx_poses[event];
+        let tx = &ctx.tx_poses[event];
         let rx_time = self.ev_time[event] + self.s_twtt[i];
         let (rx_north, rx_east) = self.navigation_at(rx_time, self.ev_nav_index[event]);
         let rx = self.pose(
@@ -492,11 +505,6 @@ impl FitnessEvaluator {
             lever_rx,
             self.rx_axis_vessel,
         );
-        let obs = BeamObservation {
-            tx_steer_rad: self.s_tx_steer[i],
-            rx_steer_rad: self.s_rx_steer[i],
-            twtt_s: self.s_twtt[i],
-        };
         let rays = match &self.rays {
             Rays::Straight(c) => RayModel::Straight { sound_speed_ms: *c },
             Rays::Profile(p, c) => RayModel::Profile {
@@ -504,20 +512,149 @@ impl FitnessEvaluator {
                 sound_speed_at_arrays_ms: *c,
             },
         };
-        sounding_position(tx, &rx, &obs, &rays).ok()
+        sounding_position_from_sines(tx, &rx, self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], &rays).ok()
+    }
+
+    /// What `params` fixes for a whole evaluation.
+    fn context(&self, params: &ErrorParameters) -> Context {
+        let candidate = Candidate::new(params);
+        let lever_rx = params.correct_lever_arm(self.lever_rx);
+        Context {
+            arch: pulp::Arch::new(),
+            candidate,
+            tx_poses: self.tx_poses(params),
+            lever_rx,
+            block: BlockConstants {
+                sin_yaw: candidate.sin_yaw,
+                cos_yaw: candidate.cos_yaw,
+                inv_roll_scale_minus_one: candidate.inv_roll_scale_minus_one,
+                lever_rx,
+                rx_axis_vessel: self.rx_axis_vessel,
+                ref_below_waterline_m: self.ref_below_waterline_m,
+            },
+        }
+    }
+
+    /// Calls `f(i, position)` for every sounding `i` of chunk `chunk`, in
+    /// order, computing them a block at a time.
+    #[inline]
+    fn for_each_position(&self, ctx: &Context, chunk: usize, f: impl FnMut(usize, Option<DVec3>)) {
+        /// The loop, as a pulp operation so that it is compiled inside the
+        /// dispatched target-feature function (a closure would not be).
+        struct Op<'a, F> {
+            me: &'a FitnessEvaluator,
+            ctx: &'a Context,
+            chunk: usize,
+            f: F,
+        }
+        impl<F: FnMut(usize, Option<DVec3>)> pulp::WithSimd for Op<'_, F> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) {
+                let Op { me, ctx, chunk, mut f } = self;
+                let end = ((chunk + 1) * CHUNK).min(me.len());
+                let mut block = [None; LANES];
+                for start in (chunk * CHUNK..end).step_by(LANES) {
+                    let n = LANES.min(end - start);
+                    me.block_positions(ctx, start, n, &mut block);
+                    for (lane, p) in block.iter().take(n).enumerate() {
+                        f(start + lane, *p);
+                    }
+                }
+            }
+        }
+        ctx.arch.dispatch(Op {
+            me: self,
+            ctx,
+            chunk,
+            f,
+        });
+    }
+
+    /// Positions of soundings `start..start + n` (n ≤ [`LANES`]): straight
+    /// rays through the vectorised kernel, with the lanes it flags (and
+    /// every profile sounding) on the scalar path.
+    #[inline(always)]
+    fn block_positions(&self, ctx: &Context, start: usize, n: usize, out: &mut BlockPositions) {
+        let Rays::Straight(sound_speed_ms) = self.rays else {
+            for lane in 0..n {
+                out[lane] = self.sounding(ctx, start + lane);
+            }
+            return;
+        };
+        let o = self.block_kernel(ctx, sound_speed_ms, start, n);
+        for lane in 0..n {
+            out[lane] = if o.flagged[lane] {
+                self.sounding(ctx, start + lane)
+            } else {
+                Some(DVec3::new(o.x[lane], o.y[lane], o.z[lane]))
+            };
+        }
+    }
+
+    /// Gathers soundings `start..start + n` and runs the vectorised kernel.
+    #[inline(always)]
+    fn block_kernel(&self, ctx: &Context, sound_speed_ms: f64, start: usize, n: usize) -> BlockOutputs {
+        let mut b = BlockInputs::default();
+        for lane in 0..LANES {
+            // Lanes past `n` repeat the last sounding; their results are dropped.
+            let i = start + lane.min(n - 1);
+            let event = self.s_event[i] as usize;
+            let rx_time = self.ev_time[event] + self.s_twtt[i];
+            let (north, east) = self.navigation_at(rx_time, self.ev_nav_index[event]);
+            let (row, w) = self
+                .attitude
+                .locate(rx_time + ctx.candidate.latency_s, self.s_rx_index[i]);
+            let tx = &ctx.tx_poses[event];
+            b.w[lane] = w;
+            b.sin_roll[lane] = row.sin_roll;
+            b.cos_roll[lane] = row.cos_roll;
+            b.d_roll[lane] = row.d_roll;
+            b.sin_pitch[lane] = row.sin_pitch;
+            b.cos_pitch[lane] = row.cos_pitch;
+            b.d_pitch[lane] = row.d_pitch;
+            b.sin_heading[lane] = row.sin_heading;
+            b.cos_heading[lane] = row.cos_heading;
+            b.d_heading[lane] = row.d_heading;
+            b.heave[lane] = row.heave;
+            b.d_heave[lane] = row.d_heave;
+            b.rx_north[lane] = north;
+            b.rx_east[lane] = east;
+            b.tx_x[lane] = tx.centre_m.x;
+            b.tx_y[lane] = tx.centre_m.y;
+            b.tx_z[lane] = tx.centre_m.z;
+            b.tx_ax[lane] = tx.axis.x;
+            b.tx_ay[lane] = tx.axis.y;
+            b.tx_az[lane] = tx.axis.z;
+            b.sin_tx[lane] = self.s_sin_tx[i];
+            b.sin_rx[lane] = self.s_sin_rx[i];
+            b.path_m[lane] = sound_speed_ms * self.s_twtt[i];
+        }
+        let mut o = BlockOutputs::default();
+        straight_block(&ctx.block, &b, &mut o);
+        o
+    }
+
+    /// How many of soundings `start..start + n` the kernel leaves to the
+    /// scalar path (for tests).
+    #[cfg(test)]
+    fn flagged_lanes(&self, ctx: &Context, start: usize, n: usize) -> usize {
+        match self.rays {
+            Rays::Straight(c) => self.block_kernel(ctx, c, start, n).flagged[..n]
+                .iter()
+                .filter(|f| **f)
+                .count(),
+            Rays::Profile(..) => 0,
+        }
     }
 
     /// Georeferenced positions (north, east, depth) of every sounding under
     /// `params`; `None` where the geometry has no solution.
     pub fn positions(&self, params: &ErrorParameters) -> Vec<Option<DVec3>> {
-        let tx = self.tx_poses(params);
-        let candidate = Candidate::new(params);
-        let lever_rx = params.correct_lever_arm(self.lever_rx);
+        let ctx = self.context(params);
         let mut out = vec![None; self.len()];
         out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
-            for (k, slot) in chunk.iter_mut().enumerate() {
-                *slot = self.sounding(&candidate, &tx, lever_rx, c * CHUNK + k);
-            }
+            self.for_each_position(&ctx, c, |i, p| chunk[i - c * CHUNK] = p);
         });
         out
     }
@@ -537,9 +674,7 @@ impl FitnessEvaluator {
     /// m (the denominator of Eq 14), in one pass over the soundings. Infinite
     /// if any sounding has no solution under `params`.
     pub fn rms_m(&self, params: &ErrorParameters) -> f64 {
-        let tx = self.tx_poses(params);
-        let candidate = Candidate::new(params);
-        let lever_rx = params.correct_lever_arm(self.lever_rx);
+        let ctx = self.context(params);
         let terms = self.surface.terms();
         let chunks = self.len().div_ceil(CHUNK);
         let partial: Vec<Accumulator> = (0..chunks)
@@ -547,10 +682,10 @@ impl FitnessEvaluator {
             .map(|c| {
                 let mut acc = Accumulator::new();
                 let mut row = [0.0; 6];
-                for i in c * CHUNK..((c + 1) * CHUNK).min(self.len()) {
-                    let Some(p) = self.sounding(&candidate, &tx, lever_rx, i) else {
+                self.for_each_position(&ctx, c, |_, p| {
+                    let Some(p) = p else {
                         acc.failed += 1;
-                        continue;
+                        return;
                     };
                     let (x, y, z) = self.reduced(p);
                     self.surface.design_row(x, y, &mut row);
@@ -562,7 +697,7 @@ impl FitnessEvaluator {
                     }
                     acc.zz += z * z;
                     acc.count += 1;
-                }
+                });
                 acc
             })
             .collect();
@@ -611,46 +746,54 @@ impl FitnessEvaluator {
             return None;
         }
         let terms = self.surface.terms();
-        let sets: Vec<(Vec<ArrayPose>, Candidate, DVec3)> = std::iter::once(base)
+        let sets: Vec<Context> = std::iter::once(base)
             .chain(perturbed.iter().take(k))
-            .map(|p| (self.tx_poses(p), Candidate::new(p), p.correct_lever_arm(self.lever_rx)))
+            .map(|p| self.context(p))
             .collect();
         let chunks = self.len().div_ceil(CHUNK);
         let partial: Vec<Option<LinearSums>> = (0..chunks)
             .into_par_iter()
             .map(|c| {
-                let mut acc = LinearSums::default();
-                let mut row = [0.0; 6];
-                let mut d = [0.0; MAX_LINEARIZED];
-                for i in c * CHUNK..((c + 1) * CHUNK).min(self.len()) {
-                    let (tx, cand, lever) = &sets[0];
-                    let p0 = self.sounding(cand, tx, *lever, i)?;
-                    let (x, y, z) = self.reduced(p0);
-                    for j in 0..k {
-                        let (tx, cand, lever) = &sets[j + 1];
-                        let pj = self.sounding(cand, tx, *lever, i)?;
-                        d[j] = (self.reduced(pj).2 - z) / steps[j];
-                    }
-                    self.surface.design_row(x, y, &mut row);
-                    for a in 0..terms {
-                        for b in 0..=a {
-                            acc.ata[a][b] += row[a] * row[b];
+                vectorised(sets[0].arch, || {
+                    let mut acc = LinearSums::default();
+                    let mut row = [0.0; 6];
+                    let mut d = [0.0; MAX_LINEARIZED];
+                    let mut blocks = [[None; LANES]; MAX_LINEARIZED + 1];
+                    let end = ((c + 1) * CHUNK).min(self.len());
+                    for start in (c * CHUNK..end).step_by(LANES) {
+                        let n = LANES.min(end - start);
+                        for (ctx, block) in sets.iter().zip(blocks.iter_mut()) {
+                            self.block_positions(ctx, start, n, block);
                         }
-                        acc.atz[a] += row[a] * z;
-                    }
-                    for j in 0..k {
-                        for l in 0..=j {
-                            acc.dtd[j][l] += d[j] * d[l];
+                        for lane in 0..n {
+                            let p0 = blocks[0][lane]?;
+                            let (x, y, z) = self.reduced(p0);
+                            for j in 0..k {
+                                let pj = blocks[j + 1][lane]?;
+                                d[j] = (self.reduced(pj).2 - z) / steps[j];
+                            }
+                            self.surface.design_row(x, y, &mut row);
+                            for a in 0..terms {
+                                for b in 0..=a {
+                                    acc.ata[a][b] += row[a] * row[b];
+                                }
+                                acc.atz[a] += row[a] * z;
+                            }
+                            for j in 0..k {
+                                for l in 0..=j {
+                                    acc.dtd[j][l] += d[j] * d[l];
+                                }
+                                for a in 0..terms {
+                                    acc.dta[j][a] += d[j] * row[a];
+                                }
+                                acc.dtz[j] += d[j] * z;
+                            }
+                            acc.zz += z * z;
+                            acc.count += 1;
                         }
-                        for a in 0..terms {
-                            acc.dta[j][a] += d[j] * row[a];
-                        }
-                        acc.dtz[j] += d[j] * z;
                     }
-                    acc.zz += z * z;
-                    acc.count += 1;
-                }
-                Some(acc)
+                    Some(acc)
+                })
             })
             .collect();
         let mut t = LinearSums::default();
@@ -701,5 +844,53 @@ impl FitnessEvaluator {
             *p = DVec3::new(x, y, z);
         }
         Some(fit_surface(&points, self.surface).residuals)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wobble_sim::{SimConfig, SonarKind, simulate};
+
+    /// The vectorised blocks equal the scalar path sounding by sounding, and
+    /// on ordinary surveys no lane falls back to it.
+    #[test]
+    fn vectorised_blocks_equal_the_scalar_path_without_fallbacks() {
+        for (seed, sonar) in [(1, SonarKind::Em2040), (2, SonarKind::Em1002), (3, SonarKind::Em2040)] {
+            let sim = simulate(&SimConfig {
+                seed,
+                pings: 40,
+                sonar,
+                ..SimConfig::default()
+            })
+            .expect("simulates");
+            let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
+            let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, SurfaceKind::Plane, 0.06).expect("ok");
+            for params in [
+                ErrorParameters::NONE,
+                ErrorParameters {
+                    latency_s: -0.04,
+                    roll_scale: 0.96,
+                    yaw_misalignment_rad: 0.08,
+                    lever_arm_error_x_m: -2.5,
+                    lever_arm_error_y_m: 2.0,
+                },
+            ] {
+                let ctx = eval.context(&params);
+                let mut flagged = 0;
+                for start in (0..eval.len()).step_by(LANES) {
+                    let n = LANES.min(eval.len() - start);
+                    let mut block = [None; LANES];
+                    eval.block_positions(&ctx, start, n, &mut block);
+                    for lane in 0..n {
+                        let scalar = eval.sounding(&ctx, start + lane).expect("solves");
+                        let fast = block[lane].expect("solves");
+                        assert!((fast - scalar).length() < 1e-9, "{fast:?} vs {scalar:?}");
+                    }
+                    flagged += eval.flagged_lanes(&ctx, start, n);
+                }
+                assert_eq!(flagged, 0, "seed {seed}: {flagged} lanes fell back to the scalar path");
+            }
+        }
     }
 }

@@ -22,38 +22,42 @@ fn sin_cos_small(d: f64) -> (f64, f64) {
     if d.abs() > SMALL {
         return d.sin_cos();
     }
-    let d2 = d * d;
-    let s = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
-    let c = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))));
-    (s, c)
+    sin_cos_taylor(d)
+}
+
+/// One recorded attitude sample and its step to the next, laid out
+/// together so that a lookup touches two cache lines.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct AttitudeRow {
+    pub(crate) sin_roll: f64,
+    pub(crate) cos_roll: f64,
+    pub(crate) d_roll: f64,
+    pub(crate) sin_pitch: f64,
+    pub(crate) cos_pitch: f64,
+    pub(crate) d_pitch: f64,
+    pub(crate) sin_heading: f64,
+    pub(crate) cos_heading: f64,
+    pub(crate) d_heading: f64,
+    pub(crate) heave: f64,
+    pub(crate) d_heave: f64,
+    inv_dt: f64,
 }
 
 /// Precomputed recorded attitude.
 #[derive(Debug, Clone)]
 pub(crate) struct AttitudeTable {
     time: Vec<f64>,
-    inv_dt: Vec<f64>,
-    d_roll: Vec<f64>,
-    sin_roll: Vec<f64>,
-    cos_roll: Vec<f64>,
-    d_pitch: Vec<f64>,
-    sin_pitch: Vec<f64>,
-    cos_pitch: Vec<f64>,
-    d_heading: Vec<f64>,
-    sin_heading: Vec<f64>,
-    cos_heading: Vec<f64>,
-    heave: Vec<f64>,
-    d_heave: Vec<f64>,
+    rows: Vec<AttitudeRow>,
 }
 
 /// Per-evaluation constants of a candidate.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Candidate {
-    latency_s: f64,
-    sin_yaw: f64,
-    cos_yaw: f64,
+    pub(crate) latency_s: f64,
+    pub(crate) sin_yaw: f64,
+    pub(crate) cos_yaw: f64,
     roll_scale_is_one: bool,
-    inv_roll_scale_minus_one: f64,
+    pub(crate) inv_roll_scale_minus_one: f64,
 }
 
 impl Candidate {
@@ -72,34 +76,34 @@ impl Candidate {
 impl AttitudeTable {
     pub(crate) fn new(att: &AttitudeSeries) -> Self {
         let n = att.len();
-        let diff = |x: &[f64]| -> Vec<f64> { (0..n).map(|i| if i + 1 < n { x[i + 1] - x[i] } else { 0.0 }).collect() };
         let t = att.times_s();
-        Self {
-            time: t.to_vec(),
-            inv_dt: (0..n)
-                .map(|i| if i + 1 < n { 1.0 / (t[i + 1] - t[i]) } else { 0.0 })
-                .collect(),
-            d_roll: diff(att.roll_rad()),
-            sin_roll: att.roll_rad().iter().map(|x| x.sin()).collect(),
-            cos_roll: att.roll_rad().iter().map(|x| x.cos()).collect(),
-            d_pitch: diff(att.pitch_rad()),
-            sin_pitch: att.pitch_rad().iter().map(|x| x.sin()).collect(),
-            cos_pitch: att.pitch_rad().iter().map(|x| x.cos()).collect(),
-            d_heading: diff(att.heading_rad()),
-            sin_heading: att.heading_rad().iter().map(|x| x.sin()).collect(),
-            cos_heading: att.heading_rad().iter().map(|x| x.cos()).collect(),
-            heave: att.heave_m().to_vec(),
-            d_heave: diff(att.heave_m()),
-        }
+        let (r, p, h, z) = (att.roll_rad(), att.pitch_rad(), att.heading_rad(), att.heave_m());
+        let step = |x: &[f64], i: usize| if i + 1 < n { x[i + 1] - x[i] } else { 0.0 };
+        let rows = (0..n)
+            .map(|i| AttitudeRow {
+                sin_roll: r[i].sin(),
+                cos_roll: r[i].cos(),
+                d_roll: step(r, i),
+                sin_pitch: p[i].sin(),
+                cos_pitch: p[i].cos(),
+                d_pitch: step(p, i),
+                sin_heading: h[i].sin(),
+                cos_heading: h[i].cos(),
+                d_heading: step(h, i),
+                heave: z[i],
+                d_heave: step(z, i),
+                inv_dt: if i + 1 < n { 1.0 / (t[i + 1] - t[i]) } else { 0.0 },
+            })
+            .collect();
+        Self { time: t.to_vec(), rows }
     }
 
-    /// Corrected `R_level_from_vessel` and heave at `time_s` (interchange §3
-    /// inverse), walking from sample `hint`.
-    #[inline]
-    pub(crate) fn corrected(&self, c: &Candidate, time_s: f64, hint: u32) -> (DMat3, f64) {
+    /// The sample interval holding `tau` (walking from sample `hint`) and
+    /// the interpolation weight in it.
+    #[inline(always)]
+    pub(crate) fn locate(&self, tau: f64, hint: u32) -> (&AttitudeRow, f64) {
         let t = &self.time;
         let last = t.len() - 2;
-        let tau = time_s + c.latency_s;
         let mut i = (hint as usize).min(last);
         while i < last && tau >= t[i + 1] {
             i += 1;
@@ -107,15 +111,23 @@ impl AttitudeTable {
         while i > 0 && tau < t[i] {
             i -= 1;
         }
-        let w = ((tau - t[i]) * self.inv_dt[i]).clamp(0.0, 1.0);
-        let (sd, cd) = sin_cos_small(w * self.d_roll[i]);
-        let sin_roll_rec = self.sin_roll[i] * cd + self.cos_roll[i] * sd;
-        let (sd, cd) = sin_cos_small(w * self.d_pitch[i]);
-        let sin_pitch_rec = self.sin_pitch[i] * cd + self.cos_pitch[i] * sd;
-        let (sd, cd) = sin_cos_small(w * self.d_heading[i]);
-        let sh = self.sin_heading[i] * cd + self.cos_heading[i] * sd;
-        let ch = self.cos_heading[i] * cd - self.sin_heading[i] * sd;
-        let heave = self.heave[i] + w * self.d_heave[i];
+        let row = &self.rows[i];
+        (row, ((tau - t[i]) * row.inv_dt).clamp(0.0, 1.0))
+    }
+
+    /// Corrected `R_level_from_vessel` and heave at `time_s` (interchange §3
+    /// inverse), walking from sample `hint`.
+    #[inline]
+    pub(crate) fn corrected(&self, c: &Candidate, time_s: f64, hint: u32) -> (DMat3, f64) {
+        let (row, w) = self.locate(time_s + c.latency_s, hint);
+        let (sd, cd) = sin_cos_small(w * row.d_roll);
+        let sin_roll_rec = row.sin_roll * cd + row.cos_roll * sd;
+        let (sd, cd) = sin_cos_small(w * row.d_pitch);
+        let sin_pitch_rec = row.sin_pitch * cd + row.cos_pitch * sd;
+        let (sd, cd) = sin_cos_small(w * row.d_heading);
+        let sh = row.sin_heading * cd + row.cos_heading * sd;
+        let ch = row.cos_heading * cd - row.sin_heading * sd;
+        let heave = row.heave + w * row.d_heave;
         // Undo yaw misalignment (Eq 3 transposed) on the sines.
         let sin_r1 = (c.cos_yaw * sin_roll_rec - c.sin_yaw * sin_pitch_rec).clamp(-1.0, 1.0);
         let sp = (c.sin_yaw * sin_roll_rec + c.cos_yaw * sin_pitch_rec).clamp(-1.0, 1.0);
@@ -137,6 +149,56 @@ impl AttitudeTable {
         (m, heave)
     }
 }
+
+/// Largest |sin r₁| for which [`asin_poly`] is used.
+pub(crate) const ASIN_POLY_MAX: f64 = 0.5;
+const ASIN_TERMS: usize = 26;
+/// Maclaurin coefficients of asin(s)/s in s²: c₀ = 1,
+/// cₙ = cₙ₋₁ · (2n − 1)² / (2n (2n + 1)).
+const ASIN_COEFFICIENTS: [f64; ASIN_TERMS] = {
+    let mut c = [0.0; ASIN_TERMS];
+    c[0] = 1.0;
+    let mut n = 1;
+    while n < ASIN_TERMS {
+        let k = n as f64;
+        c[n] = c[n - 1] * (2.0 * k - 1.0) * (2.0 * k - 1.0) / (2.0 * k * (2.0 * k + 1.0));
+        n += 1;
+    }
+    c
+};
+
+/// asin by its Maclaurin series (Horner in s², no branch, so that it
+/// vectorises); for |s| ≤ [`ASIN_POLY_MAX`] the truncation error is below
+/// 1e-18 (the next term is c₂₆·0.25²⁶ ≈ 5e-19).
+#[inline(always)]
+pub(crate) fn asin_poly(s: f64) -> f64 {
+    let s2 = s * s;
+    // Written out (no loop), so that callers' lane loops stay innermost.
+    macro_rules! horner {
+        ($first:literal $(, $n:literal)*) => {{
+            let acc = ASIN_COEFFICIENTS[$first];
+            $(let acc = acc * s2 + ASIN_COEFFICIENTS[$n];)*
+            acc
+        }};
+    }
+    let acc = horner!(
+        25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0
+    );
+    s * acc
+}
+
+/// Taylor sin and cos of a small angle, with no branch (callers check
+/// |d| ≤ [`SMALL`] themselves).
+#[inline(always)]
+pub(crate) fn sin_cos_taylor(d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    let s = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
+    let c = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))));
+    (s, c)
+}
+
+/// The largest angle step [`sin_cos_taylor`] is exact for.
+pub(crate) const SMALL_ANGLE_RAD: f64 = SMALL;
 
 #[cfg(test)]
 mod tests {
@@ -177,6 +239,12 @@ mod tests {
             prop_assert!((m.y_axis - r.y_axis).length() < 1e-14);
             prop_assert!((m.z_axis - r.z_axis).length() < 1e-14);
             prop_assert!((heave - reference.heave_m).abs() < 1e-14);
+        }
+
+        #[test]
+        fn asin_series_is_exact(s in -ASIN_POLY_MAX..ASIN_POLY_MAX) {
+            let exact = s.asin();
+            prop_assert!((asin_poly(s) - exact).abs() <= 4.0 * f64::EPSILON * exact.abs().max(1e-300), "{} vs {}", asin_poly(s), exact);
         }
 
         #[test]

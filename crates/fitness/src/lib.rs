@@ -30,6 +30,7 @@
 
 mod evaluator;
 mod kernel;
+mod lanes;
 pub mod quality;
 pub mod reference;
 mod selection;

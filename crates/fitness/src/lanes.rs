@@ -1,0 +1,204 @@
+//! The straight-ray georeferencing of [`LANES`] soundings at once, written
+//! as branch-free arithmetic on structure-of-arrays blocks so that the
+//! compiler turns each lane loop into vector instructions (8 doubles per
+//! instruction with AVX-512, 4 with AVX2).
+//!
+//! It computes exactly what the scalar path computes (corrected attitude at
+//! reception, interchange §3 inverse; rx array pose; single-apex start; the
+//! exact bistatic Newton solve of interchange §4) with two changes that do
+//! not change the result beyond rounding:
+//! - the Newton rows are scaled by |P − O_tx|, |P − O_rx| and their product
+//!   (Cramer's rule is invariant to row scaling), so an iteration needs one
+//!   division instead of three;
+//! - a fixed number of iterations is run in every lane.
+//!
+//! Anything the branch-free form cannot vouch for (an attitude step or roll
+//! correction beyond the Taylor range, |sin r₁| beyond the asin series, cones
+//! that do not meet or meet upwards, a path shorter than the array
+//! separation, a last Newton step above the tolerance) flags the lane, and
+//! the caller recomputes it on the scalar path.
+
+use crate::kernel::{ASIN_POLY_MAX, SMALL_ANGLE_RAD, asin_poly, sin_cos_taylor};
+use glam::DVec3;
+
+/// Soundings per block.
+pub(crate) const LANES: usize = 8;
+/// One value per lane.
+pub(crate) type Lanes = [f64; LANES];
+
+/// What a block shares: the candidate and the installation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct BlockConstants {
+    pub(crate) sin_yaw: f64,
+    pub(crate) cos_yaw: f64,
+    /// 1/ρ − 1.
+    pub(crate) inv_roll_scale_minus_one: f64,
+    /// Corrected rx lever arm, vessel frame, m.
+    pub(crate) lever_rx: DVec3,
+    /// Rx array axis in the vessel frame.
+    pub(crate) rx_axis_vessel: DVec3,
+    pub(crate) ref_below_waterline_m: f64,
+}
+
+/// Gathered per-lane inputs.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct BlockInputs {
+    /// Interpolation weight in the attitude interval at reception.
+    pub(crate) w: Lanes,
+    pub(crate) sin_roll: Lanes,
+    pub(crate) cos_roll: Lanes,
+    pub(crate) d_roll: Lanes,
+    pub(crate) sin_pitch: Lanes,
+    pub(crate) cos_pitch: Lanes,
+    pub(crate) d_pitch: Lanes,
+    pub(crate) sin_heading: Lanes,
+    pub(crate) cos_heading: Lanes,
+    pub(crate) d_heading: Lanes,
+    pub(crate) heave: Lanes,
+    pub(crate) d_heave: Lanes,
+    /// Reference point at reception (north, east), m.
+    pub(crate) rx_north: Lanes,
+    pub(crate) rx_east: Lanes,
+    /// Tx acoustic centre and axis (level frame).
+    pub(crate) tx_x: Lanes,
+    pub(crate) tx_y: Lanes,
+    pub(crate) tx_z: Lanes,
+    pub(crate) tx_ax: Lanes,
+    pub(crate) tx_ay: Lanes,
+    pub(crate) tx_az: Lanes,
+    pub(crate) sin_tx: Lanes,
+    pub(crate) sin_rx: Lanes,
+    /// c · twtt, m.
+    pub(crate) path_m: Lanes,
+}
+
+/// Per-lane results.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct BlockOutputs {
+    pub(crate) x: Lanes,
+    pub(crate) y: Lanes,
+    pub(crate) z: Lanes,
+    /// Lanes the scalar path must redo.
+    pub(crate) flagged: [bool; LANES],
+}
+
+/// Runs `f` compiled for the best vector instruction set this CPU has
+/// (AVX-512, AVX2 or baseline; chosen at run time, so one binary serves
+/// every x86-64). Everything `f` inlines is compiled for that set; without
+/// fused multiply-adds the results are the same bits on every path.
+#[inline(always)]
+pub(crate) fn vectorised<R>(arch: pulp::Arch, f: impl FnOnce() -> R) -> R {
+    struct Op<F>(F);
+    impl<R, F: FnOnce() -> R> pulp::WithSimd for Op<F> {
+        type Output = R;
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _simd: S) -> R {
+            (self.0)()
+        }
+    }
+    arch.dispatch(Op(f))
+}
+
+/// Georeferences every lane of `b` (see the module docs).
+#[inline(always)]
+pub(crate) fn straight_block(c: &BlockConstants, b: &BlockInputs, out: &mut BlockOutputs) {
+    for l in 0..LANES {
+        let (p, flagged) = straight_lane(c, b, l);
+        out.x[l] = p.x;
+        out.y[l] = p.y;
+        out.z[l] = p.z;
+        out.flagged[l] = flagged;
+    }
+}
+
+#[inline(always)]
+fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, bool) {
+    let w = b.w[l];
+    // Recorded attitude at reception (linear in angle between samples).
+    let (d_roll, d_pitch, d_heading) = (w * b.d_roll[l], w * b.d_pitch[l], w * b.d_heading[l]);
+    let mut flagged = !(d_roll.abs() <= SMALL_ANGLE_RAD)
+        | !(d_pitch.abs() <= SMALL_ANGLE_RAD)
+        | !(d_heading.abs() <= SMALL_ANGLE_RAD);
+    let (sd, cd) = sin_cos_taylor(d_roll);
+    let sin_roll_rec = b.sin_roll[l] * cd + b.cos_roll[l] * sd;
+    let (sd, cd) = sin_cos_taylor(d_pitch);
+    let sin_pitch_rec = b.sin_pitch[l] * cd + b.cos_pitch[l] * sd;
+    let (sd, cd) = sin_cos_taylor(d_heading);
+    let sh = b.sin_heading[l] * cd + b.cos_heading[l] * sd;
+    let ch = b.cos_heading[l] * cd - b.sin_heading[l] * sd;
+    let heave = b.heave[l] + w * b.d_heave[l];
+    // Undo yaw misalignment (Eq 3 transposed) on the sines.
+    let sin_r1 = (c.cos_yaw * sin_roll_rec - c.sin_yaw * sin_pitch_rec).clamp(-1.0, 1.0);
+    let sp = (c.sin_yaw * sin_roll_rec + c.cos_yaw * sin_pitch_rec).clamp(-1.0, 1.0);
+    let cp = (1.0 - sp * sp).sqrt();
+    let cos_r1 = (1.0 - sin_r1 * sin_r1).sqrt();
+    // Undo roll scale: r = r1 + (1/ρ − 1)·r1 (exact when ρ = 1: the step is 0).
+    flagged |= !(sin_r1.abs() <= ASIN_POLY_MAX);
+    let roll_step = c.inv_roll_scale_minus_one * asin_poly(sin_r1);
+    flagged |= !(roll_step.abs() <= SMALL_ANGLE_RAD);
+    let (sd, cd) = sin_cos_taylor(roll_step);
+    let sr = sin_r1 * cd + cos_r1 * sd;
+    let cr = cos_r1 * cd - sin_r1 * sd;
+    // R_level_from_vessel = R_z(h)·R_y(p)·R_x(r), by columns.
+    let m0 = DVec3::new(ch * cp, sh * cp, -sp);
+    let m1 = DVec3::new(ch * sp * sr - sh * cr, sh * sp * sr + ch * cr, cp * sr);
+    let m2 = DVec3::new(ch * sp * cr + sh * sr, sh * sp * cr - ch * sr, cp * cr);
+    let rotate = |v: DVec3| m0 * v.x + m1 * v.y + m2 * v.z;
+    // Rx pose at reception (interchange §4).
+    let o_rx = DVec3::new(b.rx_north[l], b.rx_east[l], c.ref_below_waterline_m - heave) + rotate(c.lever_rx);
+    let a_rx = rotate(c.rx_axis_vessel);
+    let o_tx = DVec3::new(b.tx_x[l], b.tx_y[l], b.tx_z[l]);
+    let a_tx = DVec3::new(b.tx_ax[l], b.tx_ay[l], b.tx_az[l]);
+    let (sin_tx, sin_rx, path_m) = (b.sin_tx[l], b.sin_rx[l], b.path_m[l]);
+    flagged |= !(path_m * path_m > (o_tx - o_rx).length_squared());
+    // Single-apex start (see `wobble_beam::single_apex_direction`).
+    let g = a_tx.dot(a_rx);
+    let one_minus_g2 = 1.0 - g * g;
+    flagged |= !(one_minus_g2 > 1e-12);
+    let inv = 1.0 / one_minus_g2;
+    let alpha = (sin_tx - g * sin_rx) * inv;
+    let beta = (sin_rx - g * sin_tx) * inv;
+    let gamma2 = (1.0 - (alpha * alpha + beta * beta + 2.0 * alpha * beta * g)) * inv;
+    flagged |= !(gamma2 >= 0.0);
+    let gamma = gamma2.max(0.0).sqrt();
+    let base = alpha * a_tx + beta * a_rx;
+    let normal = a_tx.cross(a_rx);
+    let u1 = base + gamma * normal;
+    let u2 = base - gamma * normal;
+    let u = if u1.z >= u2.z { u1 } else { u2 };
+    flagged |= !(u.z > 0.0);
+    // Exact bistatic Newton solve (interchange §4), rows scaled by the ranges.
+    // (Three calls written out: an inner loop would keep the lane loop
+    // from being vectorised.)
+    let p = 0.5 * (o_tx + o_rx) + 0.5 * path_m * u;
+    let ends = (o_tx, a_tx, sin_tx, o_rx, a_rx, sin_rx, path_m);
+    let (p, _) = newton_step(p, ends);
+    let (p, _) = newton_step(p, ends);
+    let (p, step2) = newton_step(p, ends);
+    let tolerance = 1e-8 * path_m;
+    flagged |= !(step2 < tolerance * tolerance);
+    (p, flagged)
+}
+
+/// The two array ends and the path length of one sounding.
+type Ends = (DVec3, DVec3, f64, DVec3, DVec3, f64, f64);
+
+/// One Newton step of interchange §4's three equations, rows scaled by
+/// |P − O_tx|, |P − O_rx| and their product; returns the new point and |step|².
+#[inline(always)]
+fn newton_step(p: DVec3, (o_tx, a_tx, sin_tx, o_rx, a_rx, sin_rx, path_m): Ends) -> (DVec3, f64) {
+    let dt = p - o_tx;
+    let dr = p - o_rx;
+    let lt = dt.length();
+    let lr = dr.length();
+    let f1 = lt * (dt.dot(a_tx) - lt * sin_tx);
+    let f2 = lr * (dr.dot(a_rx) - lr * sin_rx);
+    let f3 = lt * lr * (lt + lr - path_m);
+    let j1 = lt * a_tx - sin_tx * dt;
+    let j2 = lr * a_rx - sin_rx * dr;
+    let j3 = lr * dt + lt * dr;
+    let c23 = j2.cross(j3);
+    let det = j1.dot(c23);
+    let step = (f1 * c23 + f2 * j3.cross(j1) + f3 * j1.cross(j2)) * (1.0 / det);
+    (p - step, step.length_squared())
+}
