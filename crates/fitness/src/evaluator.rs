@@ -7,7 +7,7 @@
 //! reduced in chunk order, so the result does not depend on the thread count.
 
 use crate::kernel::{AttitudeTable, Candidate};
-use crate::lanes::{BlockConstants, BlockInputs, BlockOutputs, LANES, straight_block, vectorised};
+use crate::lanes::{BlockConstants, BlockInputs, BlockOutputs, LANES, straight_block};
 use crate::selection::{SelectionConfig, SoundingIndex, select_soundings};
 use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
@@ -92,8 +92,20 @@ struct Context {
     block: BlockConstants,
 }
 
-/// Positions of one block of soundings (`None`: no solution).
-type BlockPositions = [Option<DVec3>; LANES];
+/// Positions of one block of soundings.
+#[derive(Clone, Copy)]
+struct BlockPositions {
+    out: BlockOutputs,
+    /// Whether the lane has a solution.
+    solved: [bool; LANES],
+}
+
+impl BlockPositions {
+    #[inline(always)]
+    fn get(&self, lane: usize) -> Option<DVec3> {
+        self.solved[lane].then(|| DVec3::new(self.out.x[lane], self.out.y[lane], self.out.z[lane]))
+    }
+}
 
 /// Precomputed fitness of one survey selection.
 #[derive(Debug, Clone)]
@@ -474,7 +486,7 @@ impl FitnessEvaluator {
 
     /// Navigation at `time_s` (≥ the time of sample `hint`), the same
     /// interval and arithmetic as `Navigation::position_at`.
-    #[inline]
+    #[inline(always)]
     fn navigation_at(&self, time_s: f64, hint: u32) -> (f64, f64) {
         let t = &self.nav_time;
         let last = t.len() - 2;
@@ -538,58 +550,71 @@ impl FitnessEvaluator {
     /// Calls `f(i, position)` for every sounding `i` of chunk `chunk`, in
     /// order, computing them a block at a time.
     #[inline]
-    fn for_each_position(&self, ctx: &Context, chunk: usize, f: impl FnMut(usize, Option<DVec3>)) {
-        /// The loop, as a pulp operation so that it is compiled inside the
-        /// dispatched target-feature function (a closure would not be).
-        struct Op<'a, F> {
-            me: &'a FitnessEvaluator,
-            ctx: &'a Context,
-            chunk: usize,
-            f: F,
-        }
-        impl<F: FnMut(usize, Option<DVec3>)> pulp::WithSimd for Op<'_, F> {
-            type Output = ();
-            #[inline(always)]
-            fn with_simd<S: pulp::Simd>(self, _simd: S) {
-                let Op { me, ctx, chunk, mut f } = self;
-                let end = ((chunk + 1) * CHUNK).min(me.len());
-                let mut block = [None; LANES];
-                for start in (chunk * CHUNK..end).step_by(LANES) {
-                    let n = LANES.min(end - start);
-                    me.block_positions(ctx, start, n, &mut block);
-                    for (lane, p) in block.iter().take(n).enumerate() {
-                        f(start + lane, *p);
-                    }
-                }
+    fn for_each_position(&self, ctx: &Context, chunk: usize, mut f: impl FnMut(usize, Option<DVec3>)) {
+        let end = ((chunk + 1) * CHUNK).min(self.len());
+        for start in (chunk * CHUNK..end).step_by(LANES) {
+            let n = LANES.min(end - start);
+            let block = self.block_positions(ctx, start, n);
+            for lane in 0..n {
+                f(start + lane, block.get(lane));
             }
         }
-        ctx.arch.dispatch(Op {
-            me: self,
-            ctx,
-            chunk,
-            f,
-        });
     }
 
     /// Positions of soundings `start..start + n` (n ≤ [`LANES`]): straight
     /// rays through the vectorised kernel, with the lanes it flags (and
     /// every profile sounding) on the scalar path.
-    #[inline(always)]
-    fn block_positions(&self, ctx: &Context, start: usize, n: usize, out: &mut BlockPositions) {
-        let Rays::Straight(sound_speed_ms) = self.rays else {
-            for lane in 0..n {
-                out[lane] = self.sounding(ctx, start + lane);
+    #[inline]
+    fn block_positions(&self, ctx: &Context, start: usize, n: usize) -> BlockPositions {
+        let out = match self.rays {
+            Rays::Straight(sound_speed_ms) => {
+                /// The gather and the kernel as a pulp operation, so that
+                /// they are compiled inside the dispatched target-feature
+                /// function.
+                struct Op<'a> {
+                    me: &'a FitnessEvaluator,
+                    ctx: &'a Context,
+                    sound_speed_ms: f64,
+                    start: usize,
+                    n: usize,
+                }
+                impl pulp::WithSimd for Op<'_> {
+                    type Output = BlockOutputs;
+                    #[inline(always)]
+                    fn with_simd<S: pulp::Simd>(self, _simd: S) -> BlockOutputs {
+                        self.me.block_kernel(self.ctx, self.sound_speed_ms, self.start, self.n)
+                    }
+                }
+                ctx.arch.dispatch(Op {
+                    me: self,
+                    ctx,
+                    sound_speed_ms,
+                    start,
+                    n,
+                })
             }
-            return;
+            Rays::Profile(..) => BlockOutputs {
+                flagged: [true; LANES],
+                ..BlockOutputs::default()
+            },
         };
-        let o = self.block_kernel(ctx, sound_speed_ms, start, n);
+        let mut block = BlockPositions {
+            out,
+            solved: [true; LANES],
+        };
         for lane in 0..n {
-            out[lane] = if o.flagged[lane] {
-                self.sounding(ctx, start + lane)
-            } else {
-                Some(DVec3::new(o.x[lane], o.y[lane], o.z[lane]))
-            };
+            if block.out.flagged[lane] {
+                match self.sounding(ctx, start + lane) {
+                    Some(p) => {
+                        block.out.x[lane] = p.x;
+                        block.out.y[lane] = p.y;
+                        block.out.z[lane] = p.z;
+                    }
+                    None => block.solved[lane] = false,
+                }
+            }
         }
+        block
     }
 
     /// Gathers soundings `start..start + n` and runs the vectorised kernel.
@@ -754,46 +779,50 @@ impl FitnessEvaluator {
         let partial: Vec<Option<LinearSums>> = (0..chunks)
             .into_par_iter()
             .map(|c| {
-                vectorised(sets[0].arch, || {
-                    let mut acc = LinearSums::default();
-                    let mut row = [0.0; 6];
-                    let mut d = [0.0; MAX_LINEARIZED];
-                    let mut blocks = [[None; LANES]; MAX_LINEARIZED + 1];
-                    let end = ((c + 1) * CHUNK).min(self.len());
-                    for start in (c * CHUNK..end).step_by(LANES) {
-                        let n = LANES.min(end - start);
-                        for (ctx, block) in sets.iter().zip(blocks.iter_mut()) {
-                            self.block_positions(ctx, start, n, block);
-                        }
-                        for lane in 0..n {
-                            let p0 = blocks[0][lane]?;
-                            let (x, y, z) = self.reduced(p0);
-                            for j in 0..k {
-                                let pj = blocks[j + 1][lane]?;
-                                d[j] = (self.reduced(pj).2 - z) / steps[j];
-                            }
-                            self.surface.design_row(x, y, &mut row);
-                            for a in 0..terms {
-                                for b in 0..=a {
-                                    acc.ata[a][b] += row[a] * row[b];
-                                }
-                                acc.atz[a] += row[a] * z;
-                            }
-                            for j in 0..k {
-                                for l in 0..=j {
-                                    acc.dtd[j][l] += d[j] * d[l];
-                                }
-                                for a in 0..terms {
-                                    acc.dta[j][a] += d[j] * row[a];
-                                }
-                                acc.dtz[j] += d[j] * z;
-                            }
-                            acc.zz += z * z;
-                            acc.count += 1;
-                        }
+                let mut acc = LinearSums::default();
+                let mut row = [0.0; 6];
+                let mut d = [0.0; MAX_LINEARIZED];
+                let mut blocks = [None; MAX_LINEARIZED + 1];
+                let end = ((c + 1) * CHUNK).min(self.len());
+                for start in (c * CHUNK..end).step_by(LANES) {
+                    let n = LANES.min(end - start);
+                    for (ctx, block) in sets.iter().zip(blocks.iter_mut()) {
+                        *block = Some(self.block_positions(ctx, start, n));
                     }
-                    Some(acc)
-                })
+                    let blocks = blocks.map(|b| {
+                        b.unwrap_or(BlockPositions {
+                            out: BlockOutputs::default(),
+                            solved: [false; LANES],
+                        })
+                    });
+                    for lane in 0..n {
+                        let p0 = blocks[0].get(lane)?;
+                        let (x, y, z) = self.reduced(p0);
+                        for j in 0..k {
+                            let pj = blocks[j + 1].get(lane)?;
+                            d[j] = (self.reduced(pj).2 - z) / steps[j];
+                        }
+                        self.surface.design_row(x, y, &mut row);
+                        for a in 0..terms {
+                            for b in 0..=a {
+                                acc.ata[a][b] += row[a] * row[b];
+                            }
+                            acc.atz[a] += row[a] * z;
+                        }
+                        for j in 0..k {
+                            for l in 0..=j {
+                                acc.dtd[j][l] += d[j] * d[l];
+                            }
+                            for a in 0..terms {
+                                acc.dta[j][a] += d[j] * row[a];
+                            }
+                            acc.dtz[j] += d[j] * z;
+                        }
+                        acc.zz += z * z;
+                        acc.count += 1;
+                    }
+                }
+                Some(acc)
             })
             .collect();
         let mut t = LinearSums::default();
@@ -880,11 +909,10 @@ mod tests {
                 let mut flagged = 0;
                 for start in (0..eval.len()).step_by(LANES) {
                     let n = LANES.min(eval.len() - start);
-                    let mut block = [None; LANES];
-                    eval.block_positions(&ctx, start, n, &mut block);
+                    let block = eval.block_positions(&ctx, start, n);
                     for lane in 0..n {
                         let scalar = eval.sounding(&ctx, start + lane).expect("solves");
-                        let fast = block[lane].expect("solves");
+                        let fast = block.get(lane).expect("solves");
                         assert!((fast - scalar).length() < 1e-9, "{fast:?} vs {scalar:?}");
                     }
                     flagged += eval.flagged_lanes(&ctx, start, n);

@@ -191,9 +191,20 @@ pub(crate) fn asin_poly(s: f64) -> f64 {
 /// |d| ≤ [`SMALL`] themselves).
 #[inline(always)]
 pub(crate) fn sin_cos_taylor(d: f64) -> (f64, f64) {
+    // Horner in d² with the factorials' reciprocals (multiplications only:
+    // a division per term would dominate the vectorised kernel).
+    const S3: f64 = -1.0 / 6.0;
+    const S5: f64 = 1.0 / 120.0;
+    const S7: f64 = -1.0 / 5040.0;
+    const S9: f64 = 1.0 / 362_880.0;
+    const C2: f64 = -1.0 / 2.0;
+    const C4: f64 = 1.0 / 24.0;
+    const C6: f64 = -1.0 / 720.0;
+    const C8: f64 = 1.0 / 40_320.0;
+    const C10: f64 = -1.0 / 3_628_800.0;
     let d2 = d * d;
-    let s = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
-    let c = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))));
+    let s = d + d * d2 * (S3 + d2 * (S5 + d2 * (S7 + d2 * S9)));
+    let c = 1.0 + d2 * (C2 + d2 * (C4 + d2 * (C6 + d2 * (C8 + d2 * C10))));
     (s, c)
 }
 

@@ -10,7 +10,9 @@
 //! - the Newton rows are scaled by |P − O_tx|, |P − O_rx| and their product
 //!   (Cramer's rule is invariant to row scaling), so an iteration needs one
 //!   division instead of three;
-//! - a fixed number of iterations is run in every lane.
+//! - Newton starts from a first-order bistatic point instead of the
+//!   single-apex point at the midpoint (two iterations instead of three),
+//!   and every lane of a block runs the same number of iterations.
 //!
 //! Anything the branch-free form cannot vouch for (an attitude step or roll
 //! correction beyond the Taylor range, |sin r₁| beyond the asin series, cones
@@ -82,37 +84,45 @@ pub(crate) struct BlockOutputs {
     pub(crate) flagged: [bool; LANES],
 }
 
-/// Runs `f` compiled for the best vector instruction set this CPU has
-/// (AVX-512, AVX2 or baseline; chosen at run time, so one binary serves
-/// every x86-64). Everything `f` inlines is compiled for that set; without
-/// fused multiply-adds the results are the same bits on every path.
-#[inline(always)]
-pub(crate) fn vectorised<R>(arch: pulp::Arch, f: impl FnOnce() -> R) -> R {
-    struct Op<F>(F);
-    impl<R, F: FnOnce() -> R> pulp::WithSimd for Op<F> {
-        type Output = R;
-        #[inline(always)]
-        fn with_simd<S: pulp::Simd>(self, _simd: S) -> R {
-            (self.0)()
-        }
-    }
-    arch.dispatch(Op(f))
-}
-
 /// Georeferences every lane of `b` (see the module docs).
 #[inline(always)]
 pub(crate) fn straight_block(c: &BlockConstants, b: &BlockInputs, out: &mut BlockOutputs) {
+    let mut points = [DVec3::ZERO; LANES];
+    let mut step2 = [0.0; LANES];
+    let mut ends: [Ends; LANES] = [(DVec3::ZERO, DVec3::ZERO, 0.0, DVec3::ZERO, DVec3::ZERO, 0.0, 0.0); LANES];
     for l in 0..LANES {
-        let (p, flagged) = straight_lane(c, b, l);
-        out.x[l] = p.x;
-        out.y[l] = p.y;
-        out.z[l] = p.z;
+        let (p, s2, e, flagged) = straight_lane(c, b, l);
+        points[l] = p;
+        step2[l] = s2;
+        ends[l] = e;
         out.flagged[l] = flagged;
+    }
+    // Two steps from the first-order start suffice where the arrays are
+    // close compared with the range; otherwise the whole block takes a third.
+    let converged = |step2: &[f64; LANES], ends: &[Ends; LANES]| {
+        let mut all = true;
+        for l in 0..LANES {
+            let tolerance = 1e-8 * ends[l].6;
+            all &= step2[l] < tolerance * tolerance;
+        }
+        all
+    };
+    if !converged(&step2, &ends) {
+        for l in 0..LANES {
+            (points[l], step2[l]) = newton_step(points[l], ends[l]);
+        }
+    }
+    for l in 0..LANES {
+        let tolerance = 1e-8 * ends[l].6;
+        out.flagged[l] |= !(step2[l] < tolerance * tolerance);
+        out.x[l] = points[l].x;
+        out.y[l] = points[l].y;
+        out.z[l] = points[l].z;
     }
 }
 
 #[inline(always)]
-fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, bool) {
+fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, Ends, bool) {
     let w = b.w[l];
     // Recorded attitude at reception (linear in angle between samples).
     let (d_roll, d_pitch, d_heading) = (w * b.d_roll[l], w * b.d_pitch[l], w * b.d_heading[l]);
@@ -167,17 +177,27 @@ fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, bool)
     let u2 = base - gamma * normal;
     let u = if u1.z >= u2.z { u1 } else { u2 };
     flagged |= !(u.z > 0.0);
-    // Exact bistatic Newton solve (interchange §4), rows scaled by the ranges.
-    // (Three calls written out: an inner loop would keep the lane loop
+    // First-order bistatic start: the single-apex ray from O = M + δ, where
+    // δ ⊥ u moves the apex onto both cones' axes planes to first order:
+    // (O − O_tx)·t̂ = 0 and (O − O_rx)·r̂ = 0 with t̂, r̂ the array axes'
+    // components across u. Then O + (c·twtt/2)·u satisfies interchange §4's
+    // three equations to O(|O_tx − O_rx|²/range).
+    let t_hat = a_tx - sin_tx * u;
+    let r_hat = a_rx - sin_rx * u;
+    let d = o_tx - o_rx;
+    let ru = r_hat.cross(u);
+    let ut = u.cross(t_hat);
+    let det = t_hat.dot(ru);
+    let delta = (0.5 * d.dot(t_hat) * ru - 0.5 * d.dot(r_hat) * ut) * (1.0 / det);
+    let delta = if det.abs() > 1e-9 { delta } else { DVec3::ZERO };
+    let p = 0.5 * (o_tx + o_rx) + delta + 0.5 * path_m * u;
+    // Exact bistatic Newton solve (interchange §4), rows scaled by the
+    // ranges. (Calls written out: an inner loop would keep the lane loop
     // from being vectorised.)
-    let p = 0.5 * (o_tx + o_rx) + 0.5 * path_m * u;
     let ends = (o_tx, a_tx, sin_tx, o_rx, a_rx, sin_rx, path_m);
     let (p, _) = newton_step(p, ends);
-    let (p, _) = newton_step(p, ends);
     let (p, step2) = newton_step(p, ends);
-    let tolerance = 1e-8 * path_m;
-    flagged |= !(step2 < tolerance * tolerance);
-    (p, flagged)
+    (p, step2, ends, flagged)
 }
 
 /// The two array ends and the path length of one sounding.
