@@ -83,6 +83,23 @@ enum Rays {
     Profile(SoundSpeedProfile, f64),
 }
 
+/// The interval `i` (≤ len − 2) with `times[i] ≤ t < times[i + 1]`, as
+/// `partition_point(|x| x <= t) − 1` clamped, found by walking from `hint`
+/// (updated). `times` has at least two entries and `t` lies in its span.
+#[inline]
+fn walk_interval(times: &[f64], t: f64, hint: &mut usize) -> usize {
+    let last = times.len() - 2;
+    let mut i = (*hint).min(last);
+    while i < last && times[i + 1] <= t {
+        i += 1;
+    }
+    while i > 0 && times[i] > t {
+        i -= 1;
+    }
+    *hint = i;
+    i
+}
+
 /// What one candidate fixes for a whole evaluation.
 struct Context {
     arch: pulp::Arch,
@@ -257,6 +274,9 @@ impl FitnessEvaluator {
         me.s_rx_index.reserve_exact(n);
         me.soundings.reserve_exact(n);
         let mut last_event: Option<(u32, u64)> = None; // (ping, tx time bits)
+        let (n0, n1) = nav.span_s();
+        let att_times = att.times_s();
+        let (mut att_hint_tx, mut att_hint_rx, mut nav_hint) = (0, 0, 0);
         for s in soundings {
             let Some(ping) = survey.pings().get(s.ping as usize) else {
                 continue;
@@ -265,24 +285,27 @@ impl FitnessEvaluator {
                 continue;
             };
             let (t_tx, t_rx) = (beam.tx_time_s, beam.rx_time_s());
-            if t_tx - margin < a0 || t_rx + margin > a1 {
+            if !(t_tx - margin >= a0 && t_rx + margin <= a1) {
                 continue;
             }
-            let (Some((tn, te)), Some(_)) = (nav.position_at(t_tx), nav.position_at(t_rx)) else {
+            // The same spans and intervals as `Navigation::position_at` and
+            // `AttitudeSeries::locate`, found by walking from the previous
+            // sounding's (soundings come in time order) instead of a binary
+            // search per sounding.
+            if !(t_tx >= n0 && t_tx <= n1 && t_rx >= n0 && t_rx <= n1) {
                 continue;
-            };
-            let (Some((ti, _)), Some((ri, _))) = (att.locate(t_tx), att.locate(t_rx)) else {
-                continue;
-            };
+            }
+            let ti = walk_interval(att_times, t_tx, &mut att_hint_tx);
+            let ri = walk_interval(att_times, t_rx, &mut att_hint_rx);
             let key = (s.ping, t_tx.to_bits());
             if last_event != Some(key) {
                 // A new transmit event (pings are contiguous in survey order).
+                let ni = walk_interval(&me.nav_time, t_tx, &mut nav_hint);
+                let (tn, te) = me.navigation_at(t_tx, ni as u32);
                 me.ev_time.push(t_tx);
                 me.ev_north.push(tn);
                 me.ev_east.push(te);
-                let upper = me.nav_time.partition_point(|&t| t <= t_tx);
-                me.ev_nav_index
-                    .push(upper.saturating_sub(1).min(me.nav_time.len() - 2) as u32);
+                me.ev_nav_index.push(ni as u32);
                 me.ev_index.push(ti as u32);
                 last_event = Some(key);
             }
@@ -880,6 +903,27 @@ impl FitnessEvaluator {
 mod tests {
     use super::*;
     use wobble_sim::{SimConfig, SonarKind, simulate};
+
+    proptest::proptest! {
+        #[test]
+        fn walking_finds_the_binary_search_interval(
+            steps in proptest::collection::vec(0.001f64..1.0, 2..40),
+            queries in proptest::collection::vec(0.0f64..1.0, 1..40),
+        ) {
+            let mut times = vec![10.0];
+            for s in &steps {
+                let next = times[times.len() - 1] + s;
+                times.push(next);
+            }
+            let (t0, t1) = (times[0], times[times.len() - 1]);
+            let mut hint = 0;
+            for q in queries {
+                let t = t0 + q * (t1 - t0);
+                let expected = times.partition_point(|&x| x <= t).saturating_sub(1).min(times.len() - 2);
+                proptest::prop_assert_eq!(walk_interval(&times, t, &mut hint), expected);
+            }
+        }
+    }
 
     /// The vectorised blocks equal the scalar path sounding by sounding, and
     /// on ordinary surveys no lane falls back to it.
