@@ -626,6 +626,9 @@ impl FitnessEvaluator {
             solved: [true; LANES],
         };
         for lane in 0..n {
+            if block.out.flagged[lane] && std::env::var_os("WOBBLE_DEBUG_FLAGS").is_some() {
+                eprintln!("flagged lane {} of {start}: {:?}", lane, self.debug_inputs(ctx, start + lane));
+            }
             if block.out.flagged[lane] {
                 match self.sounding(ctx, start + lane) {
                     Some(p) => {
@@ -638,6 +641,13 @@ impl FitnessEvaluator {
             }
         }
         block
+    }
+
+    fn debug_inputs(&self, ctx: &Context, i: usize) -> String {
+        let event = self.s_event[i] as usize;
+        let rx_time = self.ev_time[event] + self.s_twtt[i];
+        let (row, w) = self.attitude.locate(rx_time + ctx.candidate.latency_s, self.s_rx_index[i]);
+        format!("w {w} row {row:?} sin {} {} twtt {} tx {:?}", self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], ctx.tx_poses[event])
     }
 
     /// Gathers soundings `start..start + n` and runs the vectorised kernel.

@@ -331,6 +331,9 @@ fn read_beams(path: &Path, attitude: &AttitudeSeries, navigation: &Navigation) -
         }
         let (t0, t1) = (beam.tx_time_s, beam.rx_time_s());
         for (name, file, (start, end)) in spans {
+            if t0 >= start && t0 <= end && t1 <= end {
+                continue;
+            }
             let span = format!("the {name} span {start}..{end} s ({file})");
             if t0 < start {
                 return Err(record.error(tx_time.name(), format!("transmit time {t0} s is before {span}")));
