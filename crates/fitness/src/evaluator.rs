@@ -139,6 +139,12 @@ pub struct FitnessEvaluator {
     ev_north: Vec<f64>,
     ev_east: Vec<f64>,
     ev_nav_index: Vec<u32>,
+    // Velocity of the navigation interval holding the transmit time, and
+    // the end of that interval: a receive time inside it is
+    // `ev + v·twtt` without a walk.
+    ev_v_north: Vec<f64>,
+    ev_v_east: Vec<f64>,
+    ev_nav_end: Vec<f64>,
     // Navigation (the receive positions are interpolated per evaluation,
     // exactly as `Navigation::position_at` does, instead of stored).
     nav_time: Vec<f64>,
@@ -249,6 +255,9 @@ impl FitnessEvaluator {
             ev_north: Vec::new(),
             ev_east: Vec::new(),
             ev_nav_index: Vec::new(),
+            ev_v_north: Vec::new(),
+            ev_v_east: Vec::new(),
+            ev_nav_end: Vec::new(),
             nav_time: nav.samples().iter().map(|s| s.time_s).collect(),
             nav_north: nav.samples().iter().map(|s| s.north_m).collect(),
             nav_east: nav.samples().iter().map(|s| s.east_m).collect(),
@@ -306,6 +315,10 @@ impl FitnessEvaluator {
                 me.ev_north.push(tn);
                 me.ev_east.push(te);
                 me.ev_nav_index.push(ni as u32);
+                let dt = me.nav_time[ni + 1] - me.nav_time[ni];
+                me.ev_v_north.push((me.nav_north[ni + 1] - me.nav_north[ni]) / dt);
+                me.ev_v_east.push((me.nav_east[ni + 1] - me.nav_east[ni]) / dt);
+                me.ev_nav_end.push(me.nav_time[ni + 1]);
                 me.ev_index.push(ti as u32);
                 last_event = Some(key);
             }
@@ -419,6 +432,9 @@ impl FitnessEvaluator {
         self.ev_north.shrink_to_fit();
         self.ev_east.shrink_to_fit();
         self.ev_nav_index.shrink_to_fit();
+        self.ev_v_north.shrink_to_fit();
+        self.ev_v_east.shrink_to_fit();
+        self.ev_nav_end.shrink_to_fit();
         self.ev_index.shrink_to_fit();
         self.s_event.shrink_to_fit();
         self.s_rx_index.shrink_to_fit();
@@ -589,33 +605,33 @@ impl FitnessEvaluator {
     /// every profile sounding) on the scalar path.
     #[inline]
     fn block_positions(&self, ctx: &Context, start: usize, n: usize) -> BlockPositions {
-        let out = match self.rays {
-            Rays::Straight(sound_speed_ms) => {
-                /// The gather and the kernel as a pulp operation, so that
-                /// they are compiled inside the dispatched target-feature
-                /// function.
-                struct Op<'a> {
-                    me: &'a FitnessEvaluator,
-                    ctx: &'a Context,
-                    sound_speed_ms: f64,
-                    start: usize,
-                    n: usize,
-                }
-                impl pulp::WithSimd for Op<'_> {
-                    type Output = BlockOutputs;
-                    #[inline(always)]
-                    fn with_simd<S: pulp::Simd>(self, _simd: S) -> BlockOutputs {
-                        self.me.block_kernel(self.ctx, self.sound_speed_ms, self.start, self.n)
-                    }
-                }
-                ctx.arch.dispatch(Op {
-                    me: self,
-                    ctx,
-                    sound_speed_ms,
-                    start,
-                    n,
-                })
+        struct Op<'a> {
+            me: &'a FitnessEvaluator,
+            ctx: &'a Context,
+            start: usize,
+            n: usize,
+        }
+        impl pulp::WithSimd for Op<'_> {
+            type Output = BlockPositions;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) -> BlockPositions {
+                self.me.block_positions_inline(self.ctx, self.start, self.n)
             }
+        }
+        ctx.arch.dispatch(Op {
+            me: self,
+            ctx,
+            start,
+            n,
+        })
+    }
+
+    /// [`Self::block_positions`] for callers already inside a dispatched
+    /// operation.
+    #[inline(always)]
+    fn block_positions_inline(&self, ctx: &Context, start: usize, n: usize) -> BlockPositions {
+        let out = match self.rays {
+            Rays::Straight(sound_speed_ms) => self.block_kernel(ctx, sound_speed_ms, start, n),
             Rays::Profile(..) => BlockOutputs {
                 flagged: [true; LANES],
                 ..BlockOutputs::default()
@@ -626,9 +642,6 @@ impl FitnessEvaluator {
             solved: [true; LANES],
         };
         for lane in 0..n {
-            if block.out.flagged[lane] && std::env::var_os("WOBBLE_DEBUG_FLAGS").is_some() {
-                eprintln!("flagged lane {} of {start}: {:?}", lane, self.debug_inputs(ctx, start + lane));
-            }
             if block.out.flagged[lane] {
                 match self.sounding(ctx, start + lane) {
                     Some(p) => {
@@ -643,13 +656,6 @@ impl FitnessEvaluator {
         block
     }
 
-    fn debug_inputs(&self, ctx: &Context, i: usize) -> String {
-        let event = self.s_event[i] as usize;
-        let rx_time = self.ev_time[event] + self.s_twtt[i];
-        let (row, w) = self.attitude.locate(rx_time + ctx.candidate.latency_s, self.s_rx_index[i]);
-        format!("w {w} row {row:?} sin {} {} twtt {} tx {:?}", self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], ctx.tx_poses[event])
-    }
-
     /// Gathers soundings `start..start + n` and runs the vectorised kernel.
     #[inline(always)]
     fn block_kernel(&self, ctx: &Context, sound_speed_ms: f64, start: usize, n: usize) -> BlockOutputs {
@@ -659,7 +665,17 @@ impl FitnessEvaluator {
             let i = start + lane.min(n - 1);
             let event = self.s_event[i] as usize;
             let rx_time = self.ev_time[event] + self.s_twtt[i];
-            let (north, east) = self.navigation_at(rx_time, self.ev_nav_index[event]);
+            let (north, east) = if rx_time < self.ev_nav_end[event] {
+                // The elapsed time as the reference path sees it: `rx_time`
+                // rounded at the magnitude of absolute (epoch) seconds.
+                let elapsed = rx_time - self.ev_time[event];
+                (
+                    self.ev_north[event] + self.ev_v_north[event] * elapsed,
+                    self.ev_east[event] + self.ev_v_east[event] * elapsed,
+                )
+            } else {
+                self.navigation_at(rx_time, self.ev_nav_index[event])
+            };
             let (row, w) = self
                 .attitude
                 .locate(rx_time + ctx.candidate.latency_s, self.s_rx_index[i]);
@@ -737,26 +753,24 @@ impl FitnessEvaluator {
         let chunks = self.len().div_ceil(CHUNK);
         let partial: Vec<Accumulator> = (0..chunks)
             .into_par_iter()
-            .map(|c| {
-                let mut acc = Accumulator::new();
-                let mut row = [0.0; 6];
-                self.for_each_position(&ctx, c, |_, p| {
-                    let Some(p) = p else {
-                        acc.failed += 1;
-                        return;
-                    };
-                    let (x, y, z) = self.reduced(p);
-                    self.surface.design_row(x, y, &mut row);
-                    for a in 0..terms {
-                        for b in 0..=a {
-                            acc.ata[a][b] += row[a] * row[b];
-                        }
-                        acc.atz[a] += row[a] * z;
+            .map(|chunk| {
+                struct Op<'a> {
+                    me: &'a FitnessEvaluator,
+                    ctx: &'a Context,
+                    chunk: usize,
+                }
+                impl pulp::WithSimd for Op<'_> {
+                    type Output = Accumulator;
+                    #[inline(always)]
+                    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Accumulator {
+                        self.me.surface_sums(self.ctx, self.chunk)
                     }
-                    acc.zz += z * z;
-                    acc.count += 1;
-                });
-                acc
+                }
+                ctx.arch.dispatch(Op {
+                    me: self,
+                    ctx: &ctx,
+                    chunk,
+                })
             })
             .collect();
         let mut total = Accumulator::new();
@@ -776,6 +790,78 @@ impl FitnessEvaluator {
         };
         let explained: f64 = (0..terms).map(|k| coef[k] * total.atz[k]).sum();
         ((total.zz - explained).max(0.0) / total.count as f64).sqrt()
+    }
+
+    /// The surface-fit normal equations of one chunk under `ctx`, with one
+    /// partial sum per lane (so that the accumulation vectorises), added
+    /// lane by lane at the end: a fixed order, whatever the thread count.
+    #[inline(always)]
+    fn surface_sums(&self, ctx: &Context, chunk: usize) -> Accumulator {
+        let terms = self.surface.terms();
+        let coef = self.reference_coefficients;
+        let mut ata = [[[0.0; LANES]; 6]; 6];
+        let mut atz = [[0.0; LANES]; 6];
+        let mut zz = [0.0; LANES];
+        let mut acc = Accumulator::new();
+        let end = ((chunk + 1) * CHUNK).min(self.len());
+        for start in (chunk * CHUNK..end).step_by(LANES) {
+            let n = LANES.min(end - start);
+            let block = self.block_positions_inline(ctx, start, n);
+            let mut rows = [[0.0; LANES]; 6];
+            let mut z = [0.0; LANES];
+            for l in 0..LANES {
+                let used = l < n && block.solved[l];
+                // Unused lanes contribute exact zeros (selects, not products,
+                // so that a NaN there cannot leak in).
+                let x = if used {
+                    (block.out.x[l] - self.centre_n) / self.scale
+                } else {
+                    0.0
+                };
+                let y = if used {
+                    (block.out.y[l] - self.centre_e) / self.scale
+                } else {
+                    0.0
+                };
+                let row = [if used { 1.0 } else { 0.0 }, x, y, x * x, x * y, y * y];
+                let mut reference = 0.0;
+                for k in 0..terms {
+                    reference += row[k] * coef[k];
+                }
+                z[l] = if used { block.out.z[l] - reference } else { 0.0 };
+                for k in 0..6 {
+                    rows[k][l] = row[k];
+                }
+            }
+            for a in 0..terms {
+                for b in 0..=a {
+                    for l in 0..LANES {
+                        ata[a][b][l] += rows[a][l] * rows[b][l];
+                    }
+                }
+                for l in 0..LANES {
+                    atz[a][l] += rows[a][l] * z[l];
+                }
+            }
+            for l in 0..LANES {
+                zz[l] += z[l] * z[l];
+            }
+            for l in 0..n {
+                if block.solved[l] {
+                    acc.count += 1;
+                } else {
+                    acc.failed += 1;
+                }
+            }
+        }
+        for a in 0..terms {
+            for b in 0..=a {
+                acc.ata[a][b] = ata[a][b].iter().sum();
+            }
+            acc.atz[a] = atz[a].iter().sum();
+        }
+        acc.zz = zz.iter().sum();
+        acc
     }
 
     /// Fitness of Eq 14: `1 / RMS`.
