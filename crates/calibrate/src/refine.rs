@@ -100,11 +100,10 @@ pub fn refine(
         rms * rms * n
     };
     let mut x = set.project(start);
-    let mut cost = cost_of(&x);
-    let mut evaluations = 1;
-    if !cost.is_finite() {
-        return None;
-    }
+    // The cost at `x` comes with each linearisation (rᵀr is one of its
+    // sums), so the start costs no extra evaluation.
+    let mut cost = f64::NAN;
+    let mut evaluations = 0;
     let mut lambda = 1e-6;
     let mut iterations = 0;
     // The last linearisation, kept for the covariance when the final step
@@ -115,9 +114,17 @@ pub fn refine(
         iterations = iteration + 1;
         let (jtj, jtr, sum_sq, count) = linearize(objective, set, &x, start)?;
         evaluations += k + 1;
+        if iteration == 0 {
+            cost = sum_sq;
+            if !cost.is_finite() {
+                return None;
+            }
+        }
         let mut accepted = false;
         let mut converged = false;
         let mut negligible = false;
+        let sigma_of: Option<Vec<f64>> = covariance(&jtj, sum_sq, count, k, surface_terms)
+            .map(|c| (0..k).map(|i| c[(i, i)].max(0.0).sqrt()).collect());
         for _ in 0..12 {
             let a = Mat::<f64>::from_fn(k, k, |i, j| {
                 jtj[(i, j)] + if i == j { lambda * jtj[(i, i)] } else { 0.0 }
@@ -133,16 +140,29 @@ pub fn refine(
             let trial: Vec<f64> = (0..k)
                 .map(|i| (x[i] + step[i]).clamp(limits[i].0, limits[i].1))
                 .collect();
+            // A Gauss–Newton step (λ still tiny) below a twentieth of each
+            // parameter's 1σ changes nothing that can be measured: the model
+            // is near-linear over it, so `x` is the minimum to that
+            // precision. Stop there without evaluating the step.
+            if lambda <= 1e-6
+                && sigma_of
+                    .as_ref()
+                    .is_some_and(|s| (0..k).all(|i| (trial[i] - x[i]).abs() <= 0.05 * s[i]))
+            {
+                negligible = true;
+                converged = true;
+                accepted = true;
+                break;
+            }
             let cost_trial = cost_of(&trial);
             evaluations += 1;
             if cost_trial <= cost {
                 let small = (0..k).all(|i| (trial[i] - x[i]).abs() < 1e-7 * members[i].typical_step());
                 let flat = (cost - cost_trial) <= 1e-13 * cost;
-                // A step below a twentieth of each parameter's 1σ changes
-                // nothing that can be measured: the model is near-linear over
-                // it, so this step landed on the minimum.
-                negligible = covariance(&jtj, sum_sq, count, k, surface_terms)
-                    .is_some_and(|c| (0..k).all(|i| (trial[i] - x[i]).abs() <= 0.05 * c[(i, i)].max(0.0).sqrt()));
+                // As above: this step landed on the minimum.
+                negligible = sigma_of
+                    .as_ref()
+                    .is_some_and(|s| (0..k).all(|i| (trial[i] - x[i]).abs() <= 0.05 * s[i]));
                 x = trial;
                 cost = cost_trial;
                 lambda = (lambda / 10.0).max(1e-12);
