@@ -7,7 +7,7 @@
 //! reduced in chunk order, so the result does not depend on the thread count.
 
 use crate::kernel::{AttitudeTable, Candidate};
-use crate::lanes::{BlockConstants, BlockInputs, BlockOutputs, LANES, straight_block};
+use crate::lanes::{BlockConstants, BlockInputs, BlockOutputs, LANES, pose_block, straight_block};
 use crate::selection::{SelectionConfig, SoundingIndex, select_soundings};
 use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
@@ -505,22 +505,74 @@ impl FitnessEvaluator {
         }
     }
 
+    /// Transmit poses of every event under `params`, [`LANES`] at a time
+    /// through the vectorised attitude kernel (flagged lanes on the scalar
+    /// path).
     fn tx_poses(&self, params: &ErrorParameters) -> Vec<ArrayPose> {
+        struct Op<'a> {
+            me: &'a FitnessEvaluator,
+            params: &'a ErrorParameters,
+        }
+        impl pulp::WithSimd for Op<'_> {
+            type Output = Vec<ArrayPose>;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) -> Vec<ArrayPose> {
+                self.me.tx_poses_inline(self.params)
+            }
+        }
+        pulp::Arch::new().dispatch(Op { me: self, params })
+    }
+
+    #[inline(always)]
+    fn tx_poses_inline(&self, params: &ErrorParameters) -> Vec<ArrayPose> {
         let candidate = Candidate::new(params);
         let lever = params.correct_lever_arm(self.lever_tx);
-        (0..self.ev_time.len())
-            .map(|e| {
-                self.pose(
-                    &candidate,
-                    self.ev_time[e],
-                    self.ev_index[e],
-                    self.ev_north[e],
-                    self.ev_east[e],
-                    lever,
-                    self.tx_axis_vessel,
-                )
-            })
-            .collect()
+        let constants = BlockConstants {
+            sin_yaw: candidate.sin_yaw,
+            cos_yaw: candidate.cos_yaw,
+            inv_roll_scale_minus_one: candidate.inv_roll_scale_minus_one,
+            lever_rx: lever,
+            rx_axis_vessel: self.tx_axis_vessel,
+            ref_below_waterline_m: self.ref_below_waterline_m,
+        };
+        let events = self.ev_time.len();
+        let mut poses = Vec::with_capacity(events);
+        for start in (0..events).step_by(LANES) {
+            let n = LANES.min(events - start);
+            let mut b = BlockInputs::default();
+            for lane in 0..LANES {
+                let e = start + lane.min(n - 1);
+                let (row, w) = self
+                    .attitude
+                    .locate(self.ev_time[e] + candidate.latency_s, self.ev_index[e]);
+                b.set_attitude(lane, row, w);
+                b.rx_north[lane] = self.ev_north[e];
+                b.rx_east[lane] = self.ev_east[e];
+            }
+            let mut out = BlockOutputs::default();
+            let mut axis = [DVec3::ZERO; LANES];
+            pose_block(&constants, &b, &mut out, &mut axis);
+            for lane in 0..n {
+                let e = start + lane;
+                poses.push(if out.flagged[lane] {
+                    self.pose(
+                        &candidate,
+                        self.ev_time[e],
+                        self.ev_index[e],
+                        self.ev_north[e],
+                        self.ev_east[e],
+                        lever,
+                        self.tx_axis_vessel,
+                    )
+                } else {
+                    ArrayPose {
+                        centre_m: DVec3::new(out.x[lane], out.y[lane], out.z[lane]),
+                        axis: axis[lane],
+                    }
+                });
+            }
+        }
+        poses
     }
 
     /// Navigation at `time_s` (≥ the time of sample `hint`), the same
@@ -680,18 +732,7 @@ impl FitnessEvaluator {
                 .attitude
                 .locate(rx_time + ctx.candidate.latency_s, self.s_rx_index[i]);
             let tx = &ctx.tx_poses[event];
-            b.w[lane] = w;
-            b.sin_roll[lane] = row.sin_roll;
-            b.cos_roll[lane] = row.cos_roll;
-            b.d_roll[lane] = row.d_roll;
-            b.sin_pitch[lane] = row.sin_pitch;
-            b.cos_pitch[lane] = row.cos_pitch;
-            b.d_pitch[lane] = row.d_pitch;
-            b.sin_heading[lane] = row.sin_heading;
-            b.cos_heading[lane] = row.cos_heading;
-            b.d_heading[lane] = row.d_heading;
-            b.heave[lane] = row.heave;
-            b.d_heave[lane] = row.d_heave;
+            b.set_attitude(lane, row, w);
             b.rx_north[lane] = north;
             b.rx_east[lane] = east;
             b.tx_x[lane] = tx.centre_m.x;
@@ -1046,6 +1087,21 @@ mod tests {
                 },
             ] {
                 let ctx = eval.context(&params);
+                let candidate = Candidate::new(&params);
+                let lever_tx = params.correct_lever_arm(eval.lever_tx);
+                for (e, fast) in ctx.tx_poses.iter().enumerate() {
+                    let scalar = eval.pose(
+                        &candidate,
+                        eval.ev_time[e],
+                        eval.ev_index[e],
+                        eval.ev_north[e],
+                        eval.ev_east[e],
+                        lever_tx,
+                        eval.tx_axis_vessel,
+                    );
+                    assert!((fast.centre_m - scalar.centre_m).length() < 1e-12);
+                    assert!((fast.axis - scalar.axis).length() < 1e-14);
+                }
                 let mut flagged = 0;
                 for start in (0..eval.len()).step_by(LANES) {
                     let n = LANES.min(eval.len() - start);

@@ -20,7 +20,7 @@
 //! separation, a last Newton step above the tolerance) flags the lane, and
 //! the caller recomputes it on the scalar path.
 
-use crate::kernel::{ASIN_POLY_MAX, SMALL_ANGLE_RAD, asin_poly, sin_cos_taylor};
+use crate::kernel::{ASIN_POLY_MAX, AttitudeRow, SMALL_ANGLE_RAD, asin_poly, sin_cos_taylor};
 use glam::DVec3;
 
 /// Soundings per block.
@@ -74,6 +74,25 @@ pub(crate) struct BlockInputs {
     pub(crate) path_m: Lanes,
 }
 
+impl BlockInputs {
+    /// Sets lane `lane`'s attitude inputs from a table row and weight.
+    #[inline(always)]
+    pub(crate) fn set_attitude(&mut self, lane: usize, row: &AttitudeRow, w: f64) {
+        self.w[lane] = w;
+        self.sin_roll[lane] = row.sin_roll;
+        self.cos_roll[lane] = row.cos_roll;
+        self.d_roll[lane] = row.d_roll;
+        self.sin_pitch[lane] = row.sin_pitch;
+        self.cos_pitch[lane] = row.cos_pitch;
+        self.d_pitch[lane] = row.d_pitch;
+        self.sin_heading[lane] = row.sin_heading;
+        self.cos_heading[lane] = row.cos_heading;
+        self.d_heading[lane] = row.d_heading;
+        self.heave[lane] = row.heave;
+        self.d_heave[lane] = row.d_heave;
+    }
+}
+
 /// Per-lane results.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct BlockOutputs {
@@ -121,10 +140,14 @@ pub(crate) fn straight_block(c: &BlockConstants, b: &BlockInputs, out: &mut Bloc
     }
 }
 
+/// The pose (acoustic centre, axis) of an array at lane `l`'s time, from
+/// the corrected attitude (interchange §3 inverse) and the array's lever arm
+/// and axis in `c` (`lever_rx`, `rx_axis_vessel`), and whether the lane
+/// must be redone on the scalar path.
 #[inline(always)]
-fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, Ends, bool) {
+fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bool) {
     let w = b.w[l];
-    // Recorded attitude at reception (linear in angle between samples).
+    // Recorded attitude (linear in angle between samples).
     let (d_roll, d_pitch, d_heading) = (w * b.d_roll[l], w * b.d_pitch[l], w * b.d_heading[l]);
     let mut flagged = !(d_roll.abs() <= SMALL_ANGLE_RAD)
         | !(d_pitch.abs() <= SMALL_ANGLE_RAD)
@@ -154,9 +177,31 @@ fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, 
     let m1 = DVec3::new(ch * sp * sr - sh * cr, sh * sp * sr + ch * cr, cp * sr);
     let m2 = DVec3::new(ch * sp * cr + sh * sr, sh * sp * cr - ch * sr, cp * cr);
     let rotate = |v: DVec3| m0 * v.x + m1 * v.y + m2 * v.z;
-    // Rx pose at reception (interchange §4).
-    let o_rx = DVec3::new(b.rx_north[l], b.rx_east[l], c.ref_below_waterline_m - heave) + rotate(c.lever_rx);
-    let a_rx = rotate(c.rx_axis_vessel);
+    // The array's pose (interchange §4).
+    let centre = DVec3::new(b.rx_north[l], b.rx_east[l], c.ref_below_waterline_m - heave) + rotate(c.lever_rx);
+    (centre, rotate(c.rx_axis_vessel), flagged)
+}
+
+/// Poses of [`LANES`] arrays at once (for the transmit events): the
+/// attitude inputs and the reference point (`rx_north`, `rx_east`) of `b`,
+/// the lever arm and axis of `c`. Outputs centre in `x`, `y`, `z`, the axis
+/// in `axis`.
+#[inline(always)]
+pub(crate) fn pose_block(c: &BlockConstants, b: &BlockInputs, out: &mut BlockOutputs, axis: &mut [DVec3; LANES]) {
+    for l in 0..LANES {
+        let (centre, a, flagged) = pose_lane(c, b, l);
+        out.x[l] = centre.x;
+        out.y[l] = centre.y;
+        out.z[l] = centre.z;
+        axis[l] = a;
+        out.flagged[l] = flagged;
+    }
+}
+
+#[inline(always)]
+fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, Ends, bool) {
+    // Rx pose at reception.
+    let (o_rx, a_rx, mut flagged) = pose_lane(c, b, l);
     let o_tx = DVec3::new(b.tx_x[l], b.tx_y[l], b.tx_z[l]);
     let a_tx = DVec3::new(b.tx_ax[l], b.tx_ay[l], b.tx_az[l]);
     let (sin_tx, sin_rx, path_m) = (b.sin_tx[l], b.sin_rx[l], b.path_m[l]);
