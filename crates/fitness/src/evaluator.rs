@@ -7,7 +7,7 @@
 //! reduced in chunk order, so the result does not depend on the thread count.
 
 use crate::kernel::{AttitudeTable, Candidate};
-use crate::lanes::{BlockConstants, BlockInputs, BlockOutputs, LANES, pose_block, straight_block};
+use crate::lanes::{BlockConstants, BlockInputs, BlockOutputs, LANES, LeverDerivatives, pose_block, straight_block};
 use crate::selection::{SelectionConfig, SoundingIndex, select_soundings};
 use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
@@ -100,11 +100,35 @@ fn walk_interval(times: &[f64], t: f64, hint: &mut usize) -> usize {
     i
 }
 
+/// Which lever-arm error (0: x, 1: y) `perturbed` moves by exactly `step`
+/// with everything else as in `base`, if that is all it does.
+fn lever_perturbation(base: &ErrorParameters, perturbed: &ErrorParameters, step: f64) -> Option<usize> {
+    let same_rest = perturbed.latency_s == base.latency_s
+        && perturbed.roll_scale == base.roll_scale
+        && perturbed.yaw_misalignment_rad == base.yaw_misalignment_rad;
+    let dx = perturbed.lever_arm_error_x_m - base.lever_arm_error_x_m;
+    let dy = perturbed.lever_arm_error_y_m - base.lever_arm_error_y_m;
+    if !same_rest || !(step != 0.0) {
+        return None;
+    }
+    // `x + step − x` is `step` up to the rounding of the sum.
+    let near = |d: f64, at: f64| (d - step).abs() <= 4.0 * f64::EPSILON * (at.abs() + step.abs());
+    if dy == 0.0 && near(dx, base.lever_arm_error_x_m) {
+        Some(0)
+    } else if dx == 0.0 && near(dy, base.lever_arm_error_y_m) {
+        Some(1)
+    } else {
+        None
+    }
+}
+
 /// What one candidate fixes for a whole evaluation.
 struct Context {
     arch: pulp::Arch,
     candidate: Candidate,
     tx_poses: Vec<ArrayPose>,
+    /// R_tx·e_x and R_tx·e_y of every event (for lever-arm derivatives).
+    tx_columns: Vec<[DVec3; 2]>,
     lever_rx: DVec3,
     block: BlockConstants,
 }
@@ -508,15 +532,15 @@ impl FitnessEvaluator {
     /// Transmit poses of every event under `params`, [`LANES`] at a time
     /// through the vectorised attitude kernel (flagged lanes on the scalar
     /// path).
-    fn tx_poses(&self, params: &ErrorParameters) -> Vec<ArrayPose> {
+    fn tx_poses(&self, params: &ErrorParameters) -> (Vec<ArrayPose>, Vec<[DVec3; 2]>) {
         struct Op<'a> {
             me: &'a FitnessEvaluator,
             params: &'a ErrorParameters,
         }
         impl pulp::WithSimd for Op<'_> {
-            type Output = Vec<ArrayPose>;
+            type Output = (Vec<ArrayPose>, Vec<[DVec3; 2]>);
             #[inline(always)]
-            fn with_simd<S: pulp::Simd>(self, _simd: S) -> Vec<ArrayPose> {
+            fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
                 self.me.tx_poses_inline(self.params)
             }
         }
@@ -524,7 +548,7 @@ impl FitnessEvaluator {
     }
 
     #[inline(always)]
-    fn tx_poses_inline(&self, params: &ErrorParameters) -> Vec<ArrayPose> {
+    fn tx_poses_inline(&self, params: &ErrorParameters) -> (Vec<ArrayPose>, Vec<[DVec3; 2]>) {
         let candidate = Candidate::new(params);
         let lever = params.correct_lever_arm(self.lever_tx);
         let constants = BlockConstants {
@@ -537,6 +561,7 @@ impl FitnessEvaluator {
         };
         let events = self.ev_time.len();
         let mut poses = Vec::with_capacity(events);
+        let mut columns = Vec::with_capacity(events);
         for start in (0..events).step_by(LANES) {
             let n = LANES.min(events - start);
             let mut b = BlockInputs::default();
@@ -551,9 +576,16 @@ impl FitnessEvaluator {
             }
             let mut out = BlockOutputs::default();
             let mut axis = [DVec3::ZERO; LANES];
-            pose_block(&constants, &b, &mut out, &mut axis);
+            let mut cols = [[DVec3::ZERO; 2]; LANES];
+            pose_block(&constants, &b, &mut out, &mut axis, &mut cols);
             for lane in 0..n {
                 let e = start + lane;
+                columns.push(if out.flagged[lane] {
+                    let (r, _) = self.attitude.corrected(&candidate, self.ev_time[e], self.ev_index[e]);
+                    [r.x_axis, r.y_axis]
+                } else {
+                    cols[lane]
+                });
                 poses.push(if out.flagged[lane] {
                     self.pose(
                         &candidate,
@@ -572,7 +604,7 @@ impl FitnessEvaluator {
                 });
             }
         }
-        poses
+        (poses, columns)
     }
 
     /// Navigation at `time_s` (≥ the time of sample `hint`), the same
@@ -621,11 +653,13 @@ impl FitnessEvaluator {
     /// What `params` fixes for a whole evaluation.
     fn context(&self, params: &ErrorParameters) -> Context {
         let candidate = Candidate::new(params);
+        let (tx_poses, tx_columns) = self.tx_poses(params);
         let lever_rx = params.correct_lever_arm(self.lever_rx);
         Context {
             arch: pulp::Arch::new(),
             candidate,
-            tx_poses: self.tx_poses(params),
+            tx_poses,
+            tx_columns,
             lever_rx,
             block: BlockConstants {
                 sin_yaw: candidate.sin_yaw,
@@ -678,12 +712,57 @@ impl FitnessEvaluator {
         })
     }
 
+    /// [`Self::block_positions`] and, in `derivatives`, the exact
+    /// derivatives of the kernel's positions with respect to the lever-arm
+    /// errors (meaningless in lanes the scalar path redid: `out.flagged`).
+    fn block_positions_with_derivatives(
+        &self,
+        ctx: &Context,
+        start: usize,
+        n: usize,
+        derivatives: &mut LeverDerivatives,
+    ) -> BlockPositions {
+        struct Op<'a> {
+            me: &'a FitnessEvaluator,
+            ctx: &'a Context,
+            start: usize,
+            n: usize,
+            derivatives: &'a mut LeverDerivatives,
+        }
+        impl pulp::WithSimd for Op<'_> {
+            type Output = BlockPositions;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) -> BlockPositions {
+                self.me
+                    .block_positions_inline_with(self.ctx, self.start, self.n, Some(self.derivatives))
+            }
+        }
+        ctx.arch.dispatch(Op {
+            me: self,
+            ctx,
+            start,
+            n,
+            derivatives,
+        })
+    }
+
     /// [`Self::block_positions`] for callers already inside a dispatched
     /// operation.
     #[inline(always)]
     fn block_positions_inline(&self, ctx: &Context, start: usize, n: usize) -> BlockPositions {
+        self.block_positions_inline_with(ctx, start, n, None)
+    }
+
+    #[inline(always)]
+    fn block_positions_inline_with(
+        &self,
+        ctx: &Context,
+        start: usize,
+        n: usize,
+        derivatives: Option<&mut LeverDerivatives>,
+    ) -> BlockPositions {
         let out = match self.rays {
-            Rays::Straight(sound_speed_ms) => self.block_kernel(ctx, sound_speed_ms, start, n),
+            Rays::Straight(sound_speed_ms) => self.block_kernel_with(ctx, sound_speed_ms, start, n, derivatives),
             Rays::Profile(..) => BlockOutputs {
                 flagged: [true; LANES],
                 ..BlockOutputs::default()
@@ -708,9 +787,17 @@ impl FitnessEvaluator {
         block
     }
 
-    /// Gathers soundings `start..start + n` and runs the vectorised kernel.
+    /// Gathers soundings `start..start + n` and runs the vectorised kernel,
+    /// with the lever-arm derivatives when asked.
     #[inline(always)]
-    fn block_kernel(&self, ctx: &Context, sound_speed_ms: f64, start: usize, n: usize) -> BlockOutputs {
+    fn block_kernel_with(
+        &self,
+        ctx: &Context,
+        sound_speed_ms: f64,
+        start: usize,
+        n: usize,
+        mut derivatives: Option<&mut LeverDerivatives>,
+    ) -> BlockOutputs {
         let mut b = BlockInputs::default();
         for lane in 0..LANES {
             // Lanes past `n` repeat the last sounding; their results are dropped.
@@ -744,9 +831,12 @@ impl FitnessEvaluator {
             b.sin_tx[lane] = self.s_sin_tx[i];
             b.sin_rx[lane] = self.s_sin_rx[i];
             b.path_m[lane] = sound_speed_ms * self.s_twtt[i];
+            if let Some(d) = derivatives.as_deref_mut() {
+                d.tx_columns[lane] = ctx.tx_columns[event];
+            }
         }
         let mut o = BlockOutputs::default();
-        straight_block(&ctx.block, &b, &mut o);
+        straight_block(&ctx.block, &b, &mut o, derivatives);
         o
     }
 
@@ -755,7 +845,7 @@ impl FitnessEvaluator {
     #[cfg(test)]
     fn flagged_lanes(&self, ctx: &Context, start: usize, n: usize) -> usize {
         match self.rays {
-            Rays::Straight(c) => self.block_kernel(ctx, c, start, n).flagged[..n]
+            Rays::Straight(c) => self.block_kernel_with(ctx, c, start, n, None).flagged[..n]
                 .iter()
                 .filter(|f| **f)
                 .count(),
@@ -935,6 +1025,20 @@ impl FitnessEvaluator {
             .chain(perturbed.iter().take(k))
             .map(|p| self.context(p))
             .collect();
+        // Perturbations of one lever-arm error alone are differentiated
+        // exactly (straight rays; see `lanes::straight_block`), so they cost
+        // no georeferencing of their own.
+        let lever_axis: Vec<Option<usize>> = perturbed
+            .iter()
+            .zip(steps)
+            .take(k)
+            .map(|(p, &h)| match self.rays {
+                Rays::Straight(_) => lever_perturbation(base, p, h),
+                Rays::Profile(..) => None,
+            })
+            .collect();
+        let analytic = lever_axis.iter().any(Option::is_some);
+        let coef = self.reference_coefficients;
         let chunks = self.len().div_ceil(CHUNK);
         let partial: Vec<Option<LinearSums>> = (0..chunks)
             .into_par_iter()
@@ -942,25 +1046,45 @@ impl FitnessEvaluator {
                 let mut acc = LinearSums::default();
                 let mut row = [0.0; 6];
                 let mut d = [0.0; MAX_LINEARIZED];
-                let mut blocks = [None; MAX_LINEARIZED + 1];
+                let unsolved = BlockPositions {
+                    out: BlockOutputs::default(),
+                    solved: [false; LANES],
+                };
+                let mut blocks = [unsolved; MAX_LINEARIZED + 1];
+                let mut derivatives = LeverDerivatives::default();
                 let end = ((c + 1) * CHUNK).min(self.len());
                 for start in (c * CHUNK..end).step_by(LANES) {
                     let n = LANES.min(end - start);
-                    for (ctx, block) in sets.iter().zip(blocks.iter_mut()) {
-                        *block = Some(self.block_positions(ctx, start, n));
+                    blocks[0] = if analytic {
+                        self.block_positions_with_derivatives(&sets[0], start, n, &mut derivatives)
+                    } else {
+                        self.block_positions(&sets[0], start, n)
+                    };
+                    for j in 0..k {
+                        if lever_axis[j].is_none() {
+                            blocks[j + 1] = self.block_positions(&sets[j + 1], start, n);
+                        }
                     }
-                    let blocks = blocks.map(|b| {
-                        b.unwrap_or(BlockPositions {
-                            out: BlockOutputs::default(),
-                            solved: [false; LANES],
-                        })
-                    });
                     for lane in 0..n {
                         let p0 = blocks[0].get(lane)?;
                         let (x, y, z) = self.reduced(p0);
                         for j in 0..k {
-                            let pj = blocks[j + 1].get(lane)?;
-                            d[j] = (self.reduced(pj).2 - z) / steps[j];
+                            d[j] = match lever_axis[j] {
+                                // A lane the scalar path computed has no
+                                // exact derivative: forward difference.
+                                Some(_) if blocks[0].out.flagged[lane] => {
+                                    let pj = self.sounding(&sets[j + 1], start + lane)?;
+                                    (self.reduced(pj).2 - z) / steps[j]
+                                }
+                                Some(axis) => {
+                                    // d(z − reference(x, y)) for the position's derivative.
+                                    let dp = derivatives.d_position[lane][axis];
+                                    let slope_x = coef[1] + 2.0 * coef[3] * x + coef[4] * y;
+                                    let slope_y = coef[2] + coef[4] * x + 2.0 * coef[5] * y;
+                                    dp.z - (slope_x * dp.x + slope_y * dp.y) / self.scale
+                                }
+                                None => (self.reduced(blocks[j + 1].get(lane)?).2 - z) / steps[j],
+                            };
                         }
                         self.surface.design_row(x, y, &mut row);
                         for a in 0..terms {
@@ -1058,6 +1182,59 @@ mod tests {
                 let t = t0 + q * (t1 - t0);
                 let expected = times.partition_point(|&x| x <= t).saturating_sub(1).min(times.len() - 2);
                 proptest::prop_assert_eq!(walk_interval(&times, t, &mut hint), expected);
+            }
+        }
+    }
+
+    /// The exact lever-arm derivatives give the same Gauss–Newton sums as
+    /// forward differences (disguised by a step off by 1e-9 so that they are
+    /// not recognised), to the forward differences' own O(step) error.
+    #[test]
+    fn exact_lever_derivatives_match_forward_differences() {
+        for (seed, slope_deg, surface) in [(4, 0.0, SurfaceKind::Plane), (5, 3.0, SurfaceKind::Quadric)] {
+            let sim = simulate(&SimConfig {
+                seed,
+                pings: 60,
+                slope_deg,
+                ..SimConfig::default()
+            })
+            .expect("simulates");
+            let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
+            let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.06).expect("ok");
+            let base = ErrorParameters {
+                latency_s: 0.004,
+                roll_scale: 1.01,
+                yaw_misalignment_rad: 0.02,
+                lever_arm_error_x_m: 0.3,
+                lever_arm_error_y_m: -0.2,
+            };
+            let h = 1e-4;
+            let perturb = |dx: f64, dy: f64| ErrorParameters {
+                lever_arm_error_x_m: base.lever_arm_error_x_m + dx,
+                lever_arm_error_y_m: base.lever_arm_error_y_m + dy,
+                ..base
+            };
+            let exact = eval
+                .linearize(&base, &[perturb(h, 0.0), perturb(0.0, h)], &[h, h])
+                .expect("solves");
+            let h2 = h * (1.0 + 1e-9);
+            assert_eq!(lever_perturbation(&base, &perturb(h2, 0.0), h), None);
+            let differences = eval
+                .linearize(&base, &[perturb(h2, 0.0), perturb(0.0, h2)], &[h, h])
+                .expect("solves");
+            assert_eq!(lever_perturbation(&base, &perturb(h, 0.0), h), Some(0));
+            assert_eq!(lever_perturbation(&base, &perturb(0.0, h), h), Some(1));
+            assert_eq!(exact.sum_sq_m2, differences.sum_sq_m2);
+            assert_ne!(exact.jtj, differences.jtj, "both went the same way");
+            for (a, b) in exact.jtj.iter().zip(&differences.jtj) {
+                assert!(
+                    (a - b).abs() <= 1e-4 * a.abs().max(1e-3 * exact.jtj[0].abs()),
+                    "JᵀJ {a} vs {b}"
+                );
+            }
+            let scale = exact.jtj[0].sqrt() * exact.sum_sq_m2.sqrt();
+            for (a, b) in exact.jtr.iter().zip(&differences.jtr) {
+                assert!((a - b).abs() <= 1e-4 * scale, "Jᵀr {a} vs {b}");
             }
         }
     }

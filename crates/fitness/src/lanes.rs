@@ -103,17 +103,51 @@ pub(crate) struct BlockOutputs {
     pub(crate) flagged: [bool; LANES],
 }
 
-/// Georeferences every lane of `b` (see the module docs).
+/// Derivatives of the sounding positions with respect to the two
+/// horizontal lever-arm errors (interchange §3: the error is subtracted
+/// from both recorded lever arms, so the tx centre moves by −R_tx·e and the
+/// rx centre by −R_rx·e for a unit error along the vessel axis e).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LeverDerivatives {
+    /// Input: R_tx·e_x and R_tx·e_y per lane (the transmit attitude's first two columns).
+    pub(crate) tx_columns: [[DVec3; 2]; LANES],
+    /// Output: ∂P/∂Δx and ∂P/∂Δy per lane.
+    pub(crate) d_position: [[DVec3; 2]; LANES],
+}
+
+impl Default for LeverDerivatives {
+    fn default() -> Self {
+        Self {
+            tx_columns: [[DVec3::ZERO; 2]; LANES],
+            d_position: [[DVec3::ZERO; 2]; LANES],
+        }
+    }
+}
+
+/// Georeferences every lane of `b` (see the module docs); with
+/// `derivatives`, also the exact derivatives of each position with respect
+/// to the lever-arm errors: differentiating interchange §4's three
+/// equations `F(P; O_tx, O_rx) = 0` at the solution gives
+/// `J·dP = (j₁·dO_tx, j₂·dO_rx, ê_t·dO_tx + ê_r·dO_rx)` with `J`'s rows
+/// `j₁ = a_tx − sin θt·ê_t`, `j₂ = a_rx − sin θr·ê_r`, `j₃ = ê_t + ê_r`
+/// (ê the unit vectors from the centres to P), solved by Cramer's rule.
 #[inline(always)]
-pub(crate) fn straight_block(c: &BlockConstants, b: &BlockInputs, out: &mut BlockOutputs) {
+pub(crate) fn straight_block(
+    c: &BlockConstants,
+    b: &BlockInputs,
+    out: &mut BlockOutputs,
+    derivatives: Option<&mut LeverDerivatives>,
+) {
     let mut points = [DVec3::ZERO; LANES];
     let mut step2 = [0.0; LANES];
     let mut ends: [Ends; LANES] = [(DVec3::ZERO, DVec3::ZERO, 0.0, DVec3::ZERO, DVec3::ZERO, 0.0, 0.0); LANES];
+    let mut rx_columns = [[DVec3::ZERO; 2]; LANES];
     for l in 0..LANES {
-        let (p, s2, e, flagged) = straight_lane(c, b, l);
+        let (p, s2, e, flagged, cols) = straight_lane(c, b, l);
         points[l] = p;
         step2[l] = s2;
         ends[l] = e;
+        rx_columns[l] = cols;
         out.flagged[l] = flagged;
     }
     // Two steps from the first-order start suffice where the arrays are
@@ -138,6 +172,30 @@ pub(crate) fn straight_block(c: &BlockConstants, b: &BlockInputs, out: &mut Bloc
         out.y[l] = points[l].y;
         out.z[l] = points[l].z;
     }
+    if let Some(d) = derivatives {
+        for l in 0..LANES {
+            let (o_tx, a_tx, sin_tx, o_rx, a_rx, sin_rx, _) = ends[l];
+            let dt = points[l] - o_tx;
+            let dr = points[l] - o_rx;
+            let et = dt * (1.0 / dt.length());
+            let er = dr * (1.0 / dr.length());
+            let j1 = a_tx - sin_tx * et;
+            let j2 = a_rx - sin_rx * er;
+            let j3 = et + er;
+            let c23 = j2.cross(j3);
+            let c31 = j3.cross(j1);
+            let c12 = j1.cross(j2);
+            let inv_det = 1.0 / j1.dot(c23);
+            for axis in 0..2 {
+                let d_otx = -d.tx_columns[l][axis];
+                let d_orx = -rx_columns[l][axis];
+                let b1 = j1.dot(d_otx);
+                let b2 = j2.dot(d_orx);
+                let b3 = et.dot(d_otx) + er.dot(d_orx);
+                d.d_position[l][axis] = (b1 * c23 + b2 * c31 + b3 * c12) * inv_det;
+            }
+        }
+    }
 }
 
 /// The pose (acoustic centre, axis) of an array at lane `l`'s time, from
@@ -145,7 +203,7 @@ pub(crate) fn straight_block(c: &BlockConstants, b: &BlockInputs, out: &mut Bloc
 /// and axis in `c` (`lever_rx`, `rx_axis_vessel`), and whether the lane
 /// must be redone on the scalar path.
 #[inline(always)]
-fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bool) {
+fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bool, [DVec3; 2]) {
     let w = b.w[l];
     // Recorded attitude (linear in angle between samples).
     let (d_roll, d_pitch, d_heading) = (w * b.d_roll[l], w * b.d_pitch[l], w * b.d_heading[l]);
@@ -179,7 +237,7 @@ fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bo
     let rotate = |v: DVec3| m0 * v.x + m1 * v.y + m2 * v.z;
     // The array's pose (interchange §4).
     let centre = DVec3::new(b.rx_north[l], b.rx_east[l], c.ref_below_waterline_m - heave) + rotate(c.lever_rx);
-    (centre, rotate(c.rx_axis_vessel), flagged)
+    (centre, rotate(c.rx_axis_vessel), flagged, [m0, m1])
 }
 
 /// Poses of [`LANES`] arrays at once (for the transmit events): the
@@ -187,21 +245,28 @@ fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bo
 /// the lever arm and axis of `c`. Outputs centre in `x`, `y`, `z`, the axis
 /// in `axis`.
 #[inline(always)]
-pub(crate) fn pose_block(c: &BlockConstants, b: &BlockInputs, out: &mut BlockOutputs, axis: &mut [DVec3; LANES]) {
+pub(crate) fn pose_block(
+    c: &BlockConstants,
+    b: &BlockInputs,
+    out: &mut BlockOutputs,
+    axis: &mut [DVec3; LANES],
+    columns: &mut [[DVec3; 2]; LANES],
+) {
     for l in 0..LANES {
-        let (centre, a, flagged) = pose_lane(c, b, l);
+        let (centre, a, flagged, cols) = pose_lane(c, b, l);
         out.x[l] = centre.x;
         out.y[l] = centre.y;
         out.z[l] = centre.z;
         axis[l] = a;
+        columns[l] = cols;
         out.flagged[l] = flagged;
     }
 }
 
 #[inline(always)]
-fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, Ends, bool) {
+fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, Ends, bool, [DVec3; 2]) {
     // Rx pose at reception.
-    let (o_rx, a_rx, mut flagged) = pose_lane(c, b, l);
+    let (o_rx, a_rx, mut flagged, rx_columns) = pose_lane(c, b, l);
     let o_tx = DVec3::new(b.tx_x[l], b.tx_y[l], b.tx_z[l]);
     let a_tx = DVec3::new(b.tx_ax[l], b.tx_ay[l], b.tx_az[l]);
     let (sin_tx, sin_rx, path_m) = (b.sin_tx[l], b.sin_rx[l], b.path_m[l]);
@@ -242,7 +307,7 @@ fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, 
     let ends = (o_tx, a_tx, sin_tx, o_rx, a_rx, sin_rx, path_m);
     let (p, _) = newton_step(p, ends);
     let (p, step2) = newton_step(p, ends);
-    (p, step2, ends, flagged)
+    (p, step2, ends, flagged, rx_columns)
 }
 
 /// The two array ends and the path length of one sounding.
