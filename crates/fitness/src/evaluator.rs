@@ -42,6 +42,8 @@ pub enum FitnessError {
 }
 
 const CHUNK: usize = 4096;
+/// One block in this many is georeferenced for the conditioning centre.
+const CONDITIONING_STRIDE: usize = 16;
 
 /// One pass of normal-equation sums for a surface fit.
 #[derive(Debug, Clone, Copy)]
@@ -348,8 +350,9 @@ impl FitnessEvaluator {
             }
             me.s_event.push((me.ev_time.len() - 1) as u32);
             me.s_rx_index.push(ri as u32);
-            me.s_sin_tx.push(beam.tx_steer_rad.sin());
-            me.s_sin_rx.push(beam.rx_steer_rad.sin());
+            // (Radians for now; their sines are taken in parallel below.)
+            me.s_sin_tx.push(beam.tx_steer_rad);
+            me.s_sin_rx.push(beam.rx_steer_rad);
             me.s_twtt.push(beam.twtt_s);
             me.soundings.push(*s);
         }
@@ -361,13 +364,15 @@ impl FitnessEvaluator {
             });
         }
         me.shrink_to_fit();
+        me.s_sin_tx.par_iter_mut().for_each(|v| *v = v.sin());
+        me.s_sin_rx.par_iter_mut().for_each(|v| *v = v.sin());
         // Conditioning: centre, scale and a reference surface from the
         // uncorrected soundings.
         // Two streaming passes (no position is stored): centre and extent,
         // then the normal equations of the reference surface.
         let ctx = me.context(&ErrorParameters::NONE);
         let chunks = me.len().div_ceil(CHUNK);
-        let first: Vec<Result<(DVec3, DVec3, DVec3), usize>> = (0..chunks)
+        let first: Vec<(DVec3, DVec3, DVec3, usize)> = (0..chunks)
             .into_par_iter()
             .map(|c| {
                 let (mut sum, mut lo, mut hi) = (
@@ -375,18 +380,23 @@ impl FitnessEvaluator {
                     DVec3::splat(f64::INFINITY),
                     DVec3::splat(f64::NEG_INFINITY),
                 );
-                let mut missing = None;
-                me.for_each_position(&ctx, c, |i, p| match p {
-                    Some(p) => {
-                        sum += p;
-                        lo = lo.min(p);
-                        hi = hi.max(p);
+                // Every sixteenth block is plenty for a centre and an extent
+                // that only condition the sums.
+                let end = ((c + 1) * CHUNK).min(me.len());
+                let mut count = 0usize;
+                for start in (c * CHUNK..end).step_by(CONDITIONING_STRIDE * LANES) {
+                    let n = LANES.min(end - start);
+                    let block = me.block_positions(&ctx, start, n);
+                    for lane in 0..n {
+                        if let Some(p) = block.get(lane) {
+                            sum += p;
+                            lo = lo.min(p);
+                            hi = hi.max(p);
+                            count += 1;
+                        }
                     }
-                    None => {
-                        missing.get_or_insert(i);
-                    }
-                });
-                missing.map_or(Ok((sum, lo, hi)), Err)
+                }
+                (sum, lo, hi, count)
             })
             .collect();
         let (mut sum, mut lo, mut hi) = (
@@ -394,17 +404,14 @@ impl FitnessEvaluator {
             DVec3::splat(f64::INFINITY),
             DVec3::splat(f64::NEG_INFINITY),
         );
-        for r in first {
-            let (s, l, h) = r.map_err(|i| FitnessError::Georeference {
-                ping: me.soundings[i].ping,
-                beam: me.soundings[i].beam,
-                message: "no solution for the recorded geometry".into(),
-            })?;
+        let mut count = 0;
+        for (s, l, h, n) in first {
             sum += s;
             lo = lo.min(l);
             hi = hi.max(h);
+            count += n;
         }
-        let centre = sum / me.len() as f64;
+        let centre = if count > 0 { sum / count as f64 } else { DVec3::ZERO };
         me.centre_n = centre.x;
         me.centre_e = centre.y;
         me.scale = (centre.x - lo.x)
@@ -414,13 +421,15 @@ impl FitnessEvaluator {
             .max(1.0);
         // Reference coefficients start at zero; reduced() then gives z − 0.
         let terms = surface.terms();
-        let partial: Vec<Accumulator> = (0..chunks)
+        let partial: Vec<(Accumulator, Option<usize>)> = (0..chunks)
             .into_par_iter()
             .map(|c| {
                 let mut acc = Accumulator::new();
                 let mut row = [0.0; 6];
-                me.for_each_position(&ctx, c, |_, p| {
+                let mut missing = None;
+                me.for_each_position(&ctx, c, |i, p| {
                     let Some(p) = p else {
+                        missing.get_or_insert(i);
                         return;
                     };
                     let (x, y, _) = me.reduced(p);
@@ -433,11 +442,20 @@ impl FitnessEvaluator {
                         acc.atz[a] += row[a] * z;
                     }
                 });
-                acc
+                (acc, missing)
             })
             .collect();
+        // Every sounding must georeference without correction; the first
+        // that does not is named.
+        if let Some(i) = partial.iter().find_map(|(_, missing)| *missing) {
+            return Err(FitnessError::Georeference {
+                ping: me.soundings[i].ping,
+                beam: me.soundings[i].beam,
+                message: "no solution for the recorded geometry".into(),
+            });
+        }
         let mut total = Accumulator::new();
-        for p in &partial {
+        for (p, _) in &partial {
             total.add(p, terms);
         }
         for a in 0..terms {
