@@ -1,4 +1,6 @@
 //! Measures fitness throughput: `cargo run --release -p wobble-fitness --example fitness_throughput -- [pings] [evals]`.
+//! Also times a five-parameter linearisation (`linearize`, as the
+//! refinement calls it: base plus five perturbations).
 use std::time::Instant;
 use wobble_fitness::{FitnessEvaluator, SelectionConfig, SurfaceKind, select_soundings};
 use wobble_motion::ErrorParameters;
@@ -43,5 +45,34 @@ fn main() {
         dt,
         eval.len() as f64 * evals as f64 / dt / 1e6,
         dt / (eval.len() as f64 * evals as f64) * 1e9
+    );
+    let perturbed: Vec<ErrorParameters> = [
+        (1e-4, 0.0, 0.0, 0.0, 0.0),
+        (0.0, 1e-6, 0.0, 0.0, 0.0),
+        (0.0, 0.0, 1e-6, 0.0, 0.0),
+        (0.0, 0.0, 0.0, 1e-4, 0.0),
+        (0.0, 0.0, 0.0, 0.0, 1e-4),
+    ]
+    .iter()
+    .map(|&(l, r, y, x, yy)| ErrorParameters {
+        latency_s: p.latency_s + l,
+        roll_scale: p.roll_scale + r,
+        yaw_misalignment_rad: p.yaw_misalignment_rad + y,
+        lever_arm_error_x_m: p.lever_arm_error_x_m + x,
+        lever_arm_error_y_m: p.lever_arm_error_y_m + yy,
+    })
+    .collect();
+    let steps = [1e-4, 1e-6, 1e-6, 1e-4, 1e-4];
+    let t = Instant::now();
+    let runs = evals.div_ceil(5).max(1);
+    let mut check = 0.0;
+    for _ in 0..runs {
+        check += eval.linearize(&p, &perturbed, &steps).map_or(f64::NAN, |l| l.sum_sq_m2);
+    }
+    let dt = t.elapsed().as_secs_f64();
+    println!(
+        "linearize (5 parameters) x {runs}: {:.3} s each, {:.1} ns/sounding (checksum {check:.9})",
+        dt / runs as f64,
+        dt / (runs as f64 * eval.len() as f64) * 1e9
     );
 }

@@ -730,40 +730,6 @@ impl FitnessEvaluator {
         })
     }
 
-    /// [`Self::block_positions`] and, in `derivatives`, the exact
-    /// derivatives of the kernel's positions with respect to the lever-arm
-    /// errors (meaningless in lanes the scalar path redid: `out.flagged`).
-    fn block_positions_with_derivatives(
-        &self,
-        ctx: &Context,
-        start: usize,
-        n: usize,
-        derivatives: &mut LeverDerivatives,
-    ) -> BlockPositions {
-        struct Op<'a> {
-            me: &'a FitnessEvaluator,
-            ctx: &'a Context,
-            start: usize,
-            n: usize,
-            derivatives: &'a mut LeverDerivatives,
-        }
-        impl pulp::WithSimd for Op<'_> {
-            type Output = BlockPositions;
-            #[inline(always)]
-            fn with_simd<S: pulp::Simd>(self, _simd: S) -> BlockPositions {
-                self.me
-                    .block_positions_inline_with(self.ctx, self.start, self.n, Some(self.derivatives))
-            }
-        }
-        ctx.arch.dispatch(Op {
-            me: self,
-            ctx,
-            start,
-            n,
-            derivatives,
-        })
-    }
-
     /// [`Self::block_positions`] for callers already inside a dispatched
     /// operation.
     #[inline(always)]
@@ -1013,6 +979,155 @@ impl FitnessEvaluator {
         acc
     }
 
+    /// The Gauss–Newton sums of one chunk (see [`Self::linearize`]): the
+    /// positions under every candidate of `sets` (`sets[0]` the base), the
+    /// reduced depths' differences, and one partial sum per lane, added
+    /// lane by lane at the end. `None` if any sounding has no solution.
+    #[inline(always)]
+    fn linear_sums(
+        &self,
+        sets: &[Context],
+        lever_axis: &[Option<usize>],
+        steps: &[f64],
+        chunk: usize,
+    ) -> Option<LinearSums> {
+        let k = lever_axis.len();
+        let terms = self.surface.terms();
+        let coef = self.reference_coefficients;
+        let analytic = lever_axis.iter().any(Option::is_some);
+        let unsolved = BlockPositions {
+            out: BlockOutputs::default(),
+            solved: [false; LANES],
+        };
+        let mut blocks = [unsolved; MAX_LINEARIZED + 1];
+        let mut derivatives = LeverDerivatives::default();
+        // Lane-wise partial sums.
+        let mut ata = [[[0.0; LANES]; 6]; 6];
+        let mut atz = [[0.0; LANES]; 6];
+        let mut dtd = [[[0.0; LANES]; MAX_LINEARIZED]; MAX_LINEARIZED];
+        let mut dta = [[[0.0; LANES]; 6]; MAX_LINEARIZED];
+        let mut dtz = [[0.0; LANES]; MAX_LINEARIZED];
+        let mut zz = [0.0; LANES];
+        let mut count = 0;
+        let end = ((chunk + 1) * CHUNK).min(self.len());
+        for start in (chunk * CHUNK..end).step_by(LANES) {
+            let n = LANES.min(end - start);
+            blocks[0] = self.block_positions_inline_with(&sets[0], start, n, analytic.then_some(&mut derivatives));
+            for j in 0..k {
+                if lever_axis[j].is_none() {
+                    blocks[j + 1] = self.block_positions_inline(&sets[j + 1], start, n);
+                }
+            }
+            for lane in 0..n {
+                if !blocks[0].solved[lane] {
+                    return None;
+                }
+            }
+            // Reduced coordinates and depths, design rows, differences.
+            let mut rows = [[0.0; LANES]; 6];
+            let mut z = [0.0; LANES];
+            let mut d = [[0.0; LANES]; MAX_LINEARIZED];
+            for lane in 0..LANES {
+                let used = lane < n;
+                let x = if used {
+                    (blocks[0].out.x[lane] - self.centre_n) / self.scale
+                } else {
+                    0.0
+                };
+                let y = if used {
+                    (blocks[0].out.y[lane] - self.centre_e) / self.scale
+                } else {
+                    0.0
+                };
+                let row = [if used { 1.0 } else { 0.0 }, x, y, x * x, x * y, y * y];
+                let mut reference = 0.0;
+                for t in 0..terms {
+                    reference += row[t] * coef[t];
+                }
+                z[lane] = if used { blocks[0].out.z[lane] - reference } else { 0.0 };
+                for t in 0..6 {
+                    rows[t][lane] = row[t];
+                }
+                // d(z − reference(x, y)) for a lever-arm derivative.
+                let slope_x = coef[1] + 2.0 * coef[3] * x + coef[4] * y;
+                let slope_y = coef[2] + coef[4] * x + 2.0 * coef[5] * y;
+                for j in 0..k {
+                    if let Some(axis) = lever_axis[j] {
+                        let dp = derivatives.d_position[lane][axis];
+                        let value = dp.z - (slope_x * dp.x + slope_y * dp.y) / self.scale;
+                        d[j][lane] = if used { value } else { 0.0 };
+                    }
+                }
+            }
+            for lane in 0..n {
+                for j in 0..k {
+                    match lever_axis[j] {
+                        // A lane the scalar path computed has no exact
+                        // derivative: forward difference.
+                        Some(_) if blocks[0].out.flagged[lane] => {
+                            let pj = self.sounding(&sets[j + 1], start + lane)?;
+                            d[j][lane] = (self.reduced(pj).2 - z[lane]) / steps[j];
+                        }
+                        Some(_) => {}
+                        None => {
+                            let pj = blocks[j + 1].get(lane)?;
+                            d[j][lane] = (self.reduced(pj).2 - z[lane]) / steps[j];
+                        }
+                    }
+                }
+            }
+            for a in 0..terms {
+                for b in 0..=a {
+                    for l in 0..LANES {
+                        ata[a][b][l] += rows[a][l] * rows[b][l];
+                    }
+                }
+                for l in 0..LANES {
+                    atz[a][l] += rows[a][l] * z[l];
+                }
+            }
+            for j in 0..k {
+                for i in 0..=j {
+                    for l in 0..LANES {
+                        dtd[j][i][l] += d[j][l] * d[i][l];
+                    }
+                }
+                for a in 0..terms {
+                    for l in 0..LANES {
+                        dta[j][a][l] += d[j][l] * rows[a][l];
+                    }
+                }
+                for l in 0..LANES {
+                    dtz[j][l] += d[j][l] * z[l];
+                }
+            }
+            for l in 0..LANES {
+                zz[l] += z[l] * z[l];
+            }
+            count += n;
+        }
+        let sum = |v: &[f64; LANES]| v.iter().sum::<f64>();
+        let mut acc = LinearSums::default();
+        for a in 0..terms {
+            for b in 0..=a {
+                acc.ata[a][b] = sum(&ata[a][b]);
+            }
+            acc.atz[a] = sum(&atz[a]);
+        }
+        for j in 0..k {
+            for i in 0..=j {
+                acc.dtd[j][i] = sum(&dtd[j][i]);
+            }
+            for a in 0..terms {
+                acc.dta[j][a] = sum(&dta[j][a]);
+            }
+            acc.dtz[j] = sum(&dtz[j]);
+        }
+        acc.zz = sum(&zz);
+        acc.count = count;
+        Some(acc)
+    }
+
     /// Fitness of Eq 14: `1 / RMS`.
     pub fn fitness(&self, params: &ErrorParameters) -> f64 {
         1.0 / self.rms_m(params)
@@ -1055,76 +1170,31 @@ impl FitnessEvaluator {
                 Rays::Profile(..) => None,
             })
             .collect();
-        let analytic = lever_axis.iter().any(Option::is_some);
-        let coef = self.reference_coefficients;
         let chunks = self.len().div_ceil(CHUNK);
         let partial: Vec<Option<LinearSums>> = (0..chunks)
             .into_par_iter()
-            .map(|c| {
-                let mut acc = LinearSums::default();
-                let mut row = [0.0; 6];
-                let mut d = [0.0; MAX_LINEARIZED];
-                let unsolved = BlockPositions {
-                    out: BlockOutputs::default(),
-                    solved: [false; LANES],
-                };
-                let mut blocks = [unsolved; MAX_LINEARIZED + 1];
-                let mut derivatives = LeverDerivatives::default();
-                let end = ((c + 1) * CHUNK).min(self.len());
-                for start in (c * CHUNK..end).step_by(LANES) {
-                    let n = LANES.min(end - start);
-                    blocks[0] = if analytic {
-                        self.block_positions_with_derivatives(&sets[0], start, n, &mut derivatives)
-                    } else {
-                        self.block_positions(&sets[0], start, n)
-                    };
-                    for j in 0..k {
-                        if lever_axis[j].is_none() {
-                            blocks[j + 1] = self.block_positions(&sets[j + 1], start, n);
-                        }
-                    }
-                    for lane in 0..n {
-                        let p0 = blocks[0].get(lane)?;
-                        let (x, y, z) = self.reduced(p0);
-                        for j in 0..k {
-                            d[j] = match lever_axis[j] {
-                                // A lane the scalar path computed has no
-                                // exact derivative: forward difference.
-                                Some(_) if blocks[0].out.flagged[lane] => {
-                                    let pj = self.sounding(&sets[j + 1], start + lane)?;
-                                    (self.reduced(pj).2 - z) / steps[j]
-                                }
-                                Some(axis) => {
-                                    // d(z − reference(x, y)) for the position's derivative.
-                                    let dp = derivatives.d_position[lane][axis];
-                                    let slope_x = coef[1] + 2.0 * coef[3] * x + coef[4] * y;
-                                    let slope_y = coef[2] + coef[4] * x + 2.0 * coef[5] * y;
-                                    dp.z - (slope_x * dp.x + slope_y * dp.y) / self.scale
-                                }
-                                None => (self.reduced(blocks[j + 1].get(lane)?).2 - z) / steps[j],
-                            };
-                        }
-                        self.surface.design_row(x, y, &mut row);
-                        for a in 0..terms {
-                            for b in 0..=a {
-                                acc.ata[a][b] += row[a] * row[b];
-                            }
-                            acc.atz[a] += row[a] * z;
-                        }
-                        for j in 0..k {
-                            for l in 0..=j {
-                                acc.dtd[j][l] += d[j] * d[l];
-                            }
-                            for a in 0..terms {
-                                acc.dta[j][a] += d[j] * row[a];
-                            }
-                            acc.dtz[j] += d[j] * z;
-                        }
-                        acc.zz += z * z;
-                        acc.count += 1;
+            .map(|chunk| {
+                struct Op<'a> {
+                    me: &'a FitnessEvaluator,
+                    sets: &'a [Context],
+                    lever_axis: &'a [Option<usize>],
+                    steps: &'a [f64],
+                    chunk: usize,
+                }
+                impl pulp::WithSimd for Op<'_> {
+                    type Output = Option<LinearSums>;
+                    #[inline(always)]
+                    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Option<LinearSums> {
+                        self.me.linear_sums(self.sets, self.lever_axis, self.steps, self.chunk)
                     }
                 }
-                Some(acc)
+                sets[0].arch.dispatch(Op {
+                    me: self,
+                    sets: &sets,
+                    lever_axis: &lever_axis,
+                    steps,
+                    chunk,
+                })
             })
             .collect();
         let mut t = LinearSums::default();
