@@ -7,7 +7,9 @@
 //! reduced in chunk order, so the result does not depend on the thread count.
 
 use crate::kernel::{AttitudeTable, Candidate};
-use crate::lanes::{BlockConstants, BlockInputs, BlockOutputs, LANES, LeverDerivatives, pose_block, straight_block};
+use crate::lanes::{
+    BlockConstants, BlockInputs, BlockOutputs, Derivatives, LANES, PoseDerivatives, pose_block, straight_block,
+};
 use crate::selection::{SelectionConfig, SoundingIndex, select_soundings};
 use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
@@ -102,26 +104,33 @@ fn walk_interval(times: &[f64], t: f64, hint: &mut usize) -> usize {
     i
 }
 
-/// Which lever-arm error (0: x, 1: y) `perturbed` moves by exactly `step`
-/// with everything else as in `base`, if that is all it does.
-fn lever_perturbation(base: &ErrorParameters, perturbed: &ErrorParameters, step: f64) -> Option<usize> {
-    let same_rest = perturbed.latency_s == base.latency_s
-        && perturbed.roll_scale == base.roll_scale
-        && perturbed.yaw_misalignment_rad == base.yaw_misalignment_rad;
-    let dx = perturbed.lever_arm_error_x_m - base.lever_arm_error_x_m;
-    let dy = perturbed.lever_arm_error_y_m - base.lever_arm_error_y_m;
-    if !same_rest || !(step != 0.0) {
+/// Which parameter with an exact derivative (0: lever-arm error x, 1:
+/// lever-arm error y, 2: yaw misalignment, 3: roll scale; the order of
+/// `lanes::Derivatives::d_position`) `perturbed` moves by `step` (up to the
+/// rounding of the sum) with everything else as in `base`, if that is all
+/// it does.
+fn single_perturbation(base: &ErrorParameters, perturbed: &ErrorParameters, step: f64) -> Option<usize> {
+    if perturbed.latency_s != base.latency_s || !(step != 0.0) {
         return None;
     }
-    // `x + step − x` is `step` up to the rounding of the sum.
-    let near = |d: f64, at: f64| (d - step).abs() <= 4.0 * f64::EPSILON * (at.abs() + step.abs());
-    if dy == 0.0 && near(dx, base.lever_arm_error_x_m) {
-        Some(0)
-    } else if dx == 0.0 && near(dy, base.lever_arm_error_y_m) {
-        Some(1)
-    } else {
-        None
+    let moved = [
+        (base.lever_arm_error_x_m, perturbed.lever_arm_error_x_m),
+        (base.lever_arm_error_y_m, perturbed.lever_arm_error_y_m),
+        (base.yaw_misalignment_rad, perturbed.yaw_misalignment_rad),
+        (base.roll_scale, perturbed.roll_scale),
+    ];
+    let mut found = None;
+    for (index, (from, to)) in moved.into_iter().enumerate() {
+        if to == from {
+            continue;
+        }
+        // `x + step − x` is `step` up to the rounding of the sum.
+        if found.is_some() || (to - from - step).abs() > 4.0 * f64::EPSILON * (from.abs() + step.abs()) {
+            return None;
+        }
+        found = Some(index);
     }
+    found
 }
 
 /// What one candidate fixes for a whole evaluation.
@@ -129,8 +138,9 @@ struct Context {
     arch: pulp::Arch,
     candidate: Candidate,
     tx_poses: Vec<ArrayPose>,
-    /// R_tx·e_x and R_tx·e_y of every event (for lever-arm derivatives).
-    tx_columns: Vec<[DVec3; 2]>,
+    /// How every event's transmit pose changes with the parameters (for
+    /// exact derivatives); `None` where the pose came from the scalar path.
+    tx_derivatives: Vec<Option<PoseDerivatives>>,
     lever_rx: DVec3,
     block: BlockConstants,
 }
@@ -550,13 +560,13 @@ impl FitnessEvaluator {
     /// Transmit poses of every event under `params`, [`LANES`] at a time
     /// through the vectorised attitude kernel (flagged lanes on the scalar
     /// path).
-    fn tx_poses(&self, params: &ErrorParameters) -> (Vec<ArrayPose>, Vec<[DVec3; 2]>) {
+    fn tx_poses(&self, params: &ErrorParameters) -> (Vec<ArrayPose>, Vec<Option<PoseDerivatives>>) {
         struct Op<'a> {
             me: &'a FitnessEvaluator,
             params: &'a ErrorParameters,
         }
         impl pulp::WithSimd for Op<'_> {
-            type Output = (Vec<ArrayPose>, Vec<[DVec3; 2]>);
+            type Output = (Vec<ArrayPose>, Vec<Option<PoseDerivatives>>);
             #[inline(always)]
             fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
                 self.me.tx_poses_inline(self.params)
@@ -566,20 +576,21 @@ impl FitnessEvaluator {
     }
 
     #[inline(always)]
-    fn tx_poses_inline(&self, params: &ErrorParameters) -> (Vec<ArrayPose>, Vec<[DVec3; 2]>) {
+    fn tx_poses_inline(&self, params: &ErrorParameters) -> (Vec<ArrayPose>, Vec<Option<PoseDerivatives>>) {
         let candidate = Candidate::new(params);
         let lever = params.correct_lever_arm(self.lever_tx);
         let constants = BlockConstants {
             sin_yaw: candidate.sin_yaw,
             cos_yaw: candidate.cos_yaw,
             inv_roll_scale_minus_one: candidate.inv_roll_scale_minus_one,
+            inv_roll_scale: 1.0 / params.roll_scale,
             lever_rx: lever,
             rx_axis_vessel: self.tx_axis_vessel,
             ref_below_waterline_m: self.ref_below_waterline_m,
         };
         let events = self.ev_time.len();
         let mut poses = Vec::with_capacity(events);
-        let mut columns = Vec::with_capacity(events);
+        let mut derivative_rows = Vec::with_capacity(events);
         for start in (0..events).step_by(LANES) {
             let n = LANES.min(events - start);
             let mut b = BlockInputs::default();
@@ -594,16 +605,11 @@ impl FitnessEvaluator {
             }
             let mut out = BlockOutputs::default();
             let mut axis = [DVec3::ZERO; LANES];
-            let mut cols = [[DVec3::ZERO; 2]; LANES];
-            pose_block(&constants, &b, &mut out, &mut axis, &mut cols);
+            let mut derivatives = [PoseDerivatives::ZERO; LANES];
+            pose_block(&constants, &b, &mut out, &mut axis, &mut derivatives);
             for lane in 0..n {
                 let e = start + lane;
-                columns.push(if out.flagged[lane] {
-                    let (r, _) = self.attitude.corrected(&candidate, self.ev_time[e], self.ev_index[e]);
-                    [r.x_axis, r.y_axis]
-                } else {
-                    cols[lane]
-                });
+                derivative_rows.push((!out.flagged[lane]).then_some(derivatives[lane]));
                 poses.push(if out.flagged[lane] {
                     self.pose(
                         &candidate,
@@ -622,7 +628,7 @@ impl FitnessEvaluator {
                 });
             }
         }
-        (poses, columns)
+        (poses, derivative_rows)
     }
 
     /// Navigation at `time_s` (≥ the time of sample `hint`), the same
@@ -671,18 +677,19 @@ impl FitnessEvaluator {
     /// What `params` fixes for a whole evaluation.
     fn context(&self, params: &ErrorParameters) -> Context {
         let candidate = Candidate::new(params);
-        let (tx_poses, tx_columns) = self.tx_poses(params);
+        let (tx_poses, tx_derivatives) = self.tx_poses(params);
         let lever_rx = params.correct_lever_arm(self.lever_rx);
         Context {
             arch: pulp::Arch::new(),
             candidate,
             tx_poses,
-            tx_columns,
+            tx_derivatives,
             lever_rx,
             block: BlockConstants {
                 sin_yaw: candidate.sin_yaw,
                 cos_yaw: candidate.cos_yaw,
                 inv_roll_scale_minus_one: candidate.inv_roll_scale_minus_one,
+                inv_roll_scale: 1.0 / params.roll_scale,
                 lever_rx,
                 rx_axis_vessel: self.rx_axis_vessel,
                 ref_below_waterline_m: self.ref_below_waterline_m,
@@ -743,7 +750,7 @@ impl FitnessEvaluator {
         ctx: &Context,
         start: usize,
         n: usize,
-        derivatives: Option<&mut LeverDerivatives>,
+        derivatives: Option<&mut Derivatives>,
     ) -> BlockPositions {
         let out = match self.rays {
             Rays::Straight(sound_speed_ms) => self.block_kernel_with(ctx, sound_speed_ms, start, n, derivatives),
@@ -780,7 +787,7 @@ impl FitnessEvaluator {
         sound_speed_ms: f64,
         start: usize,
         n: usize,
-        mut derivatives: Option<&mut LeverDerivatives>,
+        mut derivatives: Option<&mut Derivatives>,
     ) -> BlockOutputs {
         let mut b = BlockInputs::default();
         for lane in 0..LANES {
@@ -816,7 +823,12 @@ impl FitnessEvaluator {
             b.sin_rx[lane] = self.s_sin_rx[i];
             b.path_m[lane] = sound_speed_ms * self.s_twtt[i];
             if let Some(d) = derivatives.as_deref_mut() {
-                d.tx_columns[lane] = ctx.tx_columns[event];
+                // A transmit pose from the scalar path has no derivatives:
+                // the lane is flagged, so its differences are taken instead.
+                match ctx.tx_derivatives[event] {
+                    Some(t) => d.tx[lane] = t,
+                    None => b.w[lane] = f64::NAN,
+                }
             }
         }
         let mut o = BlockOutputs::default();
@@ -987,20 +999,20 @@ impl FitnessEvaluator {
     fn linear_sums(
         &self,
         sets: &[Context],
-        lever_axis: &[Option<usize>],
+        exact: &[Option<usize>],
         steps: &[f64],
         chunk: usize,
     ) -> Option<LinearSums> {
-        let k = lever_axis.len();
+        let k = exact.len();
         let terms = self.surface.terms();
         let coef = self.reference_coefficients;
-        let analytic = lever_axis.iter().any(Option::is_some);
+        let analytic = exact.iter().any(Option::is_some);
         let unsolved = BlockPositions {
             out: BlockOutputs::default(),
             solved: [false; LANES],
         };
         let mut blocks = [unsolved; MAX_LINEARIZED + 1];
-        let mut derivatives = LeverDerivatives::default();
+        let mut derivatives = Derivatives::default();
         // Lane-wise partial sums.
         let mut ata = [[[0.0; LANES]; 6]; 6];
         let mut atz = [[0.0; LANES]; 6];
@@ -1014,7 +1026,7 @@ impl FitnessEvaluator {
             let n = LANES.min(end - start);
             blocks[0] = self.block_positions_inline_with(&sets[0], start, n, analytic.then_some(&mut derivatives));
             for j in 0..k {
-                if lever_axis[j].is_none() {
+                if exact[j].is_none() {
                     blocks[j + 1] = self.block_positions_inline(&sets[j + 1], start, n);
                 }
             }
@@ -1052,7 +1064,7 @@ impl FitnessEvaluator {
                 let slope_x = coef[1] + 2.0 * coef[3] * x + coef[4] * y;
                 let slope_y = coef[2] + coef[4] * x + 2.0 * coef[5] * y;
                 for j in 0..k {
-                    if let Some(axis) = lever_axis[j] {
+                    if let Some(axis) = exact[j] {
                         let dp = derivatives.d_position[lane][axis];
                         let value = dp.z - (slope_x * dp.x + slope_y * dp.y) / self.scale;
                         d[j][lane] = if used { value } else { 0.0 };
@@ -1061,7 +1073,7 @@ impl FitnessEvaluator {
             }
             for lane in 0..n {
                 for j in 0..k {
-                    match lever_axis[j] {
+                    match exact[j] {
                         // A lane the scalar path computed has no exact
                         // derivative: forward difference.
                         Some(_) if blocks[0].out.flagged[lane] => {
@@ -1161,12 +1173,12 @@ impl FitnessEvaluator {
         // Perturbations of one lever-arm error alone are differentiated
         // exactly (straight rays; see `lanes::straight_block`), so they cost
         // no georeferencing of their own.
-        let lever_axis: Vec<Option<usize>> = perturbed
+        let exact: Vec<Option<usize>> = perturbed
             .iter()
             .zip(steps)
             .take(k)
             .map(|(p, &h)| match self.rays {
-                Rays::Straight(_) => lever_perturbation(base, p, h),
+                Rays::Straight(_) => single_perturbation(base, p, h),
                 Rays::Profile(..) => None,
             })
             .collect();
@@ -1177,7 +1189,7 @@ impl FitnessEvaluator {
                 struct Op<'a> {
                     me: &'a FitnessEvaluator,
                     sets: &'a [Context],
-                    lever_axis: &'a [Option<usize>],
+                    exact: &'a [Option<usize>],
                     steps: &'a [f64],
                     chunk: usize,
                 }
@@ -1185,13 +1197,13 @@ impl FitnessEvaluator {
                     type Output = Option<LinearSums>;
                     #[inline(always)]
                     fn with_simd<S: pulp::Simd>(self, _simd: S) -> Option<LinearSums> {
-                        self.me.linear_sums(self.sets, self.lever_axis, self.steps, self.chunk)
+                        self.me.linear_sums(self.sets, self.exact, self.steps, self.chunk)
                     }
                 }
                 sets[0].arch.dispatch(Op {
                     me: self,
                     sets: &sets,
-                    lever_axis: &lever_axis,
+                    exact: &exact,
                     steps,
                     chunk,
                 })
@@ -1274,11 +1286,12 @@ mod tests {
         }
     }
 
-    /// The exact lever-arm derivatives give the same Gauss–Newton sums as
-    /// forward differences (disguised by a step off by 1e-9 so that they are
-    /// not recognised), to the forward differences' own O(step) error.
+    /// The exact derivatives (lever-arm errors, yaw misalignment, roll
+    /// scale) give the same Gauss–Newton sums as forward differences
+    /// (disguised by a step off by 1e-9 so that they are not recognised), to
+    /// the forward differences' own O(step) error.
     #[test]
-    fn exact_lever_derivatives_match_forward_differences() {
+    fn exact_derivatives_match_forward_differences() {
         for (seed, slope_deg, surface) in [(4, 0.0, SurfaceKind::Plane), (5, 3.0, SurfaceKind::Quadric)] {
             let sim = simulate(&SimConfig {
                 seed,
@@ -1296,33 +1309,38 @@ mod tests {
                 lever_arm_error_x_m: 0.3,
                 lever_arm_error_y_m: -0.2,
             };
-            let h = 1e-4;
-            let perturb = |dx: f64, dy: f64| ErrorParameters {
-                lever_arm_error_x_m: base.lever_arm_error_x_m + dx,
-                lever_arm_error_y_m: base.lever_arm_error_y_m + dy,
-                ..base
+            let steps = [1e-4, 1e-4, 1e-5, 1e-6];
+            let perturb = |index: usize, h: f64| {
+                let mut p = base;
+                match index {
+                    0 => p.lever_arm_error_x_m += h,
+                    1 => p.lever_arm_error_y_m += h,
+                    2 => p.yaw_misalignment_rad += h,
+                    _ => p.roll_scale += h,
+                }
+                p
             };
-            let exact = eval
-                .linearize(&base, &[perturb(h, 0.0), perturb(0.0, h)], &[h, h])
-                .expect("solves");
-            let h2 = h * (1.0 + 1e-9);
-            assert_eq!(lever_perturbation(&base, &perturb(h2, 0.0), h), None);
-            let differences = eval
-                .linearize(&base, &[perturb(h2, 0.0), perturb(0.0, h2)], &[h, h])
-                .expect("solves");
-            assert_eq!(lever_perturbation(&base, &perturb(h, 0.0), h), Some(0));
-            assert_eq!(lever_perturbation(&base, &perturb(0.0, h), h), Some(1));
+            let exact_set: Vec<ErrorParameters> = (0..4).map(|i| perturb(i, steps[i])).collect();
+            for (i, p) in exact_set.iter().enumerate() {
+                assert_eq!(single_perturbation(&base, p, steps[i]), Some(i));
+            }
+            let disguised: Vec<ErrorParameters> = (0..4).map(|i| perturb(i, steps[i] * (1.0 + 1e-9))).collect();
+            for (i, p) in disguised.iter().enumerate() {
+                assert_eq!(single_perturbation(&base, p, steps[i]), None);
+            }
+            let exact = eval.linearize(&base, &exact_set, &steps).expect("solves");
+            let differences = eval.linearize(&base, &disguised, &steps).expect("solves");
             assert_eq!(exact.sum_sq_m2, differences.sum_sq_m2);
             assert_ne!(exact.jtj, differences.jtj, "both went the same way");
-            for (a, b) in exact.jtj.iter().zip(&differences.jtj) {
-                assert!(
-                    (a - b).abs() <= 1e-4 * a.abs().max(1e-3 * exact.jtj[0].abs()),
-                    "JᵀJ {a} vs {b}"
-                );
-            }
-            let scale = exact.jtj[0].sqrt() * exact.sum_sq_m2.sqrt();
-            for (a, b) in exact.jtr.iter().zip(&differences.jtr) {
-                assert!((a - b).abs() <= 1e-4 * scale, "Jᵀr {a} vs {b}");
+            for i in 0..4 {
+                for j in 0..4 {
+                    let (a, b) = (exact.jtj[i * 4 + j], differences.jtj[i * 4 + j]);
+                    let scale = (exact.jtj[i * 4 + i] * exact.jtj[j * 4 + j]).sqrt();
+                    assert!((a - b).abs() <= 1e-4 * scale, "JᵀJ[{i}][{j}] {a} vs {b}");
+                }
+                let scale = exact.jtj[i * 4 + i].sqrt() * exact.sum_sq_m2.sqrt();
+                let (a, b) = (exact.jtr[i], differences.jtr[i]);
+                assert!((a - b).abs() <= 1e-4 * scale, "Jᵀr[{i}] {a} vs {b}");
             }
         }
     }

@@ -35,6 +35,8 @@ pub(crate) struct BlockConstants {
     pub(crate) cos_yaw: f64,
     /// 1/ρ − 1.
     pub(crate) inv_roll_scale_minus_one: f64,
+    /// 1/ρ.
+    pub(crate) inv_roll_scale: f64,
     /// Corrected rx lever arm, vessel frame, m.
     pub(crate) lever_rx: DVec3,
     /// Rx array axis in the vessel frame.
@@ -103,32 +105,38 @@ pub(crate) struct BlockOutputs {
     pub(crate) flagged: [bool; LANES],
 }
 
-/// Derivatives of the sounding positions with respect to the two
-/// horizontal lever-arm errors (interchange §3: the error is subtracted
-/// from both recorded lever arms, so the tx centre moves by −R_tx·e and the
-/// rx centre by −R_rx·e for a unit error along the vessel axis e).
+/// The parameters whose derivatives [`straight_block`] computes exactly,
+/// in the order of [`Derivatives::d_position`].
+pub(crate) const EXACT_PARAMETERS: usize = 4;
+
+/// Derivatives of the sounding positions with respect to the lever-arm
+/// errors x and y, the yaw misalignment κ and the roll scale ρ. The lever
+/// error is subtracted from both recorded lever arms (interchange §3), so
+/// the tx centre moves by −R_tx·e and the rx centre by −R_rx·e for a unit
+/// error along the vessel axis e; κ and ρ turn both arrays.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct LeverDerivatives {
-    /// Input: R_tx·e_x and R_tx·e_y per lane (the transmit attitude's first two columns).
-    pub(crate) tx_columns: [[DVec3; 2]; LANES],
-    /// Output: ∂P/∂Δx and ∂P/∂Δy per lane.
-    pub(crate) d_position: [[DVec3; 2]; LANES],
+pub(crate) struct Derivatives {
+    /// Input: the transmit pose's derivatives per lane.
+    pub(crate) tx: [PoseDerivatives; LANES],
+    /// Output: ∂P/∂Δx, ∂P/∂Δy, ∂P/∂κ, ∂P/∂ρ per lane.
+    pub(crate) d_position: [[DVec3; EXACT_PARAMETERS]; LANES],
 }
 
-impl Default for LeverDerivatives {
+impl Default for Derivatives {
     fn default() -> Self {
         Self {
-            tx_columns: [[DVec3::ZERO; 2]; LANES],
-            d_position: [[DVec3::ZERO; 2]; LANES],
+            tx: [PoseDerivatives::ZERO; LANES],
+            d_position: [[DVec3::ZERO; EXACT_PARAMETERS]; LANES],
         }
     }
 }
 
 /// Georeferences every lane of `b` (see the module docs); with
 /// `derivatives`, also the exact derivatives of each position with respect
-/// to the lever-arm errors: differentiating interchange §4's three
+/// to the lever-arm errors, yaw misalignment and roll scale: differentiating interchange §4's three
 /// equations `F(P; O_tx, O_rx) = 0` at the solution gives
-/// `J·dP = (j₁·dO_tx, j₂·dO_rx, ê_t·dO_tx + ê_r·dO_rx)` with `J`'s rows
+/// `J·dP = (j₁·dO_tx − (P − O_tx)·da_tx, j₂·dO_rx − (P − O_rx)·da_rx,
+/// ê_t·dO_tx + ê_r·dO_rx)` with `J`'s rows
 /// `j₁ = a_tx − sin θt·ê_t`, `j₂ = a_rx − sin θr·ê_r`, `j₃ = ê_t + ê_r`
 /// (ê the unit vectors from the centres to P), solved by Cramer's rule.
 #[inline(always)]
@@ -136,18 +144,18 @@ pub(crate) fn straight_block(
     c: &BlockConstants,
     b: &BlockInputs,
     out: &mut BlockOutputs,
-    derivatives: Option<&mut LeverDerivatives>,
+    derivatives: Option<&mut Derivatives>,
 ) {
     let mut points = [DVec3::ZERO; LANES];
     let mut step2 = [0.0; LANES];
     let mut ends: [Ends; LANES] = [(DVec3::ZERO, DVec3::ZERO, 0.0, DVec3::ZERO, DVec3::ZERO, 0.0, 0.0); LANES];
-    let mut rx_columns = [[DVec3::ZERO; 2]; LANES];
+    let mut rx = [PoseDerivatives::ZERO; LANES];
     for l in 0..LANES {
-        let (p, s2, e, flagged, cols) = straight_lane(c, b, l);
+        let (p, s2, e, flagged, rx_derivatives) = straight_lane(c, b, l);
         points[l] = p;
         step2[l] = s2;
         ends[l] = e;
-        rx_columns[l] = cols;
+        rx[l] = rx_derivatives;
         out.flagged[l] = flagged;
     }
     // Two steps from the first-order start suffice where the arrays are
@@ -186,13 +194,18 @@ pub(crate) fn straight_block(
             let c31 = j3.cross(j1);
             let c12 = j1.cross(j2);
             let inv_det = 1.0 / j1.dot(c23);
-            for axis in 0..2 {
-                let d_otx = -d.tx_columns[l][axis];
-                let d_orx = -rx_columns[l][axis];
-                let b1 = j1.dot(d_otx);
-                let b2 = j2.dot(d_orx);
+            // J·dP = (j₁·dO_tx − (P − O_tx)·da_tx, j₂·dO_rx − (P − O_rx)·da_rx,
+            //         ê_t·dO_tx + ê_r·dO_rx).
+            let solve = |d_otx: DVec3, d_atx: DVec3, d_orx: DVec3, d_arx: DVec3| {
+                let b1 = j1.dot(d_otx) - dt.dot(d_atx);
+                let b2 = j2.dot(d_orx) - dr.dot(d_arx);
                 let b3 = et.dot(d_otx) + er.dot(d_orx);
-                d.d_position[l][axis] = (b1 * c23 + b2 * c31 + b3 * c12) * inv_det;
+                (b1 * c23 + b2 * c31 + b3 * c12) * inv_det
+            };
+            let (t, r) = (&d.tx[l], &rx[l]);
+            for axis in 0..2 {
+                d.d_position[l][axis] = solve(-t.columns[axis], DVec3::ZERO, -r.columns[axis], DVec3::ZERO);
+                d.d_position[l][2 + axis] = solve(t.d_centre[axis], t.d_axis[axis], r.d_centre[axis], r.d_axis[axis]);
             }
         }
     }
@@ -203,7 +216,7 @@ pub(crate) fn straight_block(
 /// and axis in `c` (`lever_rx`, `rx_axis_vessel`), and whether the lane
 /// must be redone on the scalar path.
 #[inline(always)]
-fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bool, [DVec3; 2]) {
+fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bool, PoseDerivatives) {
     let w = b.w[l];
     // Recorded attitude (linear in angle between samples).
     let (d_roll, d_pitch, d_heading) = (w * b.d_roll[l], w * b.d_pitch[l], w * b.d_heading[l]);
@@ -225,7 +238,8 @@ fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bo
     let cos_r1 = (1.0 - sin_r1 * sin_r1).sqrt();
     // Undo roll scale: r = r1 + (1/ρ − 1)·r1 (exact when ρ = 1: the step is 0).
     flagged |= !(sin_r1.abs() <= ASIN_POLY_MAX);
-    let roll_step = c.inv_roll_scale_minus_one * asin_poly(sin_r1);
+    let r1 = asin_poly(sin_r1);
+    let roll_step = c.inv_roll_scale_minus_one * r1;
     flagged |= !(roll_step.abs() <= SMALL_ANGLE_RAD);
     let (sd, cd) = sin_cos_taylor(roll_step);
     let sr = sin_r1 * cd + cos_r1 * sd;
@@ -237,7 +251,44 @@ fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bo
     let rotate = |v: DVec3| m0 * v.x + m1 * v.y + m2 * v.z;
     // The array's pose (interchange §4).
     let centre = DVec3::new(b.rx_north[l], b.rx_east[l], c.ref_below_waterline_m - heave) + rotate(c.lever_rx);
-    (centre, rotate(c.rx_axis_vessel), flagged, [m0, m1])
+    let axis = rotate(c.rx_axis_vessel);
+    // Derivatives of the pose. Rotating by dθ about a level-frame axis n
+    // moves any R·v by dθ·n × R·v: roll turns about R·e_x (= m0), pitch
+    // about R_z(h)·e_y. Yaw misalignment κ moves the corrected angles by
+    // dr/dκ = −sin p/(ρ cos r₁), dp/dκ = sin r₁/cos p (differentiating the
+    // Eq 3 inverse above); roll scale by dr/dρ = −r₁/ρ² (r = r₁/ρ).
+    let lever_level = rotate(c.lever_rx);
+    let pitch_axis = DVec3::new(-sh, ch, 0.0);
+    let dr_dk = -sp / cos_r1 * c.inv_roll_scale;
+    let dp_dk = sin_r1 / cp;
+    let dr_drho = -r1 * c.inv_roll_scale * c.inv_roll_scale;
+    let turn = |v: DVec3, dr: f64, dp: f64| dr * m0.cross(v) + dp * pitch_axis.cross(v);
+    let derivatives = PoseDerivatives {
+        columns: [m0, m1],
+        d_centre: [turn(lever_level, dr_dk, dp_dk), turn(lever_level, dr_drho, 0.0)],
+        d_axis: [turn(axis, dr_dk, dp_dk), turn(axis, dr_drho, 0.0)],
+    };
+    (centre, axis, flagged, derivatives)
+}
+
+/// How an array's pose changes with the parameters that turn it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PoseDerivatives {
+    /// R·e_x and R·e_y: the centre moves by −these per unit lever-arm error x, y.
+    pub(crate) columns: [DVec3; 2],
+    /// ∂centre/∂κ and ∂centre/∂ρ.
+    pub(crate) d_centre: [DVec3; 2],
+    /// ∂axis/∂κ and ∂axis/∂ρ.
+    pub(crate) d_axis: [DVec3; 2],
+}
+
+impl PoseDerivatives {
+    /// All zero.
+    pub(crate) const ZERO: Self = Self {
+        columns: [DVec3::ZERO; 2],
+        d_centre: [DVec3::ZERO; 2],
+        d_axis: [DVec3::ZERO; 2],
+    };
 }
 
 /// Poses of [`LANES`] arrays at once (for the transmit events): the
@@ -250,23 +301,23 @@ pub(crate) fn pose_block(
     b: &BlockInputs,
     out: &mut BlockOutputs,
     axis: &mut [DVec3; LANES],
-    columns: &mut [[DVec3; 2]; LANES],
+    derivatives: &mut [PoseDerivatives; LANES],
 ) {
     for l in 0..LANES {
-        let (centre, a, flagged, cols) = pose_lane(c, b, l);
+        let (centre, a, flagged, d) = pose_lane(c, b, l);
         out.x[l] = centre.x;
         out.y[l] = centre.y;
         out.z[l] = centre.z;
         axis[l] = a;
-        columns[l] = cols;
+        derivatives[l] = d;
         out.flagged[l] = flagged;
     }
 }
 
 #[inline(always)]
-fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, Ends, bool, [DVec3; 2]) {
+fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, Ends, bool, PoseDerivatives) {
     // Rx pose at reception.
-    let (o_rx, a_rx, mut flagged, rx_columns) = pose_lane(c, b, l);
+    let (o_rx, a_rx, mut flagged, rx_derivatives) = pose_lane(c, b, l);
     let o_tx = DVec3::new(b.tx_x[l], b.tx_y[l], b.tx_z[l]);
     let a_tx = DVec3::new(b.tx_ax[l], b.tx_ay[l], b.tx_az[l]);
     let (sin_tx, sin_rx, path_m) = (b.sin_tx[l], b.sin_rx[l], b.path_m[l]);
@@ -307,7 +358,7 @@ fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, 
     let ends = (o_tx, a_tx, sin_tx, o_rx, a_rx, sin_rx, path_m);
     let (p, _) = newton_step(p, ends);
     let (p, step2) = newton_step(p, ends);
-    (p, step2, ends, flagged, rx_columns)
+    (p, step2, ends, flagged, rx_derivatives)
 }
 
 /// The two array ends and the path length of one sounding.
