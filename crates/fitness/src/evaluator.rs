@@ -951,10 +951,14 @@ impl FitnessEvaluator {
                     0.0
                 };
                 let row = [if used { 1.0 } else { 0.0 }, x, y, x * x, x * y, y * y];
-                let mut reference = 0.0;
-                for k in 0..terms {
-                    reference += row[k] * coef[k];
-                }
+                // All six terms (the coefficients beyond the surface's are
+                // zero): no inner loop, so that the lane loop vectorises.
+                let reference = row[0] * coef[0]
+                    + row[1] * coef[1]
+                    + row[2] * coef[2]
+                    + row[3] * coef[3]
+                    + row[4] * coef[4]
+                    + row[5] * coef[5];
                 z[l] = if used { block.out.z[l] - reference } else { 0.0 };
                 for k in 0..6 {
                     rows[k][l] = row[k];
@@ -1052,10 +1056,14 @@ impl FitnessEvaluator {
                     0.0
                 };
                 let row = [if used { 1.0 } else { 0.0 }, x, y, x * x, x * y, y * y];
-                let mut reference = 0.0;
-                for t in 0..terms {
-                    reference += row[t] * coef[t];
-                }
+                // All six terms (the coefficients beyond the surface's are
+                // zero): no inner loop, so that the lane loop vectorises.
+                let reference = row[0] * coef[0]
+                    + row[1] * coef[1]
+                    + row[2] * coef[2]
+                    + row[3] * coef[3]
+                    + row[4] * coef[4]
+                    + row[5] * coef[5];
                 z[lane] = if used { blocks[0].out.z[lane] - reference } else { 0.0 };
                 for t in 0..6 {
                     rows[t][lane] = row[t];

@@ -172,18 +172,22 @@ const ASIN_COEFFICIENTS: [f64; ASIN_TERMS] = {
 /// 1e-18 (the next term is c₂₆·0.25²⁶ ≈ 5e-19).
 #[inline(always)]
 pub(crate) fn asin_poly(s: f64) -> f64 {
-    let s2 = s * s;
-    // Written out (no loop), so that callers' lane loops stay innermost.
-    macro_rules! horner {
-        ($first:literal $(, $n:literal)*) => {{
-            let acc = ASIN_COEFFICIENTS[$first];
-            $(let acc = acc * s2 + ASIN_COEFFICIENTS[$n];)*
-            acc
-        }};
-    }
-    let acc = horner!(
-        25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0
-    );
+    // Estrin's scheme in t = s² (written out, no loop, so that callers'
+    // lane loops stay innermost): a dependency chain of five levels instead
+    // of Horner's twenty-five.
+    const C: [f64; ASIN_TERMS] = ASIN_COEFFICIENTS;
+    let t = s * s;
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    let t8 = t4 * t4;
+    let t16 = t8 * t8;
+    let pair = |i: usize| C[i] + C[i + 1] * t;
+    let quad = |i: usize| pair(i) + pair(i + 2) * t2;
+    let oct = |i: usize| quad(i) + quad(i + 4) * t4;
+    // Terms 0..16, then 16..24 and 24..26.
+    let low = oct(0) + oct(8) * t8;
+    let high = oct(16) + pair(24) * t8;
+    let acc = low + high * t16;
     s * acc
 }
 
