@@ -5,7 +5,8 @@
 //! intersection and bistatic sounding position of `interchange.md` §4 (the
 //! refinement of Eq 11), acoustic-centre positions from lever arms, heave and
 //! waterline offset, and ray tracing through a sound-speed profile
-//! (constant-gradient layers, Snell's law).
+//! (constant-gradient layers, Snell's law) from the midpoint of the arrays
+//! or from the bistatic offset start ([`RayOrigin`]).
 //!
 //! All vectors are in the local level frame (x north, y east, z down, depth
 //! below the static waterline) unless named otherwise; SI units.
@@ -31,7 +32,7 @@ mod raytrace;
 
 pub use cone::{bistatic_straight, single_apex_direction};
 pub use incidence::{BeamIncidence, beam_incidence_eq7_10, depth_row_closed_form, depth_row_matrix};
-pub use position::{ArrayPose, BeamObservation, RayModel, acoustic_centre_m, sounding_position};
+pub use position::{ArrayPose, BeamObservation, RayModel, RayOrigin, acoustic_centre_m, sounding_position};
 pub use raytrace::{RayEnd, SoundSpeedProfile, trace_constant_gradient, trace_straight};
 
 use thiserror::Error;

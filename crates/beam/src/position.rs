@@ -4,6 +4,7 @@ use crate::GeometryError;
 use crate::cone::{bistatic_straight, single_apex_direction};
 use crate::raytrace::{SoundSpeedProfile, trace_constant_gradient};
 use glam::DVec3;
+use serde::{Deserialize, Serialize};
 use wobble_frames::{Level, Rotation, Vessel};
 
 /// An array at one instant, in the level frame.
@@ -26,6 +27,89 @@ pub struct BeamObservation {
     pub twtt_s: f64,
 }
 
+/// Where the virtual concentric array of [`RayModel::Profile`] starts its
+/// ray.
+///
+/// interchange §4 places both cones and the ray at the midpoint
+/// `M = ½(O_tx + O_rx)` of the acoustic centres ([`RayOrigin::Midpoint`],
+/// the interchange contract and the default). The cones are not
+/// centred there, though: the tx cone has its apex at `O_tx`, the rx cone at
+/// `O_rx`, and starting both at `M` moves the sounding by about half the
+/// tx–rx separation across the beam (0.1–0.2 m on dual-head EM2040s whose
+/// RX heads sit 0.38 m from the TX; see `docs/validation.md`).
+/// [`RayOrigin::BistaticOffset`] starts the same ray (same launch direction
+/// `u`, Snell constant and one-way time) at `M + δ` instead, with `δ` chosen
+/// so that for a constant sound speed the end point satisfies the three
+/// bistatic equations of interchange §4 to first order in `|d|/range`.
+///
+/// **Derivation.** Let `d = O_tx − O_rx`, `u` the single-apex direction
+/// (`u·a_tx = sin θt`, `u·a_rx = sin θr`, `|u| = 1`), `R = c·twtt/2` and
+/// `P = O + R·u` the end of a straight ray from `O`. With `e = O − O_tx`,
+/// `|P − O_tx| = R + e·u + O(|e|²/R)`, so the tx equation
+/// `(P − O_tx)·a_tx − |P − O_tx| sin θt` equals `e·(a_tx − (a_tx·u) u) +
+/// O(|e|²/R) = e·t̂ + O(|e|²/R)`, with `t̂` the component of `a_tx` across the
+/// beam. Likewise the rx equation is `(O − O_rx)·r̂ + O(|e|²/R)`,
+/// `r̂ = a_rx − (a_rx·u) u`, and the range equation
+/// `|P − O_tx| + |P − O_rx| − 2R = u·(2O − O_tx − O_rx) + O(|e|²/R)`.
+/// With `O = M + δ` (so `O − O_tx = δ − ½d`, `O − O_rx = δ + ½d`,
+/// `2O − O_tx − O_rx = 2δ`) all three first-order terms vanish when
+///
+/// ```text
+/// t̂·δ =  ½ d·t̂
+/// r̂·δ = −½ d·r̂
+/// u·δ =  0
+/// ```
+///
+/// a 3×3 system solved by Cramer's rule. Its determinant is
+/// `u·(t̂ × r̂) = γ(1 − (a_tx·a_rx)²)`, `γ` the component of `u` normal to
+/// the plane of the two axes: it vanishes only where the two cones are
+/// tangent (the beam lies in the plane of the axes), and there `δ = 0` is
+/// kept (the midpoint model). Near tangency `|δ|` grows like `|d|/γ`, as
+/// the exact bistatic solution's sensitivity does (with orthogonal axes
+/// `γ² = 1 − sin²θt − sin²θr`: `γ = cos θr`, 0.26 at θr = 75°, for a beam
+/// not steered along track). When the centres
+/// coincide `d = 0`, so `δ = 0` and the two origins give identical
+/// results. The ray is then traced through the profile from `O` (its depth
+/// `O_z` is where the trace starts) exactly as from `M`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RayOrigin {
+    /// The midpoint `M` of the tx and rx acoustic centres (interchange §4).
+    #[default]
+    Midpoint,
+    /// `M + δ`, consistent to first order with the exact bistatic
+    /// straight-ray geometry (see the type's documentation).
+    BistaticOffset,
+}
+
+impl RayOrigin {
+    /// Where the ray starts for arrays `tx` and `rx` and the single-apex
+    /// launch direction `u`: `M`, or `M + δ` (see [`RayOrigin`]).
+    pub fn origin_m(self, tx: &ArrayPose, rx: &ArrayPose, u: DVec3) -> DVec3 {
+        let mid = 0.5 * (tx.centre_m + rx.centre_m);
+        match self {
+            RayOrigin::Midpoint => mid,
+            RayOrigin::BistaticOffset => mid + bistatic_offset(tx, rx, u),
+        }
+    }
+}
+
+/// `δ` of [`RayOrigin::BistaticOffset`]: the solution of `t̂·δ = ½ d·t̂`,
+/// `r̂·δ = −½ d·r̂`, `u·δ = 0` (Cramer's rule; the third right-hand side is
+/// zero), or zero where the determinant vanishes (tangent cones).
+fn bistatic_offset(tx: &ArrayPose, rx: &ArrayPose, u: DVec3) -> DVec3 {
+    let d = tx.centre_m - rx.centre_m;
+    let t = tx.axis - tx.axis.dot(u) * u;
+    let r = rx.axis - rx.axis.dot(u) * u;
+    let r_cross_u = r.cross(u);
+    let u_cross_t = u.cross(t);
+    let det = t.dot(r_cross_u);
+    if !(det.abs() > 1e-9) {
+        return DVec3::ZERO;
+    }
+    let delta = (0.5 * d.dot(t) * r_cross_u - 0.5 * d.dot(r) * u_cross_t) * (1.0 / det);
+    if delta.is_finite() { delta } else { DVec3::ZERO }
+}
+
 /// How sound travels.
 #[derive(Debug, Clone, Copy)]
 pub enum RayModel<'a> {
@@ -34,13 +118,16 @@ pub enum RayModel<'a> {
         /// Sound speed, m/s.
         sound_speed_ms: f64,
     },
-    /// Constant-gradient layers from the midpoint of the centres, launched
-    /// along the single-apex direction (virtual concentric array).
+    /// Constant-gradient layers from the ray origin, launched along the
+    /// single-apex direction (virtual concentric array, interchange §4).
     Profile {
         /// The profile.
         profile: &'a SoundSpeedProfile,
         /// Sound speed at the arrays (which steered the beams), m/s.
         sound_speed_at_arrays_ms: f64,
+        /// Where the ray starts: the midpoint of the centres (interchange
+        /// §4) or the bistatic offset start.
+        origin: RayOrigin,
     },
 }
 
@@ -60,7 +147,8 @@ pub fn acoustic_centre_m(
 }
 
 /// The sounding position for one beam (interchange §4): exact bistatic
-/// straight rays, or the virtual-concentric-array trace through a profile.
+/// straight rays, or the virtual-concentric-array trace through a profile
+/// from the [`RayOrigin`] of the model.
 pub fn sounding_position(
     tx: &ArrayPose,
     rx: &ArrayPose,
@@ -82,14 +170,15 @@ pub fn sounding_position(
         RayModel::Profile {
             profile,
             sound_speed_at_arrays_ms,
+            origin,
         } => {
             let u = single_apex_direction(tx.axis, rx.axis, sin_tx, sin_rx)?;
-            let mid = 0.5 * (tx.centre_m + rx.centre_m);
+            let start = origin.origin_m(tx, rx, u);
             let horizontal = DVec3::new(u.x, u.y, 0.0);
             let sin_vertical = horizontal.length();
             let end = trace_constant_gradient(
                 profile,
-                mid.z,
+                start.z,
                 sin_vertical / sound_speed_at_arrays_ms,
                 0.5 * beam.twtt_s,
             )?;
@@ -99,8 +188,8 @@ pub fn sounding_position(
                 DVec3::ZERO
             };
             Ok(DVec3::new(
-                mid.x + end.horizontal_m * direction.x,
-                mid.y + end.horizontal_m * direction.y,
+                start.x + end.horizontal_m * direction.x,
+                start.y + end.horizontal_m * direction.y,
                 end.depth_m,
             ))
         }
@@ -110,6 +199,7 @@ pub fn sounding_position(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
     use wobble_frames::Attitude;
 
     /// The paper's §2 magnitudes (Eqs 1 and 2), reproduced with the geometry:
@@ -187,9 +277,192 @@ mod tests {
             &RayModel::Profile {
                 profile: &prof,
                 sound_speed_at_arrays_ms: 1500.0,
+                origin: RayOrigin::Midpoint,
             },
         )
         .expect("ok");
         assert!((a - b).length() < 1e-9, "{a:?} {b:?}");
+    }
+
+    /// Level-frame axes of a tx array (mount `mt`) and an rx array (mount
+    /// `mr`) under attitude (`r`, `p`, `h`), radians.
+    fn array_axes(att: (f64, f64, f64), mt: (f64, f64, f64), mr: (f64, f64, f64)) -> (DVec3, DVec3) {
+        let a = Attitude::new(att.0, att.1, att.2).r_level_from_vessel();
+        let tx = wobble_frames::Mount::new(mt.0, mt.1, mt.2).r_vessel_from_array();
+        let rx = wobble_frames::Mount::new(mr.0, mr.1, mr.2).r_vessel_from_array();
+        (a.apply(tx.apply(DVec3::X)), a.apply(rx.apply(DVec3::Y)))
+    }
+
+    fn constant(c: f64) -> SoundSpeedProfile {
+        SoundSpeedProfile::new(vec![0.0, 1000.0], vec![c, c]).expect("valid")
+    }
+
+    /// The three bistatic equations of interchange §4 at `p`.
+    fn bistatic_residuals(tx: &ArrayPose, rx: &ArrayPose, beam: &BeamObservation, c: f64, p: DVec3) -> [f64; 3] {
+        let (dt, dr) = (p - tx.centre_m, p - rx.centre_m);
+        [
+            dt.dot(tx.axis) - dt.length() * beam.tx_steer_rad.sin(),
+            dr.dot(rx.axis) - dr.length() * beam.rx_steer_rad.sin(),
+            dt.length() + dr.length() - c * beam.twtt_s,
+        ]
+    }
+
+    proptest! {
+        /// For a constant sound speed the offset-start trace satisfies the
+        /// three bistatic equations of interchange §4 to first order: what
+        /// is left, and its distance from the exact solution, are
+        /// O(|d|²/range) (|d| ≤ 2.2 m, range 10–400 m, tilted and reversed RX
+        /// heads; over 2·10⁵ random cases the constants were 0.8 and 1.3).
+        #[test]
+        fn offset_start_is_bistatic_to_first_order(
+            r in -0.2f64..0.2, p in -0.1f64..0.1, h in -3.2f64..3.2,
+            mt_p in -0.05f64..0.05, mt_h in -0.05f64..0.05,
+            mr_r in -0.7f64..0.7, mr_p in -0.05f64..0.05, reversed in proptest::bool::ANY,
+            dx in -1.5f64..1.5, dy in -1.5f64..1.5, dz in -0.3f64..0.3,
+            range in 10.0f64..400.0, st in -0.15f64..0.15, sr in -1.1f64..1.1,
+        ) {
+            let (a_tx, a_rx) = array_axes(
+                (r, p, h),
+                (0.0, mt_p, mt_h),
+                (mr_r, mr_p, if reversed { std::f64::consts::PI } else { 0.0 }),
+            );
+            let c = 1500.0;
+            let d = DVec3::new(dx, dy, dz);
+            let tx = ArrayPose { centre_m: DVec3::new(3.0, -1.0, 2.0), axis: a_tx };
+            let rx = ArrayPose { centre_m: tx.centre_m - d, axis: a_rx };
+            let beam = BeamObservation { tx_steer_rad: st, rx_steer_rad: sr, twtt_s: 2.0 * range / c };
+            let u = single_apex_direction(a_tx, a_rx, st.sin(), sr.sin());
+            prop_assume!(u.as_ref().is_ok_and(|u| u.z > 0.2));
+            let prof = constant(c);
+            let offset = RayModel::Profile { profile: &prof, sound_speed_at_arrays_ms: c, origin: RayOrigin::BistaticOffset };
+            let p_offset = sounding_position(&tx, &rx, &beam, &offset).expect("traces");
+            let exact = bistatic_straight(tx.centre_m, a_tx, st.sin(), rx.centre_m, a_rx, sr.sin(), c * beam.twtt_s)
+                .expect("converges");
+            let second_order = d.length_squared() / range;
+            let residual = bistatic_residuals(&tx, &rx, &beam, c, p_offset);
+            for f in residual {
+                prop_assert!(f.abs() <= 2.0 * second_order + 1e-9, "{residual:?} vs {second_order}");
+            }
+            prop_assert!((p_offset - exact).length() <= 3.0 * second_order + 1e-9,
+                "{p_offset:?} {exact:?} {second_order}");
+        }
+
+        /// With coincident centres the offset start is the midpoint model,
+        /// bit for bit, through any profile.
+        #[test]
+        fn coincident_centres_give_the_midpoint_model_exactly(
+            r in -0.2f64..0.2, p in -0.1f64..0.1, h in -3.2f64..3.2, mr_r in -0.7f64..0.7,
+            st in -0.15f64..0.15, sr in -1.1f64..1.1, twtt in 0.01f64..0.3,
+        ) {
+            let (a_tx, a_rx) = array_axes((r, p, h), (0.0, 0.0, 0.0), (mr_r, 0.0, 0.0));
+            let o = DVec3::new(1.0, 2.0, 3.0);
+            let tx = ArrayPose { centre_m: o, axis: a_tx };
+            let rx = ArrayPose { centre_m: o, axis: a_rx };
+            let beam = BeamObservation { tx_steer_rad: st, rx_steer_rad: sr, twtt_s: twtt };
+            let prof = layered();
+            let model = |origin| RayModel::Profile { profile: &prof, sound_speed_at_arrays_ms: 1505.0, origin };
+            let a = sounding_position(&tx, &rx, &beam, &model(RayOrigin::Midpoint));
+            let b = sounding_position(&tx, &rx, &beam, &model(RayOrigin::BistaticOffset));
+            prop_assert_eq!(a, b);
+        }
+    }
+
+    fn layered() -> SoundSpeedProfile {
+        SoundSpeedProfile::new(
+            vec![2.0, 5.0, 10.0, 30.0, 120.0, 400.0],
+            vec![1510.0, 1508.0, 1500.0, 1490.0, 1492.0, 1488.0],
+        )
+        .expect("valid")
+    }
+
+    /// A dual-head EM2040 at 15 m (RX head 0.38 m to starboard of the TX,
+    /// tilted 35°): the midpoint start is off by decimetres — about half the
+    /// separation across the beam — the offset start by millimetres.
+    #[test]
+    fn offset_start_removes_the_half_separation_error() {
+        let (a_tx, a_rx) = array_axes((0.02, 0.01, 0.5), (0.0, 0.0, 0.0), (0.62, 0.0, 0.0));
+        let tx = ArrayPose {
+            centre_m: DVec3::new(0.0, 0.0, 4.0),
+            axis: a_tx,
+        };
+        let shift = Attitude::new(0.02, 0.01, 0.5)
+            .r_level_from_vessel()
+            .apply(DVec3::new(0.0, 0.38, 0.05));
+        let rx = ArrayPose {
+            centre_m: tx.centre_m + shift,
+            axis: a_rx,
+        };
+        let c = 1498.0;
+        let prof = constant(c);
+        // Beams 2°–62° from the vertical (rx steering relative to the
+        // 35°-tilted head).
+        for sr in [-0.45f64, -0.2, 0.0, 0.3, 0.6] {
+            let u = single_apex_direction(a_tx, a_rx, 0.0, sr.sin()).expect("meet");
+            assert!(u.z > 0.25, "{sr}: {u:?}");
+            let beam = BeamObservation {
+                tx_steer_rad: 0.0,
+                rx_steer_rad: sr,
+                twtt_s: 0.02 / sr.cos().max(0.3),
+            };
+            let exact = sounding_position(&tx, &rx, &beam, &RayModel::Straight { sound_speed_ms: c }).expect("ok");
+            let model = |origin| RayModel::Profile {
+                profile: &prof,
+                sound_speed_at_arrays_ms: c,
+                origin,
+            };
+            let mid = sounding_position(&tx, &rx, &beam, &model(RayOrigin::Midpoint)).expect("ok");
+            let off = sounding_position(&tx, &rx, &beam, &model(RayOrigin::BistaticOffset)).expect("ok");
+            assert!((off - exact).length() < 0.005, "{sr}: {off:?} vs {exact:?}");
+            assert!((mid - exact).length() > 0.1, "{sr}: {mid:?} vs {exact:?}");
+        }
+    }
+
+    /// Tangent cones (the beam in the plane of the two axes, here a tilted
+    /// RX head steered to its end-fire direction): the determinant is zero,
+    /// `δ = 0` is kept and the result is the midpoint model's, no panic.
+    #[test]
+    fn tangent_cones_fall_back_to_the_midpoint() {
+        let a_rx = DVec3::new(0.0, 0.6, 0.8).normalize();
+        let tx = ArrayPose {
+            centre_m: DVec3::new(0.0, 0.0, 2.0),
+            axis: DVec3::X,
+        };
+        let rx = ArrayPose {
+            centre_m: DVec3::new(-0.7, 0.3, 2.1),
+            axis: a_rx,
+        };
+        let u = single_apex_direction(tx.axis, rx.axis, 0.0, 1.0).expect("tangent but downward");
+        assert!((u - a_rx).length() < 1e-12);
+        assert_eq!(bistatic_offset(&tx, &rx, u), DVec3::ZERO);
+        let beam = BeamObservation {
+            tx_steer_rad: 0.0,
+            rx_steer_rad: std::f64::consts::FRAC_PI_2,
+            twtt_s: 0.04,
+        };
+        let prof = layered();
+        let model = |origin| RayModel::Profile {
+            profile: &prof,
+            sound_speed_at_arrays_ms: 1505.0,
+            origin,
+        };
+        let a = sounding_position(&tx, &rx, &beam, &model(RayOrigin::Midpoint));
+        let b = sounding_position(&tx, &rx, &beam, &model(RayOrigin::BistaticOffset));
+        assert_eq!(a, b);
+        // Nearly tangent: a finite answer or a typed error, never a panic.
+        for sr in [1.0 - 1e-12, 1.0 - 1e-9, 1.0 - 1e-6] {
+            let beam = BeamObservation {
+                rx_steer_rad: f64::asin(sr),
+                ..beam
+            };
+            if let Ok(p) = sounding_position(&tx, &rx, &beam, &model(RayOrigin::BistaticOffset)) {
+                assert!(p.is_finite());
+            }
+        }
+    }
+
+    /// The default is the interchange contract's midpoint.
+    #[test]
+    fn midpoint_origin_is_the_default() {
+        assert_eq!(RayOrigin::default(), RayOrigin::Midpoint);
     }
 }

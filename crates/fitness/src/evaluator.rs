@@ -79,7 +79,7 @@ impl Accumulator {
 #[derive(Debug, Clone)]
 enum Rays {
     Straight(f64),
-    Profile(SoundSpeedProfile, f64),
+    Profile(SoundSpeedProfile, f64, wobble_beam::RayOrigin),
 }
 
 /// Precomputed fitness of one survey selection.
@@ -200,7 +200,7 @@ impl FitnessEvaluator {
             rx_axis_vessel: inst.mount_rx.r_vessel_from_array().apply(DVec3::Y),
             ref_below_waterline_m: inst.ref_below_waterline_m,
             rays: match survey.svp() {
-                Some(p) => Rays::Profile(p.clone(), inst.sound_speed_ms),
+                Some(p) => Rays::Profile(p.clone(), inst.sound_speed_ms, inst.ray_origin),
                 None => Rays::Straight(inst.sound_speed_ms),
             },
             ev_time: Vec::new(),
@@ -499,9 +499,10 @@ impl FitnessEvaluator {
         };
         let rays = match &self.rays {
             Rays::Straight(c) => RayModel::Straight { sound_speed_ms: *c },
-            Rays::Profile(p, c) => RayModel::Profile {
+            Rays::Profile(p, c, origin) => RayModel::Profile {
                 profile: p,
                 sound_speed_at_arrays_ms: *c,
+                origin: *origin,
             },
         };
         sounding_position(tx, &rx, &obs, &rays).ok()

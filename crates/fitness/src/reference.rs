@@ -22,13 +22,15 @@ pub enum BeamError {
     Navigation(f64),
 }
 
-/// The ray model of a survey: its profile if it has one, else straight rays.
+/// The ray model of a survey: its profile if it has one (traced from the
+/// survey's [`wobble_beam::RayOrigin`]), else straight rays.
 pub fn ray_model(survey: &Survey) -> RayModel<'_> {
     let c = survey.installation().sound_speed_ms;
     match survey.svp() {
         Some(profile) => RayModel::Profile {
             profile,
             sound_speed_at_arrays_ms: c,
+            origin: survey.ray_origin(),
         },
         None => RayModel::Straight { sound_speed_ms: c },
     }

@@ -1,8 +1,11 @@
 //! Property: the prepared evaluator equals the plain reference path to 1e-9
 //! relative, in the RMS and in every residual, on random surveys and random
-//! parameter vectors within the calibrator's default bounds.
+//! parameter vectors within the calibrator's default bounds — with the
+//! interchange midpoint ray origin and with the vendor readers' bistatic
+//! offset origin.
 
 use proptest::prelude::*;
+use wobble_beam::RayOrigin;
 use wobble_fitness::{FitnessEvaluator, SelectionConfig, SurfaceKind, reference, select_soundings};
 use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, SonarKind, simulate};
@@ -52,4 +55,97 @@ proptest! {
             prop_assert!((a - b).abs() <= 1e-9 * reference.rms_m, "{} vs {}", a, b);
         }
     }
+}
+
+/// A simulated line with a sound-speed profile, read as a vendor file
+/// would be: rays from the bistatic offset origin instead of the
+/// interchange midpoint.
+fn offset_origin_survey(seed: u64, deep: bool) -> wobble_survey::Survey {
+    let sim = simulate(&SimConfig {
+        seed,
+        pings: if deep { 6 } else { 12 },
+        beams: Some(48),
+        sonar: if deep { SonarKind::Em1002 } else { SonarKind::Em2040 },
+        svp: true,
+        errors: ErrorParameters {
+            latency_s: 0.004,
+            roll_scale: 1.01,
+            ..ErrorParameters::NONE
+        },
+        ..SimConfig::default()
+    })
+    .expect("simulates");
+    assert!(sim.survey.svp().is_some());
+    sim.survey.with_ray_origin(RayOrigin::BistaticOffset)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+    /// The prepared evaluator honours the survey's ray origin: with a
+    /// profile and the bistatic offset start it equals the reference path
+    /// to 1e-9 relative, in the RMS and in every residual.
+    #[test]
+    fn prepared_equals_reference_with_the_offset_origin(
+        seed in 0u64..1000,
+        deep in proptest::bool::weighted(0.3),
+        quadric in proptest::bool::ANY,
+        latency_s in -0.05f64..0.05,
+        roll_scale in 0.95f64..1.05,
+        yaw_deg in -5.0f64..5.0,
+        dx in -3.0f64..3.0,
+        dy in -3.0f64..3.0,
+    ) {
+        let survey = offset_origin_survey(seed, deep);
+        let surface = if quadric { SurfaceKind::Quadric } else { SurfaceKind::Plane };
+        let (soundings, _) = select_soundings(&survey, &SelectionConfig::default());
+        let eval = FitnessEvaluator::from_soundings(&survey, &soundings, surface, 0.06).expect("prepares");
+        let params = ErrorParameters {
+            latency_s,
+            roll_scale,
+            yaw_misalignment_rad: yaw_deg.to_radians(),
+            lever_arm_error_x_m: dx,
+            lever_arm_error_y_m: dy,
+        };
+        let fast = eval.rms_m(&params);
+        let reference = reference::residuals(&survey, &params, eval.soundings(), surface).expect("solves");
+        prop_assert!((fast - reference.rms_m).abs() <= 1e-9 * reference.rms_m, "{} vs {}", fast, reference.rms_m);
+        let residuals = eval.residuals(&params).expect("solves");
+        prop_assert_eq!(residuals.len(), reference.residuals.len());
+        for (a, b) in residuals.iter().zip(&reference.residuals) {
+            prop_assert!((a - b).abs() <= 1e-9 * reference.rms_m, "{} vs {}", a, b);
+        }
+    }
+}
+
+/// The origin matters (the test above could not pass by ignoring it): on
+/// the EM2040-like simulation (tx and rx centres 0.3 m apart) the two
+/// origins move soundings by millimetres to centimetres, and the prepared
+/// evaluator's positions follow the survey's origin exactly.
+#[test]
+fn prepared_positions_follow_the_ray_origin() {
+    let offset = offset_origin_survey(7, false);
+    let midpoint = offset.clone().with_ray_origin(RayOrigin::Midpoint);
+    let (soundings, _) = select_soundings(&offset, &SelectionConfig::default());
+    let params = ErrorParameters {
+        latency_s: 0.01,
+        roll_scale: 1.02,
+        ..ErrorParameters::NONE
+    };
+    let mut largest_shift = 0.0f64;
+    for (survey, other) in [(&offset, &midpoint), (&midpoint, &offset)] {
+        let eval = FitnessEvaluator::from_soundings(survey, &soundings, SurfaceKind::Plane, 0.06).expect("prepares");
+        let fast = eval.positions(&params);
+        let own = reference::georeference(survey, &params, eval.soundings());
+        let theirs = reference::georeference(other, &params, eval.soundings());
+        for ((f, a), b) in fast.iter().zip(&own).zip(&theirs) {
+            let (f, a, b) = (
+                f.expect("solves"),
+                a.clone().expect("solves"),
+                b.clone().expect("solves"),
+            );
+            assert!((f - a).length() <= 1e-9 * (1.0 + a.length()), "{f:?} vs {a:?}");
+            largest_shift = largest_shift.max((a - b).length());
+        }
+    }
+    assert!(largest_shift > 0.005, "the origins differ by only {largest_shift} m");
 }

@@ -64,8 +64,8 @@ pub use any::{InputError, read_any};
 pub use error::{FormatError, Warning};
 pub use inspect::{AttitudeStream, Format, Inspection, Range, detect_format, inspect};
 pub use survey::{
-    AllSurveyReader, GsfSurveyReader, KmallSurveyReader, ReadOptions, SurveyRead, read_survey, read_survey_with,
-    read_surveys,
+    AllSurveyReader, ArraySoundSpeed, GsfSurveyReader, KmallSurveyReader, RayOrigin, ReadOptions, SurveyRead,
+    read_survey, read_survey_with, read_surveys,
 };
 
 /// [`Inspection`] as pretty-printed JSON (for `--json` output).

@@ -314,3 +314,62 @@ fn damaged_files_give_errors_or_surveys_never_panics() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Vendor files trace their rays from the bistatic offset origin unless the
+/// options say the interchange midpoint; nothing else in the survey changes.
+#[test]
+fn vendor_surveys_choose_the_bistatic_offset_origin() {
+    use wobble_formats::RayOrigin;
+    for rel in [
+        "all/em2040_0077_20221109_123655_Belgica.all",
+        "kmall/em2042_OS02_-7271638332082878302.kmall",
+        "gsf/em302_gsfpy_test_data.gsf",
+    ] {
+        let Some(p) = file(rel) else {
+            continue;
+        };
+        let (offset, _) = read_survey_with(&p, &extrapolated()).expect("read");
+        assert_eq!(offset.ray_origin(), RayOrigin::BistaticOffset, "{rel}");
+        let midpoint_options = ReadOptions {
+            ray_origin: RayOrigin::Midpoint,
+            ..extrapolated()
+        };
+        let (midpoint, _) = read_survey_with(&p, &midpoint_options).expect("read");
+        assert_eq!(midpoint.ray_origin(), RayOrigin::Midpoint, "{rel}");
+        assert_eq!(midpoint.with_ray_origin(RayOrigin::BistaticOffset), offset, "{rel}");
+    }
+}
+
+/// `ReadOptions::array_sound_speed` on OS01, whose profile (1505.9 m/s at
+/// the transducer) disagrees with the sonar's 1477.2 m/s.
+#[test]
+fn array_sound_speed_options() {
+    use wobble_formats::ArraySoundSpeed;
+    let Some(p) = file("kmall/em2042_OS01_-6133896825737735245.kmall") else {
+        return;
+    };
+    let read = |choice| {
+        let options = ReadOptions {
+            array_sound_speed: choice,
+            ..extrapolated()
+        };
+        read_survey_with(&p, &options).expect("read")
+    };
+    let (recorded, warnings) = read(ArraySoundSpeed::Recorded);
+    assert!(warnings.iter().any(|w| w.contains("array_sound_speed")), "{warnings:?}");
+    let (spliced, _) = read(ArraySoundSpeed::SplicedIntoProfile);
+    let (profile, _) = read(ArraySoundSpeed::Profile);
+    let i = recorded.installation();
+    let tx_depth = i.ref_below_waterline_m + i.lever_arm_tx_m.z;
+    assert!((i.sound_speed_ms - 1477.15).abs() < 0.1, "{}", i.sound_speed_ms);
+    assert_eq!(spliced.installation(), i);
+    assert!((profile.installation().sound_speed_ms - 1505.92).abs() < 0.01);
+    let (rp, sp) = (recorded.svp().expect("profile"), spliced.svp().expect("profile"));
+    assert_eq!(profile.svp(), Some(rp));
+    // The spliced profile starts at the transmitter with the recorded speed
+    // and keeps the deeper points.
+    assert!((sp.depths_m()[0] - tx_depth).abs() < 1e-12);
+    assert_eq!(sp.speeds_ms()[0], i.sound_speed_ms);
+    assert_eq!(&sp.depths_m()[1..], &rp.depths_m()[1..]);
+    assert!((sp.speed_at(25.0) - (1477.15 + (1505.92 - 1477.15) * (25.0 - tx_depth) / (50.0 - tx_depth))).abs() < 0.01);
+}

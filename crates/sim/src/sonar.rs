@@ -3,7 +3,7 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use wobble_frames::Mount;
-use wobble_survey::Installation;
+use wobble_survey::{Installation, RayOrigin};
 
 /// Which kind of system to imitate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -58,6 +58,7 @@ impl SonarModel {
                     mount_rx: Mount::from_degrees(-0.15, 0.10, 0.20),
                     ref_below_waterline_m: 0.30,
                     sound_speed_ms: 1500.0,
+                    ray_origin: RayOrigin::Midpoint,
                 },
             },
             SonarKind::Em1002 => Self {
@@ -76,6 +77,7 @@ impl SonarModel {
                     mount_rx: Mount::from_degrees(0.20, -0.05, 0.10),
                     ref_below_waterline_m: 0.50,
                     sound_speed_ms: 1500.0,
+                    ray_origin: RayOrigin::Midpoint,
                 },
             },
         }

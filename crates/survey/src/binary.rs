@@ -1,10 +1,25 @@
-//! Compact binary surveys (bincode 2 with serde), kept behind this one
-//! module so that a move to another encoding is one change.
+//! Compact binary surveys (`.wbs`: bincode 2 with serde), kept behind this
+//! one module so that a move to another encoding is one change.
+//!
+//! Two versions, told apart by the 8-byte magic:
+//!
+//! * `WOBBLE1\n` + the bincode of the [`Survey`] — every survey whose ray
+//!   origin is the interchange midpoint ([`RayOrigin::Midpoint`]), byte for
+//!   byte as written before the ray origin existed;
+//! * `WOBBLE2\n` + the same bytes + the bincode of the [`RayOrigin`] — a
+//!   survey with another origin (the vendor readers' bistatic offset start).
+//!   Older readers refuse it ("bad magic") instead of tracing its rays from
+//!   the wrong origin.
+//!
+//! A version-1 file therefore reads as a midpoint survey, which is what
+//! every survey was when version 1 was the only one.
 
 use crate::{Survey, SurveyError};
 use std::path::Path;
+use wobble_beam::RayOrigin;
 
 const MAGIC: &[u8; 8] = b"WOBBLE1\n";
+const MAGIC_V2: &[u8; 8] = b"WOBBLE2\n";
 
 fn config() -> impl bincode::config::Config {
     bincode::config::standard()
@@ -12,28 +27,49 @@ fn config() -> impl bincode::config::Config {
         .with_limit::<{ 1 << 31 }>()
 }
 
-/// Encodes a survey to bytes.
-pub fn encode<T: serde::Serialize>(value: &T) -> Result<Vec<u8>, SurveyError> {
-    let mut out = MAGIC.to_vec();
-    let body = bincode::serde::encode_to_vec(value, config()).map_err(|e| SurveyError::Binary(e.to_string()))?;
-    out.extend_from_slice(&body);
+fn binary_error(e: impl std::fmt::Display) -> SurveyError {
+    SurveyError::Binary(e.to_string())
+}
+
+/// Encodes a survey to bytes (version 1 for a midpoint survey, else 2).
+pub fn encode(survey: &Survey) -> Result<Vec<u8>, SurveyError> {
+    let origin = survey.installation().ray_origin;
+    let midpoint = origin == RayOrigin::Midpoint;
+    let mut out = if midpoint { MAGIC.to_vec() } else { MAGIC_V2.to_vec() };
+    out.extend_from_slice(&bincode::serde::encode_to_vec(survey, config()).map_err(binary_error)?);
+    if !midpoint {
+        out.extend_from_slice(&bincode::serde::encode_to_vec(origin, config()).map_err(binary_error)?);
+    }
     Ok(out)
 }
 
-/// Decodes bytes made by [`encode`].
-pub fn decode<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, SurveyError> {
-    let body = bytes
-        .strip_prefix(MAGIC.as_slice())
-        .ok_or_else(|| SurveyError::Binary("not a wobble binary file (bad magic)".into()))?;
-    let (value, used) =
-        bincode::serde::decode_from_slice(body, config()).map_err(|e| SurveyError::Binary(e.to_string()))?;
-    if used != body.len() {
-        return Err(SurveyError::Binary(format!("{} trailing bytes", body.len() - used)));
+/// Decodes bytes made by [`encode`] (either version). The survey is not
+/// re-validated here; [`read_survey`] does that.
+pub fn decode(bytes: &[u8]) -> Result<Survey, SurveyError> {
+    let (body, with_origin) = if let Some(body) = bytes.strip_prefix(MAGIC.as_slice()) {
+        (body, false)
+    } else if let Some(body) = bytes.strip_prefix(MAGIC_V2.as_slice()) {
+        (body, true)
+    } else {
+        return Err(SurveyError::Binary("not a wobble binary file (bad magic)".into()));
+    };
+    let (survey, used): (Survey, usize) = bincode::serde::decode_from_slice(body, config()).map_err(binary_error)?;
+    let mut rest = &body[used..];
+    let survey = if with_origin {
+        let (origin, used): (RayOrigin, usize) =
+            bincode::serde::decode_from_slice(rest, config()).map_err(binary_error)?;
+        rest = &rest[used..];
+        survey.with_ray_origin(origin)
+    } else {
+        survey
+    };
+    if !rest.is_empty() {
+        return Err(SurveyError::Binary(format!("{} trailing bytes", rest.len())));
     }
-    Ok(value)
+    Ok(survey)
 }
 
-/// Writes a survey (and anything serialisable beside it) atomically.
+/// Writes a survey atomically.
 pub fn write_survey(path: &Path, survey: &Survey) -> Result<(), SurveyError> {
     crate::interchange::write_atomically(path, &encode(survey)?)
 }
@@ -41,7 +77,7 @@ pub fn write_survey(path: &Path, survey: &Survey) -> Result<(), SurveyError> {
 /// Reads a survey written by [`write_survey`], re-validating it.
 pub fn read_survey(path: &Path) -> Result<Survey, SurveyError> {
     let bytes = std::fs::read(path).map_err(|e| SurveyError::io(path, e))?;
-    let survey: Survey = decode(&bytes).map_err(|e| match e {
+    let survey = decode(&bytes).map_err(|e| match e {
         SurveyError::Binary(m) => SurveyError::Binary(format!("{}: {m}", path.display())),
         other => other,
     })?;

@@ -21,8 +21,8 @@ mod table;
 pub use angle::{degrees_for_file, representable_radians};
 
 use crate::{
-    AttitudeSample, AttitudeSeries, Beam, Installation, Navigation, NavigationSample, Ping, SoundSpeedProfile, Survey,
-    SurveyError, SurveyReader, TruthDocument,
+    AttitudeSample, AttitudeSeries, Beam, Installation, Navigation, NavigationSample, Ping, RayOrigin,
+    SoundSpeedProfile, Survey, SurveyError, SurveyReader, TruthDocument,
 };
 use glam::DVec3;
 use json::Json;
@@ -187,6 +187,8 @@ fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
         mount_rx: mount("mount_rx_deg")?,
         ref_below_waterline_m: scalar("ref_below_waterline_m")?,
         sound_speed_ms: scalar("sound_speed_ms")?,
+        // interchange §4: the virtual concentric array starts at the midpoint.
+        ray_origin: RayOrigin::Midpoint,
     };
     let c = installation.sound_speed_ms;
     if !(c > 1000.0 && c < 2000.0) {
@@ -397,12 +399,28 @@ fn read_svp(path: &Path) -> Result<SoundSpeedProfile, SurveyError> {
 /// written (and absent after reading back); a survey without any beam is
 /// refused ([`SurveyError::Invalid`]) since the reader rejects an empty
 /// `beams.csv`.
+///
+/// The interchange format traces rays through `svp.csv` from the midpoint
+/// of the arrays (§4) and has no place for another origin: a survey with a
+/// profile and a [`RayOrigin`] other than [`RayOrigin::Midpoint`] (a vendor
+/// file's) is refused rather than written with a geometry it did not have
+/// (write it as `.wbs`, or choose the midpoint with
+/// [`Survey::with_ray_origin`]). Without a profile the origin plays no part
+/// and such a survey is written (and reads back as a midpoint survey).
 pub fn write_survey_dir(dir: &Path, survey: &Survey, truth: Option<&TruthDocument>) -> Result<(), SurveyError> {
     if survey.beam_count() == 0 {
         // beams.csv would have no data rows, which the reader rejects.
         return Err(SurveyError::Invalid(format!(
             "{}: a survey without beams cannot be written in the interchange format",
             dir.display()
+        )));
+    }
+    if survey.svp().is_some() && survey.ray_origin() != RayOrigin::Midpoint {
+        return Err(SurveyError::Invalid(format!(
+            "{}: the survey traces its rays through the profile from an origin other than the midpoint of the \
+             arrays ({:?}), which the interchange format cannot express (interchange §4); write it as .wbs",
+            dir.display(),
+            survey.ray_origin()
         )));
     }
     std::fs::create_dir_all(dir).map_err(|e| SurveyError::io(dir, e))?;

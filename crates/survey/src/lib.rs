@@ -10,7 +10,7 @@
 //! format-agnostic [`SurveyReader`] contract that vendor readers implement.
 //!
 //! May depend on: `wobble-frames`, `wobble-motion`, `wobble-beam` (for the
-//! sound-speed profile type), `glam`, `serde`, `serde_json`, `bincode`,
+//! sound-speed profile and ray-origin types), `glam`, `serde`, `serde_json`, `bincode`,
 //! `thiserror`.
 //!
 //! ```
@@ -35,5 +35,5 @@ pub use documents::{CalibrationDocument, ParameterUncertainties, ParameterValues
 pub use error::SurveyError;
 pub use model::{Beam, Installation, Navigation, NavigationSample, Ping, Survey};
 pub use reader::SurveyReader;
-pub use wobble_beam::SoundSpeedProfile;
+pub use wobble_beam::{RayOrigin, SoundSpeedProfile};
 pub use wobble_motion::{AttitudeSample, AttitudeSeries, ErrorParameters};

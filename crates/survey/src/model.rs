@@ -3,7 +3,7 @@
 use crate::SurveyError;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
-use wobble_beam::SoundSpeedProfile;
+use wobble_beam::{RayOrigin, SoundSpeedProfile};
 use wobble_frames::Mount;
 use wobble_motion::AttitudeSeries;
 
@@ -24,6 +24,18 @@ pub struct Installation {
     pub ref_below_waterline_m: f64,
     /// Sound speed at the arrays, m/s.
     pub sound_speed_ms: f64,
+    /// Where a ray traced through the survey's profile starts (ignored
+    /// without a profile: straight rays are exact bistatic). The
+    /// interchange contract (§4) is [`RayOrigin::Midpoint`], the default,
+    /// and the only origin `installation.json` can express; the vendor
+    /// readers of `wobble-formats` choose [`RayOrigin::BistaticOffset`].
+    ///
+    /// Not in the serde form of the struct: the `.wbs` encoding
+    /// ([`crate::binary`]) carries it after the survey when it is not the
+    /// midpoint, so that midpoint surveys encode byte for byte as before it
+    /// existed and older `.wbs` files read as midpoint surveys.
+    #[serde(skip)]
+    pub ray_origin: RayOrigin,
 }
 
 impl Default for Installation {
@@ -35,6 +47,7 @@ impl Default for Installation {
             mount_rx: Mount::default(),
             ref_below_waterline_m: 0.0,
             sound_speed_ms: 1500.0,
+            ray_origin: RayOrigin::Midpoint,
         }
     }
 }
@@ -264,6 +277,17 @@ impl Survey {
     /// The sound-speed profile, if any.
     pub fn svp(&self) -> Option<&SoundSpeedProfile> {
         self.svp.as_ref()
+    }
+    /// Where rays traced through the profile start
+    /// ([`Installation::ray_origin`]).
+    pub fn ray_origin(&self) -> RayOrigin {
+        self.installation.ray_origin
+    }
+    /// The same survey with rays traced from `origin` (nothing else
+    /// changes; no re-validation is needed).
+    pub fn with_ray_origin(mut self, origin: RayOrigin) -> Self {
+        self.installation.ray_origin = origin;
+        self
     }
     /// Number of beams in all pings.
     pub fn beam_count(&self) -> usize {

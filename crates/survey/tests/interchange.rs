@@ -11,7 +11,7 @@ use wobble_survey::interchange::{
     InterchangeReader, degrees_for_file, read_survey_dir, representable_radians, write_survey_dir,
 };
 use wobble_survey::{
-    AttitudeSample, AttitudeSeries, Beam, ErrorParameters, Installation, Navigation, NavigationSample, Ping,
+    AttitudeSample, AttitudeSeries, Beam, ErrorParameters, Installation, Navigation, NavigationSample, Ping, RayOrigin,
     SoundSpeedProfile, Survey, SurveyError, SurveyReader, TruthDocument,
 };
 
@@ -653,6 +653,7 @@ fn realistic_survey(seed: u64, snap: bool) -> Survey {
         ),
         ref_below_waterline_m: rng.between(0.0, 2.0),
         sound_speed_ms: rng.between(1450.0, 1540.0),
+        ray_origin: RayOrigin::Midpoint,
     };
     let depths = vec![0.0, 2.5, 7.25, 15.0, 40.0, 120.0];
     let speeds = depths
@@ -886,4 +887,66 @@ proptest! {
         }
         prop_assert_eq!(exact_exists, back.to_bits() == rad.to_bits());
     }
+}
+
+/// `.wbs` keeps the ray origin: a midpoint survey is version 1 (the bytes of
+/// before the origin existed), any other origin version 2, and both round
+/// trip exactly; a version-1 file reads as a midpoint survey.
+#[test]
+fn binary_round_trips_the_ray_origin() {
+    let midpoint = realistic_survey(7, true);
+    assert_eq!(midpoint.ray_origin(), RayOrigin::Midpoint);
+    let v1 = wobble_survey::binary::encode(&midpoint).unwrap();
+    assert!(v1.starts_with(b"WOBBLE1\n"));
+    let offset = midpoint.clone().with_ray_origin(RayOrigin::BistaticOffset);
+    let v2 = wobble_survey::binary::encode(&offset).unwrap();
+    assert!(v2.starts_with(b"WOBBLE2\n"));
+    // Version 2 = version 1's body followed by the origin.
+    assert_eq!(&v2[8..v1.len()], &v1[8..]);
+    assert_eq!(v2.len(), v1.len() + 4);
+    let dir = tempfile::tempdir().unwrap();
+    for (survey, name) in [(&midpoint, "m.wbs"), (&offset, "o.wbs")] {
+        let path = dir.path().join(name);
+        wobble_survey::binary::write_survey(&path, survey).unwrap();
+        let back = wobble_survey::binary::read_survey(&path).unwrap();
+        assert_eq!(&back, survey);
+        assert_eq!(back.ray_origin(), survey.ray_origin());
+    }
+    // A version-1 body under the version-2 magic lacks the origin; the
+    // origin after a version-1 magic is trailing: both refused, no panic.
+    let mut truncated = b"WOBBLE2\n".to_vec();
+    truncated.extend_from_slice(&v1[8..]);
+    assert!(matches!(
+        wobble_survey::binary::decode(&truncated),
+        Err(SurveyError::Binary(_))
+    ));
+    let mut trailing = b"WOBBLE1\n".to_vec();
+    trailing.extend_from_slice(&v2[8..]);
+    let e = wobble_survey::binary::decode(&trailing).unwrap_err();
+    assert!(e.to_string().contains("4 trailing bytes"), "{e}");
+    let mut unknown = v2.clone();
+    let n = unknown.len();
+    unknown[n - 4..].copy_from_slice(&7u32.to_le_bytes());
+    assert!(wobble_survey::binary::decode(&unknown).is_err());
+}
+
+/// The interchange format has only the midpoint origin (§4): a survey with a
+/// profile and the bistatic offset start is refused, not silently changed;
+/// without a profile the origin plays no part and the survey is written.
+#[test]
+fn interchange_refuses_an_origin_it_cannot_express() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("line");
+    let with_profile = realistic_survey(3, true).with_ray_origin(RayOrigin::BistaticOffset);
+    let e = write_survey_dir(&out, &with_profile, None).unwrap_err();
+    assert!(matches!(e, SurveyError::Invalid(_)), "{e}");
+    assert!(e.to_string().contains("midpoint"), "{e}");
+    assert!(!out.exists(), "nothing written");
+    let (i, a, n, p, _) = with_profile.into_parts();
+    let straight = Survey::new(i, a, n, p, None).unwrap();
+    assert_eq!(straight.ray_origin(), RayOrigin::BistaticOffset);
+    write_survey_dir(&out, &straight, None).unwrap();
+    let back = read_survey_dir(&out).unwrap();
+    assert_eq!(back.ray_origin(), RayOrigin::Midpoint);
+    assert_eq!(back, straight.with_ray_origin(RayOrigin::Midpoint));
 }

@@ -25,8 +25,8 @@ use wobble_frames::Mount;
 use wobble_survey::{Beam, Installation, Ping, Survey};
 
 use super::common::{
-    CounterUnwrap, Fix, RawAttitude, attitude_series, check_profile_speed, keep_covered_pings, median, navigation,
-    sound_speed_profile,
+    CounterUnwrap, Fix, RawAttitude, array_sound_speed, attitude_series, check_profile_speed, keep_covered_pings,
+    median, navigation, sound_speed_profile,
 };
 use super::{ReadOptions, SurveyRead, survey_error};
 use crate::FormatError;
@@ -297,6 +297,13 @@ fn convert(
     }
 
     check_profile_speed(svp.as_ref(), tx.position_m.z - waterline, sound_speed, warnings);
+    let (svp, sound_speed) = array_sound_speed(
+        options.array_sound_speed,
+        svp,
+        tx.position_m.z - waterline,
+        sound_speed,
+        warnings,
+    );
     let installation = Installation {
         lever_arm_tx_m: tx.position_m - ms.position_m,
         lever_arm_rx_m: rx.position_m - ms.position_m,
@@ -304,6 +311,7 @@ fn convert(
         mount_rx: Mount::from_degrees(rx.roll_deg, rx.pitch_deg, rx.heading_deg),
         ref_below_waterline_m: ms.position_m.z - waterline,
         sound_speed_ms: sound_speed,
+        ray_origin: options.ray_origin,
     };
     let model = raws.first().map(|n| n.header.model).unwrap_or(0);
     let description = format!("EM{model} .all, RX head {head} (serial {serial}, TX S{tx_n}, RX S{rx_used})");

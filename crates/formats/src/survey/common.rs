@@ -7,6 +7,8 @@ use wobble_frames::Attitude;
 use wobble_motion::{AttitudeSample, AttitudeSeries};
 use wobble_survey::{Navigation, NavigationSample, Ping};
 
+use super::ArraySoundSpeed;
+
 /// WGS 84 semi-major axis, m.
 const WGS84_A: f64 = 6_378_137.0;
 /// WGS 84 first eccentricity squared.
@@ -297,6 +299,46 @@ pub(crate) fn sound_speed_profile(
     }
 }
 
+/// The profile and the speed at the arrays under `choice`
+/// ([`ArraySoundSpeed`]), from the file's profile and the sonar's recorded
+/// speed at the transducer (`tx_depth_m` below the water line).
+pub(crate) fn array_sound_speed(
+    choice: ArraySoundSpeed,
+    svp: Option<SoundSpeedProfile>,
+    tx_depth_m: f64,
+    recorded_ms: f64,
+    warnings: &mut Vec<String>,
+) -> (Option<SoundSpeedProfile>, f64) {
+    let Some(profile) = svp else {
+        return (None, recorded_ms);
+    };
+    match choice {
+        ArraySoundSpeed::Recorded => (Some(profile), recorded_ms),
+        ArraySoundSpeed::Profile => {
+            let c = profile.speed_at(tx_depth_m);
+            (Some(profile), c)
+        }
+        ArraySoundSpeed::SplicedIntoProfile => {
+            let (mut depths, mut speeds) = (vec![tx_depth_m], vec![recorded_ms]);
+            for (&d, &c) in profile.depths_m().iter().zip(profile.speeds_ms()) {
+                if d > tx_depth_m {
+                    depths.push(d);
+                    speeds.push(c);
+                }
+            }
+            match SoundSpeedProfile::new(depths, speeds) {
+                Ok(spliced) => (Some(spliced), recorded_ms),
+                Err(e) => {
+                    warnings.push(format!(
+                        "the recorded sound speed could not be spliced into the profile ({e}); profile used as recorded"
+                    ));
+                    (Some(profile), recorded_ms)
+                }
+            }
+        }
+    }
+}
+
 /// Warns when the profile's speed at the transmitter's depth differs from
 /// the sonar's own sound speed at the transducer by more than 5 m/s (the
 /// profile may not be the one the sonar used; see `docs/validation.md`).
@@ -311,7 +353,8 @@ pub(crate) fn check_profile_speed(
         if (c - sound_speed_ms).abs() > 5.0 {
             warnings.push(format!(
                 "the profile gives {c:.1} m/s at the transducer depth ({tx_depth_m:.2} m) but the sonar recorded \
-                 {sound_speed_ms:.1} m/s there: the profile may not be the one the sonar used"
+                 {sound_speed_ms:.1} m/s there: the profile may not be the one the sonar used \
+                 (ReadOptions::array_sound_speed chooses which one the arrays saw)"
             ));
         }
     }
@@ -364,6 +407,39 @@ mod tests {
         let g = LocalFrame::new(0.0, 179.9999);
         let (_, e) = g.to_local(0.0, -179.9999);
         assert!((e - 22.26).abs() < 0.1, "{e}");
+    }
+
+    #[test]
+    fn array_sound_speed_choices() {
+        let profile = || SoundSpeedProfile::new(vec![0.0, 2.0, 5.0, 20.0], vec![1500.0, 1499.0, 1495.0, 1490.0]).ok();
+        let mut w = Vec::new();
+        // Without a profile every choice is the recorded speed.
+        for choice in [
+            ArraySoundSpeed::Recorded,
+            ArraySoundSpeed::SplicedIntoProfile,
+            ArraySoundSpeed::Profile,
+        ] {
+            assert_eq!(array_sound_speed(choice, None, 3.0, 1480.0, &mut w), (None, 1480.0));
+        }
+        assert_eq!(
+            array_sound_speed(ArraySoundSpeed::Recorded, profile(), 3.0, 1480.0, &mut w),
+            (profile(), 1480.0)
+        );
+        let (p, c) = array_sound_speed(ArraySoundSpeed::Profile, profile(), 3.0, 1480.0, &mut w);
+        assert_eq!(p, profile());
+        assert!((c - (1499.0 - 4.0 / 3.0)).abs() < 1e-9, "{c}");
+        let (p, c) = array_sound_speed(ArraySoundSpeed::SplicedIntoProfile, profile(), 3.0, 1480.0, &mut w);
+        let p = p.expect("profile");
+        assert_eq!(
+            (p.depths_m(), p.speeds_ms(), c),
+            (&[3.0, 5.0, 20.0][..], &[1480.0, 1495.0, 1490.0][..], 1480.0)
+        );
+        assert!(w.is_empty());
+        // A recorded speed that is no sound speed cannot be spliced: the
+        // profile is kept as recorded, with a warning, and nothing panics.
+        let (p, _) = array_sound_speed(ArraySoundSpeed::SplicedIntoProfile, profile(), 3.0, 0.0, &mut w);
+        assert_eq!(p, profile());
+        assert_eq!(w.len(), 1, "{w:?}");
     }
 
     #[test]

@@ -144,6 +144,7 @@ pub(crate) fn convert(file: &GsfFile, options: &ReadOptions) -> Result<SurveyRea
         mount_rx: Default::default(),
         ref_below_waterline_m: draft,
         sound_speed_ms: sound_speed,
+        ray_origin: options.ray_origin,
     };
     let survey = Survey::new(installation, attitude, nav, pings, svp).map_err(|e| e.to_string())?;
     Ok(SurveyRead {

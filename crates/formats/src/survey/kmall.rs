@@ -26,8 +26,8 @@ use wobble_frames::Mount;
 use wobble_survey::{Beam, Installation, Ping, Survey};
 
 use super::common::{
-    CounterUnwrap, Fix, RawAttitude, attitude_series, check_profile_speed, keep_covered_pings, median, navigation,
-    sound_speed_profile,
+    CounterUnwrap, Fix, RawAttitude, array_sound_speed, attitude_series, check_profile_speed, keep_covered_pings,
+    median, navigation, sound_speed_profile,
 };
 use super::{ReadOptions, SurveyRead, survey_error};
 use crate::FormatError;
@@ -297,6 +297,13 @@ fn convert(
         warnings.push("no sound speed profile: straight rays".into());
     }
     check_profile_speed(svp.as_ref(), tx.lever_m.z - waterline, sound_speed, warnings);
+    let (svp, sound_speed) = array_sound_speed(
+        options.array_sound_speed,
+        svp,
+        tx.lever_m.z - waterline,
+        sound_speed,
+        warnings,
+    );
     let installation = Installation {
         lever_arm_tx_m: tx.lever_m - ms,
         lever_arm_rx_m: rx.lever_m - ms,
@@ -304,6 +311,7 @@ fn convert(
         mount_rx: rx.mount,
         ref_below_waterline_m: ms.z - waterline,
         sound_speed_ms: sound_speed,
+        ray_origin: options.ray_origin,
     };
     let model = iip.model().unwrap_or("Kongsberg");
     let description = format!(

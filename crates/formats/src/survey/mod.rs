@@ -48,6 +48,11 @@
 //!   returns one survey per head; [`read_survey`] and the `SurveyReader`s
 //!   read [`ReadOptions::rx_head`] (head 1 by default) and say so in a
 //!   warning.
+//! * **Ray origin**: with a profile, rays start at the bistatic offset
+//!   origin ([`RayOrigin::BistaticOffset`], [`ReadOptions::ray_origin`]), not
+//!   at interchange §4's midpoint of the arrays: the sonar's arrays are
+//!   apart, and the offset start agrees with the exact bistatic geometry to
+//!   first order (see `docs/validation.md`).
 //!
 //! Format specifics are in the module docs of the conversions and in
 //! `README.md`.
@@ -60,6 +65,7 @@ mod kmall;
 use std::path::Path;
 
 pub use common::LocalFrame;
+pub use wobble_survey::RayOrigin;
 use wobble_survey::{Survey, SurveyError, SurveyReader};
 
 use crate::{Format, FormatError, detect_format};
@@ -84,6 +90,53 @@ pub struct ReadOptions {
     /// Keep `.all` beams that the real-time cleaning flagged (negative
     /// cleaning info) as long as the detection itself is valid.
     pub keep_cleaned_beams: bool,
+    /// Where rays traced through the file's profile start
+    /// ([`Installation::ray_origin`](wobble_survey::Installation::ray_origin)).
+    /// Default [`RayOrigin::BistaticOffset`]: the vendor's arrays are apart
+    /// (0.3–1.6 m on the sample files), and the interchange midpoint start
+    /// then misplaces soundings by about half the separation across the
+    /// beam; the offset start is consistent with the exact bistatic
+    /// geometry to first order and reproduces the sonar's own soundings
+    /// 4–19 times better in depth on the EM2040s (`docs/validation.md`).
+    /// [`RayOrigin::Midpoint`] gives the interchange contract's geometry.
+    pub ray_origin: RayOrigin,
+    /// Which sound speed steered the beams and starts the ray trace when
+    /// the sonar's own value at the transducer (`.all` `N`, `.kmall`
+    /// `#MRZ` `soundSpeedAtTxDepth`) and the file's profile disagree
+    /// (default [`ArraySoundSpeed::Recorded`], as before this option
+    /// existed; see its variants for what the sample files say).
+    pub array_sound_speed: ArraySoundSpeed,
+}
+
+/// Which sound speed the arrays saw, for [`ReadOptions::array_sound_speed`].
+///
+/// Without a profile all three are the same (straight rays at the sonar's
+/// recorded speed). With one, they differ only where the profile's speed at
+/// the transmitter's depth differs from the sonar's own value; on the
+/// sample files (`docs/validation.md` §4) that is `em710_g` (7.5 m/s),
+/// `em2042_OS01` (28.8 m/s) and `em2040p_eg` (48.4 m/s), and the sonar's
+/// soundings agree with [`SplicedIntoProfile`](Self::SplicedIntoProfile) on
+/// the first two (`OS01`: 0 → 91 % of beams within target) but with
+/// [`Profile`](Self::Profile) on the third: no one rule fits every file,
+/// so the default stays the recorded speed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ArraySoundSpeed {
+    /// The sonar's recorded speed at the transducer is the speed at the
+    /// arrays (Snell's constant, interchange §4); the profile is traced as
+    /// the file holds it, so a ray refracts from the recorded speed to the
+    /// profile's at the transmitter's depth.
+    #[default]
+    Recorded,
+    /// As `Recorded`, and the recorded speed also replaces the profile
+    /// above the transmitter's depth: the profile starts with a point (the
+    /// transmitter's depth, the recorded speed) and keeps only its deeper
+    /// points, so the speed changes linearly from the measured value at the
+    /// arrays to the next profile point below them.
+    SplicedIntoProfile,
+    /// The profile's speed at the transmitter's depth is the speed at the
+    /// arrays; the sonar's recorded value is not used.
+    Profile,
 }
 
 impl Default for ReadOptions {
@@ -93,6 +146,8 @@ impl Default for ReadOptions {
             nav_extrapolation_s: 0.0,
             apply_motion_sensor_offsets: false,
             keep_cleaned_beams: false,
+            ray_origin: RayOrigin::BistaticOffset,
+            array_sound_speed: ArraySoundSpeed::Recorded,
         }
     }
 }
