@@ -1,13 +1,15 @@
 //! Comparison of wobble's georeferencing of the raw range and angle beams
 //! with the sonar's own soundings (`.all` XYZ 88, `.kmall` `#MRZ` x/y/z),
 //! shared by `tests/validation.rs` and `examples/validate.rs` (which prints
-//! the table of `docs/validation.md`).
+//! the tables of `docs/validation.md`).
 //!
 //! For every ping and beam of the survey that [`read_surveys`] makes of a
 //! file, the beam is georeferenced with the file's own attitude,
 //! installation and profile — [`Geometry::Wobble`]: through
 //! `wobble_fitness::reference::georeference_beam` with no error
-//! parameters — and expressed the way the sonar expresses its soundings:
+//! parameters, on the survey exactly as the reader made it (rays from the
+//! bistatic offset origin, `ReadOptions::ray_origin`) — and expressed the
+//! way the sonar expresses its soundings:
 //!
 //! * `.all` XYZ 88: depth relative to the transmit transducer at the ping
 //!   time (our `O_tx(t_ping).z`), along/across in the horizontal frame of the
@@ -18,23 +20,21 @@
 //! * `.kmall` `#MRZ`: x/y/z relative to the vessel reference point at the
 //!   time of the first transmit pulse, in the heading frame of the datagram.
 //!
-//! [`Geometry::Proposed`] is a prototype, for this comparison only, of the
-//! change to `wobble_beam::sounding_position` described in
-//! `docs/validation.md` (ray origin and travel time of the virtual
-//! concentric array corrected for the tx–rx separation).
+//! The other [`Geometry`] variants are diagnostics: each changes one rule
+//! (a reader option, the survey, or the array poses handed to
+//! `wobble_beam::sounding_position` with the library's ray model) so that
+//! what the rule is worth can be measured.
 
 #![allow(dead_code)]
 
 use std::path::Path;
 
-use glam::{DMat3, DVec3};
-use wobble_beam::{
-    SoundSpeedProfile, acoustic_centre_m, single_apex_direction, trace_constant_gradient, trace_straight,
-};
-use wobble_fitness::reference::georeference_beam;
+use glam::DVec3;
+use wobble_beam::{ArrayPose, BeamObservation, RayOrigin, acoustic_centre_m, single_apex_direction, sounding_position};
+use wobble_fitness::reference::{georeference_beam, ray_model};
 use wobble_formats::all::AllFile;
 use wobble_formats::kmall::KmallFile;
-use wobble_formats::survey::{ReadOptions, read_surveys};
+use wobble_formats::survey::{ArraySoundSpeed, ReadOptions, read_surveys};
 use wobble_frames::Attitude;
 use wobble_motion::ErrorParameters;
 use wobble_survey::{Beam, Survey};
@@ -42,68 +42,137 @@ use wobble_survey::{Beam, Survey};
 /// Which georeferencing to compare.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Geometry {
-    /// wobble as it is: `georeference_beam(survey, NONE, beam)`.
+    /// wobble: `georeference_beam(survey, NONE, beam)` on the survey as
+    /// read (bistatic offset origin).
     Wobble,
-    /// The proposed virtual-concentric-array correction (prototype).
-    Proposed,
-    /// Diagnostic: wobble's exact bistatic straight rays (the survey
-    /// without its profile) at the sound speed at the arrays.
-    WobbleStraight,
-    /// Diagnostic: the proposed geometry with the sound speed at the arrays
-    /// taken from the profile at the transmitter's depth instead of the
-    /// sonar's own value.
-    ProposedProfileSpeed,
-    /// Diagnostic: the proposed geometry with the heave frozen at transmit
-    /// (no heave change between transmit and receive).
-    ProposedHeaveAtTransmit,
-    /// Diagnostic: the proposed geometry on attitude corrected for the
-    /// motion sensor's roll/pitch/heading offsets (`MSR/MSP/MSG`).
-    ProposedSensorOffsets,
-    /// Diagnostic: the proposed geometry with the receive array posed with
-    /// the attitude at transmit (instead of at reception).
-    ProposedAttitudeAtTransmit,
+    /// The interchange §4 midpoint origin (wobble before issue 6): the
+    /// reader with `ray_origin: RayOrigin::Midpoint`.
+    Midpoint,
+    /// Diagnostic: exact bistatic straight rays (the survey without its
+    /// profile) at the sound speed at the arrays.
+    Straight,
+    /// Diagnostic: the sound speed at the arrays taken from the profile at
+    /// the transmitter's depth instead of the sonar's own value (the reader
+    /// with `array_sound_speed: ArraySoundSpeed::Profile`).
+    ProfileSpeed,
+    /// Diagnostic: the heave frozen at transmit (no heave change between
+    /// transmit and receive).
+    HeaveAtTransmit,
+    /// Diagnostic: attitude corrected for the motion sensor's
+    /// roll/pitch/heading offsets (`MSR/MSP/MSG`).
+    SensorOffsets,
+    /// Diagnostic: only the motion sensor's roll offset (`MSR`) subtracted
+    /// from the recorded roll (`.all`).
+    RollSensorOffset,
+    /// Diagnostic: the receive array posed with the attitude at transmit
+    /// (instead of at reception).
+    AttitudeAtTransmit,
+    /// Diagnostic: every sector's transmit array posed at the ping time
+    /// (the first pulse), ignoring the 'N' datagram's per-sector transmit
+    /// delays (the receive times are unchanged).
+    SectorsAtPingTime,
+    /// Diagnostic: the sonar's own sound speed at the transducer spliced
+    /// into the profile at the transmitter's depth (the profile's points
+    /// above that depth dropped), so that the trace starts at the speed
+    /// that steered the beams instead of refracting from it to the
+    /// profile's (the reader with `array_sound_speed:
+    /// ArraySoundSpeed::SplicedIntoProfile`).
+    SplicedProfile,
+    /// Diagnostic: the transmit sectors' own phase centres on 3-sector
+    /// pings ([`InternalOffsets`]: port sector to port, starboard sector
+    /// to starboard of the array's reference point, in the vessel frame
+    /// whichever way the TX is mounted).
+    SectorOffsets,
+    /// Diagnostic: [`Geometry::SectorOffsets`] in the TX array's own frame
+    /// (turned with the array's mount, so a TX mounted at 180° puts the
+    /// port sector's phase centre to starboard).
+    SectorOffsetsArrayFrame,
+    /// Diagnostic: [`Geometry::SectorOffsets`], plus the centre phase
+    /// centre on pings of one or two sectors and the RX array's internal
+    /// offset (in the RX array's frame) that `.all` does not record.
+    InternalOffsets,
+    /// Sensitivity scan, not a rule: the RX mount roll changed by this many
+    /// hundredths of a degree (`--mount-scan`).
+    RxRoll(i16),
+    /// Sensitivity scan, not a rule: the TX mount pitch changed by this many
+    /// hundredths of a degree (`--mount-scan`).
+    TxPitch(i16),
+    /// Sensitivity scan, not a rule: every beam's transmit time (and so its
+    /// receive time) shifted by this many milliseconds against the attitude
+    /// and navigation, the sonar's reference position kept at the ping
+    /// time (`--mount-scan`).
+    TimeShift(i16),
 }
 
 impl Geometry {
+    /// Every diagnostic variant, in the order the example prints them.
+    pub const DIAGNOSTICS: [Geometry; 11] = [
+        Geometry::Straight,
+        Geometry::ProfileSpeed,
+        Geometry::SplicedProfile,
+        Geometry::HeaveAtTransmit,
+        Geometry::SensorOffsets,
+        Geometry::RollSensorOffset,
+        Geometry::AttitudeAtTransmit,
+        Geometry::SectorsAtPingTime,
+        Geometry::SectorOffsets,
+        Geometry::SectorOffsetsArrayFrame,
+        Geometry::InternalOffsets,
+    ];
+
     /// A short description for table titles.
     pub fn title(self) -> &'static str {
         match self {
-            Geometry::Wobble => "wobble as it is (`wobble_fitness::reference::georeference_beam`)",
-            Geometry::Proposed => "with the proposed virtual-concentric-array correction (prototype)",
-            Geometry::WobbleStraight => "diagnostic: wobble's exact bistatic straight rays, profile ignored",
-            Geometry::ProposedProfileSpeed => {
-                "diagnostic: proposed geometry, sound speed at the arrays from the profile"
+            Geometry::Wobble => "wobble (`georeference_beam`, rays from the bistatic offset origin)",
+            Geometry::Midpoint => "interchange §4 midpoint origin (wobble before issue 6)",
+            Geometry::Straight => "diagnostic: exact bistatic straight rays, profile ignored",
+            Geometry::ProfileSpeed => "diagnostic: sound speed at the arrays from the profile",
+            Geometry::HeaveAtTransmit => "diagnostic: heave frozen at transmit",
+            Geometry::SensorOffsets => "diagnostic: attitude corrected for the motion sensor offsets",
+            Geometry::AttitudeAtTransmit => "diagnostic: receive array posed with the attitude at transmit",
+            Geometry::RollSensorOffset => "diagnostic: only the motion sensor's roll offset (MSR) applied",
+            Geometry::SectorsAtPingTime => "diagnostic: every sector transmitted at the ping time (no sector delays)",
+            Geometry::SplicedProfile => {
+                "diagnostic: the sonar's sound speed at the transducer spliced into the profile"
             }
-            Geometry::ProposedHeaveAtTransmit => "diagnostic: proposed geometry, heave frozen at transmit",
-            Geometry::ProposedSensorOffsets => {
-                "diagnostic: proposed geometry, attitude corrected for the motion sensor offsets"
-            }
-            Geometry::ProposedAttitudeAtTransmit => {
-                "diagnostic: proposed geometry, receive array posed with the attitude at transmit"
-            }
+            Geometry::SectorOffsets => "diagnostic: TX sector phase centres on 3-sector pings",
+            Geometry::SectorOffsetsArrayFrame => "diagnostic: TX sector phase centres in the TX array's frame",
+            Geometry::InternalOffsets => "diagnostic: TX sector phase centres and RX internal offsets",
+            Geometry::RxRoll(_) => "scan: RX mount roll changed",
+            Geometry::TxPitch(_) => "scan: TX mount pitch changed",
+            Geometry::TimeShift(_) => "scan: beam times shifted",
         }
     }
 }
 
 /// The survey as the geometry wants it.
-fn prepare(s: Survey, g: Geometry) -> Survey {
+fn prepare(s: Survey, g: Geometry, ctx: &Context) -> Survey {
     match g {
-        Geometry::Wobble
-        | Geometry::Proposed
-        | Geometry::ProposedHeaveAtTransmit
-        | Geometry::ProposedSensorOffsets
-        | Geometry::ProposedAttitudeAtTransmit => s,
-        Geometry::WobbleStraight => {
+        Geometry::RollSensorOffset => {
+            let (inst, att, nav, pings, svp) = s.into_parts();
+            let d = ctx.roll_offset_deg.to_radians();
+            let samples = att.samples().map(|a| wobble_motion::AttitudeSample {
+                roll_rad: a.roll_rad - d,
+                ..a
+            });
+            let att = wobble_motion::AttitudeSeries::new(samples.collect()).unwrap_or_else(|e| panic!("{e}"));
+            Survey::new(inst, att, nav, pings, svp).unwrap_or_else(|e| panic!("{e}"))
+        }
+        Geometry::Straight => {
             let (inst, att, nav, pings, _) = s.into_parts();
             Survey::new(inst, att, nav, pings, None).unwrap_or_else(|e| panic!("{e}"))
         }
-        Geometry::ProposedProfileSpeed => {
+        Geometry::RxRoll(centideg) | Geometry::TxPitch(centideg) => {
             let (mut inst, att, nav, pings, svp) = s.into_parts();
-            if let Some(p) = &svp {
-                inst.sound_speed_ms = p.speed_at(inst.ref_below_waterline_m + inst.lever_arm_tx_m.z);
+            let d = (f64::from(centideg) / 100.0).to_radians();
+            if matches!(g, Geometry::RxRoll(_)) {
+                inst.mount_rx.roll_rad += d;
+            } else {
+                inst.mount_tx.pitch_rad += d;
             }
             Survey::new(inst, att, nav, pings, svp).unwrap_or_else(|e| panic!("{e}"))
         }
+        _ => s,
     }
 }
 
@@ -119,7 +188,17 @@ pub fn options() -> ReadOptions {
 
 fn options_for(g: Geometry) -> ReadOptions {
     ReadOptions {
-        apply_motion_sensor_offsets: g == Geometry::ProposedSensorOffsets,
+        apply_motion_sensor_offsets: g == Geometry::SensorOffsets,
+        ray_origin: if g == Geometry::Midpoint {
+            RayOrigin::Midpoint
+        } else {
+            RayOrigin::BistaticOffset
+        },
+        array_sound_speed: match g {
+            Geometry::ProfileSpeed => ArraySoundSpeed::Profile,
+            Geometry::SplicedProfile => ArraySoundSpeed::SplicedIntoProfile,
+            _ => ArraySoundSpeed::Recorded,
+        },
         ..options()
     }
 }
@@ -172,6 +251,8 @@ pub struct Row {
     pub mean_depth_m: f64,
     /// Largest |wobble's tx depth − XYZ 88's transmit transducer depth|, m (`.all` only).
     pub tx_depth_max: Option<f64>,
+    /// Largest |datagram heading − attitude heading| at the ping time, degrees.
+    pub heading_diff_max_deg: f64,
     /// Beams georeferencing failed on.
     pub failures: usize,
     /// Or why the file could not be compared.
@@ -191,10 +272,30 @@ impl Row {
             within_pct: 0.0,
             mean_depth_m: 0.0,
             tx_depth_max: None,
+            heading_diff_max_deg: 0.0,
             failures: 0,
             skipped: Some(why),
         }
     }
+}
+
+/// One beam compared: where the sonar put it and wobble's differences.
+#[derive(Debug, Clone, Copy)]
+pub struct BeamDiff {
+    /// Ping number of the survey.
+    pub ping: u64,
+    /// Transmit sector.
+    pub sector: u16,
+    /// The sonar's across-track distance, m (relative to its reference).
+    pub across_m: f64,
+    /// The sonar's depth below the water line, m.
+    pub depth_m: f64,
+    /// Depth difference (wobble − sonar), m.
+    pub d_depth: f64,
+    /// Across-track difference, m.
+    pub d_across: f64,
+    /// Along-track difference, m.
+    pub d_along: f64,
 }
 
 #[derive(Default)]
@@ -203,26 +304,37 @@ struct Acc {
     a: Vec<f64>,
     x: Vec<f64>,
     depth: Vec<f64>,
+    beams: Vec<BeamDiff>,
+    heading_diff_max_deg: f64,
     within: usize,
     failures: usize,
     pings: usize,
 }
 
 impl Acc {
-    fn push(&mut self, d: f64, a: f64, x: f64, depth_below_waterline: f64) {
-        let tol = (0.001 * depth_below_waterline).max(0.02);
+    /// The datagram's heading (the frame of the sonar's along/across) vs
+    /// the attitude's at the same time.
+    fn note_heading(&mut self, datagram_deg: f64, attitude_rad: f64) {
+        let d = (datagram_deg - attitude_rad.to_degrees() + 540.0).rem_euclid(360.0) - 180.0;
+        self.heading_diff_max_deg = self.heading_diff_max_deg.max(d.abs());
+    }
+
+    fn push(&mut self, b: BeamDiff) {
+        let (d, a, x) = (b.d_depth, b.d_across, b.d_along);
+        let tol = (0.001 * b.depth_m).max(0.02);
         if d.abs() <= tol && a.abs() <= tol && x.abs() <= tol {
             self.within += 1;
         }
         self.d.push(d);
         self.a.push(a);
         self.x.push(x);
-        self.depth.push(depth_below_waterline);
+        self.depth.push(b.depth_m);
+        self.beams.push(b);
     }
 
-    fn row(self, file: &str, head: u8, tx_depth_max: Option<f64>) -> Row {
+    fn row(self, file: &str, head: u8, tx_depth_max: Option<f64>) -> (Row, Vec<BeamDiff>) {
         let n = self.d.len();
-        Row {
+        let row = Row {
             file: file.to_string(),
             head,
             pings: self.pings,
@@ -241,9 +353,11 @@ impl Acc {
                 0.0
             },
             tx_depth_max,
+            heading_diff_max_deg: self.heading_diff_max_deg,
             failures: self.failures,
             skipped: None,
-        }
+        };
+        (row, self.beams)
     }
 }
 
@@ -325,18 +439,106 @@ pub fn root_rule_disagreements(dir: &Path) -> (usize, usize) {
     (checked, differ)
 }
 
-/// The proposed virtual concentric array: the ray is launched along the
-/// single-apex direction `u` for `twtt/2` as now, but from
-/// `O = M + δ` instead of the midpoint `M` of the centres, where
-/// `d = O_tx − O_rx`, `t̂ = a_tx − (a_tx·u)u`, `r̂ = a_rx − (a_rx·u)u`
-/// (the axes' components across the beam) and
-/// `t̂·δ = ½ d·t̂`, `r̂·δ = −½ d·r̂`, `u·δ = 0`.
-/// Then `(O − O_tx)·t̂ = (O − O_rx)·r̂ = 0` and `u·(2O − O_tx − O_rx) = 0`:
-/// for straight rays `O + (c·twtt/2)·u` satisfies the three bistatic
-/// equations of interchange §4 to first order in `|d|/range`.
-fn proposed(s: &Survey, b: &Beam, g: Geometry) -> Option<DVec3> {
-    let (o_tx, a_tx) = pose(s, b.tx_time_s, true)?;
-    let (mut o_rx, a_rx) = if g == Geometry::ProposedAttitudeAtTransmit {
+/// Internal acoustic-centre offsets of one file's arrays, m, added by
+/// [`Geometry::SectorOffsets`] and [`Geometry::InternalOffsets`] to what
+/// the survey's lever arms hold: TX by sector (port, centre, starboard;
+/// vessel frame), RX (its array's frame).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct InternalOffsets {
+    /// TX sector phase centres: port, centre, starboard.
+    pub tx_m: [DVec3; 3],
+    /// RX array.
+    pub rx_m: DVec3,
+}
+
+impl InternalOffsets {
+    /// Kongsberg's values for `.all` systems whose `I` datagram does not
+    /// carry them (they are the `#IIP` `IPX…ISZ`/`IX…IZ` of the same
+    /// arrays in `.kmall`; tabulated with the same numbers by NOAA's
+    /// Kluster, `install_parameter_modifier` in `xarray_conversion.py`):
+    /// EM2040 (model 2040) and EM2040C (`.all` model 2045).
+    pub fn for_all_model(model: u16) -> Self {
+        let v = DVec3::new;
+        match model {
+            2040 => Self {
+                tx_m: [v(0.0, -0.0554, -0.012), v(0.0, 0.0131, -0.006), v(0.0, 0.0554, -0.012)],
+                rx_m: v(0.011, 0.0, -0.006),
+            },
+            2045 => Self {
+                tx_m: [v(0.0038, 0.040, -0.006); 3],
+                rx_m: v(-0.0455, 0.0, -0.006),
+            },
+            _ => Self::default(),
+        }
+    }
+
+    /// `.kmall`: the reader already adds the TX centre (`ICX/ICY/ICZ`) and
+    /// RX (`IX/IY/IZ`, `IRX…`) offsets; what is left are the port and
+    /// starboard sector offsets relative to the centre.
+    pub fn for_kmall(file: &KmallFile) -> Self {
+        let Some(iip) = file.iip.first() else {
+            return Self::default();
+        };
+        let tx = ["TRAI_TX1", "TRAI_HD1"]
+            .into_iter()
+            .find(|n| !iip.fields(n).is_empty())
+            .unwrap_or("TRAI_TX1");
+        let f = |k: &str| {
+            iip.fields(tx)
+                .iter()
+                .find(|(key, _)| key == k)
+                .and_then(|(_, v)| v.parse::<f64>().ok())
+                .unwrap_or(0.0)
+        };
+        let c = DVec3::new(f("ICX"), f("ICY"), f("ICZ"));
+        Self {
+            tx_m: [
+                DVec3::new(f("IPX"), f("IPY"), f("IPZ")) - c,
+                DVec3::ZERO,
+                DVec3::new(f("ISX"), f("ISY"), f("ISZ")) - c,
+            ],
+            rx_m: DVec3::ZERO,
+        }
+    }
+}
+
+/// What a diagnostic needs to know of the file beyond the survey.
+#[derive(Debug, Clone, Copy, Default)]
+struct Context {
+    offsets: InternalOffsets,
+    /// The motion sensor's roll offset (`.all` `MSR`/`NSR`), degrees.
+    roll_offset_deg: f64,
+}
+
+/// The array poses of a beam as `wobble_fitness::reference` makes them
+/// (no error parameters), changed as the diagnostic `g` says.
+/// `ping_time` is the ping's first transmit pulse, `sectors` the number of
+/// transmit sectors of the ping.
+fn poses(
+    s: &Survey,
+    b: &Beam,
+    g: Geometry,
+    ping_time: f64,
+    sectors: usize,
+    ctx: &Context,
+) -> Option<(ArrayPose, ArrayPose)> {
+    let shifted;
+    let b = if let Geometry::TimeShift(ms) = g {
+        shifted = Beam {
+            tx_time_s: b.tx_time_s + f64::from(ms) / 1000.0,
+            ..*b
+        };
+        &shifted
+    } else {
+        b
+    };
+    let tx_time = if g == Geometry::SectorsAtPingTime {
+        ping_time
+    } else {
+        b.tx_time_s
+    };
+    let (mut tx_centre, tx_axis) = pose(s, tx_time, true)?;
+    let (mut rx_centre, rx_axis) = if g == Geometry::AttitudeAtTransmit {
         let (o, a) = pose(s, b.tx_time_s, false)?;
         // Same attitude as at transmit, but where the ship is at reception.
         let (n0, e0) = s.navigation().position_at(b.tx_time_s)?;
@@ -345,46 +547,121 @@ fn proposed(s: &Survey, b: &Beam, g: Geometry) -> Option<DVec3> {
     } else {
         pose(s, b.rx_time_s(), false)?
     };
-    if g == Geometry::ProposedHeaveAtTransmit {
+    if g == Geometry::HeaveAtTransmit {
         let h0 = s.attitude().sample_at(b.tx_time_s).ok()?.heave_m;
         let h1 = s.attitude().sample_at(b.rx_time_s()).ok()?.heave_m;
-        o_rx.z += h1 - h0;
+        rx_centre.z += h1 - h0;
     }
-    let u = single_apex_direction(a_tx, a_rx, b.tx_steer_rad.sin(), b.rx_steer_rad.sin()).ok()?;
-    let d = o_tx - o_rx;
-    let (t, r) = (a_tx - a_tx.dot(u) * u, a_rx - a_rx.dot(u) * u);
-    let m = DMat3::from_cols(t, r, u).transpose();
-    let delta = if m.determinant().abs() > 1e-9 {
-        m.inverse() * DVec3::new(0.5 * d.dot(t), -0.5 * d.dot(r), 0.0)
-    } else {
-        DVec3::ZERO
-    };
-    let origin = 0.5 * (o_tx + o_rx) + delta;
-    let c = s.installation().sound_speed_ms;
-    let one_way = 0.5 * b.twtt_s;
-    let horizontal = DVec3::new(u.x, u.y, 0.0);
-    let sin_v = horizontal.length();
-    let end = match s.svp() {
-        Some(p) => trace(p, origin.z, sin_v / c, one_way)?,
-        None => trace_straight(origin.z, u.z, one_way, c),
-    };
-    let dir = if sin_v > 0.0 { horizontal / sin_v } else { DVec3::ZERO };
-    Some(DVec3::new(
-        origin.x + end.horizontal_m * dir.x,
-        origin.y + end.horizontal_m * dir.y,
-        end.depth_m,
+    if matches!(
+        g,
+        Geometry::SectorOffsets | Geometry::SectorOffsetsArrayFrame | Geometry::InternalOffsets
+    ) {
+        // TX sector phase centres in the vessel frame: the sector that
+        // ensonifies the port side is transmitted from the port side of the
+        // array whichever way the array is mounted.
+        let level = |t: f64| {
+            s.attitude()
+                .sample_at(t)
+                .ok()
+                .map(|a| a.attitude().r_level_from_vessel())
+        };
+        let tx_offset = match (sectors, g) {
+            (3, _) => ctx.offsets.tx_m[usize::from(b.sector.min(2))],
+            (_, Geometry::InternalOffsets) => ctx.offsets.tx_m[1],
+            _ => DVec3::ZERO,
+        };
+        let tx_offset = if g == Geometry::SectorOffsetsArrayFrame {
+            s.installation().mount_tx.r_vessel_from_array().apply(tx_offset)
+        } else {
+            tx_offset
+        };
+        tx_centre += level(tx_time)?.apply(tx_offset);
+        if g == Geometry::InternalOffsets {
+            let mount = s.installation().mount_rx.r_vessel_from_array();
+            rx_centre += level(b.rx_time_s())?.apply(mount.apply(ctx.offsets.rx_m));
+        }
+    }
+    Some((
+        ArrayPose {
+            centre_m: tx_centre,
+            axis: tx_axis,
+        },
+        ArrayPose {
+            centre_m: rx_centre,
+            axis: rx_axis,
+        },
     ))
 }
 
-fn trace(p: &SoundSpeedProfile, z: f64, snell: f64, t: f64) -> Option<wobble_beam::RayEnd> {
-    trace_constant_gradient(p, z, snell, t).ok()
+/// The georeferenced sounding of `b` under geometry `g`: the library's
+/// `georeference_beam`, or, for the diagnostics that change the poses, the
+/// library's `sounding_position` with the survey's own ray model on the
+/// changed poses.
+fn georeference(s: &Survey, b: &Beam, g: Geometry, ping_time: f64, sectors: usize, ctx: &Context) -> Option<DVec3> {
+    match g {
+        Geometry::HeaveAtTransmit
+        | Geometry::AttitudeAtTransmit
+        | Geometry::SectorsAtPingTime
+        | Geometry::SectorOffsets
+        | Geometry::SectorOffsetsArrayFrame
+        | Geometry::InternalOffsets
+        | Geometry::TimeShift(_) => {
+            let (tx, rx) = poses(s, b, g, ping_time, sectors, ctx)?;
+            let obs = BeamObservation {
+                tx_steer_rad: b.tx_steer_rad,
+                rx_steer_rad: b.rx_steer_rad,
+                twtt_s: b.twtt_s,
+            };
+            sounding_position(&tx, &rx, &obs, &ray_model(s)).ok()
+        }
+        _ => georeference_beam(s, &ErrorParameters::NONE, b).ok(),
+    }
 }
 
-fn georeference(s: &Survey, b: &Beam, g: Geometry) -> Option<DVec3> {
-    match g {
-        Geometry::Wobble | Geometry::WobbleStraight => georeference_beam(s, &ErrorParameters::NONE, b).ok(),
-        _ => proposed(s, b, g),
+/// The ping's first transmit time and number of transmit sectors.
+fn ping_timing(ping: &wobble_survey::Ping) -> (f64, usize) {
+    let t0 = ping.beams.iter().map(|b| b.tx_time_s).fold(f64::INFINITY, f64::min);
+    let sectors = ping.beams.iter().map(|b| usize::from(b.sector) + 1).max().unwrap_or(1);
+    (t0, sectors)
+}
+
+/// Largest distance between `georeference_beam` and the diagnostics' own
+/// poses handed to `sounding_position` unchanged, over every beam of the
+/// `.all` and `.kmall` files of `dir` (the diagnostics share the library's
+/// geometry only if this is at rounding level). Returns (beams, metres).
+pub fn pose_path_agreement(dir: &Path) -> (usize, f64) {
+    let (mut n, mut worst) = (0usize, 0.0f64);
+    for sub in ["all", "kmall"] {
+        let Ok(rd) = std::fs::read_dir(dir.join(sub)) else {
+            continue;
+        };
+        for e in rd.flatten() {
+            let Ok(reads) = read_surveys(e.path(), &options()) else {
+                continue;
+            };
+            for r in reads {
+                let s = &r.survey;
+                for b in s.pings().iter().flat_map(|p| &p.beams) {
+                    let (Some((tx, rx)), Ok(p)) = (
+                        poses(s, b, Geometry::Wobble, b.tx_time_s, 1, &Context::default()),
+                        georeference_beam(s, &ErrorParameters::NONE, b),
+                    ) else {
+                        continue;
+                    };
+                    let obs = BeamObservation {
+                        tx_steer_rad: b.tx_steer_rad,
+                        rx_steer_rad: b.rx_steer_rad,
+                        twtt_s: b.twtt_s,
+                    };
+                    if let Ok(q) = sounding_position(&tx, &rx, &obs, &ray_model(s)) {
+                        n += 1;
+                        worst = worst.max((p - q).length());
+                    }
+                }
+            }
+        }
     }
+    (n, worst)
 }
 
 /// Horizontal (along, across) of `p` relative to (`n0`, `e0`) in the frame of `heading_rad`.
@@ -400,19 +677,26 @@ fn name(path: &Path) -> String {
         .unwrap_or_default()
 }
 
+/// A file compared: one row per RX head, with its beams.
+pub type Detailed = Vec<(Row, Vec<BeamDiff>)>;
+
+fn skipped(file: &str, why: String) -> Detailed {
+    vec![(Row::empty(file, 1, why), Vec::new())]
+}
+
 /// Compares every RX head of a `.all` file with its XYZ 88.
-pub fn compare_all(path: &Path, g: Geometry) -> Vec<Row> {
+pub fn compare_all(path: &Path, g: Geometry) -> Detailed {
     let file_name = name(path);
     let file = match AllFile::read(path) {
         Ok(f) => f,
-        Err(e) => return vec![Row::empty(&file_name, 1, e.to_string())],
+        Err(e) => return skipped(&file_name, e.to_string()),
     };
     let reads = match read_surveys(path, &options_for(g)) {
         Ok(r) => r,
-        Err(e) => return vec![Row::empty(&file_name, 1, e.to_string())],
+        Err(e) => return skipped(&file_name, e.to_string()),
     };
     let Some(inst) = file.installation_parameters() else {
-        return vec![Row::empty(&file_name, 1, "no installation".into())];
+        return skipped(&file_name, "no installation".into());
     };
     let active: Vec<_> = file
         .positions
@@ -432,9 +716,14 @@ pub fn compare_all(path: &Path, g: Geometry) -> Vec<Row> {
     let ms = inst.motion_sensor(sensor).map(|m| m.position_m).unwrap_or(DVec3::ZERO);
     let antenna = inst.position_sensor(system).unwrap_or(ms) - ms;
     let motion_corrected = inst.get_u32(&format!("P{system}M")) == Some(1);
+    let model = file.raw_range_angle.first().map(|n| n.header.model).unwrap_or(0);
+    let ctx = Context {
+        offsets: InternalOffsets::for_all_model(model),
+        roll_offset_deg: inst.motion_sensor(sensor).map_or(0.0, |m| m.roll_deg),
+    };
     let mut rows = Vec::new();
     for r in reads {
-        let survey = &prepare(r.survey, g);
+        let survey = &prepare(r.survey, g, &ctx);
         let serial = r.rx_serial.unwrap_or(0) as u16;
         let i = survey.installation();
         let mut acc = Acc::default();
@@ -454,6 +743,8 @@ pub fn compare_all(path: &Path, g: Geometry) -> Vec<Row> {
                 continue;
             };
             acc.pings += 1;
+            acc.note_heading(x.heading_deg, att.heading_rad);
+            let sectors = ping_timing(ping).1;
             let r_att = att.attitude().r_level_from_vessel();
             let o_tx = acoustic_centre_m(n0, e0, i.ref_below_waterline_m, att.heave_m, &r_att, i.lever_arm_tx_m);
             tx_depth_max = tx_depth_max.max((o_tx.z - x.tx_transducer_depth_m).abs());
@@ -471,17 +762,20 @@ pub fn compare_all(path: &Path, g: Geometry) -> Vec<Row> {
                 let Some(xb) = x.beams.get(b.beam as usize).filter(|xb| xb.is_valid()) else {
                     continue;
                 };
-                let Some(p) = georeference(survey, b, g) else {
+                let Some(p) = georeference(survey, b, g, t0, sectors, &ctx) else {
                     acc.failures += 1;
                     continue;
                 };
                 let (along, across) = along_across(p, n0, e0, heading);
-                acc.push(
-                    (p.z - o_tx.z) - xb.depth_m,
-                    across - (xb.across_m + across0),
-                    along - (xb.along_m + along0),
-                    xb.depth_m + x.tx_transducer_depth_m,
-                );
+                acc.push(BeamDiff {
+                    ping: ping.ping,
+                    sector: b.sector,
+                    across_m: xb.across_m,
+                    depth_m: xb.depth_m + x.tx_transducer_depth_m,
+                    d_depth: (p.z - o_tx.z) - xb.depth_m,
+                    d_across: across - (xb.across_m + across0),
+                    d_along: along - (xb.along_m + along0),
+                });
             }
         }
         rows.push(acc.row(&file_name, r.rx_head, Some(tx_depth_max)));
@@ -490,19 +784,23 @@ pub fn compare_all(path: &Path, g: Geometry) -> Vec<Row> {
 }
 
 /// Compares every RX transducer of a `.kmall` file with its `#MRZ` x/y/z.
-pub fn compare_kmall(path: &Path, g: Geometry) -> Vec<Row> {
+pub fn compare_kmall(path: &Path, g: Geometry) -> Detailed {
     let file_name = name(path);
     let file = match KmallFile::read(path) {
         Ok(f) => f,
-        Err(e) => return vec![Row::empty(&file_name, 1, e.to_string())],
+        Err(e) => return skipped(&file_name, e.to_string()),
     };
     let reads = match read_surveys(path, &options_for(g)) {
         Ok(r) => r,
         Err(e) => {
             let why = e.to_string();
             let why = why.rsplit(": ").next().unwrap_or(&why).to_string();
-            return vec![Row::empty(&file_name, 1, why)];
+            return skipped(&file_name, why);
         }
+    };
+    let ctx = Context {
+        offsets: InternalOffsets::for_kmall(&file),
+        roll_offset_deg: 0.0,
     };
     let fans = file
         .mrz
@@ -512,7 +810,7 @@ pub fn compare_kmall(path: &Path, g: Geometry) -> Vec<Row> {
         .unwrap_or(1);
     let mut rows = Vec::new();
     for r in reads {
-        let survey = &prepare(r.survey, g);
+        let survey = &prepare(r.survey, g, &ctx);
         let i = survey.installation();
         let mut acc = Acc::default();
         for ping in survey.pings() {
@@ -531,6 +829,8 @@ pub fn compare_kmall(path: &Path, g: Geometry) -> Vec<Row> {
                 continue;
             };
             acc.pings += 1;
+            acc.note_heading(m.ping_info.heading_vessel_deg, att.heading_rad);
+            let (ping_time, sectors) = ping_timing(ping);
             // The reference point is the motion sensor, at the vessel reference point in these files.
             let ref_z = i.ref_below_waterline_m - att.heave_m;
             let heading = m.ping_info.heading_vessel_deg.to_radians();
@@ -538,17 +838,20 @@ pub fn compare_kmall(path: &Path, g: Geometry) -> Vec<Row> {
                 let Some(s) = m.soundings.iter().find(|s| u32::from(s.sounding_index) == b.beam) else {
                     continue;
                 };
-                let Some(p) = georeference(survey, b, g) else {
+                let Some(p) = georeference(survey, b, g, ping_time, sectors, &ctx) else {
                     acc.failures += 1;
                     continue;
                 };
                 let (along, across) = along_across(p, n0, e0, heading);
-                acc.push(
-                    (p.z - ref_z) - s.z_re_ref_point_m,
-                    across - s.y_re_ref_point_m,
-                    along - s.x_re_ref_point_m,
-                    m.depth_below_waterline(s),
-                );
+                acc.push(BeamDiff {
+                    ping: ping.ping,
+                    sector: b.sector,
+                    across_m: s.y_re_ref_point_m,
+                    depth_m: m.depth_below_waterline(s),
+                    d_depth: (p.z - ref_z) - s.z_re_ref_point_m,
+                    d_across: across - s.y_re_ref_point_m,
+                    d_along: along - s.x_re_ref_point_m,
+                });
             }
         }
         rows.push(acc.row(&file_name, r.rx_head, None));
@@ -558,9 +861,14 @@ pub fn compare_kmall(path: &Path, g: Geometry) -> Vec<Row> {
 
 /// Every `.all` and `.kmall` file of `dir` (its `all/` and `kmall/` folders), sorted.
 pub fn compare_dir(dir: &Path, g: Geometry) -> Vec<Row> {
+    compare_dir_detailed(dir, g).into_iter().map(|(r, _)| r).collect()
+}
+
+/// [`compare_dir`] with every beam's differences.
+pub fn compare_dir_detailed(dir: &Path, g: Geometry) -> Detailed {
     let mut rows = Vec::new();
     for (sub, f) in [
-        ("all", compare_all as fn(&Path, Geometry) -> Vec<Row>),
+        ("all", compare_all as fn(&Path, Geometry) -> Detailed),
         ("kmall", compare_kmall),
     ] {
         let mut files: Vec<_> = std::fs::read_dir(dir.join(sub))
@@ -619,6 +927,75 @@ pub fn markdown(rows: &[Row]) -> String {
             r.along.rms,
             r.within_pct
         ));
+    }
+    out
+}
+
+/// Least-squares `y = a + b·x`: (a, b).
+fn line_fit(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    if x.len() < 2 {
+        return (y.first().copied().unwrap_or(0.0), 0.0);
+    }
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxx: f64 = x.iter().map(|v| (v - mx) * (v - mx)).sum();
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let b = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    (my - b * mx, b)
+}
+
+/// Per file and head: the mean differences per transmit sector, and the
+/// depth / across / along differences fitted as `a + b·(across/depth)`
+/// (`b` in mrad-like units: a roll error ε moves depth by `−ε·across` and
+/// across by `ε·depth`, so the depth slope against `across/depth`·depth is
+/// the roll error's signature).
+pub fn breakdown(rows: &Detailed) -> String {
+    let mut out = String::new();
+    for (r, beams) in rows.iter().filter(|(r, _)| r.skipped.is_none()) {
+        out.push_str(&format!(
+            "{} h{} ({} beams)\n",
+            short_name(&r.file),
+            r.head,
+            beams.len()
+        ));
+        let mut sectors: Vec<u16> = beams.iter().map(|b| b.sector).collect();
+        sectors.sort_unstable();
+        sectors.dedup();
+        for s in sectors {
+            let v: Vec<&BeamDiff> = beams.iter().filter(|b| b.sector == s).collect();
+            let n = v.len() as f64;
+            let mean = |f: fn(&BeamDiff) -> f64| v.iter().map(|b| f(b)).sum::<f64>() / n;
+            out.push_str(&format!(
+                "  sector {s}: {} beams, across {:+.1}..{:+.1} m; mean depth {:+.3} across {:+.3} along {:+.3}\n",
+                v.len(),
+                v.iter().map(|b| b.across_m).fold(f64::INFINITY, f64::min),
+                v.iter().map(|b| b.across_m).fold(f64::NEG_INFINITY, f64::max),
+                mean(|b| b.d_depth),
+                mean(|b| b.d_across),
+                mean(|b| b.d_along)
+            ));
+        }
+        let x: Vec<f64> = beams.iter().map(|b| b.across_m).collect();
+        let fit = |y: Vec<f64>| line_fit(&x, &y);
+        let (da, db) = fit(beams.iter().map(|b| b.d_depth).collect());
+        let (aa, ab) = fit(beams.iter().map(|b| b.d_across).collect());
+        let (la, lb) = fit(beams.iter().map(|b| b.d_along).collect());
+        out.push_str(&format!(
+            "  fit vs across y: depth {da:+.3} {:+.2} mrad·y; across {aa:+.3} {:+.2} mrad·y; along {la:+.3} {:+.2} mrad·y\n",
+            1e3 * db,
+            1e3 * ab,
+            1e3 * lb
+        ));
+        let mut pings: Vec<u64> = beams.iter().map(|b| b.ping).collect();
+        pings.dedup();
+        let per_ping: Vec<String> = pings
+            .iter()
+            .map(|p| {
+                let v: Vec<&BeamDiff> = beams.iter().filter(|b| b.ping == *p).collect();
+                format!("{p}: {:+.3}", v.iter().map(|b| b.d_along).sum::<f64>() / v.len() as f64)
+            })
+            .collect();
+        out.push_str(&format!("  mean along per ping: {}\n", per_ping.join(", ")));
     }
     out
 }
