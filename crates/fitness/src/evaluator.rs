@@ -84,7 +84,7 @@ impl Accumulator {
 #[derive(Debug, Clone)]
 enum Rays {
     Straight(f64),
-    Profile(SoundSpeedProfile, f64),
+    Profile(SoundSpeedProfile, f64, wobble_beam::RayOrigin),
 }
 
 /// The interval `i` (≤ len − 2) with `times[i] ≤ t < times[i + 1]`, as
@@ -284,7 +284,7 @@ impl FitnessEvaluator {
             rx_axis_vessel: inst.mount_rx.r_vessel_from_array().apply(DVec3::Y),
             ref_below_waterline_m: inst.ref_below_waterline_m,
             rays: match survey.svp() {
-                Some(p) => Rays::Profile(p.clone(), inst.sound_speed_ms),
+                Some(p) => Rays::Profile(p.clone(), inst.sound_speed_ms, inst.ray_origin),
                 None => Rays::Straight(inst.sound_speed_ms),
             },
             ev_time: Vec::new(),
@@ -666,9 +666,10 @@ impl FitnessEvaluator {
         );
         let rays = match &self.rays {
             Rays::Straight(c) => RayModel::Straight { sound_speed_ms: *c },
-            Rays::Profile(p, c) => RayModel::Profile {
+            Rays::Profile(p, c, origin) => RayModel::Profile {
                 profile: p,
                 sound_speed_at_arrays_ms: *c,
+                origin: *origin,
             },
         };
         sounding_position_from_sines(tx, &rx, self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], &rays).ok()
