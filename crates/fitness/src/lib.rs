@@ -16,8 +16,8 @@
 //! hold them equal.
 //!
 //! May depend on: `wobble-frames`, `wobble-beam`, `wobble-motion`,
-//! `wobble-survey`, `glam`, `rayon`, `serde`, `thiserror`. Knows nothing of
-//! optimisation.
+//! `wobble-survey`, `glam`, `rayon`, `pulp` (run-time choice of the vector
+//! instruction set), `serde`, `thiserror`. Knows nothing of optimisation.
 //!
 //! ```
 //! use wobble_fitness::{FitnessEvaluator, SelectionConfig, SurfaceKind};
