@@ -70,6 +70,21 @@ fn main() {
         check += eval.linearize(&p, &perturbed, &steps).map_or(f64::NAN, |l| l.sum_sq_m2);
     }
     let dt = t.elapsed().as_secs_f64();
+    // The same with every derivative a forward difference (steps off by
+    // 1e-9, so that none is recognised as exact).
+    let disguised: Vec<f64> = steps.iter().map(|h| h * (1.0 + 1e-9)).collect();
+    let t_fd = Instant::now();
+    for _ in 0..runs {
+        check += eval
+            .linearize(&p, &perturbed, &disguised)
+            .map_or(f64::NAN, |l| l.sum_sq_m2);
+    }
+    let dt_fd = t_fd.elapsed().as_secs_f64();
+    println!(
+        "linearize with forward differences only: {:.3} s each, {:.1} ns/sounding",
+        dt_fd / runs as f64,
+        dt_fd / (runs as f64 * eval.len() as f64) * 1e9
+    );
     println!(
         "linearize (5 parameters) x {runs}: {:.3} s each, {:.1} ns/sounding (checksum {check:.9})",
         dt / runs as f64,

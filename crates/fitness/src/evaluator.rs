@@ -1080,19 +1080,38 @@ impl FitnessEvaluator {
                     }
                 }
             }
-            for lane in 0..n {
-                for j in 0..k {
-                    match exact[j] {
+            for j in 0..k {
+                match exact[j] {
+                    Some(_) => {
                         // A lane the scalar path computed has no exact
                         // derivative: forward difference.
-                        Some(_) if blocks[0].out.flagged[lane] => {
-                            let pj = self.sounding(&sets[j + 1], start + lane)?;
-                            d[j][lane] = (self.reduced(pj).2 - z[lane]) / steps[j];
+                        for lane in 0..n {
+                            if blocks[0].out.flagged[lane] {
+                                let pj = self.sounding(&sets[j + 1], start + lane)?;
+                                d[j][lane] = (self.reduced(pj).2 - z[lane]) / steps[j];
+                            }
                         }
-                        Some(_) => {}
-                        None => {
-                            let pj = blocks[j + 1].get(lane)?;
-                            d[j][lane] = (self.reduced(pj).2 - z[lane]) / steps[j];
+                    }
+                    None => {
+                        let block = &blocks[j + 1];
+                        for lane in 0..n {
+                            if !block.solved[lane] {
+                                return None;
+                            }
+                        }
+                        // Forward differences of the reduced depths, all
+                        // lanes at once (as `reduced`).
+                        for lane in 0..LANES {
+                            let x = (block.out.x[lane] - self.centre_n) / self.scale;
+                            let y = (block.out.y[lane] - self.centre_e) / self.scale;
+                            let reference = coef[0]
+                                + x * coef[1]
+                                + y * coef[2]
+                                + x * x * coef[3]
+                                + x * y * coef[4]
+                                + y * y * coef[5];
+                            let value = (block.out.z[lane] - reference - z[lane]) / steps[j];
+                            d[j][lane] = if lane < n { value } else { 0.0 };
                         }
                     }
                 }
