@@ -15,18 +15,18 @@
 //! double, is documented there).
 
 mod angle;
+mod beams;
 mod json;
 mod table;
 
 pub use angle::{degrees_for_file, representable_radians};
 
 use crate::{
-    AttitudeSample, AttitudeSeries, Beam, Installation, Navigation, NavigationSample, Ping, SoundSpeedProfile, Survey,
+    AttitudeSample, AttitudeSeries, Installation, Navigation, NavigationSample, Ping, SoundSpeedProfile, Survey,
     SurveyError, SurveyReader, TruthDocument,
 };
 use glam::DVec3;
 use json::Json;
-use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -69,22 +69,60 @@ impl SurveyReader for InterchangeReader {
     }
 }
 
+/// How [`read_survey_dir_with`] reads the CSV files. The options change
+/// only speed and memory, never the survey read or the error reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// Bytes read from a file at a time ([`ReadOptions::DEFAULT_BLOCK_BYTES`]
+    /// by default). Each block is cut after its last line end (the rest
+    /// starts the next block; a line longer than a block makes the block
+    /// longer), and the blocks after the header are parsed in parallel.
+    /// Smaller blocks hold less text at once; a few blocks per thread are
+    /// in flight. Values below 1 count as 1.
+    pub block_bytes: usize,
+}
+
+impl ReadOptions {
+    /// The default block size, 256 KiB: large enough that the per-block
+    /// costs vanish, small enough that the text in flight stays a few MiB.
+    pub const DEFAULT_BLOCK_BYTES: usize = 256 << 10;
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        Self {
+            block_bytes: Self::DEFAULT_BLOCK_BYTES,
+        }
+    }
+}
+
 /// Reads the survey directory `dir` (interchange §2): `installation.json`,
 /// `attitude.csv`, `navigation.csv`, `beams.csv` and, if present, `svp.csv`.
 ///
 /// Rows of `beams.csv` are grouped into pings by the `ping` column; pings
 /// are sorted by number, beams keep their order in the file. An optional
-/// `sector` column fills [`Beam::sector`] (default 0). Every beam must be
+/// `sector` column fills [`Beam::sector`](crate::Beam::sector) (default 0). Every beam must be
 /// inside the attitude and the navigation spans (checked here, so that the
 /// error names `beams.csv`, the line and the column).
+///
+/// The CSV files are streamed in blocks parsed in parallel (rayon's current
+/// pool); the result and the error do not depend on the number of threads.
+/// Of several errors in one file, the one reported is an I/O error, else
+/// the first invalid UTF-8, else the first error in file order (a header
+/// error before the rows').
 pub fn read_survey_dir(dir: &Path) -> Result<Survey, SurveyError> {
+    read_survey_dir_with(dir, &ReadOptions::default())
+}
+
+/// [`read_survey_dir`] with explicit [`ReadOptions`].
+pub fn read_survey_dir_with(dir: &Path, options: &ReadOptions) -> Result<Survey, SurveyError> {
     let installation = read_installation(&dir.join(INSTALLATION_FILE))?;
-    let attitude = read_attitude(&dir.join(ATTITUDE_FILE))?;
-    let navigation = read_navigation(&dir.join(NAVIGATION_FILE))?;
-    let pings = read_beams(&dir.join(BEAMS_FILE), &attitude, &navigation)?;
+    let attitude = read_attitude(&dir.join(ATTITUDE_FILE), options)?;
+    let navigation = read_navigation(&dir.join(NAVIGATION_FILE), options)?;
+    let pings = beams::read_beams(&dir.join(BEAMS_FILE), &attitude, &navigation, options)?;
     let svp_path = dir.join(SVP_FILE);
     let svp = if svp_path.exists() {
-        Some(read_svp(&svp_path)?)
+        Some(read_svp(&svp_path, options)?)
     } else {
         None
     };
@@ -103,10 +141,7 @@ fn read_text(path: &Path, what: &'static str) -> Result<String, SurveyError> {
     String::from_utf8(bytes).map_err(|e| {
         let valid = e.as_bytes().get(..e.utf8_error().valid_up_to()).unwrap_or_default();
         let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
-        SurveyError::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::InvalidData, format!("line {line}: not valid UTF-8")),
-        )
+        table::not_utf8(path, line)
     })
 }
 
@@ -199,184 +234,207 @@ fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
     Ok(installation)
 }
 
-/// Checks that `time` increases on the previous row's `(time, line)`.
-fn check_increasing(
-    record: &Record,
-    column: &str,
-    time: f64,
-    previous: Option<(f64, usize)>,
-) -> Result<(), SurveyError> {
-    match previous {
-        Some((before, line)) if time <= before => Err(record.error(
-            column,
-            format!("time {time} s does not increase (previous {before} s at line {line})"),
-        )),
-        _ => Ok(()),
-    }
+/// A column whose values must increase down its table (times, depths).
+#[derive(Debug, Clone, Copy)]
+struct Increasing {
+    column: &'static str,
+    /// What it holds, for the error ("time").
+    quantity: &'static str,
+    unit: &'static str,
 }
+
+/// One block of a table with an [`Increasing`] column: each row's line,
+/// its increasing value and the row; and the error that ended the block,
+/// with the line and increasing value of its row if they were read before
+/// the error (then the increase is checked first).
+#[derive(Debug)]
+struct OrderedBlock<R> {
+    rows: Vec<(usize, f64, R)>,
+    failure: Option<(Option<(usize, f64)>, SurveyError)>,
+}
+
+/// Reads a table whose rows must increase in `increasing`: `select` picks
+/// the columns, `parse` reads one row into its increasing value and the
+/// row, or fails (with the increasing value if it was read before the
+/// error). The increase is checked in file order, right after the value is
+/// read, as if the rows were read one by one. [`SurveyError::EmptyTable`]
+/// when there are no data rows.
+fn read_ordered<C, R>(
+    path: &Path,
+    what: &'static str,
+    options: &ReadOptions,
+    increasing: Increasing,
+    select: impl FnOnce(&mut table::Header) -> Result<C, SurveyError>,
+    parse: impl Fn(&C, &Record) -> Result<(f64, R), (Option<f64>, SurveyError)> + Sync,
+) -> Result<Vec<R>, SurveyError>
+where
+    C: Sync,
+    R: Send,
+{
+    let mut table = Table::open(path, what, options.block_bytes)?;
+    let columns = table.select(select)?;
+    let check = |line: usize, value: f64, previous: Option<(f64, usize)>| match previous {
+        Some((before, at)) if value <= before => {
+            let Increasing { quantity, unit, .. } = increasing;
+            Err(table::bad_field(
+                path,
+                line,
+                increasing.column,
+                format!("{quantity} {value} {unit} does not increase (previous {before} {unit} at line {at})"),
+            ))
+        }
+        _ => Ok(()),
+    };
+    let mut rows = Vec::new();
+    let mut previous = None;
+    table.read(
+        |header, text, first_line| {
+            let mut block = OrderedBlock {
+                rows: Vec::new(),
+                failure: None,
+            };
+            for record in header.records(text, first_line) {
+                let parsed = record.map_err(|e| (None, e)).and_then(|record| {
+                    parse(&columns, &record)
+                        .map(|(value, row)| (record.line(), value, row))
+                        .map_err(|(value, e)| (value.map(|v| (record.line(), v)), e))
+                });
+                match parsed {
+                    Ok(row) => block.rows.push(row),
+                    Err(failure) => {
+                        block.failure = Some(failure);
+                        break;
+                    }
+                }
+            }
+            block
+        },
+        |block: OrderedBlock<R>| {
+            for (line, value, row) in block.rows {
+                check(line, value, previous)?;
+                previous = Some((value, line));
+                rows.push(row);
+            }
+            match block.failure {
+                Some((read, error)) => {
+                    if let Some((line, value)) = read {
+                        check(line, value, previous)?;
+                    }
+                    Err(error)
+                }
+                None => Ok(()),
+            }
+        },
+    )?;
+    if rows.is_empty() {
+        return Err(SurveyError::EmptyTable { path: path.into() });
+    }
+    Ok(rows)
+}
+
+const TIME: Increasing = Increasing {
+    column: "time_s",
+    quantity: "time",
+    unit: "s",
+};
 
 fn too_few_samples(path: &Path, found: usize) -> SurveyError {
     SurveyError::Invalid(format!("{}: needs at least 2 data rows, found {found}", path.display()))
 }
 
-fn read_attitude(path: &Path) -> Result<AttitudeSeries, SurveyError> {
-    let text = read_text(path, "attitude: time_s,roll_deg,pitch_deg,heading_deg,heave_m")?;
-    let table = Table::parse(path, &text)?;
-    let time = table.column("time_s")?;
-    let roll = table.column("roll_deg")?;
-    let pitch = table.column("pitch_deg")?;
-    let heading = table.column("heading_deg")?;
-    let heave = table.column("heave_m")?;
-    table.require_rows()?;
-    let mut samples = Vec::new();
-    let mut previous = None;
-    for record in table.records() {
-        let record = record?;
-        let t = record.number(time)?;
-        check_increasing(&record, time.name(), t, previous)?;
-        previous = Some((t, record.line()));
-        samples.push(AttitudeSample::new(
-            t,
-            record.number(roll)?.to_radians(),
-            record.number(pitch)?.to_radians(),
-            // In file order: `AttitudeSeries::new` unwraps it.
-            record.number(heading)?.to_radians(),
-            record.number(heave)?,
-        ));
-    }
+fn read_attitude(path: &Path, options: &ReadOptions) -> Result<AttitudeSeries, SurveyError> {
+    let samples = read_ordered(
+        path,
+        "attitude: time_s,roll_deg,pitch_deg,heading_deg,heave_m",
+        options,
+        TIME,
+        |header| {
+            Ok([
+                header.column(TIME.column)?,
+                header.column("roll_deg")?,
+                header.column("pitch_deg")?,
+                header.column("heading_deg")?,
+                header.column("heave_m")?,
+            ])
+        },
+        |&[time, roll, pitch, heading, heave], record| {
+            let t = record.number(time).map_err(|e| (None, e))?;
+            let sample = || -> Result<AttitudeSample, SurveyError> {
+                Ok(AttitudeSample::new(
+                    t,
+                    record.number(roll)?.to_radians(),
+                    record.number(pitch)?.to_radians(),
+                    // In file order: `AttitudeSeries::new` unwraps it.
+                    record.number(heading)?.to_radians(),
+                    record.number(heave)?,
+                ))
+            };
+            sample().map(|s| (t, s)).map_err(|e| (Some(t), e))
+        },
+    )?;
     if samples.len() < 2 {
         return Err(too_few_samples(path, samples.len()));
     }
     AttitudeSeries::new(samples).map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
 }
 
-fn read_navigation(path: &Path) -> Result<Navigation, SurveyError> {
-    let text = read_text(path, "navigation: time_s,north_m,east_m")?;
-    let table = Table::parse(path, &text)?;
-    let time = table.column("time_s")?;
-    let north = table.column("north_m")?;
-    let east = table.column("east_m")?;
-    table.require_rows()?;
-    let mut samples = Vec::new();
-    let mut previous = None;
-    for record in table.records() {
-        let record = record?;
-        let t = record.number(time)?;
-        check_increasing(&record, time.name(), t, previous)?;
-        previous = Some((t, record.line()));
-        samples.push(NavigationSample {
-            time_s: t,
-            north_m: record.number(north)?,
-            east_m: record.number(east)?,
-        });
-    }
+fn read_navigation(path: &Path, options: &ReadOptions) -> Result<Navigation, SurveyError> {
+    let samples = read_ordered(
+        path,
+        "navigation: time_s,north_m,east_m",
+        options,
+        TIME,
+        |header| {
+            Ok([
+                header.column(TIME.column)?,
+                header.column("north_m")?,
+                header.column("east_m")?,
+            ])
+        },
+        |&[time, north, east], record| {
+            let t = record.number(time).map_err(|e| (None, e))?;
+            let sample = || -> Result<NavigationSample, SurveyError> {
+                Ok(NavigationSample {
+                    time_s: t,
+                    north_m: record.number(north)?,
+                    east_m: record.number(east)?,
+                })
+            };
+            sample().map(|s| (t, s)).map_err(|e| (Some(t), e))
+        },
+    )?;
     if samples.len() < 2 {
         return Err(too_few_samples(path, samples.len()));
     }
     Navigation::new(samples).map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
 }
 
-fn read_beams(path: &Path, attitude: &AttitudeSeries, navigation: &Navigation) -> Result<Vec<Ping>, SurveyError> {
-    let text = read_text(path, "beams: ping,beam,tx_time_s,twtt_s,tx_steer_deg,rx_steer_deg")?;
-    let table = Table::parse(path, &text)?;
-    let ping_col = table.column("ping")?;
-    let beam_col = table.column("beam")?;
-    let tx_time = table.column("tx_time_s")?;
-    let twtt = table.column("twtt_s")?;
-    let tx_steer = table.column("tx_steer_deg")?;
-    let rx_steer = table.column("rx_steer_deg")?;
-    let sector = table.optional_column("sector")?;
-    table.require_rows()?;
-    let spans = [
-        ("attitude", ATTITUDE_FILE, attitude.span_s()),
-        ("navigation", NAVIGATION_FILE, navigation.span_s()),
-    ];
-    let mut pings: BTreeMap<u64, Vec<Beam>> = BTreeMap::new();
-    let mut seen: HashMap<(u64, u32), usize> = HashMap::new();
-    for record in table.records() {
-        let record = record?;
-        let ping: u64 = record.integer(ping_col)?;
-        let number: u32 = record.integer(beam_col)?;
-        if let Some(first) = seen.insert((ping, number), record.line()) {
-            return Err(record.error(
-                beam_col.name(),
-                format!("ping {ping} beam {number} appears twice (first at line {first})"),
-            ));
-        }
-        let beam = Beam {
-            beam: number,
-            tx_time_s: record.number(tx_time)?,
-            twtt_s: record.number(twtt)?,
-            tx_steer_rad: record.number(tx_steer)?.to_radians(),
-            rx_steer_rad: record.number(rx_steer)?.to_radians(),
-            sector: match sector {
-                Some(column) => record.integer(column)?,
-                None => 0,
-            },
-        };
-        if beam.twtt_s <= 0.0 {
-            // (Finite: `number` rejects NaN.)
-            return Err(record.error(
-                twtt.name(),
-                format!("two-way travel time {} s is not positive", beam.twtt_s),
-            ));
-        }
-        for (column, value) in [(tx_steer, beam.tx_steer_rad), (rx_steer, beam.rx_steer_rad)] {
-            if value.abs() >= std::f64::consts::FRAC_PI_2 {
-                return Err(record.error(
-                    column.name(),
-                    format!("steering angle {}° is not within ±90°", value.to_degrees()),
+fn read_svp(path: &Path, options: &ReadOptions) -> Result<SoundSpeedProfile, SurveyError> {
+    let depth = Increasing {
+        column: "depth_m",
+        quantity: "depth",
+        unit: "m",
+    };
+    let rows = read_ordered(
+        path,
+        "sound-speed profile: depth_m,sound_speed_ms",
+        options,
+        depth,
+        |header| Ok([header.column(depth.column)?, header.column("sound_speed_ms")?]),
+        |&[depth, speed], record| {
+            let number = |column| record.number(column).map_err(|e| (None, e));
+            let (d, c) = (number(depth)?, number(speed)?);
+            // After the depth's increase.
+            if !(c > 0.0 && c < 10_000.0) {
+                return Err((
+                    Some(d),
+                    record.error(speed.name(), format!("{c} m/s is not a sound speed")),
                 ));
             }
-        }
-        let (t0, t1) = (beam.tx_time_s, beam.rx_time_s());
-        for (name, file, (start, end)) in spans {
-            if t0 >= start && t0 <= end && t1 <= end {
-                continue;
-            }
-            let span = format!("the {name} span {start}..{end} s ({file})");
-            if t0 < start {
-                return Err(record.error(tx_time.name(), format!("transmit time {t0} s is before {span}")));
-            }
-            if t0 > end {
-                return Err(record.error(tx_time.name(), format!("transmit time {t0} s is after {span}")));
-            }
-            if t1 > end {
-                return Err(record.error(
-                    twtt.name(),
-                    format!("receive time tx_time_s + twtt_s = {t1} s is after {span}"),
-                ));
-            }
-        }
-        pings.entry(ping).or_default().push(beam);
-    }
-    Ok(pings.into_iter().map(|(ping, beams)| Ping { ping, beams }).collect())
-}
-
-fn read_svp(path: &Path) -> Result<SoundSpeedProfile, SurveyError> {
-    let text = read_text(path, "sound-speed profile: depth_m,sound_speed_ms")?;
-    let table = Table::parse(path, &text)?;
-    let depth = table.column("depth_m")?;
-    let speed = table.column("sound_speed_ms")?;
-    table.require_rows()?;
-    let (mut depths, mut speeds) = (Vec::new(), Vec::new());
-    let mut previous: Option<(f64, usize)> = None;
-    for record in table.records() {
-        let record = record?;
-        let (d, c) = (record.number(depth)?, record.number(speed)?);
-        if let Some((before, line)) = previous.filter(|(before, _)| d <= *before) {
-            return Err(record.error(
-                depth.name(),
-                format!("depth {d} m does not increase (previous {before} m at line {line})"),
-            ));
-        }
-        if !(c > 0.0 && c < 10_000.0) {
-            return Err(record.error(speed.name(), format!("{c} m/s is not a sound speed")));
-        }
-        previous = Some((d, record.line()));
-        depths.push(d);
-        speeds.push(c);
-    }
+            Ok((d, (d, c)))
+        },
+    )?;
+    let (depths, speeds) = rows.into_iter().unzip();
     SoundSpeedProfile::new(depths, speeds).map_err(|e| SurveyError::Invalid(format!("{}: {e}", path.display())))
 }
 

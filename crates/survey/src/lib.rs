@@ -11,7 +11,7 @@
 //!
 //! May depend on: `wobble-frames`, `wobble-motion`, `wobble-beam` (for the
 //! sound-speed profile type), `glam`, `serde`, `serde_json`, `bincode`,
-//! `thiserror`.
+//! `thiserror`, `rayon` (parsing the interchange tables in parallel).
 //!
 //! ```
 //! use wobble_survey::{Installation, Navigation, NavigationSample};
