@@ -90,4 +90,32 @@ fn main() {
         dt / runs as f64,
         dt / (runs as f64 * eval.len() as f64) * 1e9
     );
+    // A global-search-sized evaluator: 2000 soundings spread over the line
+    // (every k-th), as the calibrator's random subsample is.
+    let stride = (soundings.len() / 2000).max(1);
+    let subset: Vec<_> = soundings.iter().step_by(stride).take(2000).copied().collect();
+    let small = FitnessEvaluator::from_soundings(&sim.survey, &subset, SurfaceKind::Plane, 0.06).expect("prep");
+    let t = Instant::now();
+    let small_evals = 800;
+    let mut check = 0.0;
+    for i in 0..small_evals {
+        let q = ErrorParameters {
+            latency_s: 0.01 + i as f64 * 1e-6,
+            ..p
+        };
+        check += small.rms_m(&q);
+    }
+    let dt = t.elapsed().as_secs_f64();
+    println!(
+        "{} soundings ({} transmit events) x {small_evals} evals: {:.3} s, {:.1} µs each, {:.1} ns/sounding (checksum {check:.6})",
+        small.len(),
+        subset
+            .iter()
+            .map(|s| s.ping)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len(),
+        dt,
+        dt / small_evals as f64 * 1e6,
+        dt / (small_evals as f64 * small.len() as f64) * 1e9
+    );
 }

@@ -559,24 +559,38 @@ impl FitnessEvaluator {
 
     /// Transmit poses of every event under `params`, [`LANES`] at a time
     /// through the vectorised attitude kernel (flagged lanes on the scalar
-    /// path).
-    fn tx_poses(&self, params: &ErrorParameters) -> (Vec<ArrayPose>, Vec<Option<PoseDerivatives>>) {
+    /// path), and their derivatives if `with_derivatives` (else an empty
+    /// vector).
+    fn tx_poses(
+        &self,
+        params: &ErrorParameters,
+        with_derivatives: bool,
+    ) -> (Vec<ArrayPose>, Vec<Option<PoseDerivatives>>) {
         struct Op<'a> {
             me: &'a FitnessEvaluator,
             params: &'a ErrorParameters,
+            with_derivatives: bool,
         }
         impl pulp::WithSimd for Op<'_> {
             type Output = (Vec<ArrayPose>, Vec<Option<PoseDerivatives>>);
             #[inline(always)]
             fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
-                self.me.tx_poses_inline(self.params)
+                self.me.tx_poses_inline(self.params, self.with_derivatives)
             }
         }
-        pulp::Arch::new().dispatch(Op { me: self, params })
+        pulp::Arch::new().dispatch(Op {
+            me: self,
+            params,
+            with_derivatives,
+        })
     }
 
     #[inline(always)]
-    fn tx_poses_inline(&self, params: &ErrorParameters) -> (Vec<ArrayPose>, Vec<Option<PoseDerivatives>>) {
+    fn tx_poses_inline(
+        &self,
+        params: &ErrorParameters,
+        with_derivatives: bool,
+    ) -> (Vec<ArrayPose>, Vec<Option<PoseDerivatives>>) {
         let candidate = Candidate::new(params);
         let lever = params.correct_lever_arm(self.lever_tx);
         let constants = BlockConstants {
@@ -590,7 +604,7 @@ impl FitnessEvaluator {
         };
         let events = self.ev_time.len();
         let mut poses = Vec::with_capacity(events);
-        let mut derivative_rows = Vec::with_capacity(events);
+        let mut derivative_rows = Vec::with_capacity(if with_derivatives { events } else { 0 });
         for start in (0..events).step_by(LANES) {
             let n = LANES.min(events - start);
             let mut b = BlockInputs::default();
@@ -606,10 +620,18 @@ impl FitnessEvaluator {
             let mut out = BlockOutputs::default();
             let mut axis = [DVec3::ZERO; LANES];
             let mut derivatives = [PoseDerivatives::ZERO; LANES];
-            pose_block(&constants, &b, &mut out, &mut axis, &mut derivatives);
+            pose_block(
+                &constants,
+                &b,
+                &mut out,
+                &mut axis,
+                with_derivatives.then_some(&mut derivatives),
+            );
             for lane in 0..n {
                 let e = start + lane;
-                derivative_rows.push((!out.flagged[lane]).then_some(derivatives[lane]));
+                if with_derivatives {
+                    derivative_rows.push((!out.flagged[lane]).then_some(derivatives[lane]));
+                }
                 poses.push(if out.flagged[lane] {
                     self.pose(
                         &candidate,
@@ -677,8 +699,14 @@ impl FitnessEvaluator {
 
     /// What `params` fixes for a whole evaluation.
     fn context(&self, params: &ErrorParameters) -> Context {
+        self.context_with(params, false)
+    }
+
+    /// [`Self::context`], with the transmit poses' derivatives if asked
+    /// (for [`Self::linearize`]).
+    fn context_with(&self, params: &ErrorParameters, with_derivatives: bool) -> Context {
         let candidate = Candidate::new(params);
-        let (tx_poses, tx_derivatives) = self.tx_poses(params);
+        let (tx_poses, tx_derivatives) = self.tx_poses(params, with_derivatives);
         let lever_rx = params.correct_lever_arm(self.lever_rx);
         Context {
             arch: pulp::Arch::new(),
@@ -1196,7 +1224,8 @@ impl FitnessEvaluator {
         let terms = self.surface.terms();
         let sets: Vec<Context> = std::iter::once(base)
             .chain(perturbed.iter().take(k))
-            .map(|p| self.context(p))
+            .enumerate()
+            .map(|(j, p)| self.context_with(p, j == 0))
             .collect();
         // Perturbations of one lever-arm error alone are differentiated
         // exactly (straight rays; see `lanes::straight_block`), so they cost

@@ -301,16 +301,30 @@ pub(crate) fn pose_block(
     b: &BlockInputs,
     out: &mut BlockOutputs,
     axis: &mut [DVec3; LANES],
-    derivatives: &mut [PoseDerivatives; LANES],
+    derivatives: Option<&mut [PoseDerivatives; LANES]>,
 ) {
-    for l in 0..LANES {
-        let (centre, a, flagged, d) = pose_lane(c, b, l);
-        out.x[l] = centre.x;
-        out.y[l] = centre.y;
-        out.z[l] = centre.z;
-        axis[l] = a;
-        derivatives[l] = d;
-        out.flagged[l] = flagged;
+    match derivatives {
+        Some(derivatives) => {
+            for l in 0..LANES {
+                let (centre, a, flagged, d) = pose_lane(c, b, l);
+                out.x[l] = centre.x;
+                out.y[l] = centre.y;
+                out.z[l] = centre.z;
+                axis[l] = a;
+                derivatives[l] = d;
+                out.flagged[l] = flagged;
+            }
+        }
+        None => {
+            for l in 0..LANES {
+                let (centre, a, flagged, _) = pose_lane(c, b, l);
+                out.x[l] = centre.x;
+                out.y[l] = centre.y;
+                out.z[l] = centre.z;
+                axis[l] = a;
+                out.flagged[l] = flagged;
+            }
+        }
     }
 }
 
