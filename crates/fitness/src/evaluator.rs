@@ -133,6 +133,25 @@ fn single_perturbation(base: &ErrorParameters, perturbed: &ErrorParameters, step
     found
 }
 
+/// A transmit event (ping and sector) and what is needed of the navigation
+/// at and after it.
+#[derive(Debug, Clone, Copy)]
+struct Event {
+    time_s: f64,
+    /// Reference point at transmit, m.
+    north_m: f64,
+    east_m: f64,
+    /// Velocity of the navigation interval holding the transmit time, and
+    /// that interval's end: a receive time inside it is at
+    /// `north + v·elapsed` without a walk.
+    v_north_ms: f64,
+    v_east_ms: f64,
+    nav_end_s: f64,
+    /// Navigation and attitude intervals holding the transmit time.
+    nav_index: u32,
+    attitude_index: u32,
+}
+
 /// What one candidate fixes for a whole evaluation.
 struct Context {
     arch: pulp::Arch,
@@ -171,22 +190,13 @@ pub struct FitnessEvaluator {
     ref_below_waterline_m: f64,
     rays: Rays,
     // Transmit events (one per ping and sector).
-    ev_time: Vec<f64>,
-    ev_north: Vec<f64>,
-    ev_east: Vec<f64>,
-    ev_nav_index: Vec<u32>,
-    // Velocity of the navigation interval holding the transmit time, and
-    // the end of that interval: a receive time inside it is
-    // `ev + v·twtt` without a walk.
-    ev_v_north: Vec<f64>,
-    ev_v_east: Vec<f64>,
-    ev_nav_end: Vec<f64>,
+    /// Transmit events (one per ping and sector), one cache line each.
+    events: Vec<Event>,
     // Navigation (the receive positions are interpolated per evaluation,
     // exactly as `Navigation::position_at` does, instead of stored).
     nav_time: Vec<f64>,
     nav_north: Vec<f64>,
     nav_east: Vec<f64>,
-    ev_index: Vec<u32>,
     // Soundings.
     s_event: Vec<u32>,
     s_rx_index: Vec<u32>,
@@ -287,17 +297,10 @@ impl FitnessEvaluator {
                 Some(p) => Rays::Profile(p.clone(), inst.sound_speed_ms, inst.ray_origin),
                 None => Rays::Straight(inst.sound_speed_ms),
             },
-            ev_time: Vec::new(),
-            ev_north: Vec::new(),
-            ev_east: Vec::new(),
-            ev_nav_index: Vec::new(),
-            ev_v_north: Vec::new(),
-            ev_v_east: Vec::new(),
-            ev_nav_end: Vec::new(),
+            events: Vec::new(),
             nav_time: nav.samples().iter().map(|s| s.time_s).collect(),
             nav_north: nav.samples().iter().map(|s| s.north_m).collect(),
             nav_east: nav.samples().iter().map(|s| s.east_m).collect(),
-            ev_index: Vec::new(),
             s_event: Vec::new(),
             s_rx_index: Vec::new(),
             s_sin_tx: Vec::new(),
@@ -347,18 +350,20 @@ impl FitnessEvaluator {
                 // A new transmit event (pings are contiguous in survey order).
                 let ni = walk_interval(&me.nav_time, t_tx, &mut nav_hint);
                 let (tn, te) = me.navigation_at(t_tx, ni as u32);
-                me.ev_time.push(t_tx);
-                me.ev_north.push(tn);
-                me.ev_east.push(te);
-                me.ev_nav_index.push(ni as u32);
                 let dt = me.nav_time[ni + 1] - me.nav_time[ni];
-                me.ev_v_north.push((me.nav_north[ni + 1] - me.nav_north[ni]) / dt);
-                me.ev_v_east.push((me.nav_east[ni + 1] - me.nav_east[ni]) / dt);
-                me.ev_nav_end.push(me.nav_time[ni + 1]);
-                me.ev_index.push(ti as u32);
+                me.events.push(Event {
+                    time_s: t_tx,
+                    north_m: tn,
+                    east_m: te,
+                    v_north_ms: (me.nav_north[ni + 1] - me.nav_north[ni]) / dt,
+                    v_east_ms: (me.nav_east[ni + 1] - me.nav_east[ni]) / dt,
+                    nav_end_s: me.nav_time[ni + 1],
+                    nav_index: ni as u32,
+                    attitude_index: ti as u32,
+                });
                 last_event = Some(key);
             }
-            me.s_event.push((me.ev_time.len() - 1) as u32);
+            me.s_event.push((me.events.len() - 1) as u32);
             me.s_rx_index.push(ri as u32);
             // (Radians for now; their sines are taken in parallel below.)
             me.s_sin_tx.push(beam.tx_steer_rad);
@@ -480,14 +485,7 @@ impl FitnessEvaluator {
     }
 
     fn shrink_to_fit(&mut self) {
-        self.ev_time.shrink_to_fit();
-        self.ev_north.shrink_to_fit();
-        self.ev_east.shrink_to_fit();
-        self.ev_nav_index.shrink_to_fit();
-        self.ev_v_north.shrink_to_fit();
-        self.ev_v_east.shrink_to_fit();
-        self.ev_nav_end.shrink_to_fit();
-        self.ev_index.shrink_to_fit();
+        self.events.shrink_to_fit();
         self.s_event.shrink_to_fit();
         self.s_rx_index.shrink_to_fit();
         self.s_sin_tx.shrink_to_fit();
@@ -602,7 +600,7 @@ impl FitnessEvaluator {
             rx_axis_vessel: self.tx_axis_vessel,
             ref_below_waterline_m: self.ref_below_waterline_m,
         };
-        let events = self.ev_time.len();
+        let events = self.events.len();
         let mut poses = Vec::with_capacity(events);
         let mut derivative_rows = Vec::with_capacity(if with_derivatives { events } else { 0 });
         for start in (0..events).step_by(LANES) {
@@ -610,12 +608,13 @@ impl FitnessEvaluator {
             let mut b = BlockInputs::default();
             for lane in 0..LANES {
                 let e = start + lane.min(n - 1);
-                let (row, w) = self
-                    .attitude
-                    .locate(self.ev_time[e] + candidate.latency_s, self.ev_index[e]);
+                let (row, w) = self.attitude.locate(
+                    self.events[e].time_s + candidate.latency_s,
+                    self.events[e].attitude_index,
+                );
                 b.set_attitude(lane, row, w);
-                b.rx_north[lane] = self.ev_north[e];
-                b.rx_east[lane] = self.ev_east[e];
+                b.rx_north[lane] = self.events[e].north_m;
+                b.rx_east[lane] = self.events[e].east_m;
             }
             let mut out = BlockOutputs::default();
             let mut axis = [DVec3::ZERO; LANES];
@@ -635,10 +634,10 @@ impl FitnessEvaluator {
                 poses.push(if out.flagged[lane] {
                     self.pose(
                         &candidate,
-                        self.ev_time[e],
-                        self.ev_index[e],
-                        self.ev_north[e],
-                        self.ev_east[e],
+                        self.events[e].time_s,
+                        self.events[e].attitude_index,
+                        self.events[e].north_m,
+                        self.events[e].east_m,
                         lever,
                         self.tx_axis_vessel,
                     )
@@ -675,8 +674,8 @@ impl FitnessEvaluator {
         let (candidate, lever_rx) = (&ctx.candidate, ctx.lever_rx);
         let event = self.s_event[i] as usize;
         let tx = &ctx.tx_poses[event];
-        let rx_time = self.ev_time[event] + self.s_twtt[i];
-        let (rx_north, rx_east) = self.navigation_at(rx_time, self.ev_nav_index[event]);
+        let rx_time = self.events[event].time_s + self.s_twtt[i];
+        let (rx_north, rx_east) = self.navigation_at(rx_time, self.events[event].nav_index);
         let rx = self.pose(
             candidate,
             rx_time,
@@ -823,17 +822,15 @@ impl FitnessEvaluator {
             // Lanes past `n` repeat the last sounding; their results are dropped.
             let i = start + lane.min(n - 1);
             let event = self.s_event[i] as usize;
-            let rx_time = self.ev_time[event] + self.s_twtt[i];
-            let (north, east) = if rx_time < self.ev_nav_end[event] {
+            let ev = &self.events[event];
+            let rx_time = ev.time_s + self.s_twtt[i];
+            let (north, east) = if rx_time < ev.nav_end_s {
                 // The elapsed time as the reference path sees it: `rx_time`
                 // rounded at the magnitude of absolute (epoch) seconds.
-                let elapsed = rx_time - self.ev_time[event];
-                (
-                    self.ev_north[event] + self.ev_v_north[event] * elapsed,
-                    self.ev_east[event] + self.ev_v_east[event] * elapsed,
-                )
+                let elapsed = rx_time - ev.time_s;
+                (ev.north_m + ev.v_north_ms * elapsed, ev.east_m + ev.v_east_ms * elapsed)
             } else {
-                self.navigation_at(rx_time, self.ev_nav_index[event])
+                self.navigation_at(rx_time, ev.nav_index)
             };
             let (row, w) = self
                 .attitude
@@ -1432,10 +1429,10 @@ mod tests {
                 for (e, fast) in ctx.tx_poses.iter().enumerate() {
                     let scalar = eval.pose(
                         &candidate,
-                        eval.ev_time[e],
-                        eval.ev_index[e],
-                        eval.ev_north[e],
-                        eval.ev_east[e],
+                        eval.events[e].time_s,
+                        eval.events[e].attitude_index,
+                        eval.events[e].north_m,
+                        eval.events[e].east_m,
                         lever_tx,
                         eval.tx_axis_vessel,
                     );
