@@ -1,6 +1,9 @@
 //! Measures fitness throughput: `cargo run --release -p wobble-fitness --example fitness_throughput -- [pings] [evals]`.
 //! Also times a five-parameter linearisation (`linearize`, as the
-//! refinement calls it: base plus five perturbations).
+//! refinement calls it: base plus five perturbations; with exact
+//! derivatives and with forward differences only), and an RMS evaluation of
+//! a 2000-sounding subsample (the global search's size). With
+//! `LINPARTS=1`, also linearisations of parameter subsets.
 use std::time::Instant;
 use wobble_fitness::{FitnessEvaluator, SelectionConfig, SurfaceKind, select_soundings};
 use wobble_motion::ErrorParameters;
@@ -118,4 +121,24 @@ fn main() {
         dt / small_evals as f64 * 1e6,
         dt / (small_evals as f64 * small.len() as f64) * 1e9
     );
+    if std::env::var_os("LINPARTS").is_some() {
+        for (name, idx) in [
+            ("none", vec![]),
+            ("latency only", vec![0usize]),
+            ("exact four", vec![1, 2, 3, 4]),
+            ("lever x only", vec![3]),
+            ("yaw only", vec![2]),
+        ] {
+            let pp: Vec<ErrorParameters> = idx.iter().map(|&i| perturbed[i]).collect();
+            let hh: Vec<f64> = idx.iter().map(|&i| steps[i]).collect();
+            let t = Instant::now();
+            for _ in 0..5 {
+                let _ = eval.linearize(&p, &pp, &hh);
+            }
+            println!(
+                "{name}: {:.1} ns/sounding",
+                t.elapsed().as_secs_f64() / (5.0 * eval.len() as f64) * 1e9
+            );
+        }
+    }
 }

@@ -852,7 +852,7 @@ impl FitnessEvaluator {
                 // A transmit pose from the scalar path has no derivatives:
                 // the lane is flagged, so its differences are taken instead.
                 match ctx.tx_derivatives[event] {
-                    Some(t) => d.tx[lane] = t,
+                    Some(t) => d.set_tx(lane, &t),
                     None => b.w[lane] = f64::NAN,
                 }
             }
@@ -1054,7 +1054,11 @@ impl FitnessEvaluator {
         let end = ((chunk + 1) * CHUNK).min(self.len());
         for start in (chunk * CHUNK..end).step_by(LANES) {
             let n = LANES.min(end - start);
-            blocks[0] = self.block_positions_inline_with(&sets[0], start, n, analytic.then_some(&mut derivatives));
+            blocks[0] = if analytic {
+                self.block_positions_inline_with(&sets[0], start, n, Some(&mut derivatives))
+            } else {
+                self.block_positions_inline(&sets[0], start, n)
+            };
             for j in 0..k {
                 if exact[j].is_none() {
                     blocks[j + 1] = self.block_positions_inline(&sets[j + 1], start, n);
@@ -1099,7 +1103,7 @@ impl FitnessEvaluator {
                 let slope_y = coef[2] + coef[4] * x + 2.0 * coef[5] * y;
                 for j in 0..k {
                     if let Some(axis) = exact[j] {
-                        let dp = derivatives.d_position[lane][axis];
+                        let dp = derivatives.position(axis, lane);
                         let value = dp.z - (slope_x * dp.x + slope_y * dp.y) / self.scale;
                         d[j][lane] = if used { value } else { 0.0 };
                     }

@@ -114,20 +114,49 @@ pub(crate) const EXACT_PARAMETERS: usize = 4;
 /// error is subtracted from both recorded lever arms (interchange §3), so
 /// the tx centre moves by −R_tx·e and the rx centre by −R_rx·e for a unit
 /// error along the vessel axis e; κ and ρ turn both arrays.
+/// Structure of arrays, so that the derivative loop vectorises.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Derivatives {
-    /// Input: the transmit pose's derivatives per lane.
-    pub(crate) tx: [PoseDerivatives; LANES],
-    /// Output: ∂P/∂Δx, ∂P/∂Δy, ∂P/∂κ, ∂P/∂ρ per lane.
-    pub(crate) d_position: [[DVec3; EXACT_PARAMETERS]; LANES],
+    /// Input: the transmit pose's derivatives per lane, as six vectors
+    /// (columns x, y; ∂centre/∂κ, ∂centre/∂ρ; ∂axis/∂κ, ∂axis/∂ρ), x, y, z.
+    tx: [Lanes; 18],
+    /// Output: ∂P/∂Δx, ∂P/∂Δy, ∂P/∂κ, ∂P/∂ρ (x, y, z) per lane.
+    d_position: [[Lanes; 3]; EXACT_PARAMETERS],
 }
 
 impl Default for Derivatives {
     fn default() -> Self {
         Self {
-            tx: [PoseDerivatives::ZERO; LANES],
-            d_position: [[DVec3::ZERO; EXACT_PARAMETERS]; LANES],
+            tx: [[0.0; LANES]; 18],
+            d_position: [[[0.0; LANES]; 3]; EXACT_PARAMETERS],
         }
+    }
+}
+
+impl Derivatives {
+    /// Sets lane `lane`'s transmit-pose derivatives.
+    #[inline(always)]
+    pub(crate) fn set_tx(&mut self, lane: usize, t: &PoseDerivatives) {
+        let vectors = [
+            t.columns[0],
+            t.columns[1],
+            t.d_centre[0],
+            t.d_centre[1],
+            t.d_axis[0],
+            t.d_axis[1],
+        ];
+        for (k, v) in vectors.iter().enumerate() {
+            self.tx[3 * k][lane] = v.x;
+            self.tx[3 * k + 1][lane] = v.y;
+            self.tx[3 * k + 2][lane] = v.z;
+        }
+    }
+
+    /// ∂P/∂(parameter `which`: Δx, Δy, κ, ρ) of lane `lane`.
+    #[inline(always)]
+    pub(crate) fn position(&self, which: usize, lane: usize) -> DVec3 {
+        let d = &self.d_position[which];
+        DVec3::new(d[0][lane], d[1][lane], d[2][lane])
     }
 }
 
@@ -149,13 +178,11 @@ pub(crate) fn straight_block(
     let mut points = [DVec3::ZERO; LANES];
     let mut step2 = [0.0; LANES];
     let mut ends: [Ends; LANES] = [(DVec3::ZERO, DVec3::ZERO, 0.0, DVec3::ZERO, DVec3::ZERO, 0.0, 0.0); LANES];
-    let mut rx = [PoseDerivatives::ZERO; LANES];
     for l in 0..LANES {
-        let (p, s2, e, flagged, rx_derivatives) = straight_lane(c, b, l);
+        let (p, s2, e, flagged) = straight_lane(c, b, l);
         points[l] = p;
         step2[l] = s2;
         ends[l] = e;
-        rx[l] = rx_derivatives;
         out.flagged[l] = flagged;
     }
     // Two steps from the first-order start suffice where the arrays are
@@ -181,32 +208,52 @@ pub(crate) fn straight_block(
         out.z[l] = points[l].z;
     }
     if let Some(d) = derivatives {
-        for l in 0..LANES {
-            let (o_tx, a_tx, sin_tx, o_rx, a_rx, sin_rx, _) = ends[l];
-            let dt = points[l] - o_tx;
-            let dr = points[l] - o_rx;
-            let et = dt * (1.0 / dt.length());
-            let er = dr * (1.0 / dr.length());
-            let j1 = a_tx - sin_tx * et;
-            let j2 = a_rx - sin_rx * er;
-            let j3 = et + er;
-            let c23 = j2.cross(j3);
-            let c31 = j3.cross(j1);
-            let c12 = j1.cross(j2);
-            let inv_det = 1.0 / j1.dot(c23);
-            // J·dP = (j₁·dO_tx − (P − O_tx)·da_tx, j₂·dO_rx − (P − O_rx)·da_rx,
-            //         ê_t·dO_tx + ê_r·dO_rx).
-            let solve = |d_otx: DVec3, d_atx: DVec3, d_orx: DVec3, d_arx: DVec3| {
-                let b1 = j1.dot(d_otx) - dt.dot(d_atx);
-                let b2 = j2.dot(d_orx) - dr.dot(d_arx);
-                let b3 = et.dot(d_otx) + er.dot(d_orx);
-                (b1 * c23 + b2 * c31 + b3 * c12) * inv_det
-            };
-            let (t, r) = (&d.tx[l], &rx[l]);
-            for axis in 0..2 {
-                d.d_position[l][axis] = solve(-t.columns[axis], DVec3::ZERO, -r.columns[axis], DVec3::ZERO);
-                d.d_position[l][2 + axis] = solve(t.d_centre[axis], t.d_axis[axis], r.d_centre[axis], r.d_axis[axis]);
-            }
+        derivative_block(c, b, out, d);
+    }
+}
+
+/// The exact derivatives of the positions in `out` (see
+/// [`straight_block`]), from the same inputs: a loop of its own, so that the
+/// georeferencing loop stays the one the plain evaluation runs.
+#[inline(always)]
+fn derivative_block(c: &BlockConstants, b: &BlockInputs, out: &BlockOutputs, d: &mut Derivatives) {
+    let (tx, result) = (&d.tx, &mut d.d_position);
+    for l in 0..LANES {
+        let (o_rx, a_rx, _, r) = pose_lane(c, b, l);
+        let o_tx = DVec3::new(b.tx_x[l], b.tx_y[l], b.tx_z[l]);
+        let a_tx = DVec3::new(b.tx_ax[l], b.tx_ay[l], b.tx_az[l]);
+        let (sin_tx, sin_rx) = (b.sin_tx[l], b.sin_rx[l]);
+        let p = DVec3::new(out.x[l], out.y[l], out.z[l]);
+        let dt = p - o_tx;
+        let dr = p - o_rx;
+        let et = dt * (1.0 / dt.length());
+        let er = dr * (1.0 / dr.length());
+        let j1 = a_tx - sin_tx * et;
+        let j2 = a_rx - sin_rx * er;
+        let j3 = et + er;
+        let c23 = j2.cross(j3);
+        let c31 = j3.cross(j1);
+        let c12 = j1.cross(j2);
+        let inv_det = 1.0 / j1.dot(c23);
+        let t = |k: usize| DVec3::new(tx[3 * k][l], tx[3 * k + 1][l], tx[3 * k + 2][l]);
+        // J·dP = (j₁·dO_tx − (P − O_tx)·da_tx, j₂·dO_rx − (P − O_rx)·da_rx,
+        //         ê_t·dO_tx + ê_r·dO_rx).
+        let solve = |d_otx: DVec3, d_atx: DVec3, d_orx: DVec3, d_arx: DVec3| {
+            let b1 = j1.dot(d_otx) - dt.dot(d_atx);
+            let b2 = j2.dot(d_orx) - dr.dot(d_arx);
+            let b3 = et.dot(d_otx) + er.dot(d_orx);
+            (b1 * c23 + b2 * c31 + b3 * c12) * inv_det
+        };
+        let results = [
+            solve(-t(0), DVec3::ZERO, -r.columns[0], DVec3::ZERO),
+            solve(-t(1), DVec3::ZERO, -r.columns[1], DVec3::ZERO),
+            solve(t(2), t(4), r.d_centre[0], r.d_axis[0]),
+            solve(t(3), t(5), r.d_centre[1], r.d_axis[1]),
+        ];
+        for (q, v) in results.iter().enumerate() {
+            result[q][0][l] = v.x;
+            result[q][1][l] = v.y;
+            result[q][2][l] = v.z;
         }
     }
 }
@@ -329,9 +376,9 @@ pub(crate) fn pose_block(
 }
 
 #[inline(always)]
-fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, Ends, bool, PoseDerivatives) {
+fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, Ends, bool) {
     // Rx pose at reception.
-    let (o_rx, a_rx, mut flagged, rx_derivatives) = pose_lane(c, b, l);
+    let (o_rx, a_rx, mut flagged, _) = pose_lane(c, b, l);
     let o_tx = DVec3::new(b.tx_x[l], b.tx_y[l], b.tx_z[l]);
     let a_tx = DVec3::new(b.tx_ax[l], b.tx_ay[l], b.tx_az[l]);
     let (sin_tx, sin_rx, path_m) = (b.sin_tx[l], b.sin_rx[l], b.path_m[l]);
@@ -372,7 +419,7 @@ fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, 
     let ends = (o_tx, a_tx, sin_tx, o_rx, a_rx, sin_rx, path_m);
     let (p, _) = newton_step(p, ends);
     let (p, step2) = newton_step(p, ends);
-    (p, step2, ends, flagged, rx_derivatives)
+    (p, step2, ends, flagged)
 }
 
 /// The two array ends and the path length of one sounding.
