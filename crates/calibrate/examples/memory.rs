@@ -35,13 +35,20 @@ fn main() {
         lever_arm_error_x_m: 0.5,
         lever_arm_error_y_m: 0.5,
     };
-    let survey = simulate(&SimConfig {
-        pings,
-        errors,
-        ..SimConfig::default()
-    })
-    .expect("sim")
-    .survey;
+    // An interchange directory as the second argument is read instead of
+    // simulating (to compare a read survey with a simulated one).
+    let survey = match std::env::args().nth(2) {
+        Some(dir) => wobble_survey::interchange::read_survey_dir(std::path::Path::new(&dir)).expect("reads"),
+        None => {
+            simulate(&SimConfig {
+                pings,
+                errors,
+                ..SimConfig::default()
+            })
+            .expect("sim")
+            .survey
+        }
+    };
     let n = survey.beam_count();
     // Reset the high-water mark so only the calibration is measured.
     let _ = std::fs::write("/proc/self/clear_refs", "5");

@@ -183,6 +183,10 @@ pub trait Objective: Sync {
     /// Gauss–Newton sums (`JᵀJ`, `Jᵀr`, `rᵀr`) about `base` by forward
     /// differences (see [`FitnessEvaluator::linearize`]).
     fn linearize(&self, base: &ErrorParameters, perturbed: &[ErrorParameters], steps: &[f64]) -> Option<Linearization>;
+    /// RMS with no correction, m (an evaluator knows it from preparing).
+    fn rms_uncorrected_m(&self) -> f64 {
+        self.rms_m(&ErrorParameters::NONE)
+    }
 }
 
 impl Objective for FitnessEvaluator {
@@ -191,6 +195,9 @@ impl Objective for FitnessEvaluator {
     }
     fn rms_m(&self, params: &ErrorParameters) -> f64 {
         FitnessEvaluator::rms_m(self, params)
+    }
+    fn rms_uncorrected_m(&self) -> f64 {
+        FitnessEvaluator::rms_uncorrected_m(self)
     }
     fn residuals(&self, params: &ErrorParameters) -> Option<Vec<f64>> {
         FitnessEvaluator::residuals(self, params)
@@ -492,7 +499,11 @@ fn solve(
     config: &CalibrationConfig,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<Calibration, CalibrateError> {
-    let rms_before_m = full.rms_m(&config.start);
+    let rms_before_m = if config.start == ErrorParameters::NONE {
+        full.rms_uncorrected_m()
+    } else {
+        full.rms_m(&config.start)
+    };
     let set = config.solve;
     let mut evaluations = 1;
     let mut global_best = None;

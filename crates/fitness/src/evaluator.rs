@@ -210,6 +210,7 @@ pub struct FitnessEvaluator {
     scale: f64,
     reference_coefficients: [f64; 6],
     latency_margin_s: f64,
+    rms_uncorrected_m: f64,
 }
 
 /// Most parameters [`FitnessEvaluator::linearize`] handles at once.
@@ -313,6 +314,7 @@ impl FitnessEvaluator {
             scale: 1.0,
             reference_coefficients: [0.0; 6],
             latency_margin_s: margin,
+            rms_uncorrected_m: f64::INFINITY,
         };
         let n = soundings.len();
         for v in [&mut me.s_sin_tx, &mut me.s_sin_rx, &mut me.s_twtt] {
@@ -456,6 +458,8 @@ impl FitnessEvaluator {
                         }
                         acc.atz[a] += row[a] * z;
                     }
+                    acc.zz += z * z;
+                    acc.count += 1;
                 });
                 (acc, missing)
             })
@@ -479,9 +483,24 @@ impl FitnessEvaluator {
             }
         }
         let mut coefficients = solve_spd(&total.ata, &total.atz, terms).unwrap_or([0.0; 6]);
+        // These are the normal equations of the uncorrected soundings, so
+        // their RMS about the surface comes for free.
+        let explained: f64 = (0..terms).map(|k| coefficients[k] * total.atz[k]).sum();
+        me.rms_uncorrected_m = if total.count > 0 && solve_spd(&total.ata, &total.atz, terms).is_some() {
+            ((total.zz - explained).max(0.0) / total.count as f64).sqrt()
+        } else {
+            f64::INFINITY
+        };
         coefficients[0] += centre.z;
         me.reference_coefficients = coefficients;
         Ok(me)
+    }
+
+    /// RMS about the least-squares surface with no correction, m (what
+    /// [`Self::rms_m`] gives for [`ErrorParameters::NONE`], up to rounding),
+    /// computed while preparing.
+    pub fn rms_uncorrected_m(&self) -> f64 {
+        self.rms_uncorrected_m
     }
 
     fn shrink_to_fit(&mut self) {
@@ -1417,6 +1436,8 @@ mod tests {
             .expect("simulates");
             let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
             let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, SurfaceKind::Plane, 0.06).expect("ok");
+            let (before, exact) = (eval.rms_uncorrected_m(), eval.rms_m(&ErrorParameters::NONE));
+            assert!((before - exact).abs() <= 1e-9 * exact, "{before} vs {exact}");
             for params in [
                 ErrorParameters::NONE,
                 ErrorParameters {
