@@ -187,6 +187,14 @@ pub trait Objective: Sync {
     fn rms_uncorrected_m(&self) -> f64 {
         self.rms_m(&ErrorParameters::NONE)
     }
+    /// RMS of several candidates, each as [`Objective::rms_m`] gives it.
+    fn rms_many(&self, params: &[ErrorParameters]) -> Vec<f64> {
+        params.iter().map(|p| self.rms_m(p)).collect()
+    }
+    /// Whether [`Objective::rms_many`] beats one call per candidate.
+    fn batched(&self) -> bool {
+        false
+    }
 }
 
 impl Objective for FitnessEvaluator {
@@ -198,6 +206,12 @@ impl Objective for FitnessEvaluator {
     }
     fn rms_uncorrected_m(&self) -> f64 {
         FitnessEvaluator::rms_uncorrected_m(self)
+    }
+    fn rms_many(&self, params: &[ErrorParameters]) -> Vec<f64> {
+        FitnessEvaluator::rms_many(self, params)
+    }
+    fn batched(&self) -> bool {
+        true
     }
     fn residuals(&self, params: &ErrorParameters) -> Option<Vec<f64>> {
         FitnessEvaluator::residuals(self, params)
@@ -265,6 +279,13 @@ impl<O: Objective + ?Sized> Problem for Search<'_, O> {
     }
     fn cost(&self, x: &[f64]) -> f64 {
         self.objective.rms_m(&self.set.expand(x, &self.start))
+    }
+    fn cost_many(&self, xs: &[Vec<f64>]) -> Vec<f64> {
+        let params: Vec<ErrorParameters> = xs.iter().map(|x| self.set.expand(x, &self.start)).collect();
+        self.objective.rms_many(&params)
+    }
+    fn batched(&self) -> bool {
+        self.objective.batched()
     }
 }
 

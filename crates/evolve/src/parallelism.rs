@@ -30,6 +30,14 @@ pub(crate) fn evaluate<P: Problem + ?Sized>(
     candidates: &[Vec<f64>],
     parallelism: Parallelism,
 ) -> Vec<f64> {
+    if problem.batched() {
+        let costs = problem.cost_many(candidates);
+        if costs.len() == candidates.len() {
+            return costs.into_iter().map(sanitize).collect();
+        }
+        // A batch of the wrong length is a broken problem: fall back to
+        // one cost per candidate rather than misattribute costs.
+    }
     let cost = |x: &Vec<f64>| sanitize(problem.cost(x));
     match parallelism {
         Parallelism::Serial => candidates.iter().map(cost).collect(),
@@ -46,6 +54,37 @@ pub(crate) fn sanitize(cost: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::FnProblem;
+
+    /// A problem that says it is batched evaluates through `cost_many`,
+    /// with the same costs (sanitised) as one by one.
+    #[test]
+    fn batched_problems_evaluate_through_cost_many() {
+        struct Batched(std::sync::atomic::AtomicUsize);
+        impl Problem for Batched {
+            fn bounds(&self) -> &[(f64, f64)] {
+                &[(-1.0, 1.0)]
+            }
+            fn cost(&self, x: &[f64]) -> f64 {
+                if x[0] > 0.5 { f64::NAN } else { x[0] * x[0] }
+            }
+            fn cost_many(&self, xs: &[Vec<f64>]) -> Vec<f64> {
+                self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                xs.iter().map(|x| self.cost(x)).collect()
+            }
+            fn batched(&self) -> bool {
+                true
+            }
+        }
+        let problem = Batched(std::sync::atomic::AtomicUsize::new(0));
+        let xs = vec![vec![0.1], vec![0.9], vec![-0.3]];
+        for parallelism in [Parallelism::Serial, Parallelism::Rayon] {
+            assert_eq!(
+                evaluate(&problem, &xs, parallelism),
+                vec![0.010000000000000002, f64::INFINITY, 0.09]
+            );
+        }
+        assert_eq!(problem.0.load(std::sync::atomic::Ordering::Relaxed), 2);
+    }
 
     #[test]
     fn serial_and_rayon_agree_and_sanitize() {

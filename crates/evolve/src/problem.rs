@@ -27,6 +27,22 @@ pub trait Problem: Sync {
     fn dimension(&self) -> usize {
         self.bounds().len()
     }
+
+    /// The costs of several candidates, in order. When
+    /// [`batched`](Problem::batched) is true the engine hands each
+    /// population to this in one call (and the problem parallelises as it
+    /// sees fit, e.g. sharing one pass over its data between candidates);
+    /// otherwise it calls [`cost`](Problem::cost) per candidate. It must
+    /// return exactly what `cost` would for each candidate.
+    fn cost_many(&self, xs: &[Vec<f64>]) -> Vec<f64> {
+        xs.iter().map(|x| self.cost(x)).collect()
+    }
+
+    /// Whether [`cost_many`](Problem::cost_many) is the better way to
+    /// evaluate a population (default: no).
+    fn batched(&self) -> bool {
+        false
+    }
 }
 
 /// Checks that `problem` is well posed: non-empty, consistent dimension,

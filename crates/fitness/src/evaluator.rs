@@ -80,6 +80,122 @@ impl Accumulator {
     }
 }
 
+/// [`Accumulator`] sums kept per lane while a chunk is accumulated.
+struct LaneSums {
+    ata: [[[f64; LANES]; 6]; 6],
+    atz: [[f64; LANES]; 6],
+    zz: [f64; LANES],
+    count: usize,
+    failed: usize,
+}
+
+impl LaneSums {
+    fn new() -> Self {
+        Self {
+            ata: [[[0.0; LANES]; 6]; 6],
+            atz: [[0.0; LANES]; 6],
+            zz: [0.0; LANES],
+            count: 0,
+            failed: 0,
+        }
+    }
+
+    /// Adds the first `n` lanes of `block` (reduced by `me`'s reference
+    /// surface).
+    #[inline(always)]
+    fn add_block(&mut self, me: &FitnessEvaluator, block: &BlockPositions, n: usize) {
+        let terms = me.surface.terms();
+        let coef = me.reference_coefficients;
+        let mut rows = [[0.0; LANES]; 6];
+        let mut z = [0.0; LANES];
+        for l in 0..LANES {
+            let used = l < n && block.solved[l];
+            // Unused lanes contribute exact zeros (selects, not products,
+            // so that a NaN there cannot leak in).
+            let x = if used {
+                (block.out.x[l] - me.centre_n) / me.scale
+            } else {
+                0.0
+            };
+            let y = if used {
+                (block.out.y[l] - me.centre_e) / me.scale
+            } else {
+                0.0
+            };
+            let row = [if used { 1.0 } else { 0.0 }, x, y, x * x, x * y, y * y];
+            // All six terms (the coefficients beyond the surface's are
+            // zero): no inner loop, so that the lane loop vectorises.
+            let reference = row[0] * coef[0]
+                + row[1] * coef[1]
+                + row[2] * coef[2]
+                + row[3] * coef[3]
+                + row[4] * coef[4]
+                + row[5] * coef[5];
+            z[l] = if used { block.out.z[l] - reference } else { 0.0 };
+            for k in 0..6 {
+                rows[k][l] = row[k];
+            }
+        }
+        for a in 0..terms {
+            for b in 0..=a {
+                for l in 0..LANES {
+                    self.ata[a][b][l] += rows[a][l] * rows[b][l];
+                }
+            }
+            for l in 0..LANES {
+                self.atz[a][l] += rows[a][l] * z[l];
+            }
+        }
+        for l in 0..LANES {
+            self.zz[l] += z[l] * z[l];
+        }
+        for l in 0..n {
+            if block.solved[l] {
+                self.count += 1;
+            } else {
+                self.failed += 1;
+            }
+        }
+    }
+
+    /// The lanes added up, in lane order.
+    fn finish(&self, terms: usize) -> Accumulator {
+        let mut acc = Accumulator::new();
+        for a in 0..terms {
+            for b in 0..=a {
+                acc.ata[a][b] = self.ata[a][b].iter().sum();
+            }
+            acc.atz[a] = self.atz[a].iter().sum();
+        }
+        acc.zz = self.zz.iter().sum();
+        acc.count = self.count;
+        acc.failed = self.failed;
+        acc
+    }
+}
+
+/// RMS about the surface from the chunks' sums (added in the order given),
+/// m; infinite if any sounding failed or the fit is singular.
+fn rms_of<'a>(chunks: impl Iterator<Item = &'a Accumulator>, terms: usize) -> f64 {
+    let mut total = Accumulator::new();
+    for p in chunks {
+        total.add(p, terms);
+    }
+    if total.failed > 0 || total.count == 0 {
+        return f64::INFINITY;
+    }
+    for a in 0..terms {
+        for b in a + 1..terms {
+            total.ata[a][b] = total.ata[b][a];
+        }
+    }
+    let Some(coef) = solve_spd(&total.ata, &total.atz, terms) else {
+        return f64::INFINITY;
+    };
+    let explained: f64 = (0..terms).map(|k| coef[k] * total.atz[k]).sum();
+    ((total.zz - explained).max(0.0) / total.count as f64).sqrt()
+}
+
 /// Owned ray model.
 #[derive(Debug, Clone)]
 enum Rays {
@@ -945,23 +1061,52 @@ impl FitnessEvaluator {
                 })
             })
             .collect();
-        let mut total = Accumulator::new();
-        for p in &partial {
-            total.add(p, terms);
+        rms_of(partial.iter(), terms)
+    }
+
+    /// [`Self::rms_m`] of several candidates (a population), each value the
+    /// same as `rms_m` gives: the candidates are split into one group per
+    /// thread, and each group makes one pass over the soundings, so a
+    /// block's inputs are loaded once for all of the group's candidates.
+    pub fn rms_many(&self, params: &[ErrorParameters]) -> Vec<f64> {
+        if params.is_empty() {
+            return Vec::new();
         }
-        if total.failed > 0 || total.count == 0 {
-            return f64::INFINITY;
-        }
-        for a in 0..terms {
-            for b in a + 1..terms {
-                total.ata[a][b] = total.ata[b][a];
-            }
-        }
-        let Some(coef) = solve_spd(&total.ata, &total.atz, terms) else {
-            return f64::INFINITY;
-        };
-        let explained: f64 = (0..terms).map(|k| coef[k] * total.atz[k]).sum();
-        ((total.zz - explained).max(0.0) / total.count as f64).sqrt()
+        let contexts: Vec<Context> = params.par_iter().map(|p| self.context(p)).collect();
+        let terms = self.surface.terms();
+        let chunks = self.len().div_ceil(CHUNK);
+        let groups = rayon::current_num_threads().clamp(1, contexts.len());
+        let per_group = contexts.len().div_ceil(groups);
+        let group =
+            |g: usize| &contexts[(g * per_group).min(contexts.len())..((g + 1) * per_group).min(contexts.len())];
+        let partial: Vec<Vec<Accumulator>> = (0..chunks * groups)
+            .into_par_iter()
+            .map(|task| {
+                struct Op<'a> {
+                    me: &'a FitnessEvaluator,
+                    contexts: &'a [Context],
+                    chunk: usize,
+                }
+                impl pulp::WithSimd for Op<'_> {
+                    type Output = Vec<Accumulator>;
+                    #[inline(always)]
+                    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Vec<Accumulator> {
+                        self.me.surface_sums_many(self.contexts, self.chunk)
+                    }
+                }
+                contexts[0].arch.dispatch(Op {
+                    me: self,
+                    contexts: group(task % groups),
+                    chunk: task / groups,
+                })
+            })
+            .collect();
+        (0..contexts.len())
+            .map(|i| {
+                let (g, k) = (i / per_group, i % per_group);
+                rms_of((0..chunks).map(|c| &partial[c * groups + g][k]), terms)
+            })
+            .collect()
     }
 
     /// The surface-fit normal equations of one chunk under `ctx`, with one
@@ -969,75 +1114,31 @@ impl FitnessEvaluator {
     /// lane by lane at the end: a fixed order, whatever the thread count.
     #[inline(always)]
     fn surface_sums(&self, ctx: &Context, chunk: usize) -> Accumulator {
-        let terms = self.surface.terms();
-        let coef = self.reference_coefficients;
-        let mut ata = [[[0.0; LANES]; 6]; 6];
-        let mut atz = [[0.0; LANES]; 6];
-        let mut zz = [0.0; LANES];
-        let mut acc = Accumulator::new();
+        let mut sums = LaneSums::new();
         let end = ((chunk + 1) * CHUNK).min(self.len());
         for start in (chunk * CHUNK..end).step_by(LANES) {
             let n = LANES.min(end - start);
             let block = self.block_positions_inline(ctx, start, n);
-            let mut rows = [[0.0; LANES]; 6];
-            let mut z = [0.0; LANES];
-            for l in 0..LANES {
-                let used = l < n && block.solved[l];
-                // Unused lanes contribute exact zeros (selects, not products,
-                // so that a NaN there cannot leak in).
-                let x = if used {
-                    (block.out.x[l] - self.centre_n) / self.scale
-                } else {
-                    0.0
-                };
-                let y = if used {
-                    (block.out.y[l] - self.centre_e) / self.scale
-                } else {
-                    0.0
-                };
-                let row = [if used { 1.0 } else { 0.0 }, x, y, x * x, x * y, y * y];
-                // All six terms (the coefficients beyond the surface's are
-                // zero): no inner loop, so that the lane loop vectorises.
-                let reference = row[0] * coef[0]
-                    + row[1] * coef[1]
-                    + row[2] * coef[2]
-                    + row[3] * coef[3]
-                    + row[4] * coef[4]
-                    + row[5] * coef[5];
-                z[l] = if used { block.out.z[l] - reference } else { 0.0 };
-                for k in 0..6 {
-                    rows[k][l] = row[k];
-                }
-            }
-            for a in 0..terms {
-                for b in 0..=a {
-                    for l in 0..LANES {
-                        ata[a][b][l] += rows[a][l] * rows[b][l];
-                    }
-                }
-                for l in 0..LANES {
-                    atz[a][l] += rows[a][l] * z[l];
-                }
-            }
-            for l in 0..LANES {
-                zz[l] += z[l] * z[l];
-            }
-            for l in 0..n {
-                if block.solved[l] {
-                    acc.count += 1;
-                } else {
-                    acc.failed += 1;
-                }
+            sums.add_block(self, &block, n);
+        }
+        sums.finish(self.surface.terms())
+    }
+
+    /// [`Self::surface_sums`] for several candidates in one pass over the
+    /// chunk (each block's soundings are in cache for all of them); each
+    /// candidate's sums are exactly those of `surface_sums`.
+    #[inline(always)]
+    fn surface_sums_many(&self, contexts: &[Context], chunk: usize) -> Vec<Accumulator> {
+        let mut sums: Vec<LaneSums> = contexts.iter().map(|_| LaneSums::new()).collect();
+        let end = ((chunk + 1) * CHUNK).min(self.len());
+        for start in (chunk * CHUNK..end).step_by(LANES) {
+            let n = LANES.min(end - start);
+            for (ctx, s) in contexts.iter().zip(sums.iter_mut()) {
+                let block = self.block_positions_inline(ctx, start, n);
+                s.add_block(self, &block, n);
             }
         }
-        for a in 0..terms {
-            for b in 0..=a {
-                acc.ata[a][b] = ata[a][b].iter().sum();
-            }
-            acc.atz[a] = atz[a].iter().sum();
-        }
-        acc.zz = zz.iter().sum();
-        acc
+        sums.iter().map(|s| s.finish(self.surface.terms())).collect()
     }
 
     /// The Gauss–Newton sums of one chunk (see [`Self::linearize`]): the
@@ -1419,6 +1520,41 @@ mod tests {
                 let (a, b) = (exact.jtr[i], differences.jtr[i]);
                 assert!((a - b).abs() <= 1e-4 * scale, "Jᵀr[{i}] {a} vs {b}");
             }
+        }
+    }
+
+    /// A population evaluated at once gives every candidate's `rms_m`
+    /// exactly, whatever the thread count.
+    #[test]
+    fn rms_many_equals_rms_m_bit_for_bit() {
+        let sim = simulate(&SimConfig {
+            seed: 9,
+            pings: 40,
+            ..SimConfig::default()
+        })
+        .expect("simulates");
+        let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
+        for surface in [SurfaceKind::Plane, SurfaceKind::Quadric] {
+            let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.06).expect("ok");
+            let params: Vec<ErrorParameters> = (0..7)
+                .map(|i| ErrorParameters {
+                    latency_s: 0.004 * i as f64 - 0.01,
+                    roll_scale: 1.0 + 0.003 * i as f64,
+                    yaw_misalignment_rad: 0.01 * i as f64,
+                    lever_arm_error_x_m: 0.1 * i as f64,
+                    lever_arm_error_y_m: -0.05 * i as f64,
+                })
+                .collect();
+            let one_by_one: Vec<f64> = params.iter().map(|p| eval.rms_m(p)).collect();
+            for threads in [1, 2, 3] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .expect("pool");
+                let many = pool.install(|| eval.rms_many(&params));
+                assert_eq!(many, one_by_one, "{threads} threads");
+            }
+            assert!(eval.rms_many(&[]).is_empty());
         }
     }
 
