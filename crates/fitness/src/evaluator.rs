@@ -105,37 +105,11 @@ impl LaneSums {
     #[inline(always)]
     fn add_block(&mut self, me: &FitnessEvaluator, block: &BlockPositions, n: usize) {
         let terms = me.surface.terms();
-        let coef = me.reference_coefficients;
-        let mut rows = [[0.0; LANES]; 6];
-        let mut z = [0.0; LANES];
-        for l in 0..LANES {
-            let used = l < n && block.solved[l];
-            // Unused lanes contribute exact zeros (selects, not products,
-            // so that a NaN there cannot leak in).
-            let x = if used {
-                (block.out.x[l] - me.centre_n) / me.scale
-            } else {
-                0.0
-            };
-            let y = if used {
-                (block.out.y[l] - me.centre_e) / me.scale
-            } else {
-                0.0
-            };
-            let row = [if used { 1.0 } else { 0.0 }, x, y, x * x, x * y, y * y];
-            // All six terms (the coefficients beyond the surface's are
-            // zero): no inner loop, so that the lane loop vectorises.
-            let reference = row[0] * coef[0]
-                + row[1] * coef[1]
-                + row[2] * coef[2]
-                + row[3] * coef[3]
-                + row[4] * coef[4]
-                + row[5] * coef[5];
-            z[l] = if used { block.out.z[l] - reference } else { 0.0 };
-            for k in 0..6 {
-                rows[k][l] = row[k];
-            }
+        let mut used = [false; LANES];
+        for l in 0..n {
+            used[l] = block.solved[l];
         }
+        let (rows, z) = me.reduce_lanes(&block.out, &used);
         for a in 0..terms {
             for b in 0..=a {
                 for l in 0..LANES {
@@ -1109,6 +1083,43 @@ impl FitnessEvaluator {
             .collect()
     }
 
+    /// Design rows (1, x, y, x², xy, y² in centred, scaled coordinates) and
+    /// reference-reduced depths of a block's lanes, as [`Self::reduced`]
+    /// computes them; lanes not `used` are exact zeros (selects, not
+    /// products, so that a NaN there cannot leak in).
+    #[inline(always)]
+    fn reduce_lanes(&self, out: &BlockOutputs, used: &[bool; LANES]) -> ([[f64; LANES]; 6], [f64; LANES]) {
+        let coef = self.reference_coefficients;
+        let mut rows = [[0.0; LANES]; 6];
+        let mut z = [0.0; LANES];
+        for l in 0..LANES {
+            let x = if used[l] {
+                (out.x[l] - self.centre_n) / self.scale
+            } else {
+                0.0
+            };
+            let y = if used[l] {
+                (out.y[l] - self.centre_e) / self.scale
+            } else {
+                0.0
+            };
+            let row = [if used[l] { 1.0 } else { 0.0 }, x, y, x * x, x * y, y * y];
+            // All six terms (the coefficients beyond the surface's are
+            // zero): no inner loop, so that the lane loop vectorises.
+            let reference = row[0] * coef[0]
+                + row[1] * coef[1]
+                + row[2] * coef[2]
+                + row[3] * coef[3]
+                + row[4] * coef[4]
+                + row[5] * coef[5];
+            z[l] = if used[l] { out.z[l] - reference } else { 0.0 };
+            for k in 0..6 {
+                rows[k][l] = row[k];
+            }
+        }
+        (rows, z)
+    }
+
     /// The surface-fit normal equations of one chunk under `ctx`, with one
     /// partial sum per lane (so that the accumulation vectorises), added
     /// lane by lane at the end: a fixed order, whatever the thread count.
@@ -1190,42 +1201,22 @@ impl FitnessEvaluator {
                 }
             }
             // Reduced coordinates and depths, design rows, differences.
-            let mut rows = [[0.0; LANES]; 6];
-            let mut z = [0.0; LANES];
+            let mut used = [false; LANES];
+            for lane in 0..n {
+                used[lane] = true;
+            }
+            let (rows, z) = self.reduce_lanes(&blocks[0].out, &used);
             let mut d = [[0.0; LANES]; MAX_LINEARIZED];
             for lane in 0..LANES {
-                let used = lane < n;
-                let x = if used {
-                    (blocks[0].out.x[lane] - self.centre_n) / self.scale
-                } else {
-                    0.0
-                };
-                let y = if used {
-                    (blocks[0].out.y[lane] - self.centre_e) / self.scale
-                } else {
-                    0.0
-                };
-                let row = [if used { 1.0 } else { 0.0 }, x, y, x * x, x * y, y * y];
-                // All six terms (the coefficients beyond the surface's are
-                // zero): no inner loop, so that the lane loop vectorises.
-                let reference = row[0] * coef[0]
-                    + row[1] * coef[1]
-                    + row[2] * coef[2]
-                    + row[3] * coef[3]
-                    + row[4] * coef[4]
-                    + row[5] * coef[5];
-                z[lane] = if used { blocks[0].out.z[lane] - reference } else { 0.0 };
-                for t in 0..6 {
-                    rows[t][lane] = row[t];
-                }
-                // d(z − reference(x, y)) for a lever-arm derivative.
+                let (x, y) = (rows[1][lane], rows[2][lane]);
+                // d(z − reference(x, y)) for an exact derivative.
                 let slope_x = coef[1] + 2.0 * coef[3] * x + coef[4] * y;
                 let slope_y = coef[2] + coef[4] * x + 2.0 * coef[5] * y;
                 for j in 0..k {
                     if let Some(axis) = exact[j] {
                         let dp = derivatives.position(axis, lane);
                         let value = dp.z - (slope_x * dp.x + slope_y * dp.y) / self.scale;
-                        d[j][lane] = if used { value } else { 0.0 };
+                        d[j][lane] = if used[lane] { value } else { 0.0 };
                     }
                 }
             }
@@ -1249,18 +1240,11 @@ impl FitnessEvaluator {
                             }
                         }
                         // Forward differences of the reduced depths, all
-                        // lanes at once (as `reduced`).
+                        // lanes at once.
+                        let (_, zj) = self.reduce_lanes(&block.out, &used);
                         for lane in 0..LANES {
-                            let x = (block.out.x[lane] - self.centre_n) / self.scale;
-                            let y = (block.out.y[lane] - self.centre_e) / self.scale;
-                            let reference = coef[0]
-                                + x * coef[1]
-                                + y * coef[2]
-                                + x * x * coef[3]
-                                + x * y * coef[4]
-                                + y * y * coef[5];
-                            let value = (block.out.z[lane] - reference - z[lane]) / steps[j];
-                            d[j][lane] = if lane < n { value } else { 0.0 };
+                            let value = (zj[lane] - z[lane]) / steps[j];
+                            d[j][lane] = if used[lane] { value } else { 0.0 };
                         }
                     }
                 }
