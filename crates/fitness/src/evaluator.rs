@@ -106,9 +106,7 @@ impl LaneSums {
     fn add_block(&mut self, me: &FitnessEvaluator, block: &BlockPositions, n: usize) {
         let terms = me.surface.terms();
         let mut used = [false; LANES];
-        for l in 0..n {
-            used[l] = block.solved[l];
-        }
+        used[..n].copy_from_slice(&block.solved[..n]);
         let (rows, z) = me.reduce_lanes(&block.out, &used);
         for a in 0..terms {
             for b in 0..=a {
@@ -1202,9 +1200,7 @@ impl FitnessEvaluator {
             }
             // Reduced coordinates and depths, design rows, differences.
             let mut used = [false; LANES];
-            for lane in 0..n {
-                used[lane] = true;
-            }
+            used[..n].fill(true);
             let (rows, z) = self.reduce_lanes(&blocks[0].out, &used);
             let mut d = [[0.0; LANES]; MAX_LINEARIZED];
             for lane in 0..LANES {
