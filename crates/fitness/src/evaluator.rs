@@ -792,15 +792,21 @@ impl FitnessEvaluator {
             lever_rx,
             self.rx_axis_vessel,
         );
-        let rays = match &self.rays {
+        let rays = self.ray_model();
+        sounding_position_from_sines(tx, &rx, self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], &rays).ok()
+    }
+
+    /// The survey's ray model, borrowed.
+    #[inline(always)]
+    fn ray_model(&self) -> RayModel<'_> {
+        match &self.rays {
             Rays::Straight(c) => RayModel::Straight { sound_speed_ms: *c },
             Rays::Profile(p, c, origin) => RayModel::Profile {
                 profile: p,
                 sound_speed_at_arrays_ms: *c,
                 origin: *origin,
             },
-        };
-        sounding_position_from_sines(tx, &rx, self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], &rays).ok()
+        }
     }
 
     /// What `params` fixes for a whole evaluation.
@@ -889,10 +895,7 @@ impl FitnessEvaluator {
     ) -> BlockPositions {
         let out = match self.rays {
             Rays::Straight(sound_speed_ms) => self.block_kernel_with(ctx, sound_speed_ms, start, n, derivatives),
-            Rays::Profile(..) => BlockOutputs {
-                flagged: [true; LANES],
-                ..BlockOutputs::default()
-            },
+            Rays::Profile(..) => self.profile_block(ctx, start, n),
         };
         let mut block = BlockPositions {
             out,
@@ -924,6 +927,24 @@ impl FitnessEvaluator {
         n: usize,
         mut derivatives: Option<&mut Derivatives>,
     ) -> BlockOutputs {
+        let b = self.gather_block(ctx, sound_speed_ms, start, n, derivatives.as_deref_mut());
+        let mut o = BlockOutputs::default();
+        straight_block(&ctx.block, &b, &mut o, derivatives);
+        o
+    }
+
+    /// The kernel's inputs for soundings `start..start + n` (lanes past `n`
+    /// repeat the last sounding), and the transmit-pose derivatives when
+    /// asked.
+    #[inline(always)]
+    fn gather_block(
+        &self,
+        ctx: &Context,
+        sound_speed_ms: f64,
+        start: usize,
+        n: usize,
+        mut derivatives: Option<&mut Derivatives>,
+    ) -> BlockInputs {
         let mut b = BlockInputs::default();
         for lane in 0..LANES {
             // Lanes past `n` repeat the last sounding; their results are dropped.
@@ -964,8 +985,40 @@ impl FitnessEvaluator {
                 }
             }
         }
+        b
+    }
+
+    /// Soundings `start..start + n` through a sound-speed profile: the rx
+    /// poses from the vectorised attitude kernel, then the library's
+    /// sounding position (single-apex launch, ray origin, layered trace)
+    /// lane by lane. Flagged lanes go to the scalar path.
+    #[inline(always)]
+    fn profile_block(&self, ctx: &Context, start: usize, n: usize) -> BlockOutputs {
+        let b = self.gather_block(ctx, 0.0, start, n, None);
         let mut o = BlockOutputs::default();
-        straight_block(&ctx.block, &b, &mut o, derivatives);
+        let mut axis = [DVec3::ZERO; LANES];
+        pose_block(&ctx.block, &b, &mut o, &mut axis, None);
+        let rays = self.ray_model();
+        for lane in 0..n {
+            if o.flagged[lane] {
+                continue;
+            }
+            let i = start + lane;
+            let rx = ArrayPose {
+                centre_m: DVec3::new(o.x[lane], o.y[lane], o.z[lane]),
+                axis: axis[lane],
+            };
+            let tx = &ctx.tx_poses[self.s_event[i] as usize];
+            match sounding_position_from_sines(tx, &rx, self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], &rays) {
+                Ok(p) => {
+                    o.x[lane] = p.x;
+                    o.y[lane] = p.y;
+                    o.z[lane] = p.z;
+                }
+                // The scalar path decides (and reports) it.
+                Err(_) => o.flagged[lane] = true,
+            }
+        }
         o
     }
 
@@ -978,7 +1031,10 @@ impl FitnessEvaluator {
                 .iter()
                 .filter(|f| **f)
                 .count(),
-            Rays::Profile(..) => 0,
+            Rays::Profile(..) => self.profile_block(ctx, start, n).flagged[..n]
+                .iter()
+                .filter(|f| **f)
+                .count(),
         }
     }
 
@@ -1542,11 +1598,17 @@ mod tests {
     /// on ordinary surveys no lane falls back to it.
     #[test]
     fn vectorised_blocks_equal_the_scalar_path_without_fallbacks() {
-        for (seed, sonar) in [(1, SonarKind::Em2040), (2, SonarKind::Em1002), (3, SonarKind::Em2040)] {
+        for (seed, sonar, svp) in [
+            (1, SonarKind::Em2040, false),
+            (2, SonarKind::Em1002, false),
+            (3, SonarKind::Em2040, false),
+            (4, SonarKind::Em2040, true),
+        ] {
             let sim = simulate(&SimConfig {
                 seed,
                 pings: 40,
                 sonar,
+                svp,
                 ..SimConfig::default()
             })
             .expect("simulates");
