@@ -393,12 +393,12 @@ fn prepare_line(survey: &Survey, config: &CalibrationConfig, lines: usize) -> Re
     let full = FitnessEvaluator::from_soundings(survey, &selected, config.surface, margin)?;
     let per_line = |n: usize| n.div_ceil(lines.max(1));
     let global = match random_subset(&full, per_line(config.global_soundings), config.seed) {
-        Some(s) => FitnessEvaluator::from_soundings(survey, &s, config.surface, margin)?,
+        Some(s) => full.subset(survey, &s)?,
         None => full.clone(),
     };
     let coarse = if full.len() > 2 * per_line(config.refine_subsample) {
         match random_subset(&full, per_line(config.refine_subsample), config.seed ^ 0x5eed) {
-            Some(s) => Some(FitnessEvaluator::from_soundings(survey, &s, config.surface, margin)?),
+            Some(s) => Some(full.subset(survey, &s)?),
             None => None,
         }
     } else {

@@ -270,7 +270,8 @@ impl BlockPositions {
 /// Precomputed fitness of one survey selection.
 #[derive(Debug, Clone)]
 pub struct FitnessEvaluator {
-    attitude: AttitudeTable,
+    /// Shared between an evaluator and its [`Self::subset`]s.
+    attitude: std::sync::Arc<AttitudeTable>,
     lever_tx: DVec3,
     lever_rx: DVec3,
     tx_axis_vessel: DVec3,
@@ -370,13 +371,39 @@ impl FitnessEvaluator {
         surface: SurfaceKind,
         latency_margin_s: f64,
     ) -> Result<Self, FitnessError> {
+        let table = std::sync::Arc::new(AttitudeTable::new(survey.attitude()));
+        Self::build(survey, soundings, surface, latency_margin_s, table)
+    }
+
+    /// An evaluator over other soundings of the same survey (e.g. a
+    /// subsample), with this one's surface and latency margin, sharing its
+    /// precomputed attitude table instead of building another (one table
+    /// is ~100 B per attitude sample). `survey` must be the survey this
+    /// evaluator was built from; if its attitude record differs in length,
+    /// a table of its own is built.
+    pub fn subset(&self, survey: &Survey, soundings: &[SoundingIndex]) -> Result<Self, FitnessError> {
+        let table = if self.attitude.len() == survey.attitude().len() {
+            self.attitude.clone()
+        } else {
+            std::sync::Arc::new(AttitudeTable::new(survey.attitude()))
+        };
+        Self::build(survey, soundings, self.surface, self.latency_margin_s, table)
+    }
+
+    fn build(
+        survey: &Survey,
+        soundings: &[SoundingIndex],
+        surface: SurfaceKind,
+        latency_margin_s: f64,
+        attitude: std::sync::Arc<AttitudeTable>,
+    ) -> Result<Self, FitnessError> {
         let att = survey.attitude();
         let inst = survey.installation();
         let (a0, a1) = att.span_s();
         let margin = latency_margin_s.abs();
         let nav = survey.navigation();
         let mut me = Self {
-            attitude: AttitudeTable::new(att),
+            attitude,
             lever_tx: inst.lever_arm_tx_m,
             lever_rx: inst.lever_arm_rx_m,
             tx_axis_vessel: inst.mount_tx.r_vessel_from_array().apply(DVec3::X),
@@ -1557,6 +1584,31 @@ mod tests {
                 assert!((a - b).abs() <= 1e-4 * scale, "Jᵀr[{i}] {a} vs {b}");
             }
         }
+    }
+
+    /// A subset sharing the attitude table is the same evaluator as one
+    /// built from scratch.
+    #[test]
+    fn subset_equals_a_fresh_evaluator() {
+        let sim = simulate(&SimConfig {
+            seed: 11,
+            pings: 30,
+            ..SimConfig::default()
+        })
+        .expect("simulates");
+        let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
+        let full = FitnessEvaluator::from_soundings(&sim.survey, &soundings, SurfaceKind::Quadric, 0.06).expect("ok");
+        let some: Vec<SoundingIndex> = soundings.iter().step_by(3).copied().collect();
+        let shared = full.subset(&sim.survey, &some).expect("ok");
+        let fresh = FitnessEvaluator::from_soundings(&sim.survey, &some, SurfaceKind::Quadric, 0.06).expect("ok");
+        assert!(std::sync::Arc::ptr_eq(&shared.attitude, &full.attitude));
+        let p = ErrorParameters {
+            latency_s: 0.01,
+            roll_scale: 1.01,
+            ..ErrorParameters::NONE
+        };
+        assert_eq!(shared.rms_m(&p), fresh.rms_m(&p));
+        assert_eq!(shared.soundings(), fresh.soundings());
     }
 
     /// A population evaluated at once gives every candidate's `rms_m`

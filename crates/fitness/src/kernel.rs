@@ -74,6 +74,11 @@ impl Candidate {
 }
 
 impl AttitudeTable {
+    /// Samples held.
+    pub(crate) fn len(&self) -> usize {
+        self.time.len()
+    }
+
     pub(crate) fn new(att: &AttitudeSeries) -> Self {
         let n = att.len();
         let t = att.times_s();
