@@ -25,8 +25,8 @@ use wobble_frames::Mount;
 use wobble_survey::{Beam, Installation, Ping, Survey};
 
 use super::common::{
-    CounterUnwrap, Fix, RawAttitude, array_sound_speed, attitude_series, check_profile_speed, keep_covered_pings,
-    median, navigation, sound_speed_profile,
+    CounterUnwrap, Fix, RawAttitude, attitude_series, keep_covered_pings, median, navigation, profile_and_array_speed,
+    sound_speed_profile,
 };
 use super::{ReadOptions, SurveyRead, survey_error};
 use crate::FormatError;
@@ -292,12 +292,7 @@ fn convert(
     }
     let svp =
         profile.and_then(|u| sound_speed_profile(u.points.iter().map(|p| (p.depth_m, p.sound_speed_m_s)), warnings));
-    if svp.is_none() {
-        warnings.push("no sound speed profile: straight rays".into());
-    }
-
-    check_profile_speed(svp.as_ref(), tx.position_m.z - waterline, sound_speed, warnings);
-    let (svp, sound_speed) = array_sound_speed(
+    let (svp, sound_speed) = profile_and_array_speed(
         options.array_sound_speed,
         svp,
         tx.position_m.z - waterline,

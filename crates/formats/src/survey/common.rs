@@ -299,6 +299,25 @@ pub(crate) fn sound_speed_profile(
     }
 }
 
+/// What both Kongsberg conversions do with a file's profile and the
+/// sonar's recorded speed at the transducer (`tx_depth_m` below the water
+/// line): warn if there is no profile or it disagrees with the recorded
+/// speed ([`check_profile_speed`]), then choose under `choice`
+/// ([`array_sound_speed`]).
+pub(crate) fn profile_and_array_speed(
+    choice: ArraySoundSpeed,
+    svp: Option<SoundSpeedProfile>,
+    tx_depth_m: f64,
+    recorded_ms: f64,
+    warnings: &mut Vec<String>,
+) -> (Option<SoundSpeedProfile>, f64) {
+    if svp.is_none() {
+        warnings.push("no sound speed profile: straight rays".into());
+    }
+    check_profile_speed(svp.as_ref(), tx_depth_m, recorded_ms, warnings);
+    array_sound_speed(choice, svp, tx_depth_m, recorded_ms, warnings)
+}
+
 /// The profile and the speed at the arrays under `choice`
 /// ([`ArraySoundSpeed`]), from the file's profile and the sonar's recorded
 /// speed at the transducer (`tx_depth_m` below the water line).
