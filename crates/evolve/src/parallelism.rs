@@ -11,7 +11,9 @@ use crate::Problem;
 /// calling thread, in a fixed order, and each cost depends only on its own
 /// candidate, so both modes return bit-identical [`SearchResult`]s for the
 /// same seed. To bound the threads used, run the search inside
-/// `rayon::ThreadPool::install`.
+/// `rayon::ThreadPool::install`. A problem that is
+/// [`batched`](crate::Problem::batched) receives each population whole and
+/// parallelises it itself, whichever mode is set.
 ///
 /// [`SearchResult`]: crate::SearchResult
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
