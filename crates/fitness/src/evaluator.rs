@@ -356,7 +356,7 @@ pub const DEFAULT_LATENCY_MARGIN_S: f64 = 0.1;
 
 impl FitnessEvaluator {
     /// Selects soundings with `selection` and prepares them, supporting
-    /// candidate latencies within ±[`DEFAULT_LATENCY_MARGIN_S`].
+    /// candidate latencies within ±`DEFAULT_LATENCY_MARGIN_S` (0.1 s).
     pub fn new(survey: &Survey, selection: &SelectionConfig, surface: SurfaceKind) -> Result<Self, FitnessError> {
         let (soundings, _) = select_soundings(survey, selection);
         Self::from_soundings(survey, &soundings, surface, DEFAULT_LATENCY_MARGIN_S)
@@ -944,7 +944,7 @@ impl FitnessEvaluator {
     }
 
     /// Gathers soundings `start..start + n` and runs the vectorised kernel,
-    /// with the lever-arm derivatives when asked.
+    /// with the exact derivatives (lever arms, yaw, roll scale) when asked.
     #[inline(always)]
     fn block_kernel_with(
         &self,

@@ -19,6 +19,11 @@
 //! that do not meet or meet upwards, a path shorter than the array
 //! separation, a last Newton step above the tolerance) flags the lane, and
 //! the caller recomputes it on the scalar path.
+//!
+//! It also gives, on request, the exact derivatives of the positions with
+//! respect to the lever-arm errors, yaw misalignment and roll scale
+//! ([`Derivatives`]), and the poses of arrays alone ([`pose_block`], for the
+//! transmit events and for rays through a profile).
 
 use crate::kernel::{ASIN_POLY_MAX, AttitudeRow, SMALL_ANGLE_RAD, asin_poly, sin_cos_taylor};
 use glam::DVec3;

@@ -10,7 +10,7 @@
 //! §5.1) and quality statistics (Table 1 indices, gridded depth standard
 //! deviation of §4.2).
 //!
-//! Two paths compute the same thing: [`reference`] is plain per-beam code
+//! Two paths compute the same thing: [`reference`](mod@reference) is plain per-beam code
 //! written for clarity; [`FitnessEvaluator`] precomputes everything that
 //! does not depend on the parameters and is the one to use in loops. Tests
 //! hold them equal.
