@@ -27,8 +27,9 @@ pub struct CorrectedSounding {
 pub fn apply_calibration(survey: &Survey, params: &ErrorParameters) -> (Vec<CorrectedSounding>, usize) {
     let (all, _) = select_soundings(survey, &SelectionConfig::default());
     let margin = params.latency_s.abs() + 1e-3;
-    let Ok(evaluator) = FitnessEvaluator::from_soundings(survey, &all, SurfaceKind::Plane, margin) else {
-        return (Vec::new(), all.len());
+    let selected = all.len();
+    let Ok(evaluator) = FitnessEvaluator::from_selection(survey, all, SurfaceKind::Plane, margin) else {
+        return (Vec::new(), selected);
     };
     let positions = evaluator.positions(params);
     let mut out = Vec::with_capacity(positions.len());
@@ -43,6 +44,6 @@ pub fn apply_calibration(survey: &Survey, params: &ErrorParameters) -> (Vec<Corr
             depth_m: p.z,
         });
     }
-    let skipped = all.len() - out.len();
+    let skipped = selected - out.len();
     (out, skipped)
 }

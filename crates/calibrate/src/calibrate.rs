@@ -390,7 +390,7 @@ fn prepare_line(survey: &Survey, config: &CalibrationConfig, lines: usize) -> Re
             selected.len()
         )));
     }
-    let full = FitnessEvaluator::from_soundings(survey, &selected, config.surface, margin)?;
+    let full = FitnessEvaluator::from_selection(survey, selected, config.surface, margin)?;
     let per_line = |n: usize| n.div_ceil(lines.max(1));
     let global = match random_subset(&full, per_line(config.global_soundings), config.seed) {
         Some(s) => full.subset(survey, &s)?,

@@ -371,6 +371,19 @@ impl FitnessEvaluator {
         surface: SurfaceKind,
         latency_margin_s: f64,
     ) -> Result<Self, FitnessError> {
+        Self::from_selection(survey, soundings.to_vec(), surface, latency_margin_s)
+    }
+
+    /// [`Self::from_soundings`] taking the selection by value: the
+    /// evaluator keeps the soundings it uses in the selection's own
+    /// storage instead of a copy (8 bytes per sounding less at the peak of
+    /// a calibration).
+    pub fn from_selection(
+        survey: &Survey,
+        soundings: Vec<SoundingIndex>,
+        surface: SurfaceKind,
+        latency_margin_s: f64,
+    ) -> Result<Self, FitnessError> {
         let table = std::sync::Arc::new(AttitudeTable::new(survey.attitude()));
         Self::build(survey, soundings, surface, latency_margin_s, table)
     }
@@ -387,12 +400,12 @@ impl FitnessEvaluator {
         } else {
             std::sync::Arc::new(AttitudeTable::new(survey.attitude()))
         };
-        Self::build(survey, soundings, self.surface, self.latency_margin_s, table)
+        Self::build(survey, soundings.to_vec(), self.surface, self.latency_margin_s, table)
     }
 
     fn build(
         survey: &Survey,
-        soundings: &[SoundingIndex],
+        mut soundings: Vec<SoundingIndex>,
         surface: SurfaceKind,
         latency_margin_s: f64,
         attitude: std::sync::Arc<AttitudeTable>,
@@ -437,12 +450,15 @@ impl FitnessEvaluator {
         }
         me.s_event.reserve_exact(n);
         me.s_rx_index.reserve_exact(n);
-        me.soundings.reserve_exact(n);
         let mut last_event: Option<(u32, u64)> = None; // (ping, tx time bits)
         let (n0, n1) = nav.span_s();
         let att_times = att.times_s();
         let (mut att_hint_tx, mut att_hint_rx, mut nav_hint) = (0, 0, 0);
-        for s in soundings {
+        // The soundings kept are compacted to the front of `soundings`,
+        // which becomes the evaluator's own list.
+        let mut kept = 0;
+        for next in 0..n {
+            let s = &soundings[next];
             let Some(ping) = survey.pings().get(s.ping as usize) else {
                 continue;
             };
@@ -486,8 +502,11 @@ impl FitnessEvaluator {
             me.s_sin_tx.push(beam.tx_steer_rad);
             me.s_sin_rx.push(beam.rx_steer_rad);
             me.s_twtt.push(beam.twtt_s);
-            me.soundings.push(*s);
+            soundings[kept] = soundings[next];
+            kept += 1;
         }
+        soundings.truncate(kept);
+        me.soundings = soundings;
         let needed = surface.terms() + 10;
         if me.soundings.len() < needed {
             return Err(FitnessError::TooFewSoundings {
