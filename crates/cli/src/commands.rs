@@ -82,6 +82,15 @@ pub struct SimulateArgs {
     /// Multiplies every motion amplitude (1: roll 3–4°, pitch 1–2°, heave 0.2–0.4 m).
     #[arg(long, default_value_t = 1.0)]
     pub motion_scale: f64,
+    /// Take the true installation (lever arms, mount angles, water line, sound speed) from this
+    /// input instead of the sonar's: an interchange directory, a .wbs survey, or a Kongsberg
+    /// .all/.kmall or GSF file (RX head 1). The simulated rays start at the interchange midpoint.
+    #[arg(long)]
+    pub installation_from: Option<PathBuf>,
+    /// Beams steered more than this many degrees from their array's broadside are not formed
+    /// (about 75 for a receive head tilted to one side; 90 forms the whole fan).
+    #[arg(long, default_value_t = 90.0)]
+    pub max_steer_deg: f64,
 }
 
 impl SimulateArgs {
@@ -102,6 +111,7 @@ impl SimulateArgs {
             heading_deg: self.heading_deg,
             speed_ms: self.speed_ms,
             motion_scale: self.motion_scale,
+            max_steer_deg: self.max_steer_deg,
             errors: ErrorParameters {
                 latency_s: self.latency_ms * 1e-3,
                 roll_scale: self.roll_scale,
@@ -116,7 +126,15 @@ impl SimulateArgs {
 
 /// `wobble simulate`.
 pub fn simulate(args: SimulateArgs) -> Result<()> {
-    let sim = run_simulation(&args.config()).context("simulating")?;
+    let mut config = args.config();
+    if let Some(path) = &args.installation_from {
+        let survey = read_survey(path).with_context(|| format!("taking the installation from {}", path.display()))?;
+        config.installation = Some(wobble_survey::Installation {
+            ray_origin: wobble_survey::RayOrigin::Midpoint,
+            ..survey.installation().clone()
+        });
+    }
+    let sim = run_simulation(&config).context("simulating")?;
     interchange::write_survey_dir(&args.outdir, &sim.survey, Some(&sim.truth))
         .with_context(|| format!("writing {}", args.outdir.display()))?;
     println!(

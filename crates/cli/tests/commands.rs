@@ -164,3 +164,55 @@ fn negative_injected_values_are_accepted() {
     assert_eq!(truth["parameters"]["latency_s"].as_f64(), Some(-0.025));
     assert_eq!(truth["parameters"]["lever_arm_error_x_m"].as_f64(), Some(-1.5));
 }
+
+#[test]
+fn simulate_on_the_installation_of_another_input() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    // A source with its own installation: an EM1002-like line.
+    let source = tmp.path().join("source");
+    ok(&[
+        "simulate",
+        source.to_str().expect("utf8"),
+        "--pings",
+        "20",
+        "--sonar",
+        "em1002",
+    ]);
+    let line = tmp.path().join("line");
+    ok(&[
+        "simulate",
+        line.to_str().expect("utf8"),
+        "--pings",
+        "20",
+        "--installation-from",
+        source.to_str().expect("utf8"),
+        "--max-steer-deg",
+        "60",
+    ]);
+    let read = |dir: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join("installation.json")).expect("reads")).expect("json")
+    };
+    let (a, b) = (read(&source), read(&line));
+    // The source's recorded installation holds its lever-arm errors; the new
+    // line adds its own to the same true installation, so the mounts match.
+    assert_eq!(a["mount_tx_deg"], b["mount_tx_deg"]);
+    assert_eq!(a["mount_rx_deg"], b["mount_rx_deg"]);
+    assert_eq!(a["ref_below_waterline_m"], b["ref_below_waterline_m"]);
+    // No beam steered beyond 60° from broadside.
+    let beams = std::fs::read_to_string(line.join("beams.csv")).expect("reads");
+    let mut rows = 0;
+    for row in beams.lines().skip(1).filter(|l| !l.starts_with('#')) {
+        let rx: f64 = row.split(',').nth(5).expect("rx column").parse().expect("number");
+        assert!(rx.abs() <= 60.0 + 1e-9, "{row}");
+        rows += 1;
+    }
+    assert!(rows > 1000, "{rows} beams");
+    let out = wobble(&[
+        "simulate",
+        line.to_str().expect("utf8"),
+        "--installation-from",
+        "/no/such/input",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/no/such/input"));
+}

@@ -99,3 +99,51 @@ fn fast_path_equals_reference_path() {
         }
     }
 }
+
+mod installations {
+    use super::*;
+    use proptest::prelude::*;
+    use wobble_frames::Mount;
+    use wobble_survey::{Installation, RayOrigin};
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+
+        /// Reversed transmitters, receive heads tilted up to 50° to either
+        /// side and turned end for end, lever arms up to 1 m: every beam the
+        /// simulator forms (in front of both faces, steered at most 75° from
+        /// broadside, as a real array) georeferences back to its true
+        /// position with the true parameters, i.e. the evaluator's root of
+        /// the two cones is the beam's.
+        #[test]
+        fn every_formed_beam_of_any_installation_comes_back(
+            tx_reversed in any::<bool>(),
+            rx_reversed in any::<bool>(),
+            rx_roll_deg in -50.0f64..50.0,
+            pitches in prop::array::uniform2(-3.0f64..3.0),
+            headings in prop::array::uniform2(-2.0f64..2.0),
+            levers in prop::array::uniform6(-1.0f64..1.0),
+            seed in 0u64..1000,
+        ) {
+            let turn = |reversed: bool| if reversed { 180.0 } else { 0.0 };
+            let installation = Installation {
+                lever_arm_tx_m: glam::DVec3::new(levers[0], levers[1], 1.0 + 0.5 * levers[2]),
+                lever_arm_rx_m: glam::DVec3::new(levers[3], levers[4], 1.0 + 0.5 * levers[5]),
+                mount_tx: Mount::from_degrees(0.5, pitches[0], turn(tx_reversed) + headings[0]),
+                mount_rx: Mount::from_degrees(rx_roll_deg, pitches[1], turn(rx_reversed) + headings[1]),
+                ref_below_waterline_m: 0.5,
+                sound_speed_ms: 1500.0,
+                ray_origin: RayOrigin::Midpoint,
+            };
+            let (max_err, _) = check_truth(SimConfig {
+                seed,
+                pings: 8,
+                errors: combined(),
+                installation: Some(installation),
+                max_steer_deg: 75.0,
+                ..SimConfig::default()
+            });
+            prop_assert!(max_err < 2e-4, "max error {max_err} m");
+        }
+    }
+}

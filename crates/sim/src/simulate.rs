@@ -71,6 +71,15 @@ pub struct SimConfig {
     pub motion_scale: f64,
     /// Time of the first ping, s (a large epoch exercises f64 times).
     pub start_time_s: f64,
+    /// The true installation, replacing the sonar's own (for example one
+    /// read from a vendor file: reversed or tilted arrays, real lever arms).
+    /// With `svp` its ray origin must be the interchange midpoint, which is
+    /// how the simulator traces profile rays.
+    pub installation: Option<Installation>,
+    /// Beams whose transmit or receive steering, relative to its own array,
+    /// would exceed this many degrees are not formed (a head tilted to one
+    /// side covers only part of the fan); 90 forms every beam of the fan.
+    pub max_steer_deg: f64,
 }
 
 impl Default for SimConfig {
@@ -94,6 +103,8 @@ impl Default for SimConfig {
             speed_ms: 4.0,
             motion_scale: 1.0,
             start_time_s: 1_700_000_000.0,
+            installation: None,
+            max_steer_deg: 90.0,
         }
     }
 }
@@ -147,6 +158,19 @@ fn check(config: &SimConfig) -> Result<(), SimError> {
     }
     if !(config.speed_ms.is_finite() && config.speed_ms > 0.0 && config.speed_ms < 20.0) {
         return bad("speed must be in (0, 20) m/s");
+    }
+    if !(config.max_steer_deg > 0.0 && config.max_steer_deg <= 90.0) {
+        return bad("the largest steering angle must be in (0, 90] degrees");
+    }
+    if let Some(installation) = &config.installation {
+        installation
+            .validate()
+            .map_err(|e| SimError::Config(format!("installation: {e}")))?;
+        if config.svp && installation.ray_origin != wobble_survey::RayOrigin::Midpoint {
+            return bad(
+                "with a sound-speed profile the installation's ray origin must be the midpoint (the simulator traces from it)",
+            );
+        }
     }
     let e = &config.errors;
     if !(e.latency_s.abs() < 1.0 && (0.5..1.5).contains(&e.roll_scale) && e.yaw_misalignment_rad.abs() < 0.5) {
@@ -218,6 +242,9 @@ fn build_seabed(config: &SimConfig, depth_m: f64, rng: &mut ChaCha8Rng) -> Seabe
 struct Pose {
     centre: DVec3,
     axis: DVec3,
+    /// The array face's outward normal (the array frame's z, down for a
+    /// flat array): beams are formed only in front of it.
+    normal: DVec3,
 }
 
 fn pose_at(
@@ -238,8 +265,10 @@ fn pose_at(
         (installation.lever_arm_rx_m, installation.mount_rx, DVec3::Y)
     };
     let centre = acoustic_centre_m(north, east, installation.ref_below_waterline_m, s.heave_m, &r, lever);
-    let axis = r.apply(mount.r_vessel_from_array().apply(axis));
-    Ok((Pose { centre, axis }, s.heading_rad))
+    let r_mount = mount.r_vessel_from_array();
+    let normal = r.apply(r_mount.apply(DVec3::Z));
+    let axis = r.apply(r_mount.apply(axis));
+    Ok((Pose { centre, axis, normal }, s.heading_rad))
 }
 
 /// Intersects the straight ray `origin + s·dir` with `depth = seabed + offset`.
@@ -337,7 +366,11 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
     } else {
         None
     };
-    let mut installation = sonar.installation.clone();
+    let mut installation = config
+        .installation
+        .clone()
+        .unwrap_or_else(|| sonar.installation.clone());
+    let max_sin_steer = config.max_steer_deg.to_radians().sin();
     if let Some(p) = &profile {
         installation.sound_speed_ms = p.speed_at(installation.ref_below_waterline_m + installation.lever_arm_tx_m.z);
     }
@@ -429,6 +462,10 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
                     }
                     let dt = point - tx.centre;
                     let dr = point - rx.centre;
+                    if dt.dot(tx.normal) <= 0.0 || dr.dot(rx.normal) <= 0.0 {
+                        // Behind an array's face: no beam is formed there.
+                        continue;
+                    }
                     let sin_tx = dt.dot(tx.axis) / dt.length();
                     let sin_rx = dr.dot(rx.axis) / dr.length();
                     (point, twtt, sin_tx, sin_rx)
@@ -460,10 +497,18 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
                         // Not converged: skip the beam rather than record an inconsistent one.
                         continue;
                     }
+                    if dir.dot(tx.normal) <= 0.0 || dir.dot(rx.normal) <= 0.0 {
+                        // Behind an array's face: no beam is formed there.
+                        continue;
+                    }
                     (point_final, twtt_final, dir.dot(tx.axis), dir.dot(rx.axis))
                 }
             };
             let (point, twtt_s, sin_tx, sin_rx) = solved;
+            if sin_tx.abs() > max_sin_steer || sin_rx.abs() > max_sin_steer {
+                // Beyond what the arrays steer: not formed.
+                continue;
+            }
             beams.push(Beam {
                 beam: beam_index as u32,
                 tx_time_s,

@@ -1,0 +1,120 @@
+//! Calibrations of simulated lines on the installations of the real sonar
+//! files in `../shared/data`: transmitters mounted at 180°, receive heads
+//! tilted ±35° to one side, lever arms and mount angles of real ships (each
+//! file's installation as `wobble_formats` reads it, one per RX head).
+//! The simulator forms only the beams such an array can: in front of its
+//! face and at most 75° from broadside, so a tilted head sees one side of
+//! the fan. Every fourth installation traces its rays through a sound-speed
+//! profile. The injected errors (the paper's combined case) must come back
+//! within the tolerances of the committed fixtures (`tests/fixtures.rs`).
+
+use std::path::{Path, PathBuf};
+use wobble_calibrate::{CalibrationConfig, calibrate};
+use wobble_formats::survey::{ReadOptions, read_surveys};
+use wobble_motion::ErrorParameters;
+use wobble_sim::{SimConfig, simulate};
+use wobble_survey::{Installation, RayOrigin};
+
+fn data_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
+}
+
+/// (file and head, installation) of every head of every sample file that
+/// reads (the cut files hold few position fixes: the navigation is
+/// extrapolated, which does not touch the installation).
+fn installations(dir: &Path) -> Vec<(String, Installation)> {
+    let options = ReadOptions {
+        nav_extrapolation_s: 10.0,
+        ..ReadOptions::default()
+    };
+    let mut out = Vec::new();
+    for sub in ["all", "kmall"] {
+        let Ok(entries) = std::fs::read_dir(dir.join(sub)) else {
+            continue;
+        };
+        let mut files: Vec<PathBuf> = entries.filter_map(|e| Some(e.ok()?.path())).collect();
+        files.sort();
+        for path in files {
+            let name = path
+                .file_name()
+                .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+            match read_surveys(&path, &options) {
+                Ok(reads) => {
+                    for r in reads {
+                        out.push((format!("{name} head {}", r.rx_head), r.survey.installation().clone()));
+                    }
+                }
+                Err(e) => println!("{name}: not read ({e})"),
+            }
+        }
+    }
+    out
+}
+
+const COMBINED: ErrorParameters = ErrorParameters {
+    latency_s: 0.010,
+    roll_scale: 1.02,
+    yaw_misalignment_rad: 0.034_906_585_039_886_59, // 2°
+    lever_arm_error_x_m: 0.5,
+    lever_arm_error_y_m: 0.5,
+};
+
+#[test]
+fn combined_errors_are_recovered_on_every_real_installation() {
+    let dir = data_dir();
+    if !dir.exists() {
+        println!("{} is missing: nothing to check", dir.display());
+        return;
+    }
+    let found = installations(&dir);
+    assert!(
+        found.len() >= 10,
+        "only {} installations read from {}",
+        found.len(),
+        dir.display()
+    );
+    // Fixture tolerances: latency ms, roll scale, yaw °, lever x m, lever y m.
+    let tolerance: [f64; 5] = [0.3, 5e-4, 0.05, 0.01, 0.01];
+    let mut failures = Vec::new();
+    for (k, (name, installation)) in found.into_iter().enumerate() {
+        let installation = Installation {
+            ray_origin: RayOrigin::Midpoint,
+            ..installation
+        };
+        let sim = simulate(&SimConfig {
+            seed: 100 + k as u64,
+            errors: COMBINED,
+            depth_m: Some(25.0),
+            installation: Some(installation),
+            max_steer_deg: 75.0,
+            svp: k % 4 == 1,
+            ..SimConfig::default()
+        })
+        .unwrap_or_else(|e| panic!("{name}: simulation failed: {e}"));
+        let cal = match calibrate(&sim.survey, &CalibrationConfig::default(), &mut |_| {}) {
+            Ok(c) => c,
+            Err(e) => {
+                failures.push(format!("{name}: {e}"));
+                continue;
+            }
+        };
+        let e = cal.parameters.to_array();
+        let t = COMBINED.to_array();
+        let unit = [1e3, 1.0, 1f64.to_degrees(), 1.0, 1.0];
+        let rays = if k % 4 == 1 { "profile" } else { "straight" };
+        let mut line = format!("{name} ({rays} rays): {} soundings;", cal.soundings_used);
+        if cal.soundings_used < 50_000 {
+            failures.push(format!("{name}: only {} soundings used", cal.soundings_used));
+        }
+        for i in 0..5 {
+            let error = (e[i] - t[i]) * unit[i];
+            let sigma = cal.sigma[i].map_or(f64::NAN, |s| s * unit[i]);
+            line += &format!(" {error:+.4} (σ {sigma:.4})");
+            if !(error.abs() <= tolerance[i]) {
+                failures.push(format!("{name}: parameter {i} off by {error} (σ {sigma})"));
+            }
+        }
+        println!("{line}; warnings {:?}", cal.warnings);
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
