@@ -418,7 +418,20 @@ pub fn calibrate(
     check_motion(&motion, config)?;
     let line = prepare_line(survey, config, 1)?;
     let coarse = line.coarse.as_ref().map(|c| c as &dyn Objective);
-    solve(&line.full, &line.global, coarse, motion, config, progress)
+    let mut cal = solve(&line.full, &line.global, coarse, motion, config, progress)?;
+    cal.warnings.extend(unsolvable_warning(survey, &line.full));
+    Ok(cal)
+}
+
+/// The warning for selected soundings the evaluator left out.
+fn unsolvable_warning(survey: &Survey, full: &FitnessEvaluator) -> Option<String> {
+    let u = full.unsolvable()?;
+    let ping = survey.pings().get(u.first.ping as usize)?;
+    let beam = ping.beams.get(u.first.beam as usize)?;
+    Some(format!(
+        "{} selected soundings were left out: their recorded geometry has no solution (the transmit and receive cones do not meet, or the ray turns back); the first is ping {} beam {}",
+        u.count, ping.ping, beam.beam
+    ))
 }
 
 /// Several lines calibrated with one parameter vector, and each alone.
@@ -460,7 +473,7 @@ pub fn calibrate_joint(
     let coarse_parts: Vec<&FitnessEvaluator> = lines.iter().map(|l| l.coarse.as_ref().unwrap_or(&l.full)).collect();
     let any_coarse = lines.iter().any(|l| l.coarse.is_some());
     let coarse = Joint(coarse_parts);
-    let joint = solve(
+    let mut joint = solve(
         &full,
         &global,
         if any_coarse {
@@ -472,6 +485,11 @@ pub fn calibrate_joint(
         config,
         progress,
     )?;
+    for (i, (s, l)) in surveys.iter().zip(&lines).enumerate() {
+        if let Some(w) = unsolvable_warning(s, &l.full) {
+            joint.warnings.push(format!("line {}: {w}", i + 1));
+        }
+    }
     let per_line: Vec<Result<Calibration, String>> = surveys
         .iter()
         .map(|s| calibrate(s, config, &mut |_| {}).map_err(|e| e.to_string()))

@@ -31,21 +31,21 @@ pub enum FitnessError {
         /// Soundings needed.
         needed: usize,
     },
-    /// A sounding could not be georeferenced even without correction.
-    #[error("sounding (ping {ping}, beam {beam}) cannot be georeferenced: {message}")]
-    Georeference {
-        /// Ping position.
-        ping: u32,
-        /// Beam position.
-        beam: u32,
-        /// Why.
-        message: String,
-    },
 }
 
 const CHUNK: usize = 4096;
 /// One block in this many is georeferenced for the conditioning centre.
 const CONDITIONING_STRIDE: usize = 16;
+
+/// Selected soundings that the evaluator left out because their recorded
+/// geometry has no solution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Unsolvable {
+    /// How many.
+    pub count: usize,
+    /// The first of them.
+    pub first: SoundingIndex,
+}
 
 /// One pass of normal-equation sums for a surface fit.
 #[derive(Debug, Clone, Copy)]
@@ -300,6 +300,7 @@ pub struct FitnessEvaluator {
     reference_coefficients: [f64; 6],
     latency_margin_s: f64,
     rms_uncorrected_m: f64,
+    unsolvable: Option<Unsolvable>,
 }
 
 /// Most parameters [`FitnessEvaluator::linearize`] handles at once.
@@ -443,6 +444,7 @@ impl FitnessEvaluator {
             reference_coefficients: [0.0; 6],
             latency_margin_s: margin,
             rms_uncorrected_m: f64::INFINITY,
+            unsolvable: None,
         };
         let n = soundings.len();
         for v in [&mut me.s_sin_tx, &mut me.s_sin_rx, &mut me.s_twtt] {
@@ -572,15 +574,15 @@ impl FitnessEvaluator {
             .max(1.0);
         // Reference coefficients start at zero; reduced() then gives z − 0.
         let terms = surface.terms();
-        let partial: Vec<(Accumulator, Option<usize>)> = (0..chunks)
+        let partial: Vec<(Accumulator, Vec<usize>)> = (0..chunks)
             .into_par_iter()
             .map(|c| {
                 let mut acc = Accumulator::new();
                 let mut row = [0.0; 6];
-                let mut missing = None;
+                let mut missing = Vec::new();
                 me.for_each_position(&ctx, c, |i, p| {
                     let Some(p) = p else {
-                        missing.get_or_insert(i);
+                        missing.push(i);
                         return;
                     };
                     let (x, y, _) = me.reduced(p);
@@ -598,14 +600,22 @@ impl FitnessEvaluator {
                 (acc, missing)
             })
             .collect();
-        // Every sounding must georeference without correction; the first
-        // that does not is named.
-        if let Some(i) = partial.iter().find_map(|(_, missing)| *missing) {
-            return Err(FitnessError::Georeference {
-                ping: me.soundings[i].ping,
-                beam: me.soundings[i].beam,
-                message: "no solution for the recorded geometry".into(),
+        // Soundings with no solution for their recorded geometry (cones
+        // that do not meet, a ray that turns) are left out and counted; the
+        // sums above already skip them.
+        let missing: Vec<usize> = partial.iter().flat_map(|(_, m)| m.iter().copied()).collect();
+        if let Some(&first) = missing.first() {
+            me.unsolvable = Some(Unsolvable {
+                count: missing.len(),
+                first: me.soundings[first],
             });
+            me.remove_soundings(&missing);
+            if me.soundings.len() < needed {
+                return Err(FitnessError::TooFewSoundings {
+                    found: me.soundings.len(),
+                    needed,
+                });
+            }
         }
         let mut total = Accumulator::new();
         for (p, _) in &partial {
@@ -635,6 +645,36 @@ impl FitnessEvaluator {
     /// computed while preparing.
     pub fn rms_uncorrected_m(&self) -> f64 {
         self.rms_uncorrected_m
+    }
+
+    /// Soundings left out because their recorded geometry has no solution
+    /// (none when every selected sounding georeferences).
+    pub fn unsolvable(&self) -> Option<Unsolvable> {
+        self.unsolvable
+    }
+
+    /// Removes the soundings at `sorted` (increasing positions).
+    fn remove_soundings(&mut self, sorted: &[usize]) {
+        fn retain<T: Copy>(v: &mut Vec<T>, sorted: &[usize]) {
+            let mut gone = sorted.iter().peekable();
+            let mut kept = 0;
+            for i in 0..v.len() {
+                if gone.peek() == Some(&&i) {
+                    gone.next();
+                } else {
+                    v[kept] = v[i];
+                    kept += 1;
+                }
+            }
+            v.truncate(kept);
+            v.shrink_to_fit();
+        }
+        retain(&mut self.s_event, sorted);
+        retain(&mut self.s_rx_index, sorted);
+        retain(&mut self.s_sin_tx, sorted);
+        retain(&mut self.s_sin_rx, sorted);
+        retain(&mut self.s_twtt, sorted);
+        retain(&mut self.soundings, sorted);
     }
 
     fn shrink_to_fit(&mut self) {
