@@ -118,3 +118,56 @@ fn combined_errors_are_recovered_on_every_real_installation() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// The two heads of a dual-head EM2040 share the motion sensor: simulated
+/// with the same motion and errors on Belgica's two installations, they
+/// calibrate jointly to the injected errors, and neither head alone
+/// disagrees with the joint estimate.
+#[test]
+fn the_two_heads_of_a_dual_head_system_calibrate_jointly() {
+    let path = data_dir().join("all/em2040_0077_20221109_123655_Belgica.all");
+    if !path.exists() {
+        println!("{} is missing: nothing to check", path.display());
+        return;
+    }
+    let options = ReadOptions {
+        nav_extrapolation_s: 10.0,
+        ..ReadOptions::default()
+    };
+    let heads = read_surveys(&path, &options).expect("reads");
+    assert_eq!(heads.len(), 2);
+    let lines: Vec<_> = heads
+        .iter()
+        .map(|r| {
+            let installation = Installation {
+                ray_origin: RayOrigin::Midpoint,
+                ..r.survey.installation().clone()
+            };
+            // The same seed: the same seabed, motion and attitude record.
+            simulate(&SimConfig {
+                seed: 7,
+                errors: COMBINED,
+                depth_m: Some(25.0),
+                installation: Some(installation),
+                max_steer_deg: 75.0,
+                ..SimConfig::default()
+            })
+            .expect("simulates")
+            .survey
+        })
+        .collect();
+    assert_eq!(lines[0].attitude(), lines[1].attitude());
+    let joint =
+        wobble_calibrate::calibrate_joint(&lines, &CalibrationConfig::default(), &mut |_| {}).expect("calibrates");
+    let e = joint.joint.parameters.to_array();
+    let t = COMBINED.to_array();
+    let unit = [1e3, 1.0, 1f64.to_degrees(), 1.0, 1.0];
+    let tolerance: [f64; 5] = [0.3, 5e-4, 0.05, 0.01, 0.01];
+    for i in 0..5 {
+        let error = (e[i] - t[i]) * unit[i];
+        println!("parameter {i}: joint error {error:+.5}");
+        assert!(error.abs() <= tolerance[i], "parameter {i} off by {error}");
+    }
+    assert!(joint.per_line.iter().all(Result::is_ok), "{:?}", joint.per_line);
+    assert!(joint.inconsistent.is_empty(), "{:?}", joint.inconsistent);
+}

@@ -1,6 +1,6 @@
 //! The subcommands.
 
-use crate::input::read_survey;
+use crate::input::{read_heads, read_survey};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -164,6 +164,10 @@ pub struct CalibrateArgs {
     /// Calibrate all the given lines with one parameter vector (each keeps its own surface).
     #[arg(long)]
     pub joint: bool,
+    /// Receive head of a vendor file with several: 1, 2, … or `all` (every head as a line of
+    /// its own; with --joint one parameter vector for them, since they share the motion sensor).
+    #[arg(long, default_value = "1", value_parser = crate::input::parse_heads)]
+    pub head: wobble_formats::Heads,
     /// Where to write calibration.json.
     #[arg(long, default_value = "calibration.json")]
     pub out: PathBuf,
@@ -320,8 +324,17 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
             args.inputs.len()
         );
     }
-    let input = args.inputs[0].clone();
-    let survey = read_survey(&input)?;
+    let mut lines = Vec::new();
+    for path in &args.inputs {
+        lines.extend(read_heads(path, args.head)?);
+    }
+    if lines.len() > 1 && !args.joint {
+        bail!(
+            "{} has {} receive heads: add --joint to calibrate them together (they share the motion sensor), or choose one with --head",
+            args.inputs[0].display(),
+            lines.len()
+        );
+    }
     let config = CalibrationConfig {
         solve: args.solve,
         method: args.method,
@@ -342,7 +355,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         ..CalibrationConfig::default()
     };
     if let Some(path) = &args.selection_report {
-        let (_, report) = wobble_fitness::select_soundings(&survey, &config.selection);
+        let (_, report) = wobble_fitness::select_soundings(&lines[0].1, &config.selection);
         if let Some(report) = report {
             let text = serde_json::to_string_pretty(&report)?;
             interchange::write_atomically(path, text.as_bytes())
@@ -359,10 +372,10 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         }
     }
     if args.joint {
-        return calibrate_joint_lines(&args, survey, &config, start);
+        return calibrate_joint_lines(&args, lines, &config, start);
     }
-    let cal =
-        run_with_progress(&survey, &config, args.quiet).with_context(|| format!("calibrating {}", input.display()))?;
+    let (name, survey) = lines.pop().context("no line read")?;
+    let cal = run_with_progress(&survey, &config, args.quiet).with_context(|| format!("calibrating {name}"))?;
     cal.to_document()
         .write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
@@ -373,14 +386,11 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
 
 fn calibrate_joint_lines(
     args: &CalibrateArgs,
-    first: wobble_survey::Survey,
+    lines: Vec<(String, wobble_survey::Survey)>,
     config: &CalibrationConfig,
     start: Instant,
 ) -> Result<()> {
-    let mut surveys = vec![first];
-    for path in &args.inputs[1..] {
-        surveys.push(read_survey(path)?);
-    }
+    let (names, surveys): (Vec<String>, Vec<wobble_survey::Survey>) = lines.into_iter().unzip();
     let bar = progress_bar(args.quiet);
     bar.set_message("joint calibration");
     let joint = wobble_calibrate::calibrate_joint(&surveys, config, &mut |e| {
@@ -399,30 +409,30 @@ fn calibrate_joint_lines(
         "line", "latency ms", "roll scale", "yaw deg", "x m", "y m"
     );
     let mut per_line = Vec::new();
-    for (path, r) in args.inputs.iter().zip(&joint.per_line) {
+    for (name, r) in names.iter().zip(&joint.per_line) {
         match r {
             Ok(c) => {
                 let p = c.parameters;
                 println!(
                     "{:<40} {:>11.4} {:>11.6} {:>10.4} {:>9.4} {:>9.4}",
-                    path.display(),
+                    name,
                     p.latency_s * 1e3,
                     p.roll_scale,
                     p.yaw_misalignment_rad.to_degrees(),
                     p.lever_arm_error_x_m,
                     p.lever_arm_error_y_m
                 );
-                per_line.push(serde_json::json!({"line": path.display().to_string(), "calibration": c.to_document()}));
+                per_line.push(serde_json::json!({"line": name.clone(), "calibration": c.to_document()}));
             }
             Err(e) => {
-                println!("{:<40} cannot be calibrated alone: {e}", path.display());
-                per_line.push(serde_json::json!({"line": path.display().to_string(), "error": e}));
+                println!("{name:<40} cannot be calibrated alone: {e}");
+                per_line.push(serde_json::json!({"line": name.clone(), "error": e}));
             }
         }
     }
     let mut inconsistent = Vec::new();
     for (line, p, z) in &joint.inconsistent {
-        let name = args.inputs[*line].display().to_string();
+        let name = &names[*line];
         println!(
             "warning: {name}: {} differs from the joint estimate by {z:+.1} σ",
             p.cli_name()
@@ -430,14 +440,7 @@ fn calibrate_joint_lines(
         inconsistent.push(serde_json::json!({"line": name, "parameter": p.file_key(), "sigma": z}));
     }
     let mut doc = joint.joint.to_document();
-    doc.extra.insert(
-        "lines".into(),
-        args.inputs
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .into(),
-    );
+    doc.extra.insert("lines".into(), names.clone().into());
     doc.extra.insert("per_line".into(), per_line.into());
     doc.extra.insert("inconsistent".into(), inconsistent.into());
     doc.write(&args.out)
@@ -469,11 +472,16 @@ pub struct ApplyArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = SoundingFormat::Csv)]
     pub format: SoundingFormat,
+    /// Receive head of a vendor file with several (1, 2, …).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..))]
+    pub head: u8,
 }
 
 /// `wobble apply`.
 pub fn apply(args: ApplyArgs) -> Result<()> {
-    let survey = read_survey(&args.input)?;
+    let (_, survey) = read_heads(&args.input, wobble_formats::Heads::One(args.head))?
+        .pop()
+        .context("no survey read")?;
     let doc = CalibrationDocument::read(&args.calibration)?;
     let params = ErrorParameters::from(doc.parameters);
     let (soundings, skipped) = apply_calibration(&survey, &params);

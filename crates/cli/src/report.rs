@@ -1,6 +1,6 @@
 //! `wobble report`: shaded relief before and after, diagnostics, HTML.
 
-use crate::input::read_survey;
+use crate::input::read_heads;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::path::PathBuf;
@@ -27,6 +27,9 @@ pub struct ReportArgs {
     /// (default: INPUT/truth.json when it exists).
     #[arg(long)]
     pub truth: Option<PathBuf>,
+    /// Receive head of a vendor file with several (1, 2, …).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..))]
+    pub head: u8,
 }
 
 fn keyed(survey: &wobble_survey::Survey, params: &ErrorParameters) -> Vec<KeyedSounding> {
@@ -45,7 +48,9 @@ fn keyed(survey: &wobble_survey::Survey, params: &ErrorParameters) -> Vec<KeyedS
 
 /// `wobble report`.
 pub fn report(args: ReportArgs) -> Result<()> {
-    let survey = read_survey(&args.input)?;
+    let (_, survey) = read_heads(&args.input, wobble_formats::Heads::One(args.head))?
+        .pop()
+        .context("no survey read")?;
     let doc = CalibrationDocument::read(&args.calibration)?;
     let params = ErrorParameters::from(doc.parameters);
     let before = keyed(&survey, &ErrorParameters::NONE);

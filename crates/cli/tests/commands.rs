@@ -216,3 +216,38 @@ fn simulate_on_the_installation_of_another_input() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("/no/such/input"));
 }
+
+#[test]
+fn receive_heads_are_chosen_with_head() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let line = tmp.path().join("line");
+    simulate(&line, "3");
+    let line = line.to_str().expect("utf8");
+    let out = wobble(&["calibrate", line, "--head", "2"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no RX head 2"));
+    let out = wobble(&["calibrate", line, "--head", "0"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is not a receive head"));
+    let dual =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/all/em2040_0077_20221109_123655_Belgica.all");
+    if !dual.exists() {
+        return;
+    }
+    let dual = dual.to_str().expect("utf8");
+    let stderr = |args: &[&str]| {
+        let out = wobble(args);
+        assert!(!out.status.success(), "{args:?}");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    assert!(stderr(&["calibrate", dual, "--head", "3"]).contains("RX head 3 requested, the file has 2"));
+    assert!(stderr(&["calibrate", dual, "--head", "all"]).contains("has 2 receive heads: add --joint"));
+    // Both heads read and calibrated together: these 4 s are too short.
+    let joint = stderr(&["calibrate", dual, "--head", "all", "--joint", "--quiet"]);
+    assert!(joint.contains("too few pings: 6"), "{joint}");
+    let head2 = stderr(&["calibrate", dual, "--head", "2", "--quiet"]);
+    assert!(
+        head2.contains("(head 2)") && head2.contains("too few pings: 3"),
+        "{head2}"
+    );
+}

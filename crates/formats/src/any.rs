@@ -32,6 +32,14 @@ pub enum InputError {
         /// The cause (said in the message).
         cause: SurveyError,
     },
+    /// An interchange or binary survey (one RX head) asked for another head.
+    #[error("{}: no RX head {head} (an interchange or .wbs survey has one)", path.display())]
+    NoSuchHead {
+        /// The path.
+        path: PathBuf,
+        /// The head asked for (1-based).
+        head: u8,
+    },
     /// A vendor file that failed to read or convert.
     #[error("reading {format} file {}: {cause}", path.display())]
     Vendor {
@@ -54,6 +62,80 @@ fn vendor_format(path: &Path) -> Option<Format> {
     match detect_format(path) {
         Ok(f) if by_ext || ext.as_deref() != Some("wbs") => Some(f),
         _ => None,
+    }
+}
+
+/// Which receive heads of an input to read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Heads {
+    /// One head, 1-based (interchange and `.wbs` surveys have only head 1).
+    One(u8),
+    /// Every head: one survey each.
+    All,
+}
+
+/// One survey read by [`read_any_heads`].
+#[derive(Debug, Clone)]
+pub struct HeadRead {
+    /// The survey.
+    pub survey: Survey,
+    /// The conversion's warnings, each prefixed with the path.
+    pub warnings: Vec<String>,
+    /// The RX head (1-based).
+    pub rx_head: u8,
+}
+
+/// [`read_any`] for the chosen RX heads: `Heads::One(n)` gives head `n` (an
+/// error if the input has none), `Heads::All` one survey per head.
+pub fn read_any_heads(path: &Path, heads: Heads) -> Result<Vec<HeadRead>, InputError> {
+    let Some(format) = vendor_format(path) else {
+        // Interchange and binary surveys: one head.
+        if let Heads::One(head) = heads {
+            if head != 1 && path.exists() {
+                return Err(InputError::NoSuchHead {
+                    path: path.into(),
+                    head,
+                });
+            }
+        }
+        let (survey, warnings) = read_any(path)?;
+        return Ok(vec![HeadRead {
+            survey,
+            warnings,
+            rx_head: 1,
+        }]);
+    };
+    let vendor_error = |cause| InputError::Vendor {
+        format,
+        path: path.into(),
+        cause,
+    };
+    let prefixed = |warnings: Vec<String>| warnings.iter().map(|w| format!("{}: {w}", path.display())).collect();
+    match heads {
+        Heads::One(head) => {
+            let options = crate::survey::ReadOptions {
+                rx_head: head,
+                ..crate::survey::ReadOptions::default()
+            };
+            // (A file without this head is the reader's error: "no RX head n".)
+            let (survey, warnings) = crate::survey::read_survey_with(path, &options).map_err(vendor_error)?;
+            Ok(vec![HeadRead {
+                survey,
+                warnings: prefixed(warnings),
+                rx_head: head,
+            }])
+        }
+        Heads::All => Ok(
+            crate::survey::read_surveys(path, &crate::survey::ReadOptions::default())
+                .map_err(vendor_error)?
+                .into_iter()
+                .map(|r| HeadRead {
+                    warnings: prefixed(r.warnings),
+                    survey: r.survey,
+                    rx_head: r.rx_head,
+                })
+                .collect(),
+        ),
     }
 }
 

@@ -60,7 +60,7 @@ pub mod inspect;
 pub mod kmall;
 pub mod survey;
 
-pub use any::{InputError, read_any};
+pub use any::{HeadRead, Heads, InputError, read_any, read_any_heads};
 pub use error::{FormatError, Warning};
 pub use inspect::{AttitudeStream, Format, Inspection, Range, detect_format, inspect};
 pub use survey::{
