@@ -171,3 +171,56 @@ fn the_two_heads_of_a_dual_head_system_calibrate_jointly() {
     assert!(joint.per_line.iter().all(Result::is_ok), "{:?}", joint.per_line);
     assert!(joint.inconsistent.is_empty(), "{:?}", joint.inconsistent);
 }
+
+/// Random errors across 80 % of the default search bounds (latency ±40 ms,
+/// roll scale 0.96–1.04, yaw ±4°, lever arms ±2.4 m), random depths (15–60 m)
+/// and line headings, on the simulator's own installation and the real ones
+/// in turn: each comes back within the fixtures' tolerances.
+#[test]
+fn random_errors_within_the_bounds_are_recovered() {
+    use rand::{RngExt, SeedableRng};
+    let dir = data_dir();
+    let mut choices: Vec<Option<Installation>> = vec![None];
+    if dir.exists() {
+        choices.extend(installations(&dir).into_iter().map(|(_, i)| {
+            Some(Installation {
+                ray_origin: RayOrigin::Midpoint,
+                ..i
+            })
+        }));
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2026);
+    let tolerance: [f64; 5] = [0.3, 5e-4, 0.05, 0.01, 0.01];
+    let unit = [1e3, 1.0, 1f64.to_degrees(), 1.0, 1.0];
+    let mut failures = Vec::new();
+    for k in 0..12 {
+        let truth = ErrorParameters {
+            latency_s: rng.random_range(-0.04..0.04),
+            roll_scale: rng.random_range(0.96..1.04),
+            yaw_misalignment_rad: rng.random_range(-4.0f64..4.0).to_radians(),
+            lever_arm_error_x_m: rng.random_range(-2.4..2.4),
+            lever_arm_error_y_m: rng.random_range(-2.4..2.4),
+        };
+        let depth_m = rng.random_range(15.0..60.0);
+        let heading_deg = rng.random_range(0.0..360.0);
+        let installation = choices[(k * 5) % choices.len()].clone();
+        let sim = simulate(&SimConfig {
+            seed: 1000 + k as u64,
+            errors: truth,
+            depth_m: Some(depth_m),
+            heading_deg,
+            installation,
+            max_steer_deg: 75.0,
+            ..SimConfig::default()
+        })
+        .expect("simulates");
+        let cal = calibrate(&sim.survey, &CalibrationConfig::default(), &mut |_| {}).expect("calibrates");
+        let (e, t) = (cal.parameters.to_array(), truth.to_array());
+        let errors: Vec<f64> = (0..5).map(|i| (e[i] - t[i]) * unit[i]).collect();
+        println!("case {k}: truth {t:?}, depth {depth_m:.0} m, errors {errors:+.5?}");
+        if (0..5).any(|i| errors[i].abs() > tolerance[i]) {
+            failures.push(format!("case {k}: truth {t:?}: errors {errors:?}"));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
