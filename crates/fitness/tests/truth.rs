@@ -124,6 +124,7 @@ mod installations {
             headings in prop::array::uniform2(-2.0f64..2.0),
             levers in prop::array::uniform6(-1.0f64..1.0),
             seed in 0u64..1000,
+            svp in any::<bool>(),
         ) {
             let turn = |reversed: bool| if reversed { 180.0 } else { 0.0 };
             let installation = Installation {
@@ -141,9 +142,10 @@ mod installations {
                 errors: combined(),
                 installation: Some(installation),
                 max_steer_deg: 75.0,
+                svp,
                 ..SimConfig::default()
             });
-            prop_assert!(max_err < 2e-4, "max error {max_err} m");
+            prop_assert!(max_err < 2e-4, "max error {max_err} m (profile: {svp})");
         }
     }
 }
