@@ -18,8 +18,12 @@ pub const DEFAULT_SOLVE: &str = "latency,roll_scale,yaw_misalignment,lever_arm_x
 /// `.all` / `.kmall` or GSF file, exactly as `wobble calibrate` does (both
 /// use `wobble_formats::read_any`). The conversion's warnings (which the CLI
 /// prints to stderr) are returned as `"PATH: warning"` strings.
-pub fn read_survey(path: &Path) -> Result<(Survey, Vec<String>)> {
-    Ok(wobble_formats::read_any(path)?)
+/// `head` is the RX head (1-based) of a vendor file with several.
+pub fn read_survey_head(path: &Path, head: u8) -> Result<(Survey, Vec<String>)> {
+    let read = wobble_formats::read_any_heads(path, wobble_formats::Heads::One(head))?
+        .pop()
+        .context("no survey read")?;
+    Ok((read.survey, read.warnings))
 }
 
 /// A survey as bytes (the `.wbs` encoding), for pickling.

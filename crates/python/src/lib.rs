@@ -67,8 +67,13 @@ pub struct PySurvey {
 }
 
 impl PySurvey {
-    fn read(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let (survey, warnings) = py.detach(|| engine::read_survey(&path)).map_err(wobble_err)?;
+    fn read(py: Python<'_>, path: PathBuf, head: u8) -> PyResult<Self> {
+        if head == 0 {
+            return Err(wobble_err(anyhow::anyhow!("`head` counts from 1")));
+        }
+        let (survey, warnings) = py
+            .detach(|| engine::read_survey_head(&path, head))
+            .map_err(wobble_err)?;
         for w in &warnings {
             warn(py, w)?;
         }
@@ -82,10 +87,11 @@ impl PySurvey {
 
 #[pymethods]
 impl PySurvey {
-    /// Reads a survey: `Survey(path)` is `read_survey(path)`.
+    /// Reads a survey: `Survey(path, head=1)` is `read_survey(path, head=1)`.
     #[new]
-    fn new(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        Self::read(py, path)
+    #[pyo3(signature = (path, *, head=1))]
+    fn new(py: Python<'_>, path: PathBuf, head: u8) -> PyResult<Self> {
+        Self::read(py, path, head)
     }
 
     /// Number of pings.
@@ -196,18 +202,19 @@ fn survey_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<(Arc<wobble_su
             "expected a wobble.Survey or a path (str or os.PathLike), got {kind}"
         )));
     };
-    let s = PySurvey::read(py, path)?;
+    let s = PySurvey::read(py, path, 1)?;
     let label = s.source.clone().unwrap_or_default();
     Ok((s.inner, label))
 }
 
 /// Reads a survey line: an interchange directory, a binary `.wbs` survey, or
-/// a Kongsberg `.all` / `.kmall` or GSF file (RX head 1 of a dual-head
-/// system). Vendor conversion warnings are issued as `UserWarning`s and kept
+/// a Kongsberg `.all` / `.kmall` or GSF file (RX head `head`, 1 by default,
+/// of a system with several). Vendor conversion warnings are issued as `UserWarning`s and kept
 /// in `Survey.warnings`. Raises `WobbleError` with the CLI's message.
 #[pyfunction]
-fn read_survey(py: Python<'_>, path: PathBuf) -> PyResult<PySurvey> {
-    PySurvey::read(py, path)
+#[pyo3(signature = (path, *, head=1))]
+fn read_survey(py: Python<'_>, path: PathBuf, head: u8) -> PyResult<PySurvey> {
+    PySurvey::read(py, path, head)
 }
 
 /// Simulates a survey line with known wobble errors into the interchange

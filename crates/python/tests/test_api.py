@@ -222,6 +222,28 @@ def test_calibrate_releases_the_gil():
     assert ticks > 200 * seconds, f"{ticks} ticks in {seconds:.2f} s"
 
 
+def test_read_survey_chooses_the_receive_head():
+    try:
+        wobble.read_survey(line(), head=2)
+        raise AssertionError("no error")
+    except wobble.WobbleError as e:
+        assert "no RX head 2" in str(e), str(e)
+    dual = REPO.parent / "shared" / "data" / "all" / "em2040_0077_20221109_123655_Belgica.all"
+    if not dual.exists():
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        heads = [wobble.read_survey(dual, head=h) for h in (1, 2)]
+        assert wobble.Survey(dual, head=2).soundings == heads[1].soundings
+        try:
+            wobble.read_survey(dual, head=3)
+            raise AssertionError("no error")
+        except wobble.WobbleError as e:
+            assert "RX head 3 requested, the file has 2" in str(e), str(e)
+    assert all(h.soundings > 0 for h in heads)
+    assert heads[0].soundings != heads[1].soundings or heads[0].warnings != heads[1].warnings
+
+
 TESTS = [v for k, v in list(globals().items()) if k.startswith("test_") and callable(v)]
 
 
