@@ -317,15 +317,15 @@ mod tests {
     fn inputs_are_read_or_refused_as_the_cli_does() {
         let tmp = tempfile::tempdir().expect("tempdir");
         let missing = tmp.path().join("nope");
-        let e = read_survey(&missing).expect_err("missing");
+        let e = read_survey_head(&missing, 1).expect_err("missing");
         assert_eq!(
             format!("{e:#}"),
             format!("{}: no such file or directory", missing.display())
         );
-        let e = read_survey(tmp.path()).expect_err("empty dir");
+        let e = read_survey_head(tmp.path(, 1)).expect_err("empty dir");
         assert!(format!("{e:#}").ends_with("a directory without beams.csv is not an interchange survey"));
         let line = small_line(tmp.path(), 20);
-        let (survey, warnings) = read_survey(&line).expect("read");
+        let (survey, warnings) = read_survey_head(&line, 1).expect("read");
         assert!(warnings.is_empty());
         assert_eq!(survey.pings().len(), 20);
         let (t0, t1) = time_span(&survey).expect("span");
