@@ -322,7 +322,7 @@ mod tests {
             format!("{e:#}"),
             format!("{}: no such file or directory", missing.display())
         );
-        let e = read_survey_head(tmp.path(, 1)).expect_err("empty dir");
+        let e = read_survey_head(tmp.path(), 1).expect_err("empty dir");
         assert!(format!("{e:#}").ends_with("a directory without beams.csv is not an interchange survey"));
         let line = small_line(tmp.path(), 20);
         let (survey, warnings) = read_survey_head(&line, 1).expect("read");
