@@ -340,7 +340,7 @@ mod tests {
     fn too_short_a_line_is_refused_with_the_cli_chain() {
         let tmp = tempfile::tempdir().expect("tempdir");
         let line = small_line(tmp.path(), 20);
-        let (survey, _) = read_survey(&line).expect("read");
+        let (survey, _) = read_survey_head(&line, 1).expect("read");
         let e = calibrate(&survey, "L", &CalibrateOptions::default()).expect_err("too short");
         assert!(
             format!("{e:#}").starts_with("calibrating L: cannot calibrate: "),
