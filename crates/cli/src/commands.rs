@@ -84,9 +84,12 @@ pub struct SimulateArgs {
     pub motion_scale: f64,
     /// Take the true installation (lever arms, mount angles, water line, sound speed) from this
     /// input instead of the sonar's: an interchange directory, a .wbs survey, or a Kongsberg
-    /// .all/.kmall or GSF file (RX head 1). The simulated rays start at the interchange midpoint.
+    /// .all/.kmall or GSF file (RX head --head). The simulated rays start at the interchange midpoint.
     #[arg(long)]
     pub installation_from: Option<PathBuf>,
+    /// With --installation-from: the receive head whose installation is taken (1, 2, …).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..), requires = "installation_from")]
+    pub head: u8,
     /// Beams steered more than this many degrees from their array's broadside are not formed
     /// (about 75 for a receive head tilted to one side; 90 forms the whole fan).
     #[arg(long, default_value_t = 90.0)]
@@ -128,7 +131,10 @@ impl SimulateArgs {
 pub fn simulate(args: SimulateArgs) -> Result<()> {
     let mut config = args.config();
     if let Some(path) = &args.installation_from {
-        let survey = read_survey(path).with_context(|| format!("taking the installation from {}", path.display()))?;
+        let (_, survey) = read_heads(path, wobble_formats::Heads::One(args.head))
+            .with_context(|| format!("taking the installation from {}", path.display()))?
+            .pop()
+            .context("no survey read")?;
         config.installation = Some(wobble_survey::Installation {
             ray_origin: wobble_survey::RayOrigin::Midpoint,
             ..survey.installation().clone()
