@@ -360,6 +360,31 @@ fn random_subset(full: &FitnessEvaluator, count: usize, seed: u64) -> Option<Vec
     Some(idx.into_iter().map(|i| full.soundings()[i]).collect())
 }
 
+/// `count` soundings of `full` in random runs of `run` neighbours (adjacent
+/// beams of one ping and sector, mostly), so that the vectorised kernel's
+/// blocks share a transmit event and attitude rows.
+fn random_runs(
+    full: &FitnessEvaluator,
+    count: usize,
+    run: usize,
+    seed: u64,
+) -> Option<Vec<wobble_fitness::SoundingIndex>> {
+    let runs = full.len() / run;
+    if count == 0 || runs <= count / run {
+        return None;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut starts = sample(&mut rng, runs, count.div_ceil(run)).into_vec();
+    starts.sort_unstable();
+    Some(
+        starts
+            .into_iter()
+            .flat_map(|r| r * run..(r + 1) * run)
+            .map(|i| full.soundings()[i])
+            .collect(),
+    )
+}
+
 fn prepare_line(survey: &Survey, config: &CalibrationConfig, lines: usize) -> Result<PreparedLine, CalibrateError> {
     let latency_bounds = config.bounds.of(Parameter::Latency);
     let margin = if config.solve.contains(Parameter::Latency) {
@@ -392,7 +417,7 @@ fn prepare_line(survey: &Survey, config: &CalibrationConfig, lines: usize) -> Re
     }
     let full = FitnessEvaluator::from_selection(survey, selected, config.surface, margin)?;
     let per_line = |n: usize| n.div_ceil(lines.max(1));
-    let global = match random_subset(&full, per_line(config.global_soundings), config.seed) {
+    let global = match random_runs(&full, per_line(config.global_soundings), 8, config.seed) {
         Some(s) => full.subset(survey, &s)?,
         None => full.clone(),
     };
