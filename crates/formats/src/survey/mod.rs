@@ -179,6 +179,12 @@ pub fn read_survey_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result
     let r = match detect_format(path)? {
         Format::All => all::read(path, options, Some(options.rx_head))?,
         Format::Kmall => kmall::read(path, options, Some(options.rx_head))?,
+        Format::Gsf if options.rx_head != 1 => {
+            return Err(survey_error(
+                path,
+                format!("RX head {} requested, a GSF file is read as one head", options.rx_head),
+            ));
+        }
         Format::Gsf => vec![gsf::read(path, options)?],
     };
     let mut r = r.into_iter();
