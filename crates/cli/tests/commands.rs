@@ -250,4 +250,7 @@ fn receive_heads_are_chosen_with_head() {
         head2.contains("(head 2)") && head2.contains("too few pings: 3"),
         "{head2}"
     );
+    let gsf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/gsf/em302_GSF3_08_test_file.gsf");
+    let gsf = gsf.to_str().expect("utf8");
+    assert!(stderr(&["calibrate", gsf, "--head", "2"]).contains("RX head 2 requested, a GSF file is read as one head"));
 }
