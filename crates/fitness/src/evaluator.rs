@@ -603,7 +603,9 @@ impl FitnessEvaluator {
         // Soundings with no solution for their recorded geometry (cones
         // that do not meet, a ray that turns) are left out and counted; the
         // sums above already skip them.
-        let missing: Vec<usize> = partial.iter().flat_map(|(_, m)| m.iter().copied()).collect();
+        let mut missing: Vec<usize> = partial.iter().flat_map(|(_, m)| m.iter().copied()).collect();
+        missing.sort_unstable();
+        missing.dedup();
         if let Some(&first) = missing.first() {
             me.unsolvable = Some(Unsolvable {
                 count: missing.len(),
