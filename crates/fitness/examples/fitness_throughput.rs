@@ -4,25 +4,75 @@
 //! derivatives and with forward differences only), and an RMS evaluation of
 //! a 2000-sounding subsample (the global search's size). With
 //! `LINPARTS=1`, also linearisations of parameter subsets.
+//!
+//! Rays through a sound-speed profile: `SVP=1` simulates the line with the
+//! simulator's profile (10 points), `SVP=N` (N ≥ 2) with that profile
+//! resampled at N points (piecewise linear, so the same rays through N − 1
+//! layers, as a dense vendor profile), and `SURVEY=DIR` reads an
+//! interchange directory instead of simulating (then `pings` is ignored).
 use std::time::Instant;
+use wobble_beam::SoundSpeedProfile;
 use wobble_fitness::{FitnessEvaluator, SelectionConfig, SurfaceKind, select_soundings};
 use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, simulate};
+use wobble_survey::Survey;
+
+/// `profile` resampled at `points` depths from its first to its last, by
+/// its own linear interpolation.
+fn resampled(profile: &SoundSpeedProfile, points: usize) -> SoundSpeedProfile {
+    let d = profile.depths_m();
+    let (z0, z1) = (d[0], d[d.len() - 1]);
+    let depths: Vec<f64> = (0..points)
+        .map(|k| z0 + (z1 - z0) * k as f64 / (points - 1) as f64)
+        .collect();
+    let speeds = depths.iter().map(|&z| profile.speed_at(z)).collect();
+    SoundSpeedProfile::new(depths, speeds).expect("valid")
+}
+
+/// The survey to measure (see the module docs).
+fn survey(pings: usize) -> Survey {
+    if let Some(dir) = std::env::var_os("SURVEY") {
+        return wobble_survey::interchange::read_survey_dir(std::path::Path::new(&dir)).expect("reads");
+    }
+    let svp: usize = std::env::var("SVP").ok().and_then(|s| s.parse().ok()).unwrap_or(0);
+    let sim = simulate(&SimConfig {
+        pings,
+        dropout_fraction: 0.0,
+        svp: svp > 0,
+        ..SimConfig::default()
+    })
+    .expect("sim");
+    let survey = sim.survey;
+    match survey.svp() {
+        Some(profile) if svp >= 2 => Survey::new(
+            survey.installation().clone(),
+            survey.attitude().clone(),
+            survey.navigation().clone(),
+            survey.pings().to_vec(),
+            Some(resampled(profile, svp)),
+        )
+        .expect("valid"),
+        _ => survey,
+    }
+}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let pings: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(400);
     let evals: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
     let t = Instant::now();
-    let sim = simulate(&SimConfig {
-        pings,
-        dropout_fraction: 0.0,
-        ..SimConfig::default()
-    })
-    .expect("sim");
-    let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
-    let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, SurfaceKind::Plane, 0.06).expect("prep");
-    eprintln!("setup {:.2} s, {} soundings", t.elapsed().as_secs_f64(), eval.len());
+    let survey = survey(pings);
+    let (soundings, _) = select_soundings(&survey, &SelectionConfig::default());
+    let eval = FitnessEvaluator::from_soundings(&survey, &soundings, SurfaceKind::Plane, 0.06).expect("prep");
+    eprintln!(
+        "setup {:.2} s, {} soundings, {}",
+        t.elapsed().as_secs_f64(),
+        eval.len(),
+        match survey.svp() {
+            Some(p) => format!("profile of {} points", p.depths_m().len()),
+            None => "straight rays".into(),
+        }
+    );
     let p = ErrorParameters {
         latency_s: 0.01,
         roll_scale: 1.02,
@@ -97,7 +147,7 @@ fn main() {
     // (every k-th), as the calibrator's random subsample is.
     let stride = (soundings.len() / 2000).max(1);
     let subset: Vec<_> = soundings.iter().step_by(stride).take(2000).copied().collect();
-    let small = FitnessEvaluator::from_soundings(&sim.survey, &subset, SurfaceKind::Plane, 0.06).expect("prep");
+    let small = FitnessEvaluator::from_soundings(&survey, &subset, SurfaceKind::Plane, 0.06).expect("prep");
     let t = Instant::now();
     let small_evals = 800;
     let mut check = 0.0;
