@@ -35,7 +35,10 @@ pub use incidence::{BeamIncidence, beam_incidence_eq7_10, depth_row_closed_form,
 pub use position::{
     ArrayPose, BeamObservation, RayModel, RayOrigin, acoustic_centre_m, sounding_position, sounding_position_from_sines,
 };
-pub use raytrace::{RayEnd, SoundSpeedProfile, trace_constant_gradient, trace_straight};
+pub use raytrace::{
+    RayEnd, RaySensitivity, SoundSpeedProfile, trace_constant_gradient, trace_constant_gradient_with_sensitivity,
+    trace_straight,
+};
 
 use thiserror::Error;
 

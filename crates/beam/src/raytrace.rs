@@ -102,6 +102,89 @@ pub fn trace_constant_gradient(
     snell_constant: f64,
     one_way_time_s: f64,
 ) -> Result<RayEnd, GeometryError> {
+    trace::<false>(profile, start_depth_m, snell_constant, one_way_time_s).map(|(end, _)| end)
+}
+
+/// A traced ray's end and how it moves with the start depth `z₀` and the
+/// Snell constant `p` at a fixed one-way time (see
+/// [`trace_constant_gradient_with_sensitivity`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RaySensitivity {
+    /// The end, bit for bit what [`trace_constant_gradient`] gives.
+    pub end: RayEnd,
+    /// ∂(horizontal distance)/∂z₀.
+    pub d_horizontal_d_start: f64,
+    /// ∂(horizontal distance)/∂p, m²/s.
+    pub d_horizontal_d_snell: f64,
+    /// ∂(end depth)/∂z₀.
+    pub d_depth_d_start: f64,
+    /// ∂(end depth)/∂p, m²/s.
+    pub d_depth_d_snell: f64,
+}
+
+/// [`trace_constant_gradient`] and the end's partial derivatives with
+/// respect to the start depth `z₀` and the Snell constant `p` at fixed
+/// one-way time `τ` (interchange §4's trace, differentiated).
+///
+/// **Derivation.** Along a downgoing ray `dt/dz = 1/(c cos β)` and
+/// `dx/dz = p c/cos β`, `cos β = √(1 − p²c²)`, so the end depth `Z` solves
+/// `τ = ∫_{z₀}^{Z} dz/(c cos β)` and `X = ∫_{z₀}^{Z} p c/cos β dz`.
+/// Differentiating under the integral, `∂/∂p [1/(c cos β)] = p c/cos³β` and
+/// `∂/∂p [p c/cos β] = c/cos³β`, both multiples of one integral
+/// `I = ∫_{z₀}^{Z} c/cos³β dz`. Implicit differentiation of the time
+/// equation (`c₀, cos β₀` at the start, `c_Z, cos β_Z` at the end) gives
+///
+/// ```text
+/// ∂Z/∂z₀ = c_Z cos β_Z / (c₀ cos β₀)        ∂Z/∂p = −c_Z cos β_Z · p I
+/// ∂X/∂z₀ = p (c_Z² − c₀²) / (c₀ cos β₀)      ∂X/∂p = I cos²β_Z
+/// ```
+///
+/// In a layer of constant gradient `g` (`dz = dc/g`),
+/// `∫ c (1 − p²c²)^{−3/2} dc = (1 − p²c²)^{−1/2}/p²`, so the layer adds
+/// `(1/cos β_b − 1/cos β_a)/(g p²) = Δz (c_a + c_b)/((cos β_a + cos β_b) cos β_a cos β_b)`
+/// to `I` (the second form, with `Δz` the layer's thickness, has no
+/// cancellation and holds for `g → 0` and `p → 0`). With a constant speed
+/// it reduces to the straight ray's `∂Z/∂p = −c³τp/cos β`, `∂X/∂p = c²τ`.
+/// The derivatives hold where the ray does not turn; across a profile
+/// point (a kink of `c(z)`) they are one-sided.
+pub fn trace_constant_gradient_with_sensitivity(
+    profile: &SoundSpeedProfile,
+    start_depth_m: f64,
+    snell_constant: f64,
+    one_way_time_s: f64,
+) -> Result<RaySensitivity, GeometryError> {
+    let (end, s) = trace::<true>(profile, start_depth_m, snell_constant, one_way_time_s)?;
+    let p = snell_constant.abs();
+    Ok(RaySensitivity {
+        end,
+        d_horizontal_d_start: p * (s.c_end - s.c_start) * (s.c_end + s.c_start) / (s.c_start * s.cos_start),
+        d_horizontal_d_snell: s.integral * s.cos_end * s.cos_end,
+        d_depth_d_start: s.c_end * s.cos_end / (s.c_start * s.cos_start),
+        d_depth_d_snell: -s.c_end * s.cos_end * p * s.integral,
+    })
+}
+
+/// What [`trace`] gathers for the sensitivities: the speed and cos β at
+/// both ends and `I = ∫ c/cos³β dz`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Gathered {
+    c_start: f64,
+    cos_start: f64,
+    c_end: f64,
+    cos_end: f64,
+    integral: f64,
+}
+
+/// The trace of [`trace_constant_gradient`]; with `SENSITIVITY`, also what
+/// the derivatives need (the end's arithmetic is the same either way).
+#[inline(always)]
+fn trace<const SENSITIVITY: bool>(
+    profile: &SoundSpeedProfile,
+    start_depth_m: f64,
+    snell_constant: f64,
+    one_way_time_s: f64,
+) -> Result<(RayEnd, Gathered), GeometryError> {
+    let mut gathered = Gathered::default();
     if !(start_depth_m.is_finite() && snell_constant.is_finite() && one_way_time_s.is_finite() && one_way_time_s >= 0.0)
     {
         return Err(GeometryError::InvalidInput("non-finite ray input"));
@@ -116,12 +199,18 @@ pub fn trace_constant_gradient(
     let mut remaining = one_way_time_s;
     // Index of the next profile point strictly below z.
     let mut next = depths.partition_point(|&d| d <= z);
+    let mut first = true;
     loop {
         let cos_a2 = 1.0 - p * p * c * c;
         if cos_a2 <= 0.0 {
             return Err(GeometryError::RayTurned { depth_m: z });
         }
         let cos_a = cos_a2.sqrt();
+        if SENSITIVITY && first {
+            gathered.c_start = c;
+            gathered.cos_start = cos_a;
+            first = false;
+        }
         // Layer bottom and its speed; a layer with no bottom is constant.
         let (bottom, c_b, gradient) = if next >= n {
             (f64::INFINITY, c, 0.0)
@@ -137,12 +226,23 @@ pub fn trace_constant_gradient(
             let t_layer = dz / vertical_speed;
             if t_layer >= remaining {
                 let dz = remaining * vertical_speed;
-                return Ok(RayEnd {
-                    horizontal_m: x + remaining * c * c * p,
-                    depth_m: z + dz,
-                });
+                if SENSITIVITY {
+                    gathered.integral += dz * c / (cos_a * cos_a2);
+                    gathered.c_end = c;
+                    gathered.cos_end = cos_a;
+                }
+                return Ok((
+                    RayEnd {
+                        horizontal_m: x + remaining * c * c * p,
+                        depth_m: z + dz,
+                    },
+                    gathered,
+                ));
             }
             x += dz * p * c / cos_a;
+            if SENSITIVITY {
+                gathered.integral += dz * c / (cos_a * cos_a2);
+            }
             remaining -= t_layer;
         } else {
             let cos_b2 = 1.0 - p * p * c_b * c_b;
@@ -172,12 +272,23 @@ pub fn trace_constant_gradient(
                 let dz = c * expm1_over_g(gradient, remaining) * (a * (u + 1.0) - 2.0 * u) / (a + u * u * (2.0 - a));
                 let c_end = c + gradient * dz;
                 let cos_end = (1.0 - p * p * c_end * c_end).max(0.0).sqrt();
-                return Ok(RayEnd {
-                    horizontal_m: x + p * dz * (c_end + c) / (cos_a + cos_end),
-                    depth_m: z + dz,
-                });
+                if SENSITIVITY {
+                    gathered.integral += dz * (c + c_end) / ((cos_a + cos_end) * cos_a * cos_end);
+                    gathered.c_end = c_end;
+                    gathered.cos_end = cos_end;
+                }
+                return Ok((
+                    RayEnd {
+                        horizontal_m: x + p * dz * (c_end + c) / (cos_a + cos_end),
+                        depth_m: z + dz,
+                    },
+                    gathered,
+                ));
             }
             x += p * dz_layer * (c_b + c) / (cos_a + cos_b);
+            if SENSITIVITY {
+                gathered.integral += dz_layer * (c + c_b) / ((cos_a + cos_b) * cos_a * cos_b);
+            }
             remaining -= t_layer;
         }
         z = bottom;
@@ -258,6 +369,55 @@ mod tests {
             prop_assert!((a.depth_m - b.depth_m).abs() < 2e-4, "{a:?} {b:?}");
             prop_assert!((a.horizontal_m - b.horizontal_m).abs() < 2e-4, "{a:?} {b:?}");
         }
+    }
+
+    /// Central differences of the end in `z₀` and `p`.
+    fn differences(prof: &SoundSpeedProfile, z0: f64, p: f64, time: f64) -> [f64; 4] {
+        let (hz, hp) = (1e-5, 1e-11);
+        let end = |z: f64, q: f64| trace_constant_gradient(prof, z, q, time).expect("traces");
+        let (zp, zm) = (end(z0 + hz, p), end(z0 - hz, p));
+        let (pp, pm) = (end(z0, p + hp), end(z0, p - hp));
+        [
+            (zp.horizontal_m - zm.horizontal_m) / (2.0 * hz),
+            (pp.horizontal_m - pm.horizontal_m) / (2.0 * hp),
+            (zp.depth_m - zm.depth_m) / (2.0 * hz),
+            (pp.depth_m - pm.depth_m) / (2.0 * hp),
+        ]
+    }
+
+    proptest! {
+        /// The sensitivities equal central differences of the trace (start
+        /// depths away from the profile points, where they are one-sided),
+        /// and the end is the plain trace's, bit for bit.
+        #[test]
+        fn sensitivities_match_differences(z0 in 0.0f64..8.0, angle in 0.0f64..1.1, time in 0.005f64..0.1) {
+            let prof = profile();
+            prop_assume!(prof.depths_m().iter().all(|d| (d - z0).abs() > 1e-3));
+            let p = angle.sin() / prof.speed_at(z0);
+            let s = trace_constant_gradient_with_sensitivity(&prof, z0, p, time).expect("traces");
+            prop_assert_eq!(s.end, trace_constant_gradient(&prof, z0, p, time).expect("traces"));
+            let fd = differences(&prof, z0, p, time);
+            let exact = [s.d_horizontal_d_start, s.d_horizontal_d_snell, s.d_depth_d_start, s.d_depth_d_snell];
+            // Scales: 1 for the z₀ derivatives, c²τ for the p derivatives.
+            let scales = [1.0, 1500.0 * 1500.0 * time, 1.0, 1500.0 * 1500.0 * time];
+            for k in 0..4 {
+                prop_assert!((exact[k] - fd[k]).abs() <= 1e-5 * scales[k], "{k}: {exact:?} vs {fd:?}");
+            }
+        }
+    }
+
+    /// A constant speed: the straight ray's derivatives in closed form.
+    #[test]
+    fn sensitivities_of_a_straight_ray() {
+        let (c, time, angle) = (1500.0, 0.03, 0.6f64);
+        let prof = SoundSpeedProfile::new(vec![0.0, 100.0], vec![c, c]).expect("valid");
+        let p = angle.sin() / c;
+        let s = trace_constant_gradient_with_sensitivity(&prof, 3.0, p, time).expect("traces");
+        let cos = angle.cos();
+        assert!((s.d_depth_d_start - 1.0).abs() < 1e-12);
+        assert!(s.d_horizontal_d_start.abs() < 1e-12);
+        assert!((s.d_horizontal_d_snell - c * c * time).abs() < 1e-9 * c * c * time);
+        assert!((s.d_depth_d_snell + c * c * c * time * p / cos).abs() < 1e-9 * c * c * time);
     }
 
     #[test]
