@@ -33,7 +33,8 @@ mod raytrace;
 pub use cone::{bistatic_straight, single_apex_direction};
 pub use incidence::{BeamIncidence, beam_incidence_eq7_10, depth_row_closed_form, depth_row_matrix};
 pub use position::{
-    ArrayPose, BeamObservation, RayModel, RayOrigin, acoustic_centre_m, sounding_position, sounding_position_from_sines,
+    ArrayPose, BeamObservation, PoseTangent, RayModel, RayOrigin, acoustic_centre_m, profile_sounding_with_tangents,
+    sounding_position, sounding_position_from_sines,
 };
 pub use raytrace::{
     RayEnd, RaySensitivity, SoundSpeedProfile, trace_constant_gradient, trace_constant_gradient_with_sensitivity,

@@ -2,7 +2,7 @@
 
 use crate::GeometryError;
 use crate::cone::{bistatic_straight, single_apex_direction};
-use crate::raytrace::{SoundSpeedProfile, trace_constant_gradient};
+use crate::raytrace::{SoundSpeedProfile, trace_constant_gradient, trace_constant_gradient_with_sensitivity};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use wobble_frames::{Level, Rotation, Vessel};
@@ -195,18 +195,136 @@ pub fn sounding_position_from_sines(
             let horizontal = DVec3::new(u.x, u.y, 0.0);
             let sin_vertical = horizontal.length();
             let end = trace_constant_gradient(profile, start.z, sin_vertical / sound_speed_at_arrays_ms, 0.5 * twtt_s)?;
-            let direction = if sin_vertical > 0.0 {
-                horizontal / sin_vertical
-            } else {
-                DVec3::ZERO
-            };
-            Ok(DVec3::new(
-                start.x + end.horizontal_m * direction.x,
-                start.y + end.horizontal_m * direction.y,
+            Ok(profile_end(
+                start,
+                horizontal,
+                sin_vertical,
+                end.horizontal_m,
                 end.depth_m,
             ))
         }
     }
+}
+
+/// The sounding at the end of a profile ray from `start` whose launch
+/// direction has the horizontal part `horizontal` (length `sin_vertical`)
+/// after `horizontal_m` across and at depth `depth_m`.
+#[inline(always)]
+fn profile_end(start: DVec3, horizontal: DVec3, sin_vertical: f64, horizontal_m: f64, depth_m: f64) -> DVec3 {
+    let direction = if sin_vertical > 0.0 {
+        horizontal / sin_vertical
+    } else {
+        DVec3::ZERO
+    };
+    DVec3::new(
+        start.x + horizontal_m * direction.x,
+        start.y + horizontal_m * direction.y,
+        depth_m,
+    )
+}
+
+/// How the two arrays' poses move per unit of some parameter: the rates of
+/// change of each acoustic centre and each axis (level frame). Axis rates
+/// must keep the axes unit (`axis·rate = 0`, as a rotation's do).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PoseTangent {
+    /// d`O_tx`, m per unit.
+    pub tx_centre: DVec3,
+    /// d`a_tx` per unit.
+    pub tx_axis: DVec3,
+    /// d`O_rx`, m per unit.
+    pub rx_centre: DVec3,
+    /// d`a_rx` per unit.
+    pub rx_axis: DVec3,
+}
+
+/// A sounding traced through a profile (the [`RayModel::Profile`] branch
+/// of [`sounding_position_from_sines`], bit for bit the same position) and
+/// its derivatives along each of `tangents`, or `None` for the derivatives
+/// where they are not defined (a vertical launch, whose horizontal
+/// direction is undefined, or tangent cones).
+///
+/// The chain of interchange §4's virtual-concentric-array model:
+/// - the single-apex direction `u` (`u·a_tx = sin θt`, `u·a_rx = sin θr`,
+///   `u·u = 1`) moves by `du` with `a_tx·du = −u·da_tx`,
+///   `a_rx·du = −u·da_rx`, `u·du = 0` (Cramer's rule; the determinant is
+///   `u·(a_tx × a_rx)`);
+/// - the origin: `dM = ½(dO_tx + dO_rx)`, plus for the bistatic offset
+///   `dδ` from differentiating its 3×3 system `N δ = b` (rows `t̂`, `r̂`, `u`):
+///   `N dδ = db − dN δ` (see [`RayOrigin`]);
+/// - the Snell constant `p = |u_h|/c_arrays` and the horizontal direction
+///   `ĥ = u_h/|u_h|` (`u_h` the horizontal part of `u`):
+///   `d|u_h| = ĥ·du_h`, `dĥ = (du_h − ĥ(ĥ·du_h))/|u_h|`;
+/// - the trace end `(X, Z)` through
+///   [`trace_constant_gradient_with_sensitivity`] in the start depth
+///   `O_z` and `p`;
+/// - `P = (O_x + X ĥ_x, O_y + X ĥ_y, Z)`.
+#[allow(clippy::too_many_arguments)]
+pub fn profile_sounding_with_tangents<const N: usize>(
+    tx: &ArrayPose,
+    rx: &ArrayPose,
+    sin_tx: f64,
+    sin_rx: f64,
+    twtt_s: f64,
+    profile: &SoundSpeedProfile,
+    sound_speed_at_arrays_ms: f64,
+    origin: RayOrigin,
+    tangents: &[PoseTangent; N],
+) -> Result<(DVec3, Option<[DVec3; N]>), GeometryError> {
+    let u = single_apex_direction(tx.axis, rx.axis, sin_tx, sin_rx)?;
+    let start = origin.origin_m(tx, rx, u);
+    let horizontal = DVec3::new(u.x, u.y, 0.0);
+    let sin_vertical = horizontal.length();
+    let snell = sin_vertical / sound_speed_at_arrays_ms;
+    let s = trace_constant_gradient_with_sensitivity(profile, start.z, snell, 0.5 * twtt_s)?;
+    let position = profile_end(start, horizontal, sin_vertical, s.end.horizontal_m, s.end.depth_m);
+    let (a, b) = (tx.axis, rx.axis);
+    let (bu, ua) = (b.cross(u), u.cross(a));
+    let det_u = a.dot(bu);
+    if !(sin_vertical > 1e-9 && det_u.abs() > 1e-12) {
+        return Ok((position, None));
+    }
+    let direction = horizontal / sin_vertical;
+    // The bistatic offset's system, as `bistatic_offset` sets it up.
+    let offset = match origin {
+        RayOrigin::Midpoint => None,
+        RayOrigin::BistaticOffset => {
+            let d = tx.centre_m - rx.centre_m;
+            let t = a - a.dot(u) * u;
+            let r = b - b.dot(u) * u;
+            let (ru, ut) = (r.cross(u), u.cross(t));
+            let det = t.dot(ru);
+            let delta = bistatic_offset(tx, rx, u);
+            // Where the offset is kept at zero it does not move.
+            (det.abs() > 1e-9 && delta != DVec3::ZERO).then_some((d, t, r, ru, ut, t.cross(r), det, delta))
+        }
+    };
+    let mut out = [DVec3::ZERO; N];
+    for (k, tangent) in tangents.iter().enumerate() {
+        let du = (-u.dot(tangent.tx_axis) * bu - u.dot(tangent.rx_axis) * ua) * (1.0 / det_u);
+        let mut d_origin = 0.5 * (tangent.tx_centre + tangent.rx_centre);
+        if let Some((d, t, r, ru, ut, tr, det, delta)) = offset {
+            let dd = tangent.tx_centre - tangent.rx_centre;
+            let dt = tangent.tx_axis - (tangent.tx_axis.dot(u) + a.dot(du)) * u - a.dot(u) * du;
+            let dr = tangent.rx_axis - (tangent.rx_axis.dot(u) + b.dot(du)) * u - b.dot(u) * du;
+            let e1 = 0.5 * (dd.dot(t) + d.dot(dt)) - dt.dot(delta);
+            let e2 = -0.5 * (dd.dot(r) + d.dot(dr)) - dr.dot(delta);
+            let e3 = -du.dot(delta);
+            d_origin += (e1 * ru + e2 * ut + e3 * tr) * (1.0 / det);
+        }
+        let dh = DVec3::new(du.x, du.y, 0.0);
+        let d_sin_vertical = direction.dot(dh);
+        let d_direction = (dh - direction * d_sin_vertical) * (1.0 / sin_vertical);
+        let dp = d_sin_vertical / sound_speed_at_arrays_ms;
+        let dx = s.d_horizontal_d_start * d_origin.z + s.d_horizontal_d_snell * dp;
+        let dz = s.d_depth_d_start * d_origin.z + s.d_depth_d_snell * dp;
+        out[k] = DVec3::new(
+            d_origin.x + dx * direction.x + s.end.horizontal_m * d_direction.x,
+            d_origin.y + dx * direction.y + s.end.horizontal_m * d_direction.y,
+            dz,
+        );
+    }
+    Ok((position, out.iter().all(|v| v.is_finite()).then_some(out)))
 }
 
 #[cfg(test)]
@@ -470,6 +588,63 @@ mod tests {
             if let Ok(p) = sounding_position(&tx, &rx, &beam, &model(RayOrigin::BistaticOffset)) {
                 assert!(p.is_finite());
             }
+        }
+    }
+
+    proptest! {
+        /// The tangents of a profile sounding equal central differences of
+        /// [`sounding_position_from_sines`] along random pose motions
+        /// (translations of both centres, rotations of both axes), for both
+        /// origins, and the position is that function's, bit for bit.
+        #[test]
+        fn profile_tangents_match_differences(
+            r in -0.2f64..0.2, p in -0.1f64..0.1, h in -3.2f64..3.2, mr_r in -0.7f64..0.7,
+            dx in -0.5f64..0.5, dy in -0.5f64..0.5, dz in -0.2f64..0.2,
+            st in -0.15f64..0.15, sr in -1.0f64..1.0, twtt in 0.01f64..0.1,
+            w in proptest::array::uniform12(-1.0f64..1.0), offset in proptest::bool::ANY,
+        ) {
+            let (a_tx, a_rx) = array_axes((r, p, h), (0.0, 0.0, 0.0), (mr_r, 0.0, 0.0));
+            let tx = ArrayPose { centre_m: DVec3::new(1.0, 2.0, 3.0), axis: a_tx };
+            let rx = ArrayPose { centre_m: DVec3::new(1.0 + dx, 2.0 + dy, 3.0 + dz), axis: a_rx };
+            let u = single_apex_direction(a_tx, a_rx, st.sin(), sr.sin());
+            prop_assume!(u.as_ref().is_ok_and(|u| u.z > 0.3 && u.truncate().length() > 0.05));
+            let prof = layered();
+            let origin = if offset { RayOrigin::BistaticOffset } else { RayOrigin::Midpoint };
+            let c0 = 1505.0;
+            let v = |i: usize| DVec3::new(w[i], w[i + 1], w[i + 2]);
+            let (omega_tx, omega_rx) = (v(6), v(9));
+            let tangent = PoseTangent {
+                tx_centre: v(0),
+                tx_axis: omega_tx.cross(a_tx),
+                rx_centre: v(3),
+                rx_axis: omega_rx.cross(a_rx),
+            };
+            let (position, tangents) = profile_sounding_with_tangents(
+                &tx, &rx, st.sin(), sr.sin(), twtt, &prof, c0, origin, &[tangent],
+            ).expect("traces");
+            let model = RayModel::Profile { profile: &prof, sound_speed_at_arrays_ms: c0, origin };
+            prop_assert_eq!(position, sounding_position_from_sines(&tx, &rx, st.sin(), sr.sin(), twtt, &model).expect("traces"));
+            let moved = |step: f64| {
+                let turn = |omega: DVec3, axis: DVec3| if omega.length() > 0.0 {
+                    glam::DQuat::from_axis_angle(omega.normalize(), step * omega.length()) * axis
+                } else {
+                    axis
+                };
+                let tx = ArrayPose { centre_m: tx.centre_m + step * tangent.tx_centre, axis: turn(omega_tx, a_tx) };
+                let rx = ArrayPose { centre_m: rx.centre_m + step * tangent.rx_centre, axis: turn(omega_rx, a_rx) };
+                sounding_position_from_sines(&tx, &rx, st.sin(), sr.sin(), twtt, &model)
+            };
+            let hstep = 1e-6;
+            let (Ok(plus), Ok(minus)) = (moved(hstep), moved(-hstep)) else {
+                return Ok(());
+            };
+            // A start depth crossing a profile point within the step has a
+            // one-sided derivative: skip such cases.
+            let start = origin.origin_m(&tx, &rx, u.expect("meets"));
+            prop_assume!(prof.depths_m().iter().all(|d| (d - start.z).abs() > 1e-3));
+            let fd = (plus - minus) / (2.0 * hstep);
+            let exact = tangents.expect("defined")[0];
+            prop_assert!((exact - fd).length() <= 1e-5 * (1.0 + fd.length()), "{exact:?} vs {fd:?}");
         }
     }
 
