@@ -15,7 +15,9 @@ use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
 use rayon::prelude::*;
 use thiserror::Error;
-use wobble_beam::{ArrayPose, RayModel, SoundSpeedProfile, sounding_position_from_sines};
+use wobble_beam::{
+    ArrayPose, PoseTangent, RayModel, SoundSpeedProfile, profile_sounding_with_tangents, sounding_position_from_sines,
+};
 use wobble_motion::ErrorParameters;
 use wobble_survey::Survey;
 
@@ -922,7 +924,7 @@ impl FitnessEvaluator {
     ) -> BlockPositions {
         let out = match self.rays {
             Rays::Straight(sound_speed_ms) => self.block_kernel_with(ctx, sound_speed_ms, start, n, derivatives),
-            Rays::Profile(..) => self.profile_block(ctx, start, n),
+            Rays::Profile(..) => self.profile_block(ctx, start, n, derivatives),
         };
         let mut block = BlockPositions {
             out,
@@ -1019,31 +1021,108 @@ impl FitnessEvaluator {
     /// poses from the vectorised attitude kernel, then the library's
     /// sounding position (single-apex launch, ray origin, layered trace)
     /// lane by lane. Flagged lanes go to the scalar path.
+    ///
+    /// With `derivatives`, also the exact derivatives of the positions with
+    /// respect to the lever-arm errors, yaw misalignment and roll scale
+    /// (the order of [`Derivatives`]), through the library's
+    /// [`profile_sounding_with_tangents`]: each parameter moves both poses
+    /// as in [`straight_block`](crate::lanes::straight_block) (a lever-arm
+    /// error `e` moves each centre by `−R·e`; κ and ρ turn both arrays),
+    /// and the launch, origin and trace are differentiated along that
+    /// motion. A lane without them (a transmit pose from the scalar path,
+    /// a vertical launch) is flagged, so its differences are taken instead.
     #[inline(always)]
-    fn profile_block(&self, ctx: &Context, start: usize, n: usize) -> BlockOutputs {
+    fn profile_block(
+        &self,
+        ctx: &Context,
+        start: usize,
+        n: usize,
+        derivatives: Option<&mut Derivatives>,
+    ) -> BlockOutputs {
         let b = self.gather_block(ctx, 0.0, start, n, None);
         let mut o = BlockOutputs::default();
         let mut axis = [DVec3::ZERO; LANES];
-        pose_block(&ctx.block, &b, &mut o, &mut axis, None);
-        let rays = self.ray_model();
+        let Rays::Profile(profile, sound_speed_ms, origin) = &self.rays else {
+            o.flagged = [true; LANES];
+            return o;
+        };
+        let Some(d) = derivatives else {
+            pose_block(&ctx.block, &b, &mut o, &mut axis, None);
+            let rays = self.ray_model();
+            for lane in 0..n {
+                if o.flagged[lane] {
+                    continue;
+                }
+                let i = start + lane;
+                let rx = ArrayPose {
+                    centre_m: DVec3::new(o.x[lane], o.y[lane], o.z[lane]),
+                    axis: axis[lane],
+                };
+                let tx = &ctx.tx_poses[self.s_event[i] as usize];
+                match sounding_position_from_sines(tx, &rx, self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], &rays) {
+                    Ok(p) => {
+                        o.x[lane] = p.x;
+                        o.y[lane] = p.y;
+                        o.z[lane] = p.z;
+                    }
+                    // The scalar path decides (and reports) it.
+                    Err(_) => o.flagged[lane] = true,
+                }
+            }
+            return o;
+        };
+        let mut rx_derivatives = [PoseDerivatives::ZERO; LANES];
+        pose_block(&ctx.block, &b, &mut o, &mut axis, Some(&mut rx_derivatives));
         for lane in 0..n {
             if o.flagged[lane] {
                 continue;
             }
             let i = start + lane;
+            let event = self.s_event[i] as usize;
+            let Some(t) = ctx.tx_derivatives[event] else {
+                o.flagged[lane] = true;
+                continue;
+            };
+            let r = &rx_derivatives[lane];
             let rx = ArrayPose {
                 centre_m: DVec3::new(o.x[lane], o.y[lane], o.z[lane]),
                 axis: axis[lane],
             };
-            let tx = &ctx.tx_poses[self.s_event[i] as usize];
-            match sounding_position_from_sines(tx, &rx, self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], &rays) {
-                Ok(p) => {
+            let lever = |k: usize| PoseTangent {
+                tx_centre: -t.columns[k],
+                tx_axis: DVec3::ZERO,
+                rx_centre: -r.columns[k],
+                rx_axis: DVec3::ZERO,
+            };
+            let turn = |k: usize| PoseTangent {
+                tx_centre: t.d_centre[k],
+                tx_axis: t.d_axis[k],
+                rx_centre: r.d_centre[k],
+                rx_axis: r.d_axis[k],
+            };
+            let tangents = [lever(0), lever(1), turn(0), turn(1)];
+            match profile_sounding_with_tangents(
+                &ctx.tx_poses[event],
+                &rx,
+                self.s_sin_tx[i],
+                self.s_sin_rx[i],
+                self.s_twtt[i],
+                profile,
+                *sound_speed_ms,
+                *origin,
+                &tangents,
+            ) {
+                Ok((p, Some(dp))) => {
                     o.x[lane] = p.x;
                     o.y[lane] = p.y;
                     o.z[lane] = p.z;
+                    for (which, v) in dp.iter().enumerate() {
+                        d.set_position(which, lane, *v);
+                    }
                 }
-                // The scalar path decides (and reports) it.
-                Err(_) => o.flagged[lane] = true,
+                // No exact derivative, or no solution: the scalar path
+                // decides (and reports) it.
+                _ => o.flagged[lane] = true,
             }
         }
         o
@@ -1058,7 +1137,7 @@ impl FitnessEvaluator {
                 .iter()
                 .filter(|f| **f)
                 .count(),
-            Rays::Profile(..) => self.profile_block(ctx, start, n).flagged[..n]
+            Rays::Profile(..) => self.profile_block(ctx, start, n, None).flagged[..n]
                 .iter()
                 .filter(|f| **f)
                 .count(),
@@ -1411,17 +1490,15 @@ impl FitnessEvaluator {
             .enumerate()
             .map(|(j, p)| self.context_with(p, j == 0))
             .collect();
-        // Perturbations of one lever-arm error alone are differentiated
-        // exactly (straight rays; see `lanes::straight_block`), so they cost
-        // no georeferencing of their own.
+        // Perturbations of one lever-arm error, the yaw misalignment or the
+        // roll scale alone are differentiated exactly (straight rays: see
+        // `lanes::straight_block`; profile rays: `Self::profile_block`), so
+        // they cost no georeferencing of their own.
         let exact: Vec<Option<usize>> = perturbed
             .iter()
             .zip(steps)
             .take(k)
-            .map(|(p, &h)| match self.rays {
-                Rays::Straight(_) => single_perturbation(base, p, h),
-                Rays::Profile(..) => None,
-            })
+            .map(|(p, &h)| single_perturbation(base, p, h))
             .collect();
         let chunks = self.len().div_ceil(CHUNK);
         let partial: Vec<Option<LinearSums>> = (0..chunks)
@@ -1530,19 +1607,30 @@ mod tests {
     /// The exact derivatives (lever-arm errors, yaw misalignment, roll
     /// scale) give the same Gauss–Newton sums as forward differences
     /// (disguised by a step off by 1e-9 so that they are not recognised), to
-    /// the forward differences' own O(step) error.
+    /// the forward differences' own O(step) error: straight rays, and rays
+    /// through a profile from either origin (where no lane may fall back to
+    /// differences, so that the exact path is the one tested).
     #[test]
     fn exact_derivatives_match_forward_differences() {
-        for (seed, slope_deg, surface) in [(4, 0.0, SurfaceKind::Plane), (5, 3.0, SurfaceKind::Quadric)] {
+        use wobble_beam::RayOrigin;
+        for (seed, slope_deg, surface, svp, origin) in [
+            (4, 0.0, SurfaceKind::Plane, false, RayOrigin::Midpoint),
+            (5, 3.0, SurfaceKind::Quadric, false, RayOrigin::Midpoint),
+            (6, 0.0, SurfaceKind::Plane, true, RayOrigin::Midpoint),
+            (7, 3.0, SurfaceKind::Quadric, true, RayOrigin::Midpoint),
+            (8, 2.0, SurfaceKind::Plane, true, RayOrigin::BistaticOffset),
+        ] {
             let sim = simulate(&SimConfig {
                 seed,
                 pings: 60,
                 slope_deg,
+                svp,
                 ..SimConfig::default()
             })
             .expect("simulates");
-            let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
-            let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.06).expect("ok");
+            let survey = sim.survey.with_ray_origin(origin);
+            let (soundings, _) = select_soundings(&survey, &SelectionConfig::default());
+            let eval = FitnessEvaluator::from_soundings(&survey, &soundings, surface, 0.06).expect("ok");
             let base = ErrorParameters {
                 latency_s: 0.004,
                 roll_scale: 1.01,
@@ -1569,6 +1657,17 @@ mod tests {
             for (i, p) in disguised.iter().enumerate() {
                 assert_eq!(single_perturbation(&base, p, steps[i]), None);
             }
+            if svp {
+                let ctx = eval.context_with(&base, true);
+                let mut flagged = 0;
+                for start in (0..eval.len()).step_by(LANES) {
+                    let n = LANES.min(eval.len() - start);
+                    let mut d = Derivatives::default();
+                    let out = eval.profile_block(&ctx, start, n, Some(&mut d));
+                    flagged += out.flagged[..n].iter().filter(|f| **f).count();
+                }
+                assert_eq!(flagged, 0, "seed {seed}: lanes without exact derivatives");
+            }
             let exact = eval.linearize(&base, &exact_set, &steps).expect("solves");
             let differences = eval.linearize(&base, &disguised, &steps).expect("solves");
             assert_eq!(exact.sum_sq_m2, differences.sum_sq_m2);
@@ -1583,6 +1682,59 @@ mod tests {
                 let (a, b) = (exact.jtr[i], differences.jtr[i]);
                 assert!((a - b).abs() <= 1e-4 * scale, "Jᵀr[{i}] {a} vs {b}");
             }
+        }
+    }
+
+    /// A linearisation (exact derivatives and differences, straight and
+    /// profile rays) does not depend on the thread count, bit for bit.
+    #[test]
+    fn linearize_is_the_same_for_any_thread_count() {
+        for svp in [false, true] {
+            let sim = simulate(&SimConfig {
+                seed: 12,
+                pings: 40,
+                svp,
+                ..SimConfig::default()
+            })
+            .expect("simulates");
+            let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
+            // Small chunks' worth of soundings: several chunks per thread.
+            let eval =
+                FitnessEvaluator::from_soundings(&sim.survey, &soundings, SurfaceKind::Quadric, 0.06).expect("ok");
+            assert!(eval.len() > 2 * CHUNK, "{}", eval.len());
+            let base = ErrorParameters {
+                latency_s: 0.003,
+                roll_scale: 1.004,
+                yaw_misalignment_rad: 0.01,
+                lever_arm_error_x_m: 0.1,
+                lever_arm_error_y_m: -0.1,
+            };
+            let steps = [1e-4, 1e-4, 1e-4, 1e-5, 1e-6];
+            let perturbed: Vec<ErrorParameters> = (0..5)
+                .map(|i| {
+                    let mut p = base;
+                    match i {
+                        0 => p.latency_s += steps[0],
+                        1 => p.lever_arm_error_x_m += steps[1],
+                        2 => p.lever_arm_error_y_m += steps[2],
+                        3 => p.yaw_misalignment_rad += steps[3],
+                        _ => p.roll_scale += steps[4],
+                    }
+                    p
+                })
+                .collect();
+            let runs: Vec<Linearization> = [1, 2, 3]
+                .iter()
+                .map(|&threads| {
+                    let pool = rayon::ThreadPoolBuilder::new()
+                        .num_threads(threads)
+                        .build()
+                        .expect("pool");
+                    pool.install(|| eval.linearize(&base, &perturbed, &steps).expect("solves"))
+                })
+                .collect();
+            assert_eq!(runs[0], runs[1], "svp {svp}");
+            assert_eq!(runs[0], runs[2], "svp {svp}");
         }
     }
 

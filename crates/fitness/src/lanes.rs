@@ -157,6 +157,16 @@ impl Derivatives {
         }
     }
 
+    /// Sets lane `lane`'s ∂P/∂(parameter `which`: Δx, Δy, κ, ρ) (for
+    /// derivatives computed outside [`straight_block`]).
+    #[inline(always)]
+    pub(crate) fn set_position(&mut self, which: usize, lane: usize, v: DVec3) {
+        let d = &mut self.d_position[which];
+        d[0][lane] = v.x;
+        d[1][lane] = v.y;
+        d[2][lane] = v.z;
+    }
+
     /// ∂P/∂(parameter `which`: Δx, Δy, κ, ρ) of lane `lane`.
     #[inline(always)]
     pub(crate) fn position(&self, which: usize, lane: usize) -> DVec3 {
