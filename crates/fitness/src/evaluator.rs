@@ -10,14 +10,13 @@ use crate::kernel::{AttitudeTable, Candidate};
 use crate::lanes::{
     BlockConstants, BlockInputs, BlockOutputs, Derivatives, LANES, PoseDerivatives, pose_block, straight_block,
 };
+use crate::profile_lanes::{LaunchInputs, LaunchTangents, Layers};
 use crate::selection::{SelectionConfig, SoundingIndex, select_soundings};
 use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
 use rayon::prelude::*;
 use thiserror::Error;
-use wobble_beam::{
-    ArrayPose, PoseTangent, RayModel, SoundSpeedProfile, profile_sounding_with_tangents, sounding_position_from_sines,
-};
+use wobble_beam::{ArrayPose, RayModel, sounding_position_from_sines};
 use wobble_motion::ErrorParameters;
 use wobble_survey::Survey;
 
@@ -174,7 +173,8 @@ fn rms_of<'a>(chunks: impl Iterator<Item = &'a Accumulator>, terms: usize) -> f6
 #[derive(Debug, Clone)]
 enum Rays {
     Straight(f64),
-    Profile(SoundSpeedProfile, f64, wobble_beam::RayOrigin),
+    /// The profile's layers, the speed at the arrays, the ray origin.
+    Profile(Box<Layers>, f64, wobble_beam::RayOrigin),
 }
 
 /// The interval `i` (≤ len − 2) with `times[i] ≤ t < times[i + 1]`, as
@@ -412,7 +412,7 @@ impl FitnessEvaluator {
             rx_axis_vessel: inst.mount_rx.r_vessel_from_array().apply(DVec3::Y),
             ref_below_waterline_m: inst.ref_below_waterline_m,
             rays: match survey.svp() {
-                Some(p) => Rays::Profile(p.clone(), inst.sound_speed_ms, inst.ray_origin),
+                Some(p) => Rays::Profile(Box::new(Layers::new(p)), inst.sound_speed_ms, inst.ray_origin),
                 None => Rays::Straight(inst.sound_speed_ms),
             },
             events: Vec::new(),
@@ -830,8 +830,8 @@ impl FitnessEvaluator {
     fn ray_model(&self) -> RayModel<'_> {
         match &self.rays {
             Rays::Straight(c) => RayModel::Straight { sound_speed_ms: *c },
-            Rays::Profile(p, c, origin) => RayModel::Profile {
-                profile: p,
+            Rays::Profile(layers, c, origin) => RayModel::Profile {
+                profile: layers.profile(),
                 sound_speed_at_arrays_ms: *c,
                 origin: *origin,
             },
@@ -1018,19 +1018,20 @@ impl FitnessEvaluator {
     }
 
     /// Soundings `start..start + n` through a sound-speed profile: the rx
-    /// poses from the vectorised attitude kernel, then the library's
-    /// sounding position (single-apex launch, ray origin, layered trace)
-    /// lane by lane. Flagged lanes go to the scalar path.
+    /// poses from the vectorised attitude kernel, then the single-apex
+    /// launch, the ray origin and the layered trace in lockstep across the
+    /// lanes ([`crate::profile_lanes`]). Flagged lanes go to the scalar
+    /// path (the library).
     ///
     /// With `derivatives`, also the exact derivatives of the positions with
     /// respect to the lever-arm errors, yaw misalignment and roll scale
-    /// (the order of [`Derivatives`]), through the library's
-    /// [`profile_sounding_with_tangents`]: each parameter moves both poses
-    /// as in [`straight_block`](crate::lanes::straight_block) (a lever-arm
+    /// (the order of [`Derivatives`]): each parameter moves both poses as
+    /// in [`straight_block`](crate::lanes::straight_block) (a lever-arm
     /// error `e` moves each centre by `−R·e`; κ and ρ turn both arrays),
     /// and the launch, origin and trace are differentiated along that
-    /// motion. A lane without them (a transmit pose from the scalar path,
-    /// a vertical launch) is flagged, so its differences are taken instead.
+    /// motion (the chain of `wobble_beam::profile_sounding_with_tangents`).
+    /// A lane without them (a transmit pose from the scalar path, a
+    /// vertical launch) is flagged, so its differences are taken instead.
     #[inline(always)]
     fn profile_block(
         &self,
@@ -1039,92 +1040,74 @@ impl FitnessEvaluator {
         n: usize,
         derivatives: Option<&mut Derivatives>,
     ) -> BlockOutputs {
-        let b = self.gather_block(ctx, 0.0, start, n, None);
         let mut o = BlockOutputs::default();
-        let mut axis = [DVec3::ZERO; LANES];
-        let Rays::Profile(profile, sound_speed_ms, origin) = &self.rays else {
+        let Rays::Profile(layers, sound_speed_ms, origin) = &self.rays else {
             o.flagged = [true; LANES];
             return o;
         };
+        // (`path_m` is 1.0 · twtt.)
+        let b = self.gather_block(ctx, 1.0, start, n, None);
+        let mut axis = [DVec3::ZERO; LANES];
+        let mut rx_derivatives = [PoseDerivatives::ZERO; LANES];
+        pose_block(
+            &ctx.block,
+            &b,
+            &mut o,
+            &mut axis,
+            derivatives.is_some().then_some(&mut rx_derivatives),
+        );
+        let mut launch = LaunchInputs {
+            tx: [b.tx_x, b.tx_y, b.tx_z],
+            tx_axis: [b.tx_ax, b.tx_ay, b.tx_az],
+            sin_tx: b.sin_tx,
+            sin_rx: b.sin_rx,
+            ..LaunchInputs::default()
+        };
+        for lane in 0..LANES {
+            launch.rx[0][lane] = o.x[lane];
+            launch.rx[1][lane] = o.y[lane];
+            launch.rx[2][lane] = o.z[lane];
+            launch.rx_axis[0][lane] = axis[lane].x;
+            launch.rx_axis[1][lane] = axis[lane].y;
+            launch.rx_axis[2][lane] = axis[lane].z;
+            launch.one_way_s[lane] = 0.5 * b.path_m[lane];
+        }
         let Some(d) = derivatives else {
-            pose_block(&ctx.block, &b, &mut o, &mut axis, None);
-            let rays = self.ray_model();
-            for lane in 0..n {
-                if o.flagged[lane] {
-                    continue;
-                }
-                let i = start + lane;
-                let rx = ArrayPose {
-                    centre_m: DVec3::new(o.x[lane], o.y[lane], o.z[lane]),
-                    axis: axis[lane],
-                };
-                let tx = &ctx.tx_poses[self.s_event[i] as usize];
-                match sounding_position_from_sines(tx, &rx, self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], &rays) {
-                    Ok(p) => {
-                        o.x[lane] = p.x;
-                        o.y[lane] = p.y;
-                        o.z[lane] = p.z;
-                    }
-                    // The scalar path decides (and reports) it.
-                    Err(_) => o.flagged[lane] = true,
-                }
-            }
+            crate::profile_lanes::profile_block(layers, *sound_speed_ms, *origin, &launch, None, &mut o);
             return o;
         };
-        let mut rx_derivatives = [PoseDerivatives::ZERO; LANES];
-        pose_block(&ctx.block, &b, &mut o, &mut axis, Some(&mut rx_derivatives));
-        for lane in 0..n {
-            if o.flagged[lane] {
-                continue;
-            }
-            let i = start + lane;
-            let event = self.s_event[i] as usize;
+        // The poses' rates per parameter: Δx, Δy move both centres by
+        // −R·e_x, −R·e_y; κ and ρ turn both arrays.
+        let mut tangents = LaunchTangents::default();
+        for lane in 0..LANES {
+            let event = self.s_event[start + lane.min(n - 1)] as usize;
             let Some(t) = ctx.tx_derivatives[event] else {
                 o.flagged[lane] = true;
                 continue;
             };
             let r = &rx_derivatives[lane];
-            let rx = ArrayPose {
-                centre_m: DVec3::new(o.x[lane], o.y[lane], o.z[lane]),
-                axis: axis[lane],
-            };
-            let lever = |k: usize| PoseTangent {
-                tx_centre: -t.columns[k],
-                tx_axis: DVec3::ZERO,
-                rx_centre: -r.columns[k],
-                rx_axis: DVec3::ZERO,
-            };
-            let turn = |k: usize| PoseTangent {
-                tx_centre: t.d_centre[k],
-                tx_axis: t.d_axis[k],
-                rx_centre: r.d_centre[k],
-                rx_axis: r.d_axis[k],
-            };
-            let tangents = [lever(0), lever(1), turn(0), turn(1)];
-            match profile_sounding_with_tangents(
-                &ctx.tx_poses[event],
-                &rx,
-                self.s_sin_tx[i],
-                self.s_sin_rx[i],
-                self.s_twtt[i],
-                profile,
-                *sound_speed_ms,
-                *origin,
-                &tangents,
-            ) {
-                Ok((p, Some(dp))) => {
-                    o.x[lane] = p.x;
-                    o.y[lane] = p.y;
-                    o.z[lane] = p.z;
-                    for (which, v) in dp.iter().enumerate() {
-                        d.set_position(which, lane, *v);
-                    }
+            let rates = [
+                [-t.columns[0], DVec3::ZERO, -r.columns[0], DVec3::ZERO],
+                [-t.columns[1], DVec3::ZERO, -r.columns[1], DVec3::ZERO],
+                [t.d_centre[0], t.d_axis[0], r.d_centre[0], r.d_axis[0]],
+                [t.d_centre[1], t.d_axis[1], r.d_centre[1], r.d_axis[1]],
+            ];
+            for (q, motion) in rates.iter().enumerate() {
+                for (w, v) in motion.iter().enumerate() {
+                    tangents.d[q][w][0][lane] = v.x;
+                    tangents.d[q][w][1][lane] = v.y;
+                    tangents.d[q][w][2][lane] = v.z;
                 }
-                // No exact derivative, or no solution: the scalar path
-                // decides (and reports) it.
-                _ => o.flagged[lane] = true,
             }
         }
+        crate::profile_lanes::profile_block(
+            layers,
+            *sound_speed_ms,
+            *origin,
+            &launch,
+            Some((&tangents, d.positions_mut())),
+            &mut o,
+        );
         o
     }
 

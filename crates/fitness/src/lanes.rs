@@ -157,14 +157,11 @@ impl Derivatives {
         }
     }
 
-    /// Sets lane `lane`'s ∂P/∂(parameter `which`: Δx, Δy, κ, ρ) (for
-    /// derivatives computed outside [`straight_block`]).
+    /// ∂P/∂(Δx, Δy, κ, ρ) of every lane, to be written (for derivatives
+    /// computed outside [`straight_block`]).
     #[inline(always)]
-    pub(crate) fn set_position(&mut self, which: usize, lane: usize, v: DVec3) {
-        let d = &mut self.d_position[which];
-        d[0][lane] = v.x;
-        d[1][lane] = v.y;
-        d[2][lane] = v.z;
+    pub(crate) fn positions_mut(&mut self) -> &mut [[Lanes; 3]; EXACT_PARAMETERS] {
+        &mut self.d_position
     }
 
     /// ∂P/∂(parameter `which`: Δx, Δy, κ, ρ) of lane `lane`.

@@ -31,6 +31,7 @@
 mod evaluator;
 mod kernel;
 mod lanes;
+mod profile_lanes;
 pub mod quality;
 pub mod reference;
 mod selection;

@@ -1,0 +1,696 @@
+//! Rays through a sound-speed profile for [`LANES`] soundings at once: the
+//! single-apex launch, the ray origin and the constant-gradient trace of
+//! interchange §4 (`wobble_beam::trace_constant_gradient`), written as
+//! branch-free arithmetic on structure-of-arrays blocks, the lanes stepping
+//! through the layers in lockstep (a lane that has used up its travel time
+//! waits, masked, for the others).
+//!
+//! It computes what the library computes, with these changes that do not
+//! change the result beyond rounding:
+//! - one formula for every layer: a layer of zero gradient (above the first
+//!   and below the last profile point, or between equal speeds) is the
+//!   limit `g → 0` of the constant-gradient formulas, which the library's
+//!   cancellation-free forms reach exactly (`q = 0`, `e^{gτ} = 1`), where
+//!   the library takes a branch of its own;
+//! - `ln(1 + q)/q` and `(e^x − 1)/x` by series ([`ln_1p_over_x_series`],
+//!   [`exp_m1_over_x_series`]), within a few ulp of the library's `ln_1p`
+//!   and `exp_m1`; and `cos β` at a layer's top is the one computed at the
+//!   bottom of the layer above (the same expression of the same speed).
+//!
+//! A lane the series cannot vouch for (`|q|` or `|gτ|` beyond their
+//! ranges), a ray that turns or cones that do not meet flag the lane: the
+//! caller recomputes it on the scalar path (the library), which also
+//! reports what went wrong.
+
+use crate::lanes::{BlockOutputs, EXACT_PARAMETERS, LANES, Lanes};
+use wobble_beam::{RayOrigin, SoundSpeedProfile};
+
+/// Largest `|q|` for [`ln_1p_over_x_series`] (its truncation error there is
+/// below 2^-55).
+pub(crate) const LN_1P_SERIES_MAX: f64 = 0.2;
+
+/// Largest `|x|` for [`exp_m1_over_x_series`] (its truncation error there is
+/// below 2^-55).
+pub(crate) const EXP_M1_SERIES_MAX: f64 = 0.1;
+
+/// `ln(1 + q)/q` for `|q| ≤` [`LN_1P_SERIES_MAX`], by the series of
+/// `ln(1 + q) = 2 atanh(s)`, `s = q/(2 + q)`:
+/// `ln(1 + q)/q = (2/(2 + q))·(1 + s²/3 + s⁴/5 + … + s¹⁶/17)`
+/// (`|s| ≤ 1/9`, so the first term left out, `s¹⁸/19`, is below 2^-60).
+/// Polynomial arithmetic and one division, so that a lane loop vectorises.
+#[inline(always)]
+pub(crate) fn ln_1p_over_x_series(q: f64) -> f64 {
+    let inv = 1.0 / (2.0 + q);
+    let s = q * inv;
+    let s2 = s * s;
+    // Horner in s², smallest terms first.
+    let mut poly = 1.0 / 17.0;
+    poly = poly * s2 + 1.0 / 15.0;
+    poly = poly * s2 + 1.0 / 13.0;
+    poly = poly * s2 + 1.0 / 11.0;
+    poly = poly * s2 + 1.0 / 9.0;
+    poly = poly * s2 + 1.0 / 7.0;
+    poly = poly * s2 + 1.0 / 5.0;
+    poly = poly * s2 + 1.0 / 3.0;
+    2.0 * inv * (1.0 + poly * s2)
+}
+
+/// `(e^x − 1)/x` for `|x| ≤` [`EXP_M1_SERIES_MAX`], by its Taylor series
+/// `Σ xⁿ/(n + 1)!` to `n = 12` (the first term left out is below 2^-70).
+#[inline(always)]
+pub(crate) fn exp_m1_over_x_series(x: f64) -> f64 {
+    // 1/(n + 1)! for n = 0..=12.
+    const C: [f64; 13] = [
+        1.0,
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362880.0,
+        1.0 / 3628800.0,
+        1.0 / 39916800.0,
+        1.0 / 479001600.0,
+        1.0 / 6227020800.0,
+    ];
+    let mut poly = C[12];
+    poly = poly * x + C[11];
+    poly = poly * x + C[10];
+    poly = poly * x + C[9];
+    poly = poly * x + C[8];
+    poly = poly * x + C[7];
+    poly = poly * x + C[6];
+    poly = poly * x + C[5];
+    poly = poly * x + C[4];
+    poly = poly * x + C[3];
+    poly = poly * x + C[2];
+    poly = poly * x + C[1];
+    // The last step without adding 1 first, so that small x keeps its bits.
+    1.0 + poly * x
+}
+
+/// A profile laid out as the layers the trace walks: layer `k` is the one
+/// whose bottom is profile point `k` (the library's "next point below"),
+/// layer 0 the constant speed above the first point, layer `n` the
+/// constant speed below the last.
+#[derive(Debug, Clone)]
+pub(crate) struct Layers {
+    profile: SoundSpeedProfile,
+    bottom: Vec<f64>,
+    speed_bottom: Vec<f64>,
+    gradient: Vec<f64>,
+}
+
+impl Layers {
+    /// The layers of `profile`, with the library's gradients.
+    pub(crate) fn new(profile: &SoundSpeedProfile) -> Self {
+        let (d, c) = (profile.depths_m(), profile.speeds_ms());
+        let n = d.len();
+        let mut bottom = Vec::with_capacity(n + 1);
+        let mut speed_bottom = Vec::with_capacity(n + 1);
+        let mut gradient = Vec::with_capacity(n + 1);
+        for k in 0..=n {
+            if k == n {
+                bottom.push(f64::INFINITY);
+                speed_bottom.push(c[n - 1]);
+                gradient.push(0.0);
+            } else if k == 0 {
+                bottom.push(d[0]);
+                speed_bottom.push(c[0]);
+                gradient.push(0.0);
+            } else {
+                bottom.push(d[k]);
+                speed_bottom.push(c[k]);
+                let g = (c[k] - c[k - 1]) / (d[k] - d[k - 1]);
+                // The library treats |g| < 1e-12 as a constant layer.
+                gradient.push(if g.abs() < 1e-12 { 0.0 } else { g });
+            }
+        }
+        Self {
+            profile: profile.clone(),
+            bottom,
+            speed_bottom,
+            gradient,
+        }
+    }
+
+    /// The profile.
+    pub(crate) fn profile(&self) -> &SoundSpeedProfile {
+        &self.profile
+    }
+}
+
+/// Per-lane inputs of a launch: the two array poses and the steering sines.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct LaunchInputs {
+    pub(crate) tx: [Lanes; 3],
+    pub(crate) tx_axis: [Lanes; 3],
+    pub(crate) rx: [Lanes; 3],
+    pub(crate) rx_axis: [Lanes; 3],
+    pub(crate) sin_tx: Lanes,
+    pub(crate) sin_rx: Lanes,
+    /// One-way travel time, s.
+    pub(crate) one_way_s: Lanes,
+}
+
+/// How each lane's poses move with the parameters that have exact
+/// derivatives (Δx, Δy, κ, ρ: the order of `lanes::Derivatives`): for
+/// each, the rates of the tx centre, tx axis, rx centre and rx axis (x, y,
+/// z), as `wobble_beam::PoseTangent` has them.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct LaunchTangents {
+    pub(crate) d: [[[Lanes; 3]; 4]; EXACT_PARAMETERS],
+}
+
+/// ∂P/∂(Δx, Δy, κ, ρ) per lane (x, y, z).
+pub(crate) type PositionDerivatives = [[Lanes; 3]; EXACT_PARAMETERS];
+
+/// The bistatic offset `δ` of one lane and its 3×3 system (`d = O_tx − O_rx`,
+/// `t̂`, `r̂`, `r̂ × u`, `u × t̂`, `δ`, the determinant), as
+/// `wobble_beam::RayOrigin` documents it.
+type Offset = ([f64; 3], [f64; 3], [f64; 3], [f64; 3], [f64; 3], [f64; 3], f64);
+
+/// One lane's launch: the single-apex direction `u`, the ray origin, the
+/// horizontal direction and `|u_h|`, and whether the cones fail to meet
+/// downwards.
+#[derive(Debug, Clone, Copy)]
+struct Launch {
+    u: [f64; 3],
+    origin: [f64; 3],
+    /// The bistatic origin's offset and its system, where it is applied.
+    offset: Option<Offset>,
+    sin_vertical: f64,
+    bad: bool,
+}
+
+/// Lane `l`'s launch (as `wobble_beam::single_apex_direction` and
+/// `wobble_beam::RayOrigin::origin_m`).
+#[inline(always)]
+fn launch_lane(b: &LaunchInputs, l: usize, origin: RayOrigin) -> Launch {
+    let at = [b.tx_axis[0][l], b.tx_axis[1][l], b.tx_axis[2][l]];
+    let ar = [b.rx_axis[0][l], b.rx_axis[1][l], b.rx_axis[2][l]];
+    let (st, sr) = (b.sin_tx[l], b.sin_rx[l]);
+    // Single-apex direction.
+    let g = dot(at, ar);
+    let one_minus_g2 = 1.0 - g * g;
+    let mut bad = !(one_minus_g2 > 1e-12);
+    let alpha = (st - g * sr) / one_minus_g2;
+    let beta = (sr - g * st) / one_minus_g2;
+    let in_plane = alpha * alpha + beta * beta + 2.0 * alpha * beta * g;
+    let gamma2 = (1.0 - in_plane) / one_minus_g2;
+    bad |= !(gamma2 >= 0.0);
+    let gamma = gamma2.max(0.0).sqrt();
+    let normal = cross(at, ar);
+    let u1z = alpha * at[2] + beta * ar[2] + gamma * normal[2];
+    let u2z = alpha * at[2] + beta * ar[2] - gamma * normal[2];
+    let sign = if u1z >= u2z { gamma } else { -gamma };
+    let mut u = [0.0; 3];
+    for k in 0..3 {
+        u[k] = alpha * at[k] + beta * ar[k] + sign * normal[k];
+    }
+    bad |= !(u[2] > 0.0);
+    // Origin: the midpoint, or the midpoint plus the bistatic offset.
+    let ot = [b.tx[0][l], b.tx[1][l], b.tx[2][l]];
+    let or = [b.rx[0][l], b.rx[1][l], b.rx[2][l]];
+    let mut o = [0.0; 3];
+    for k in 0..3 {
+        o[k] = 0.5 * (ot[k] + or[k]);
+    }
+    let mut offset = None;
+    if origin == RayOrigin::BistaticOffset {
+        let d = [ot[0] - or[0], ot[1] - or[1], ot[2] - or[2]];
+        let (atu, aru) = (dot(at, u), dot(ar, u));
+        let t = [at[0] - atu * u[0], at[1] - atu * u[1], at[2] - atu * u[2]];
+        let r = [ar[0] - aru * u[0], ar[1] - aru * u[1], ar[2] - aru * u[2]];
+        let ru = cross(r, u);
+        let ut = cross(u, t);
+        let det = dot(t, ru);
+        let (dt, dr) = (0.5 * dot(d, t), 0.5 * dot(d, r));
+        let inv = 1.0 / det;
+        let mut delta = [0.0; 3];
+        let mut finite = true;
+        for k in 0..3 {
+            delta[k] = (dt * ru[k] - dr * ut[k]) * inv;
+            finite &= delta[k].is_finite();
+        }
+        let keep = det.abs() > 1e-9 && finite;
+        for k in 0..3 {
+            o[k] += if keep { delta[k] } else { 0.0 };
+        }
+        // Where the offset is kept at zero it does not move.
+        if keep && delta != [0.0; 3] {
+            offset = Some((d, t, r, ru, ut, delta, det));
+        }
+    }
+    Launch {
+        u,
+        origin: o,
+        offset,
+        sin_vertical: (u[0] * u[0] + u[1] * u[1]).sqrt(),
+        bad,
+    }
+}
+
+/// Traces every lane of `b` through `layers` from `origin` (see the module
+/// docs): positions in `out`'s `x`, `y`, `z`, lanes to redo in its
+/// `flagged` (lanes already flagged are left as they are). With
+/// `tangents`, also the derivatives of the positions along them (the chain
+/// of `wobble_beam::profile_sounding_with_tangents`: launch, origin,
+/// Snell constant and horizontal direction, trace sensitivities); a lane
+/// where they are not defined (a vertical launch, tangent cones) is
+/// flagged.
+#[inline(always)]
+pub(crate) fn profile_block(
+    layers: &Layers,
+    sound_speed_at_arrays_ms: f64,
+    origin: RayOrigin,
+    b: &LaunchInputs,
+    tangents: Option<(&LaunchTangents, &mut PositionDerivatives)>,
+    out: &mut BlockOutputs,
+) {
+    let mut start = [[0.0; LANES]; 3];
+    let mut dir = [[0.0; LANES]; 2];
+    let mut snell = [0.0; LANES];
+    for l in 0..LANES {
+        let launch = launch_lane(b, l, origin);
+        let sin_vertical = launch.sin_vertical;
+        let inv_sin = if sin_vertical > 0.0 { 1.0 / sin_vertical } else { 0.0 };
+        dir[0][l] = launch.u[0] * inv_sin;
+        dir[1][l] = launch.u[1] * inv_sin;
+        snell[l] = sin_vertical / sound_speed_at_arrays_ms;
+        for k in 0..3 {
+            start[k][l] = launch.origin[k];
+        }
+        out.flagged[l] |= launch.bad;
+    }
+    let Some((tangents, result)) = tangents else {
+        let (horizontal, depth, _) = trace_block::<false>(layers, &start[2], &snell, &b.one_way_s, &mut out.flagged);
+        for l in 0..LANES {
+            out.x[l] = start[0][l] + horizontal[l] * dir[0][l];
+            out.y[l] = start[1][l] + horizontal[l] * dir[1][l];
+            out.z[l] = depth[l];
+        }
+        return;
+    };
+    let (horizontal, depth, s) = trace_block::<true>(layers, &start[2], &snell, &b.one_way_s, &mut out.flagged);
+    for l in 0..LANES {
+        out.x[l] = start[0][l] + horizontal[l] * dir[0][l];
+        out.y[l] = start[1][l] + horizontal[l] * dir[1][l];
+        out.z[l] = depth[l];
+    }
+    for l in 0..LANES {
+        let launch = launch_lane(b, l, origin);
+        let u = launch.u;
+        let at = [b.tx_axis[0][l], b.tx_axis[1][l], b.tx_axis[2][l]];
+        let ar = [b.rx_axis[0][l], b.rx_axis[1][l], b.rx_axis[2][l]];
+        let (bu, ua) = (cross(ar, u), cross(u, at));
+        let det_u = dot(at, bu);
+        let mut defined = launch.sin_vertical > 1e-9 && det_u.abs() > 1e-12;
+        let inv_det_u = 1.0 / det_u;
+        let inv_sin = 1.0 / launch.sin_vertical;
+        let direction = [dir[0][l], dir[1][l]];
+        for (q, rates) in tangents.d.iter().enumerate() {
+            let v = |w: usize| [rates[w][0][l], rates[w][1][l], rates[w][2][l]];
+            let (d_tx, d_tx_axis, d_rx, d_rx_axis) = (v(0), v(1), v(2), v(3));
+            // a_tx·du = −u·da_tx, a_rx·du = −u·da_rx, u·du = 0.
+            let (r1, r2) = (-dot(u, d_tx_axis), -dot(u, d_rx_axis));
+            let mut du = [0.0; 3];
+            let mut d_origin = [0.0; 3];
+            for k in 0..3 {
+                du[k] = (r1 * bu[k] + r2 * ua[k]) * inv_det_u;
+                d_origin[k] = 0.5 * (d_tx[k] + d_rx[k]);
+            }
+            if let Some((d, t, r, ru, ut, delta, det)) = launch.offset {
+                // N dδ = db − dN δ, rows t̂, r̂, u.
+                let dd = [d_tx[0] - d_rx[0], d_tx[1] - d_rx[1], d_tx[2] - d_rx[2]];
+                let (ta, ra) = (dot(d_tx_axis, u) + dot(at, du), dot(d_rx_axis, u) + dot(ar, du));
+                let (atu, aru) = (dot(at, u), dot(ar, u));
+                let mut dt = [0.0; 3];
+                let mut dr = [0.0; 3];
+                for k in 0..3 {
+                    dt[k] = d_tx_axis[k] - ta * u[k] - atu * du[k];
+                    dr[k] = d_rx_axis[k] - ra * u[k] - aru * du[k];
+                }
+                let e1 = 0.5 * (dot(dd, t) + dot(d, dt)) - dot(dt, delta);
+                let e2 = -0.5 * (dot(dd, r) + dot(d, dr)) - dot(dr, delta);
+                let e3 = -dot(du, delta);
+                let tr = cross(t, r);
+                let inv = 1.0 / det;
+                for k in 0..3 {
+                    d_origin[k] += (e1 * ru[k] + e2 * ut[k] + e3 * tr[k]) * inv;
+                }
+            }
+            let d_sin_vertical = direction[0] * du[0] + direction[1] * du[1];
+            let d_dir = [
+                (du[0] - direction[0] * d_sin_vertical) * inv_sin,
+                (du[1] - direction[1] * d_sin_vertical) * inv_sin,
+            ];
+            let dp = d_sin_vertical / sound_speed_at_arrays_ms;
+            let dx = s.d_horizontal_d_start[l] * d_origin[2] + s.d_horizontal_d_snell[l] * dp;
+            let dz = s.d_depth_d_start[l] * d_origin[2] + s.d_depth_d_snell[l] * dp;
+            let value = [
+                d_origin[0] + dx * direction[0] + horizontal[l] * d_dir[0],
+                d_origin[1] + dx * direction[1] + horizontal[l] * d_dir[1],
+                dz,
+            ];
+            for k in 0..3 {
+                defined &= value[k].is_finite();
+                result[q][k][l] = value[k];
+            }
+        }
+        out.flagged[l] |= !defined;
+    }
+}
+
+#[inline(always)]
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[inline(always)]
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// The trace ends' sensitivities per lane (see
+/// `wobble_beam::trace_constant_gradient_with_sensitivity`).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct TraceSensitivities {
+    pub(crate) d_horizontal_d_start: Lanes,
+    pub(crate) d_horizontal_d_snell: Lanes,
+    pub(crate) d_depth_d_start: Lanes,
+    pub(crate) d_depth_d_snell: Lanes,
+}
+
+/// The constant-gradient trace of every lane from depth `z0` with Snell
+/// constant `p` for one-way time `tau` (`wobble_beam::trace_constant_gradient`
+/// in lockstep): horizontal distance and end depth, and with `SENSITIVITY`
+/// their derivatives in `z0` and `p` (the integral `I = ∫ c/cos³β dz` is
+/// summed layer by layer alongside); lanes that cannot be vouched for are
+/// flagged.
+#[inline(always)]
+pub(crate) fn trace_block<const SENSITIVITY: bool>(
+    layers: &Layers,
+    z0: &Lanes,
+    p: &Lanes,
+    tau: &Lanes,
+    flagged: &mut [bool; LANES],
+) -> (Lanes, Lanes, TraceSensitivities) {
+    let depths = layers.profile.depths_m();
+    let mut z = [0.0; LANES];
+    let mut c = [0.0; LANES];
+    let mut cos_a = [0.0; LANES];
+    let mut x = [0.0; LANES];
+    let mut remaining = [0.0; LANES];
+    let mut next = [0usize; LANES];
+    let mut active = [false; LANES];
+    for l in 0..LANES {
+        // Start depth, speed and layer as the library finds them.
+        let ok = z0[l].is_finite() && p[l].is_finite() && tau[l].is_finite() && tau[l] >= 0.0;
+        let zl = if ok { z0[l] } else { 0.0 };
+        z[l] = zl;
+        c[l] = layers.profile.speed_at(zl);
+        next[l] = depths.partition_point(|&d| d <= zl);
+        remaining[l] = tau[l];
+        flagged[l] |= !ok;
+        active[l] = !flagged[l];
+    }
+    let mut pp = [0.0; LANES];
+    for l in 0..LANES {
+        pp[l] = p[l].abs();
+        let cos_a2 = 1.0 - pp[l] * pp[l] * c[l] * c[l];
+        flagged[l] |= !(cos_a2 > 0.0);
+        cos_a[l] = cos_a2.max(0.0).sqrt();
+        active[l] &= cos_a2 > 0.0;
+    }
+    let (c_start, cos_start) = (c, cos_a);
+    let mut integral = [0.0; LANES];
+    // The gradient of the layer each lane ends in.
+    let mut end_g = [0.0; LANES];
+    // At most one pass per layer.
+    for _ in 0..layers.bottom.len() {
+        if !active.iter().any(|a| *a) {
+            break;
+        }
+        let mut bottom = [0.0; LANES];
+        let mut c_b = [0.0; LANES];
+        let mut g = [0.0; LANES];
+        for l in 0..LANES {
+            let k = next[l].min(layers.bottom.len() - 1);
+            bottom[l] = layers.bottom[k];
+            // Below the last point the library keeps the current speed.
+            c_b[l] = if k + 1 == layers.bottom.len() {
+                c[l]
+            } else {
+                layers.speed_bottom[k]
+            };
+            g[l] = layers.gradient[k];
+        }
+        for l in 0..LANES {
+            let (p, c_a, ca, rem) = (pp[l], c[l], cos_a[l], remaining[l]);
+            let cos_b2 = 1.0 - p * p * c_b[l] * c_b[l];
+            let turned = !(cos_b2 > 0.0);
+            let cb = cos_b2.max(0.0).sqrt();
+            let dz_layer = bottom[l] - z[l];
+            // The layer's time (library: t = ln[(c_b/c)(1 + cos_a)/(1 + cos_b)]/g
+            // without cancellation).
+            let ratio = (c_b[l] + c_a) / (ca + cb);
+            let bb = (1.0 + ca) + c_a * p * p * ratio;
+            let denom = c_a * (1.0 + cb);
+            let q = (c_b[l] - c_a) * bb / denom;
+            let series_ok = q.abs() <= LN_1P_SERIES_MAX;
+            let t_layer = dz_layer * bb / denom * ln_1p_over_x_series(if series_ok { q } else { 0.0 });
+            let ends = t_layer >= rem;
+            let on = active[l];
+            // A ray turning in the layer (an error of the library's), or a
+            // series out of range, flags the lane.
+            flagged[l] |= on && (turned || !series_ok);
+            end_g[l] = if on && ends { g[l] } else { end_g[l] };
+            let go_on = on && !ends && !flagged[l];
+            if SENSITIVITY {
+                let add = dz_layer * ratio / (ca * cb);
+                integral[l] = if go_on { integral[l] + add } else { integral[l] };
+            }
+            x[l] = if go_on { x[l] + p * dz_layer * ratio } else { x[l] };
+            remaining[l] = if go_on { rem - t_layer } else { rem };
+            z[l] = if go_on { bottom[l] } else { z[l] };
+            c[l] = if go_on { c_b[l] } else { c_a };
+            cos_a[l] = if go_on { cb } else { ca };
+            next[l] += go_on as usize;
+            active[l] = go_on;
+        }
+    }
+    // The end inside the last layer (a lane still active has run out of
+    // layers, which cannot happen as the last layer has no bottom; it is
+    // flagged all the same).
+    let mut out_x = [0.0; LANES];
+    let mut out_z = [0.0; LANES];
+    let mut s = TraceSensitivities::default();
+    for l in 0..LANES {
+        flagged[l] |= active[l];
+        let (p, c_a, ca, rem, g) = (pp[l], c[l], cos_a[l], remaining[l], end_g[l]);
+        let gt = g * rem;
+        let exp_ok = gt.abs() <= EXP_M1_SERIES_MAX;
+        flagged[l] |= !exp_ok;
+        let em1 = exp_m1_over_x_series(if exp_ok { gt } else { 0.0 });
+        let u = 1.0 + gt * em1;
+        let a = 1.0 + ca;
+        let dz = c_a * (rem * em1) * (a * (u + 1.0) - 2.0 * u) / (a + u * u * (2.0 - a));
+        let c_end = c_a + g * dz;
+        let cos_end = (1.0 - p * p * c_end * c_end).max(0.0).sqrt();
+        let ratio = (c_end + c_a) / (ca + cos_end);
+        out_x[l] = x[l] + p * dz * ratio;
+        out_z[l] = z[l] + dz;
+        if SENSITIVITY {
+            let i = integral[l] + dz * ratio / (ca * cos_end);
+            let start = c_start[l] * cos_start[l];
+            s.d_horizontal_d_start[l] = p * (c_end - c_start[l]) * (c_end + c_start[l]) / start;
+            s.d_horizontal_d_snell[l] = i * cos_end * cos_end;
+            s.d_depth_d_start[l] = c_end * cos_end / start;
+            s.d_depth_d_snell[l] = -c_end * cos_end * p * i;
+        }
+    }
+    (out_x, out_z, s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Units in the last place between `a` and `b`.
+    fn ulps(a: f64, b: f64) -> f64 {
+        ((a - b) / (f64::EPSILON * b.abs())).abs()
+    }
+
+    proptest! {
+        #[test]
+        fn ln_1p_series_is_within_a_few_ulp_of_libm(q in -LN_1P_SERIES_MAX..LN_1P_SERIES_MAX) {
+            prop_assume!(q != 0.0);
+            let libm = q.ln_1p() / q;
+            prop_assert!(ulps(ln_1p_over_x_series(q), libm) <= 4.0, "{q}: {} vs {libm}", ln_1p_over_x_series(q));
+        }
+
+        #[test]
+        fn ln_1p_series_is_within_a_few_ulp_near_zero(e in -300.0f64..0.0, negative in proptest::bool::ANY) {
+            let q = LN_1P_SERIES_MAX * 10f64.powf(e) * if negative { -1.0 } else { 1.0 };
+            let libm = q.ln_1p() / q;
+            prop_assert!(ulps(ln_1p_over_x_series(q), libm) <= 4.0, "{q}");
+        }
+
+        #[test]
+        fn exp_m1_series_is_within_a_few_ulp_of_libm(x in -EXP_M1_SERIES_MAX..EXP_M1_SERIES_MAX) {
+            prop_assume!(x != 0.0);
+            let libm = x.exp_m1() / x;
+            prop_assert!(ulps(exp_m1_over_x_series(x), libm) <= 4.0, "{x}");
+            // And e^x = 1 + x·series.
+            prop_assert!(ulps(1.0 + x * exp_m1_over_x_series(x), x.exp()) <= 2.0, "{x}");
+        }
+
+        /// The lockstep trace equals the library's, lane by lane, through
+        /// profiles with gradient and constant layers, and flags exactly
+        /// nothing on ordinary rays.
+        #[test]
+        fn trace_block_equals_the_library(
+            z0 in proptest::array::uniform8(0.0f64..12.0),
+            angle in proptest::array::uniform8(0.0f64..1.1),
+            tau in proptest::array::uniform8(0.001f64..0.15),
+            dense in proptest::bool::ANY,
+        ) {
+            let profile = if dense {
+                // 0.1 m/s steps, as a vendor profile records them: many
+                // layers of zero gradient.
+                let depths: Vec<f64> = (0..300).map(|k| k as f64 * 0.4).collect();
+                let speeds = depths.iter().map(|d| ((1510.0 - 0.2 * d + 3.0 * (d / 7.0).sin()) * 10.0f64).round() / 10.0).collect();
+                SoundSpeedProfile::new(depths, speeds).expect("valid")
+            } else {
+                SoundSpeedProfile::new(
+                    vec![2.0, 5.0, 10.0, 15.0, 30.0, 60.0, 120.0],
+                    vec![1510.0, 1508.0, 1500.0, 1496.0, 1490.0, 1492.0, 1488.0],
+                ).expect("valid")
+            };
+            let layers = Layers::new(&profile);
+            let mut p = [0.0; LANES];
+            for l in 0..LANES {
+                p[l] = angle[l].sin() / 1505.0;
+            }
+            let mut flagged = [false; LANES];
+            let (x, z, _) = trace_block::<false>(&layers, &z0, &p, &tau, &mut flagged);
+            for l in 0..LANES {
+                let lib = wobble_beam::trace_constant_gradient(&profile, z0[l], p[l], tau[l]);
+                match lib {
+                    Ok(end) => {
+                        prop_assert!(!flagged[l], "lane {l} flagged");
+                        prop_assert!((x[l] - end.horizontal_m).abs() <= 1e-11 * (1.0 + end.horizontal_m.abs()), "{} vs {}", x[l], end.horizontal_m);
+                        prop_assert!((z[l] - end.depth_m).abs() <= 1e-11 * (1.0 + end.depth_m.abs()), "{} vs {}", z[l], end.depth_m);
+                    }
+                    Err(_) => prop_assert!(flagged[l]),
+                }
+            }
+        }
+    }
+
+    /// Level-frame axes of a tx array along x and an rx array along y
+    /// (tilted by `mount_roll`) under attitude (`r`, `p`, `h`).
+    fn axes(r: f64, p: f64, h: f64, mount_roll: f64) -> ([f64; 3], [f64; 3]) {
+        let att = wobble_frames::Attitude::new(r, p, h).r_level_from_vessel();
+        let rx = wobble_frames::Mount::new(mount_roll, 0.0, 0.0).r_vessel_from_array();
+        let (a, b) = (att.apply(glam::DVec3::X), att.apply(rx.apply(glam::DVec3::Y)));
+        (a.to_array(), b.to_array())
+    }
+
+    proptest! {
+        /// A block's positions and derivatives equal the library's
+        /// `sounding_position_from_sines` and `profile_sounding_with_tangents`
+        /// lane by lane, for both origins (random poses, steering and
+        /// rates; rotation rates of the axes).
+        #[test]
+        fn profile_block_equals_the_library(
+            att in proptest::array::uniform8((-0.2f64..0.2, -0.1f64..0.1, -3.2f64..3.2)),
+            mount_roll in -0.6f64..0.6,
+            sep in proptest::array::uniform8((-0.5f64..0.5, -0.5f64..0.5, -0.2f64..0.2)),
+            steer in proptest::array::uniform8((-0.15f64..0.15, -1.0f64..1.0)),
+            twtt in proptest::array::uniform8(0.01f64..0.1),
+            rates in proptest::collection::vec(-1.0f64..1.0, 4 * 12 * LANES),
+            offset in proptest::bool::ANY,
+        ) {
+            use glam::DVec3;
+            let profile = SoundSpeedProfile::new(
+                vec![2.0, 5.0, 10.0, 30.0, 120.0, 400.0],
+                vec![1510.0, 1508.0, 1500.0, 1490.0, 1492.0, 1488.0],
+            ).expect("valid");
+            let layers = Layers::new(&profile);
+            let origin = if offset { RayOrigin::BistaticOffset } else { RayOrigin::Midpoint };
+            let c0 = 1505.0;
+            let mut b = LaunchInputs::default();
+            let mut tangents = LaunchTangents::default();
+            let mut poses = Vec::new();
+            for l in 0..LANES {
+                let (a_tx, a_rx) = axes(att[l].0, att[l].1, att[l].2, mount_roll);
+                let o_tx = [1.0, 2.0, 3.0];
+                let o_rx = [1.0 + sep[l].0, 2.0 + sep[l].1, 3.0 + sep[l].2];
+                for k in 0..3 {
+                    b.tx[k][l] = o_tx[k];
+                    b.tx_axis[k][l] = a_tx[k];
+                    b.rx[k][l] = o_rx[k];
+                    b.rx_axis[k][l] = a_rx[k];
+                }
+                b.sin_tx[l] = steer[l].0.sin();
+                b.sin_rx[l] = steer[l].1.sin();
+                b.one_way_s[l] = 0.5 * twtt[l];
+                let mut lane_tangents = [wobble_beam::PoseTangent::default(); EXACT_PARAMETERS];
+                for (q, t) in lane_tangents.iter_mut().enumerate() {
+                    let v = |w: usize| {
+                        let i = ((q * 4 + w) * LANES + l) * 3;
+                        DVec3::new(rates[i], rates[i + 1], rates[i + 2])
+                    };
+                    *t = wobble_beam::PoseTangent {
+                        tx_centre: v(0),
+                        tx_axis: v(1).cross(DVec3::from_array(a_tx)),
+                        rx_centre: v(2),
+                        rx_axis: v(3).cross(DVec3::from_array(a_rx)),
+                    };
+                    for (w, vec) in [t.tx_centre, t.tx_axis, t.rx_centre, t.rx_axis].iter().enumerate() {
+                        for k in 0..3 {
+                            tangents.d[q][w][k][l] = vec[k];
+                        }
+                    }
+                }
+                let tx = wobble_beam::ArrayPose { centre_m: DVec3::from_array(o_tx), axis: DVec3::from_array(a_tx) };
+                let rx = wobble_beam::ArrayPose { centre_m: DVec3::from_array(o_rx), axis: DVec3::from_array(a_rx) };
+                poses.push((tx, rx, lane_tangents));
+            }
+            let mut out = BlockOutputs::default();
+            let mut d = [[[0.0; LANES]; 3]; EXACT_PARAMETERS];
+            profile_block(&layers, c0, origin, &b, Some((&tangents, &mut d)), &mut out);
+            let mut plain = BlockOutputs::default();
+            profile_block(&layers, c0, origin, &b, None, &mut plain);
+            for l in 0..LANES {
+                let (tx, rx, lane_tangents) = &poses[l];
+                let library = wobble_beam::profile_sounding_with_tangents(
+                    tx, rx, b.sin_tx[l], b.sin_rx[l], twtt[l], &profile, c0, origin, lane_tangents,
+                );
+                match library {
+                    Ok((p, Some(dp))) => {
+                        prop_assert!(!out.flagged[l] && !plain.flagged[l], "lane {l} flagged");
+                        let fast = DVec3::new(out.x[l], out.y[l], out.z[l]);
+                        prop_assert_eq!(fast, DVec3::new(plain.x[l], plain.y[l], plain.z[l]));
+                        prop_assert!((fast - p).length() <= 1e-11 * (1.0 + p.length()), "{fast:?} vs {p:?}");
+                        for (q, library) in dp.iter().enumerate() {
+                            let lane = DVec3::new(d[q][0][l], d[q][1][l], d[q][2][l]);
+                            prop_assert!((lane - *library).length() <= 1e-9 * (1.0 + library.length()), "{q}: {lane:?} vs {library:?}");
+                        }
+                    }
+                    Ok((_, None)) => prop_assert!(out.flagged[l]),
+                    Err(_) => prop_assert!(out.flagged[l] && plain.flagged[l]),
+                }
+            }
+        }
+    }
+}
