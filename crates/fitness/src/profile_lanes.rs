@@ -460,12 +460,13 @@ pub(crate) fn trace_block<const SENSITIVITY: bool>(
             let dz_layer = bottom[l] - z[l];
             // The layer's time (library: t = ln[(c_b/c)(1 + cos_a)/(1 + cos_b)]/g
             // without cancellation).
+            // (Two independent divisions, which overlap.)
             let ratio = (c_b[l] + c_a) / (ca + cb);
+            let inv_denom = 1.0 / (c_a * (1.0 + cb));
             let bb = (1.0 + ca) + c_a * p * p * ratio;
-            let denom = c_a * (1.0 + cb);
-            let q = (c_b[l] - c_a) * bb / denom;
+            let q = (c_b[l] - c_a) * bb * inv_denom;
             let series_ok = q.abs() <= LN_1P_SERIES_MAX;
-            let t_layer = dz_layer * bb / denom * ln_1p_over_x_series(if series_ok { q } else { 0.0 });
+            let t_layer = dz_layer * bb * inv_denom * ln_1p_over_x_series(if series_ok { q } else { 0.0 });
             let ends = t_layer >= rem;
             let on = active[l];
             // A ray turning in the layer (an error of the library's), or a
@@ -692,5 +693,57 @@ mod tests {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod timing {
+    use super::*;
+
+    /// Rough cost of the lockstep trace per lane and layer (run with
+    /// `--ignored --nocapture`).
+    #[test]
+    #[ignore]
+    fn time_trace_block() {
+        let depths: Vec<f64> = (0..200).map(|k| k as f64 * 60.0 / 199.0).collect();
+        let speeds: Vec<f64> = depths.iter().map(|d| 1512.0 - 0.35 * d).collect();
+        let profile = SoundSpeedProfile::new(depths, speeds).expect("valid");
+        let layers = Layers::new(&profile);
+        let z0 = [4.0; LANES];
+        let mut p = [0.0; LANES];
+        let mut tau = [0.0; LANES];
+        for l in 0..LANES {
+            p[l] = (0.1 + 0.08 * l as f64).sin() / 1510.0;
+            tau[l] = 0.0135;
+        }
+        let arch = pulp::Arch::new();
+        struct Op<'a>(&'a Layers, [f64; LANES], [f64; LANES], [f64; LANES]);
+        impl pulp::WithSimd for Op<'_> {
+            type Output = f64;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+                let mut acc = 0.0;
+                for i in 0..20000 {
+                    let mut flagged = [false; LANES];
+                    let mut z0 = self.1;
+                    z0[0] += i as f64 * 1e-9;
+                    let (x, z, _) = trace_block::<false>(self.0, &z0, &self.2, &self.3, &mut flagged);
+                    acc += x[0] + z[7];
+                }
+                acc
+            }
+        }
+        let t = std::time::Instant::now();
+        let acc = arch.dispatch(Op(&layers, z0, p, tau));
+        let dt = t.elapsed().as_secs_f64();
+        let mut flagged = [false; LANES];
+        let (_, z, _) = trace_block::<false>(&layers, &z0, &p, &tau, &mut flagged);
+        let crossed = (z[0] - 4.0) / (60.0 / 199.0);
+        println!(
+            "{:.1} ns per lane, {:.0} layers: {:.2} ns per lane and layer ({acc})",
+            dt / (20000.0 * LANES as f64) * 1e9,
+            crossed,
+            dt / (20000.0 * LANES as f64 * crossed) * 1e9
+        );
     }
 }
