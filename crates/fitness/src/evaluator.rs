@@ -1747,17 +1747,22 @@ mod tests {
     }
 
     /// A population evaluated at once gives every candidate's `rms_m`
-    /// exactly, whatever the thread count.
+    /// exactly, whatever the thread count (straight and profile rays).
     #[test]
     fn rms_many_equals_rms_m_bit_for_bit() {
-        let sim = simulate(&SimConfig {
-            seed: 9,
-            pings: 40,
-            ..SimConfig::default()
-        })
-        .expect("simulates");
-        let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
-        for surface in [SurfaceKind::Plane, SurfaceKind::Quadric] {
+        for (surface, svp) in [
+            (SurfaceKind::Plane, false),
+            (SurfaceKind::Quadric, false),
+            (SurfaceKind::Quadric, true),
+        ] {
+            let sim = simulate(&SimConfig {
+                seed: 9,
+                pings: 40,
+                svp,
+                ..SimConfig::default()
+            })
+            .expect("simulates");
+            let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
             let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.06).expect("ok");
             let params: Vec<ErrorParameters> = (0..7)
                 .map(|i| ErrorParameters {

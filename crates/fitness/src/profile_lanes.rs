@@ -98,9 +98,9 @@ pub(crate) fn exp_m1_over_x_series(x: f64) -> f64 {
 #[derive(Debug, Clone)]
 pub(crate) struct Layers {
     profile: SoundSpeedProfile,
-    bottom: Vec<f64>,
-    speed_bottom: Vec<f64>,
-    gradient: Vec<f64>,
+    /// Per layer: bottom depth, speed there, gradient (and padding), so
+    /// that a lane's three loads share a cache line.
+    table: Vec<[f64; 4]>,
 }
 
 impl Layers {
@@ -130,9 +130,9 @@ impl Layers {
         }
         Self {
             profile: profile.clone(),
-            bottom,
-            speed_bottom,
-            gradient,
+            table: (0..=n)
+                .map(|k| [bottom[k], speed_bottom[k], gradient[k], 0.0])
+                .collect(),
         }
     }
 
@@ -434,7 +434,9 @@ pub(crate) fn trace_block<const SENSITIVITY: bool>(
     // The gradient of the layer each lane ends in.
     let mut end_g = [0.0; LANES];
     // At most one pass per layer.
-    for _ in 0..layers.bottom.len() {
+    let table = layers.table.as_slice();
+    let last = table.len() - 1;
+    for _ in 0..table.len() {
         if !active.iter().any(|a| *a) {
             break;
         }
@@ -442,15 +444,12 @@ pub(crate) fn trace_block<const SENSITIVITY: bool>(
         let mut c_b = [0.0; LANES];
         let mut g = [0.0; LANES];
         for l in 0..LANES {
-            let k = next[l].min(layers.bottom.len() - 1);
-            bottom[l] = layers.bottom[k];
+            let k = next[l].min(last);
+            let layer = table[k];
+            bottom[l] = layer[0];
             // Below the last point the library keeps the current speed.
-            c_b[l] = if k + 1 == layers.bottom.len() {
-                c[l]
-            } else {
-                layers.speed_bottom[k]
-            };
-            g[l] = layers.gradient[k];
+            c_b[l] = if k == last { c[l] } else { layer[1] };
+            g[l] = layer[2];
         }
         for l in 0..LANES {
             let (p, c_a, ca, rem) = (pp[l], c[l], cos_a[l], remaining[l]);

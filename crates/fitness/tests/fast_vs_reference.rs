@@ -149,3 +149,69 @@ fn prepared_positions_follow_the_ray_origin() {
     }
     assert!(largest_shift > 0.005, "the origins differ by only {largest_shift} m");
 }
+
+/// `survey` with its profile replaced by a dense one: `points` depths over
+/// the same range, speeds rounded to 0.1 m/s as vendor profiles record
+/// them (so many layers have zero gradient), with a small ripple so that
+/// the gradients also change sign.
+fn with_dense_profile(survey: wobble_survey::Survey, points: usize) -> wobble_survey::Survey {
+    let profile = survey.svp().expect("has a profile");
+    let d = profile.depths_m();
+    let (z0, z1) = (d[0], d[d.len() - 1]);
+    let depths: Vec<f64> = (0..points)
+        .map(|k| z0 + (z1 - z0) * k as f64 / (points - 1) as f64)
+        .collect();
+    let speeds = depths
+        .iter()
+        .map(|&z| ((profile.speed_at(z) + 0.4 * (z / 1.7).sin()) * 10.0).round() / 10.0)
+        .collect();
+    let dense = wobble_beam::SoundSpeedProfile::new(depths, speeds).expect("valid");
+    wobble_survey::Survey::new(
+        survey.installation().clone(),
+        survey.attitude().clone(),
+        survey.navigation().clone(),
+        survey.pings().to_vec(),
+        Some(dense),
+    )
+    .expect("valid")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+    /// Dense profiles (100–400 points, many layers of zero gradient), both
+    /// ray origins: the prepared evaluator's lockstep trace equals the
+    /// reference path to 1e-9 relative, in the RMS and in every residual.
+    #[test]
+    fn prepared_equals_reference_with_a_dense_profile(
+        seed in 0u64..1000,
+        deep in proptest::bool::weighted(0.3),
+        points in 100usize..400,
+        offset in proptest::bool::ANY,
+        latency_s in -0.05f64..0.05,
+        roll_scale in 0.95f64..1.05,
+        yaw_deg in -5.0f64..5.0,
+        dx in -3.0f64..3.0,
+        dy in -3.0f64..3.0,
+    ) {
+        let survey = offset_origin_survey(seed, deep)
+            .with_ray_origin(if offset { RayOrigin::BistaticOffset } else { RayOrigin::Midpoint });
+        let survey = with_dense_profile(survey, points);
+        let (soundings, _) = select_soundings(&survey, &SelectionConfig::default());
+        let eval = FitnessEvaluator::from_soundings(&survey, &soundings, SurfaceKind::Quadric, 0.06).expect("prepares");
+        let params = ErrorParameters {
+            latency_s,
+            roll_scale,
+            yaw_misalignment_rad: yaw_deg.to_radians(),
+            lever_arm_error_x_m: dx,
+            lever_arm_error_y_m: dy,
+        };
+        let fast = eval.rms_m(&params);
+        let reference = reference::residuals(&survey, &params, eval.soundings(), SurfaceKind::Quadric).expect("solves");
+        prop_assert!((fast - reference.rms_m).abs() <= 1e-9 * reference.rms_m, "{} vs {}", fast, reference.rms_m);
+        let residuals = eval.residuals(&params).expect("solves");
+        prop_assert_eq!(residuals.len(), reference.residuals.len());
+        for (a, b) in residuals.iter().zip(&reference.residuals) {
+            prop_assert!((a - b).abs() <= 1e-9 * reference.rms_m, "{} vs {}", a, b);
+        }
+    }
+}
