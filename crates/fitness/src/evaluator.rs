@@ -1026,7 +1026,7 @@ impl FitnessEvaluator {
     /// With `derivatives`, also the exact derivatives of the positions with
     /// respect to the lever-arm errors, yaw misalignment and roll scale
     /// (the order of [`Derivatives`]): each parameter moves both poses as
-    /// in [`straight_block`](crate::lanes::straight_block) (a lever-arm
+    /// in [`straight_block`] (a lever-arm
     /// error `e` moves each centre by `−R·e`; κ and ρ turn both arrays),
     /// and the launch, origin and trace are differentiated along that
     /// motion (the chain of `wobble_beam::profile_sounding_with_tangents`).

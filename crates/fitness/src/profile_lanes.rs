@@ -12,12 +12,17 @@
 //!   limit `g → 0` of the constant-gradient formulas, which the library's
 //!   cancellation-free forms reach exactly (`q = 0`, `e^{gτ} = 1`), where
 //!   the library takes a branch of its own;
-//! - `ln(1 + q)/q` and `(e^x − 1)/x` by series ([`ln_1p_over_x_series`],
-//!   [`exp_m1_over_x_series`]), within a few ulp of the library's `ln_1p`
-//!   and `exp_m1`; and `cos β` at a layer's top is the one computed at the
-//!   bottom of the layer above (the same expression of the same speed).
+//! - `ln(1 + q)/q` as `(2/(2 + q))·atanh(s)/s`, `s = q/(2 + q)`, and
+//!   `(e^x − 1)/x`, by series ([`atanh_over_x_series`],
+//!   [`exp_m1_over_x_series`]) within a few ulp of libm's `atanh`, `ln_1p`
+//!   and `exp_m1` (property-tested), with `s` formed from the layer's
+//!   speeds so that a layer costs one square root and two divisions; and
+//!   `cos β` at a layer's top is the one computed at the bottom of the
+//!   layer above (the same expression of the same speed);
+//! - the derivatives of [`profile_block`] (the chain of
+//!   `wobble_beam::profile_sounding_with_tangents`) in the same pass.
 //!
-//! A lane the series cannot vouch for (`|q|` or `|gτ|` beyond their
+//! A lane the series cannot vouch for (`|s|` or `|gτ|` beyond their
 //! ranges), a ray that turns or cones that do not meet flag the lane: the
 //! caller recomputes it on the scalar path (the library), which also
 //! reports what went wrong.
@@ -25,24 +30,23 @@
 use crate::lanes::{BlockOutputs, EXACT_PARAMETERS, LANES, Lanes};
 use wobble_beam::{RayOrigin, SoundSpeedProfile};
 
-/// Largest `|q|` for [`ln_1p_over_x_series`] (its truncation error there is
-/// below 2^-55).
-pub(crate) const LN_1P_SERIES_MAX: f64 = 0.2;
+/// Largest `|q|` for [`ln_1p_over_x_series`] (`|s| ≤ 1/9` there).
+#[cfg(test)]
+const LN_1P_SERIES_MAX: f64 = 0.2;
 
 /// Largest `|x|` for [`exp_m1_over_x_series`] (its truncation error there is
 /// below 2^-55).
 pub(crate) const EXP_M1_SERIES_MAX: f64 = 0.1;
 
-/// `ln(1 + q)/q` for `|q| ≤` [`LN_1P_SERIES_MAX`], by the series of
-/// `ln(1 + q) = 2 atanh(s)`, `s = q/(2 + q)`:
-/// `ln(1 + q)/q = (2/(2 + q))·(1 + s²/3 + s⁴/5 + … + s¹⁶/17)`
-/// (`|s| ≤ 1/9`, so the first term left out, `s¹⁸/19`, is below 2^-60).
-/// Polynomial arithmetic and one division, so that a lane loop vectorises.
+/// Largest `|s|` for [`atanh_over_x_series`] (the first term it leaves out,
+/// `s¹⁸/19`, is below 2^-60 there).
+pub(crate) const ATANH_SERIES_MAX: f64 = 1.0 / 9.0;
+
+/// `atanh(s)/s = 1 + s²/3 + s⁴/5 + … + s¹⁶/17` for `|s| ≤`
+/// [`ATANH_SERIES_MAX`], from `s²`: polynomial arithmetic, so that a lane
+/// loop vectorises.
 #[inline(always)]
-pub(crate) fn ln_1p_over_x_series(q: f64) -> f64 {
-    let inv = 1.0 / (2.0 + q);
-    let s = q * inv;
-    let s2 = s * s;
+pub(crate) fn atanh_over_x_series(s2: f64) -> f64 {
     // Horner in s², smallest terms first.
     let mut poly = 1.0 / 17.0;
     poly = poly * s2 + 1.0 / 15.0;
@@ -52,7 +56,19 @@ pub(crate) fn ln_1p_over_x_series(q: f64) -> f64 {
     poly = poly * s2 + 1.0 / 7.0;
     poly = poly * s2 + 1.0 / 5.0;
     poly = poly * s2 + 1.0 / 3.0;
-    2.0 * inv * (1.0 + poly * s2)
+    1.0 + poly * s2
+}
+
+/// `ln(1 + q)/q` for `|q| ≤` [`LN_1P_SERIES_MAX`] (so that
+/// `|s| ≤` [`ATANH_SERIES_MAX`]), by `ln(1 + q) = 2 atanh(s)`,
+/// `s = q/(2 + q)`: `ln(1 + q)/q = (2/(2 + q))·atanh(s)/s`. (The trace
+/// forms `s` directly, which saves a division; this is the form tested
+/// against libm.)
+#[cfg(test)]
+fn ln_1p_over_x_series(q: f64) -> f64 {
+    let inv = 1.0 / (2.0 + q);
+    let s = q * inv;
+    2.0 * inv * atanh_over_x_series(s * s)
 }
 
 /// `(e^x − 1)/x` for `|x| ≤` [`EXP_M1_SERIES_MAX`], by its Taylor series
@@ -457,15 +473,19 @@ pub(crate) fn trace_block<const SENSITIVITY: bool>(
             let turned = !(cos_b2 > 0.0);
             let cb = cos_b2.max(0.0).sqrt();
             let dz_layer = bottom[l] - z[l];
-            // The layer's time (library: t = ln[(c_b/c)(1 + cos_a)/(1 + cos_b)]/g
-            // without cancellation).
-            // (Two independent divisions, which overlap.)
+            // The layer's time: the library's
+            // t = ln[(c_b/c)(1 + cos_a)/(1 + cos_b)]/g = Δz·B/(c(1 + cos_b))·ln(1 + q)/q,
+            // q = (c_b − c)·B/(c(1 + cos_b)), with ln(1 + q)/q = (2/(2 + q))·atanh(s)/s,
+            // s = q/(2 + q) = (c_b − c)·B/N, N = 2c(1 + cos_b) + (c_b − c)·B:
+            // t = 2Δz·B/N·atanh(s)/s, one division.
             let ratio = (c_b[l] + c_a) / (ca + cb);
-            let inv_denom = 1.0 / (c_a * (1.0 + cb));
             let bb = (1.0 + ca) + c_a * p * p * ratio;
-            let q = (c_b[l] - c_a) * bb * inv_denom;
-            let series_ok = q.abs() <= LN_1P_SERIES_MAX;
-            let t_layer = dz_layer * bb * inv_denom * ln_1p_over_x_series(if series_ok { q } else { 0.0 });
+            let rise = (c_b[l] - c_a) * bb;
+            let inv_n = 1.0 / (2.0 * c_a * (1.0 + cb) + rise);
+            let s = rise * inv_n;
+            let series_ok = s.abs() <= ATANH_SERIES_MAX;
+            let s = if series_ok { s } else { 0.0 };
+            let t_layer = 2.0 * dz_layer * bb * inv_n * atanh_over_x_series(s * s);
             let ends = t_layer >= rem;
             let on = active[l];
             // A ray turning in the layer (an error of the library's), or a
@@ -542,6 +562,13 @@ mod tests {
             let q = LN_1P_SERIES_MAX * 10f64.powf(e) * if negative { -1.0 } else { 1.0 };
             let libm = q.ln_1p() / q;
             prop_assert!(ulps(ln_1p_over_x_series(q), libm) <= 4.0, "{q}");
+        }
+
+        #[test]
+        fn atanh_series_is_within_a_few_ulp_of_libm(s in -ATANH_SERIES_MAX..ATANH_SERIES_MAX) {
+            prop_assume!(s != 0.0);
+            let libm = s.atanh() / s;
+            prop_assert!(ulps(atanh_over_x_series(s * s), libm) <= 4.0, "{s}");
         }
 
         #[test]
