@@ -6,7 +6,10 @@
 //! refinement of Eq 11), acoustic-centre positions from lever arms, heave and
 //! waterline offset, and ray tracing through a sound-speed profile
 //! (constant-gradient layers, Snell's law) from the midpoint of the arrays
-//! or from the bistatic offset start ([`RayOrigin`]).
+//! or from the bistatic offset start ([`RayOrigin`]), with the exact
+//! derivatives of the trace end in its start depth and Snell constant
+//! ([`trace_constant_gradient_with_sensitivity`]) and of a profile sounding
+//! along motions of the array poses ([`profile_sounding_with_tangents`]).
 //!
 //! All vectors are in the local level frame (x north, y east, z down, depth
 //! below the static waterline) unless named otherwise; SI units.
