@@ -2,8 +2,9 @@
 //! single-apex launch, the ray origin and the constant-gradient trace of
 //! interchange §4 (`wobble_beam::trace_constant_gradient`), written as
 //! branch-free arithmetic on structure-of-arrays blocks, the lanes stepping
-//! through the layers in lockstep (a lane that has used up its travel time
-//! waits, masked, for the others).
+//! through the layers in lockstep, two layers per pass as two independent
+//! chains of arithmetic (a lane that has used up its travel time waits,
+//! masked, for the others).
 //!
 //! It computes what the library computes, with these changes that do not
 //! change the result beyond rounding:
@@ -455,61 +456,107 @@ pub(crate) fn trace_block<const SENSITIVITY: bool>(
     let mut integral = [0.0; LANES];
     // The gradient of the layer each lane ends in.
     let mut end_g = [0.0; LANES];
-    // At most one pass per layer.
+    // Two layers per pass, as two independent chains of square root,
+    // divisions and series in one lane loop (the second layer's top is the
+    // first's bottom, which does not depend on the first's time), then the
+    // sums of both in order, then the walk two layers down. The sums are
+    // those of one layer per pass, in the same order.
     let table = layers.table.as_slice();
     let last = table.len() - 1;
-    for _ in 0..table.len() {
+    // The top of the layer each lane ends in: depth, speed, cos β.
+    let (mut end_z, mut end_c, mut end_cos) = (z, c, cos_a);
+    for _ in 0..table.len().div_ceil(2) {
         if !active.iter().any(|a| *a) {
             break;
         }
-        let mut bottom = [0.0; LANES];
-        let mut c_b = [0.0; LANES];
-        let mut g = [0.0; LANES];
+        let mut bottom = [[0.0; LANES]; 2];
+        let mut c_b = [[0.0; LANES]; 2];
+        let mut g = [[0.0; LANES]; 2];
         for l in 0..LANES {
             let k = next[l].min(last);
-            let layer = table[k];
-            bottom[l] = layer[0];
+            let k2 = (k + 1).min(last);
+            let (first, second) = (table[k], table[k2]);
+            bottom[0][l] = first[0];
+            bottom[1][l] = second[0];
             // Below the last point the library keeps the current speed.
-            c_b[l] = if k == last { c[l] } else { layer[1] };
-            g[l] = layer[2];
+            c_b[0][l] = if k == last { c[l] } else { first[1] };
+            c_b[1][l] = if k2 == last { c_b[0][l] } else { second[1] };
+            g[0][l] = first[2];
+            g[1][l] = second[2];
         }
+        let mut cos_b = [[0.0; LANES]; 2];
+        let mut ratio = [[0.0; LANES]; 2];
+        let mut dz_layer = [[0.0; LANES]; 2];
+        let mut t_layer = [[0.0; LANES]; 2];
+        let mut bad = [[false; LANES]; 2];
         for l in 0..LANES {
-            let (p, c_a, ca, rem) = (pp[l], c[l], cos_a[l], remaining[l]);
-            let cos_b2 = 1.0 - p * p * c_b[l] * c_b[l];
-            let turned = !(cos_b2 > 0.0);
-            let cb = cos_b2.max(0.0).sqrt();
-            let dz_layer = bottom[l] - z[l];
-            // The layer's time: the library's
-            // t = ln[(c_b/c)(1 + cos_a)/(1 + cos_b)]/g = Δz·B/(c(1 + cos_b))·ln(1 + q)/q,
-            // q = (c_b − c)·B/(c(1 + cos_b)), with ln(1 + q)/q = (2/(2 + q))·atanh(s)/s,
-            // s = q/(2 + q) = (c_b − c)·B/N, N = 2c(1 + cos_b) + (c_b − c)·B:
-            // t = 2Δz·B/N·atanh(s)/s, one division.
-            let ratio = (c_b[l] + c_a) / (ca + cb);
-            let bb = (1.0 + ca) + c_a * p * p * ratio;
-            let rise = (c_b[l] - c_a) * bb;
-            let inv_n = 1.0 / (2.0 * c_a * (1.0 + cb) + rise);
-            let s = rise * inv_n;
-            let series_ok = s.abs() <= ATANH_SERIES_MAX;
-            let s = if series_ok { s } else { 0.0 };
-            let t_layer = 2.0 * dz_layer * bb * inv_n * atanh_over_x_series(s * s);
-            let ends = t_layer >= rem;
-            let on = active[l];
-            // A ray turning in the layer (an error of the library's), or a
-            // series out of range, flags the lane.
-            flagged[l] |= on && (turned || !series_ok);
-            end_g[l] = if on && ends { g[l] } else { end_g[l] };
-            let go_on = on && !ends && !flagged[l];
-            if SENSITIVITY {
-                let add = dz_layer * ratio / (ca * cb);
-                integral[l] = if go_on { integral[l] + add } else { integral[l] };
+            let p = pp[l];
+            // (Called twice rather than in a loop, so that the lane loop
+            // stays the one that is vectorised.)
+            let layer = |top: f64, c_a: f64, ca: f64, bottom: f64, c_b: f64| {
+                let cos_b2 = 1.0 - p * p * c_b * c_b;
+                let cb = cos_b2.max(0.0).sqrt();
+                (cos_b2, cb, bottom - top, c_a, ca, c_b)
+            };
+            let time = |(cos_b2, cb, dz, c_a, ca, c_b): (f64, f64, f64, f64, f64, f64)| {
+                // The library's t = ln[(c_b/c)(1 + cos_a)/(1 + cos_b)]/g
+                // = Δz·B/(c(1 + cos_b))·ln(1 + q)/q, q = (c_b − c)·B/(c(1 + cos_b)),
+                // with ln(1 + q)/q = (2/(2 + q))·atanh(s)/s and
+                // s = q/(2 + q) = (c_b − c)·B/N, N = 2c(1 + cos_b) + (c_b − c)·B:
+                // t = 2Δz·B/N·atanh(s)/s, one division.
+                let r = (c_b + c_a) / (ca + cb);
+                let bb = (1.0 + ca) + c_a * p * p * r;
+                let rise = (c_b - c_a) * bb;
+                let inv_n = 1.0 / (2.0 * c_a * (1.0 + cb) + rise);
+                let s = rise * inv_n;
+                let series_ok = s.abs() <= ATANH_SERIES_MAX;
+                let s = if series_ok { s } else { 0.0 };
+                let t = 2.0 * dz * bb * inv_n * atanh_over_x_series(s * s);
+                (cb, r, dz, t, !(cos_b2 > 0.0) | !series_ok)
+            };
+            let a = layer(z[l], c[l], cos_a[l], bottom[0][l], c_b[0][l]);
+            let first = time(a);
+            let b = layer(bottom[0][l], c_b[0][l], first.0, bottom[1][l], c_b[1][l]);
+            let second = time(b);
+            (cos_b[0][l], ratio[0][l], dz_layer[0][l], t_layer[0][l], bad[0][l]) = first;
+            (cos_b[1][l], ratio[1][l], dz_layer[1][l], t_layer[1][l], bad[1][l]) = second;
+        }
+        // The sums, layer by layer.
+        for h in 0..2 {
+            for l in 0..LANES {
+                let (on, rem) = (active[l], remaining[l]);
+                let (top_z, top_c, top_cos) = if h == 0 {
+                    (z[l], c[l], cos_a[l])
+                } else {
+                    (bottom[0][l], c_b[0][l], cos_b[0][l])
+                };
+                let ends = t_layer[h][l] >= rem;
+                // A ray turning in a layer it enters (an error of the
+                // library's), or a series out of range, flags the lane.
+                flagged[l] |= on & bad[h][l];
+                let finish = on & ends;
+                end_g[l] = if finish { g[h][l] } else { end_g[l] };
+                end_z[l] = if finish { top_z } else { end_z[l] };
+                end_c[l] = if finish { top_c } else { end_c[l] };
+                end_cos[l] = if finish { top_cos } else { end_cos[l] };
+                let go_on = on & !ends & !flagged[l];
+                if SENSITIVITY {
+                    let add = dz_layer[h][l] * ratio[h][l] / (top_cos * cos_b[h][l]);
+                    integral[l] = if go_on { integral[l] + add } else { integral[l] };
+                }
+                x[l] = if go_on {
+                    x[l] + pp[l] * dz_layer[h][l] * ratio[h][l]
+                } else {
+                    x[l]
+                };
+                remaining[l] = if go_on { rem - t_layer[h][l] } else { rem };
+                active[l] = go_on;
             }
-            x[l] = if go_on { x[l] + p * dz_layer * ratio } else { x[l] };
-            remaining[l] = if go_on { rem - t_layer } else { rem };
-            z[l] = if go_on { bottom[l] } else { z[l] };
-            c[l] = if go_on { c_b[l] } else { c_a };
-            cos_a[l] = if go_on { cb } else { ca };
-            next[l] += go_on as usize;
-            active[l] = go_on;
+        }
+        // The walk, two layers down.
+        (z, c, cos_a) = (bottom[1], c_b[1], cos_b[1]);
+        for k in next.iter_mut() {
+            *k += 2;
         }
     }
     // The end inside the last layer (a lane still active has run out of
@@ -520,7 +567,7 @@ pub(crate) fn trace_block<const SENSITIVITY: bool>(
     let mut s = TraceSensitivities::default();
     for l in 0..LANES {
         flagged[l] |= active[l];
-        let (p, c_a, ca, rem, g) = (pp[l], c[l], cos_a[l], remaining[l], end_g[l]);
+        let (p, c_a, ca, rem, g) = (pp[l], end_c[l], end_cos[l], remaining[l], end_g[l]);
         let gt = g * rem;
         let exp_ok = gt.abs() <= EXP_M1_SERIES_MAX;
         flagged[l] |= !exp_ok;
@@ -532,7 +579,7 @@ pub(crate) fn trace_block<const SENSITIVITY: bool>(
         let cos_end = (1.0 - p * p * c_end * c_end).max(0.0).sqrt();
         let ratio = (c_end + c_a) / (ca + cos_end);
         out_x[l] = x[l] + p * dz * ratio;
-        out_z[l] = z[l] + dz;
+        out_z[l] = end_z[l] + dz;
         if SENSITIVITY {
             let i = integral[l] + dz * ratio / (ca * cos_end);
             let start = c_start[l] * cos_start[l];
