@@ -489,6 +489,8 @@ pub(crate) fn trace_block<const SENSITIVITY: bool>(
         let mut dz_layer = [[0.0; LANES]; 2];
         let mut t_layer = [[0.0; LANES]; 2];
         let mut bad = [[false; LANES]; 2];
+        // Each layer's share of I = ∫ c/cos³β dz (for the sensitivities).
+        let mut share = [[0.0; LANES]; 2];
         for l in 0..LANES {
             let p = pp[l];
             // (Called twice rather than in a loop, so that the lane loop
@@ -520,6 +522,10 @@ pub(crate) fn trace_block<const SENSITIVITY: bool>(
             let second = time(b);
             (cos_b[0][l], ratio[0][l], dz_layer[0][l], t_layer[0][l], bad[0][l]) = first;
             (cos_b[1][l], ratio[1][l], dz_layer[1][l], t_layer[1][l], bad[1][l]) = second;
+            if SENSITIVITY {
+                share[0][l] = first.2 * first.1 / (cos_a[l] * first.0);
+                share[1][l] = second.2 * second.1 / (first.0 * second.0);
+            }
         }
         // The sums, layer by layer.
         for h in 0..2 {
@@ -541,8 +547,7 @@ pub(crate) fn trace_block<const SENSITIVITY: bool>(
                 end_cos[l] = if finish { top_cos } else { end_cos[l] };
                 let go_on = on & !ends & !flagged[l];
                 if SENSITIVITY {
-                    let add = dz_layer[h][l] * ratio[h][l] / (top_cos * cos_b[h][l]);
-                    integral[l] = if go_on { integral[l] + add } else { integral[l] };
+                    integral[l] = if go_on { integral[l] + share[h][l] } else { integral[l] };
                 }
                 x[l] = if go_on {
                     x[l] + pp[l] * dz_layer[h][l] * ratio[h][l]
