@@ -6,7 +6,10 @@
 //! refinement of Eq 11), acoustic-centre positions from lever arms, heave and
 //! waterline offset, and ray tracing through a sound-speed profile
 //! (constant-gradient layers, Snell's law) from the midpoint of the arrays
-//! or from the bistatic offset start ([`RayOrigin`]).
+//! or from the bistatic offset start ([`RayOrigin`]), with the exact
+//! derivatives of the trace end in its start depth and Snell constant
+//! ([`trace_constant_gradient_with_sensitivity`]) and of a profile sounding
+//! along motions of the array poses ([`profile_sounding_with_tangents`]).
 //!
 //! All vectors are in the local level frame (x north, y east, z down, depth
 //! below the static waterline) unless named otherwise; SI units.
@@ -33,9 +36,13 @@ mod raytrace;
 pub use cone::{bistatic_straight, single_apex_direction};
 pub use incidence::{BeamIncidence, beam_incidence_eq7_10, depth_row_closed_form, depth_row_matrix};
 pub use position::{
-    ArrayPose, BeamObservation, RayModel, RayOrigin, acoustic_centre_m, sounding_position, sounding_position_from_sines,
+    ArrayPose, BeamObservation, PoseTangent, RayModel, RayOrigin, acoustic_centre_m, profile_sounding_with_tangents,
+    sounding_position, sounding_position_from_sines,
 };
-pub use raytrace::{RayEnd, SoundSpeedProfile, trace_constant_gradient, trace_straight};
+pub use raytrace::{
+    RayEnd, RaySensitivity, SoundSpeedProfile, trace_constant_gradient, trace_constant_gradient_with_sensitivity,
+    trace_straight,
+};
 
 use thiserror::Error;
 

@@ -10,12 +10,13 @@ use crate::kernel::{AttitudeTable, Candidate};
 use crate::lanes::{
     BlockConstants, BlockInputs, BlockOutputs, Derivatives, LANES, PoseDerivatives, pose_block, straight_block,
 };
+use crate::profile_lanes::{LaunchInputs, LaunchTangents, Layers};
 use crate::selection::{SelectionConfig, SoundingIndex, select_soundings};
 use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
 use rayon::prelude::*;
 use thiserror::Error;
-use wobble_beam::{ArrayPose, RayModel, SoundSpeedProfile, sounding_position_from_sines};
+use wobble_beam::{ArrayPose, RayModel, sounding_position_from_sines};
 use wobble_motion::ErrorParameters;
 use wobble_survey::Survey;
 
@@ -172,7 +173,8 @@ fn rms_of<'a>(chunks: impl Iterator<Item = &'a Accumulator>, terms: usize) -> f6
 #[derive(Debug, Clone)]
 enum Rays {
     Straight(f64),
-    Profile(SoundSpeedProfile, f64, wobble_beam::RayOrigin),
+    /// The profile's layers, the speed at the arrays, the ray origin.
+    Profile(Box<Layers>, f64, wobble_beam::RayOrigin),
 }
 
 /// The interval `i` (≤ len − 2) with `times[i] ≤ t < times[i + 1]`, as
@@ -424,7 +426,7 @@ impl FitnessEvaluator {
             rx_axis_vessel: inst.mount_rx.r_vessel_from_array().apply(DVec3::Y),
             ref_below_waterline_m: inst.ref_below_waterline_m,
             rays: match survey.svp() {
-                Some(p) => Rays::Profile(p.clone(), inst.sound_speed_ms, inst.ray_origin),
+                Some(p) => Rays::Profile(Box::new(Layers::new(p)), inst.sound_speed_ms, inst.ray_origin),
                 None => Rays::Straight(inst.sound_speed_ms),
             },
             events: Vec::new(),
@@ -889,8 +891,8 @@ impl FitnessEvaluator {
     fn ray_model(&self) -> RayModel<'_> {
         match &self.rays {
             Rays::Straight(c) => RayModel::Straight { sound_speed_ms: *c },
-            Rays::Profile(p, c, origin) => RayModel::Profile {
-                profile: p,
+            Rays::Profile(layers, c, origin) => RayModel::Profile {
+                profile: layers.profile(),
                 sound_speed_at_arrays_ms: *c,
                 origin: *origin,
             },
@@ -983,7 +985,7 @@ impl FitnessEvaluator {
     ) -> BlockPositions {
         let out = match self.rays {
             Rays::Straight(sound_speed_ms) => self.block_kernel_with(ctx, sound_speed_ms, start, n, derivatives),
-            Rays::Profile(..) => self.profile_block(ctx, start, n),
+            Rays::Profile(..) => self.profile_block(ctx, start, n, derivatives),
         };
         let mut block = BlockPositions {
             out,
@@ -1077,36 +1079,96 @@ impl FitnessEvaluator {
     }
 
     /// Soundings `start..start + n` through a sound-speed profile: the rx
-    /// poses from the vectorised attitude kernel, then the library's
-    /// sounding position (single-apex launch, ray origin, layered trace)
-    /// lane by lane. Flagged lanes go to the scalar path.
+    /// poses from the vectorised attitude kernel, then the single-apex
+    /// launch, the ray origin and the layered trace in lockstep across the
+    /// lanes ([`crate::profile_lanes`]). Flagged lanes go to the scalar
+    /// path (the library).
+    ///
+    /// With `derivatives`, also the exact derivatives of the positions with
+    /// respect to the lever-arm errors, yaw misalignment and roll scale
+    /// (the order of [`Derivatives`]): each parameter moves both poses as
+    /// in [`straight_block`] (a lever-arm
+    /// error `e` moves each centre by `−R·e`; κ and ρ turn both arrays),
+    /// and the launch, origin and trace are differentiated along that
+    /// motion (the chain of `wobble_beam::profile_sounding_with_tangents`).
+    /// A lane without them (a transmit pose from the scalar path, a
+    /// vertical launch) is flagged, so its differences are taken instead.
     #[inline(always)]
-    fn profile_block(&self, ctx: &Context, start: usize, n: usize) -> BlockOutputs {
-        let b = self.gather_block(ctx, 0.0, start, n, None);
+    fn profile_block(
+        &self,
+        ctx: &Context,
+        start: usize,
+        n: usize,
+        derivatives: Option<&mut Derivatives>,
+    ) -> BlockOutputs {
         let mut o = BlockOutputs::default();
+        let Rays::Profile(layers, sound_speed_ms, origin) = &self.rays else {
+            o.flagged = [true; LANES];
+            return o;
+        };
+        // (`path_m` is 1.0 · twtt.)
+        let b = self.gather_block(ctx, 1.0, start, n, None);
         let mut axis = [DVec3::ZERO; LANES];
-        pose_block(&ctx.block, &b, &mut o, &mut axis, None);
-        let rays = self.ray_model();
-        for lane in 0..n {
-            if o.flagged[lane] {
+        let mut rx_derivatives = [PoseDerivatives::ZERO; LANES];
+        pose_block(
+            &ctx.block,
+            &b,
+            &mut o,
+            &mut axis,
+            derivatives.is_some().then_some(&mut rx_derivatives),
+        );
+        let mut launch = LaunchInputs {
+            tx: [b.tx_x, b.tx_y, b.tx_z],
+            tx_axis: [b.tx_ax, b.tx_ay, b.tx_az],
+            sin_tx: b.sin_tx,
+            sin_rx: b.sin_rx,
+            ..LaunchInputs::default()
+        };
+        for lane in 0..LANES {
+            launch.rx[0][lane] = o.x[lane];
+            launch.rx[1][lane] = o.y[lane];
+            launch.rx[2][lane] = o.z[lane];
+            launch.rx_axis[0][lane] = axis[lane].x;
+            launch.rx_axis[1][lane] = axis[lane].y;
+            launch.rx_axis[2][lane] = axis[lane].z;
+            launch.one_way_s[lane] = 0.5 * b.path_m[lane];
+        }
+        let Some(d) = derivatives else {
+            crate::profile_lanes::profile_block(layers, *sound_speed_ms, *origin, &launch, None, &mut o);
+            return o;
+        };
+        // The poses' rates per parameter: Δx, Δy move both centres by
+        // −R·e_x, −R·e_y; κ and ρ turn both arrays.
+        let mut tangents = LaunchTangents::default();
+        for lane in 0..LANES {
+            let event = self.s_event[start + lane.min(n - 1)] as usize;
+            let Some(t) = ctx.tx_derivatives[event] else {
+                o.flagged[lane] = true;
                 continue;
-            }
-            let i = start + lane;
-            let rx = ArrayPose {
-                centre_m: DVec3::new(o.x[lane], o.y[lane], o.z[lane]),
-                axis: axis[lane],
             };
-            let tx = &ctx.tx_poses[self.s_event[i] as usize];
-            match sounding_position_from_sines(tx, &rx, self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], &rays) {
-                Ok(p) => {
-                    o.x[lane] = p.x;
-                    o.y[lane] = p.y;
-                    o.z[lane] = p.z;
+            let r = &rx_derivatives[lane];
+            let rates = [
+                [-t.columns[0], DVec3::ZERO, -r.columns[0], DVec3::ZERO],
+                [-t.columns[1], DVec3::ZERO, -r.columns[1], DVec3::ZERO],
+                [t.d_centre[0], t.d_axis[0], r.d_centre[0], r.d_axis[0]],
+                [t.d_centre[1], t.d_axis[1], r.d_centre[1], r.d_axis[1]],
+            ];
+            for (q, motion) in rates.iter().enumerate() {
+                for (w, v) in motion.iter().enumerate() {
+                    tangents.d[q][w][0][lane] = v.x;
+                    tangents.d[q][w][1][lane] = v.y;
+                    tangents.d[q][w][2][lane] = v.z;
                 }
-                // The scalar path decides (and reports) it.
-                Err(_) => o.flagged[lane] = true,
             }
         }
+        crate::profile_lanes::profile_block(
+            layers,
+            *sound_speed_ms,
+            *origin,
+            &launch,
+            Some((&tangents, d.positions_mut())),
+            &mut o,
+        );
         o
     }
 
@@ -1119,7 +1181,7 @@ impl FitnessEvaluator {
                 .iter()
                 .filter(|f| **f)
                 .count(),
-            Rays::Profile(..) => self.profile_block(ctx, start, n).flagged[..n]
+            Rays::Profile(..) => self.profile_block(ctx, start, n, None).flagged[..n]
                 .iter()
                 .filter(|f| **f)
                 .count(),
@@ -1472,17 +1534,15 @@ impl FitnessEvaluator {
             .enumerate()
             .map(|(j, p)| self.context_with(p, j == 0))
             .collect();
-        // Perturbations of one lever-arm error alone are differentiated
-        // exactly (straight rays; see `lanes::straight_block`), so they cost
-        // no georeferencing of their own.
+        // Perturbations of one lever-arm error, the yaw misalignment or the
+        // roll scale alone are differentiated exactly (straight rays: see
+        // `lanes::straight_block`; profile rays: `Self::profile_block`), so
+        // they cost no georeferencing of their own.
         let exact: Vec<Option<usize>> = perturbed
             .iter()
             .zip(steps)
             .take(k)
-            .map(|(p, &h)| match self.rays {
-                Rays::Straight(_) => single_perturbation(base, p, h),
-                Rays::Profile(..) => None,
-            })
+            .map(|(p, &h)| single_perturbation(base, p, h))
             .collect();
         let chunks = self.len().div_ceil(CHUNK);
         let partial: Vec<Option<LinearSums>> = (0..chunks)
@@ -1591,19 +1651,30 @@ mod tests {
     /// The exact derivatives (lever-arm errors, yaw misalignment, roll
     /// scale) give the same Gauss–Newton sums as forward differences
     /// (disguised by a step off by 1e-9 so that they are not recognised), to
-    /// the forward differences' own O(step) error.
+    /// the forward differences' own O(step) error: straight rays, and rays
+    /// through a profile from either origin (where no lane may fall back to
+    /// differences, so that the exact path is the one tested).
     #[test]
     fn exact_derivatives_match_forward_differences() {
-        for (seed, slope_deg, surface) in [(4, 0.0, SurfaceKind::Plane), (5, 3.0, SurfaceKind::Quadric)] {
+        use wobble_beam::RayOrigin;
+        for (seed, slope_deg, surface, svp, origin) in [
+            (4, 0.0, SurfaceKind::Plane, false, RayOrigin::Midpoint),
+            (5, 3.0, SurfaceKind::Quadric, false, RayOrigin::Midpoint),
+            (6, 0.0, SurfaceKind::Plane, true, RayOrigin::Midpoint),
+            (7, 3.0, SurfaceKind::Quadric, true, RayOrigin::Midpoint),
+            (8, 2.0, SurfaceKind::Plane, true, RayOrigin::BistaticOffset),
+        ] {
             let sim = simulate(&SimConfig {
                 seed,
                 pings: 60,
                 slope_deg,
+                svp,
                 ..SimConfig::default()
             })
             .expect("simulates");
-            let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
-            let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.06).expect("ok");
+            let survey = sim.survey.with_ray_origin(origin);
+            let (soundings, _) = select_soundings(&survey, &SelectionConfig::default());
+            let eval = FitnessEvaluator::from_soundings(&survey, &soundings, surface, 0.06).expect("ok");
             let base = ErrorParameters {
                 latency_s: 0.004,
                 roll_scale: 1.01,
@@ -1630,6 +1701,17 @@ mod tests {
             for (i, p) in disguised.iter().enumerate() {
                 assert_eq!(single_perturbation(&base, p, steps[i]), None);
             }
+            if svp {
+                let ctx = eval.context_with(&base, true);
+                let mut flagged = 0;
+                for start in (0..eval.len()).step_by(LANES) {
+                    let n = LANES.min(eval.len() - start);
+                    let mut d = Derivatives::default();
+                    let out = eval.profile_block(&ctx, start, n, Some(&mut d));
+                    flagged += out.flagged[..n].iter().filter(|f| **f).count();
+                }
+                assert_eq!(flagged, 0, "seed {seed}: lanes without exact derivatives");
+            }
             let exact = eval.linearize(&base, &exact_set, &steps).expect("solves");
             let differences = eval.linearize(&base, &disguised, &steps).expect("solves");
             assert_eq!(exact.sum_sq_m2, differences.sum_sq_m2);
@@ -1644,6 +1726,59 @@ mod tests {
                 let (a, b) = (exact.jtr[i], differences.jtr[i]);
                 assert!((a - b).abs() <= 1e-4 * scale, "Jᵀr[{i}] {a} vs {b}");
             }
+        }
+    }
+
+    /// A linearisation (exact derivatives and differences, straight and
+    /// profile rays) does not depend on the thread count, bit for bit.
+    #[test]
+    fn linearize_is_the_same_for_any_thread_count() {
+        for svp in [false, true] {
+            let sim = simulate(&SimConfig {
+                seed: 12,
+                pings: 40,
+                svp,
+                ..SimConfig::default()
+            })
+            .expect("simulates");
+            let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
+            // Small chunks' worth of soundings: several chunks per thread.
+            let eval =
+                FitnessEvaluator::from_soundings(&sim.survey, &soundings, SurfaceKind::Quadric, 0.06).expect("ok");
+            assert!(eval.len() > 2 * CHUNK, "{}", eval.len());
+            let base = ErrorParameters {
+                latency_s: 0.003,
+                roll_scale: 1.004,
+                yaw_misalignment_rad: 0.01,
+                lever_arm_error_x_m: 0.1,
+                lever_arm_error_y_m: -0.1,
+            };
+            let steps = [1e-4, 1e-4, 1e-4, 1e-5, 1e-6];
+            let perturbed: Vec<ErrorParameters> = (0..5)
+                .map(|i| {
+                    let mut p = base;
+                    match i {
+                        0 => p.latency_s += steps[0],
+                        1 => p.lever_arm_error_x_m += steps[1],
+                        2 => p.lever_arm_error_y_m += steps[2],
+                        3 => p.yaw_misalignment_rad += steps[3],
+                        _ => p.roll_scale += steps[4],
+                    }
+                    p
+                })
+                .collect();
+            let runs: Vec<Linearization> = [1, 2, 3]
+                .iter()
+                .map(|&threads| {
+                    let pool = rayon::ThreadPoolBuilder::new()
+                        .num_threads(threads)
+                        .build()
+                        .expect("pool");
+                    pool.install(|| eval.linearize(&base, &perturbed, &steps).expect("solves"))
+                })
+                .collect();
+            assert_eq!(runs[0], runs[1], "svp {svp}");
+            assert_eq!(runs[0], runs[2], "svp {svp}");
         }
     }
 
@@ -1673,17 +1808,22 @@ mod tests {
     }
 
     /// A population evaluated at once gives every candidate's `rms_m`
-    /// exactly, whatever the thread count.
+    /// exactly, whatever the thread count (straight and profile rays).
     #[test]
     fn rms_many_equals_rms_m_bit_for_bit() {
-        let sim = simulate(&SimConfig {
-            seed: 9,
-            pings: 40,
-            ..SimConfig::default()
-        })
-        .expect("simulates");
-        let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
-        for surface in [SurfaceKind::Plane, SurfaceKind::Quadric] {
+        for (surface, svp) in [
+            (SurfaceKind::Plane, false),
+            (SurfaceKind::Quadric, false),
+            (SurfaceKind::Quadric, true),
+        ] {
+            let sim = simulate(&SimConfig {
+                seed: 9,
+                pings: 40,
+                svp,
+                ..SimConfig::default()
+            })
+            .expect("simulates");
+            let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
             let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.06).expect("ok");
             let params: Vec<ErrorParameters> = (0..7)
                 .map(|i| ErrorParameters {

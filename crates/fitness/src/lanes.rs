@@ -157,6 +157,13 @@ impl Derivatives {
         }
     }
 
+    /// ∂P/∂(Δx, Δy, κ, ρ) of every lane, to be written (for derivatives
+    /// computed outside [`straight_block`]).
+    #[inline(always)]
+    pub(crate) fn positions_mut(&mut self) -> &mut [[Lanes; 3]; EXACT_PARAMETERS] {
+        &mut self.d_position
+    }
+
     /// ∂P/∂(parameter `which`: Δx, Δy, κ, ρ) of lane `lane`.
     #[inline(always)]
     pub(crate) fn position(&self, which: usize, lane: usize) -> DVec3 {
