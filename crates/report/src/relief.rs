@@ -34,7 +34,7 @@ impl ReliefStyle {
     /// `heading_rad` at 25°, a 3×3 mean before shading, the vertical
     /// exaggeration of [`auto_vertical_exaggeration`], colour limits the
     /// 1st and 99th percentiles of all grids' depths, and pixels per cell
-    /// so the larger side is about 700 px (1 to 6).
+    /// so the larger side is about 700 px (1 to `MAX_PIXELS_PER_CELL`, 40).
     pub fn for_grids(grids: &[&Grid], heading_rad: f64) -> Self {
         let mut depths: Vec<f64> = grids
             .iter()
@@ -61,7 +61,10 @@ impl ReliefStyle {
             sun_elevation_deg: 25.0,
             vertical_exaggeration: auto_vertical_exaggeration(grids, sun_azimuth_deg, 1),
             depth_range_m: (lo, hi),
-            pixels_per_cell: (700 / side).clamp(1, 6),
+            // About 700 pixels along the longer side; a short line (a
+            // vendor sample file of a few pings) gets large cells rather
+            // than a map the size of its title.
+            pixels_per_cell: (700 / side).clamp(1, MAX_PIXELS_PER_CELL),
             shade_smoothing_cells: 1,
         }
     }
@@ -343,6 +346,11 @@ fn map_canvas(grid: &Grid, style: &ReliefStyle) -> Canvas {
 
 const MARGIN: usize = 12;
 const TITLE_H: usize = 30;
+/// Largest block of pixels drawn for one grid cell.
+const MAX_PIXELS_PER_CELL: usize = 40;
+/// Narrowest column a map is laid out in (room for its title and the
+/// scale bar's labels), pixels.
+const MIN_MAP_SLOT: usize = 240;
 const LEGEND_W: usize = 140;
 const FOOT_H: usize = 64;
 
@@ -493,7 +501,15 @@ fn render_maps(grids: &[(&Grid, &str)], style: &ReliefStyle) -> Result<Canvas, R
         return Err(ReportError::Input("no grid to draw".into()));
     };
     let maps: Vec<Canvas> = grids.iter().map(|(g, _)| map_canvas(g, style)).collect();
-    let map_w = maps.iter().map(|m| m.width).max().unwrap_or(1);
+    // Each map sits in a column at least as wide as its title.
+    let title_w = grids.iter().map(|(_, t)| text_px(t, 2) + 16).max().unwrap_or(0);
+    let map_w = maps
+        .iter()
+        .map(|m| m.width)
+        .max()
+        .unwrap_or(1)
+        .max(title_w)
+        .max(MIN_MAP_SLOT);
     let map_h = maps.iter().map(|m| m.height).max().unwrap_or(1);
     let gap = 24;
     let width = MARGIN * 2 + maps.len() * map_w + (maps.len() - 1) * gap + LEGEND_W;
@@ -567,6 +583,31 @@ mod tests {
         let west = hillshade(&g, 270.0, 25.0, 10.0, 0);
         let k = 10 * g.nx() + 10;
         assert!(west[k] > 25f64.to_radians().sin() && east[k] < west[k]);
+    }
+
+    #[test]
+    fn a_small_grid_is_drawn_large_and_its_titles_do_not_overlap() {
+        // A few pings of a vendor sample file: a grid of 5 × 4 cells.
+        let pts: Vec<[f64; 3]> = (0..20)
+            .map(|k| [(k / 5) as f64 * 5.0, (k % 5) as f64 * 5.0, 15.0])
+            .collect();
+        let g = Grid::covering(&pts, GridFrame::EastNorth, 5.0);
+        let style = ReliefStyle::for_grids(&[&g], 0.0);
+        assert_eq!(style.pixels_per_cell, MAX_PIXELS_PER_CELL);
+        let titles = ["BEFORE CORRECTION", "AFTER CORRECTION"];
+        let canvas = render_maps(&[(&g, titles[0]), (&g, titles[1])], &style).expect("draws");
+        let slot = text_px(titles[0], 2) + 16;
+        assert!(
+            canvas.width >= 2 * slot.max(MIN_MAP_SLOT) + 2 * MARGIN + LEGEND_W,
+            "{}",
+            canvas.width
+        );
+        // A large grid keeps its cells small.
+        let big: Vec<[f64; 3]> = (0..40_000)
+            .map(|k| [(k / 200) as f64, (k % 200) as f64, 15.0])
+            .collect();
+        let g = Grid::covering(&big, GridFrame::EastNorth, 1.0);
+        assert!(ReliefStyle::for_grids(&[&g], 0.0).pixels_per_cell <= 4);
     }
 
     #[test]
