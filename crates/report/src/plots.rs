@@ -1,6 +1,6 @@
 //! Line charts and overlaid histograms drawn with the built-in font.
 
-use crate::canvas::{BLACK, Canvas, GREY, LIGHT_GREY, Rgb, WHITE, text_px};
+use crate::canvas::{BLACK, Canvas, GREY, LIGHT_GREY, Rgb, WHITE, text_height, text_px};
 
 /// One line of a line chart; a non-finite y breaks the line.
 #[derive(Debug, Clone)]
@@ -127,11 +127,17 @@ const BOTTOM: i64 = 58;
 const TOP: i64 = 34;
 const RIGHT: i64 = 16;
 
+/// The distance from a chart's left edge to its plot: room for the vertical
+/// y label (at 6 px) and, right of it, the widest y tick label.
+fn left_margin(y_tick_labels: impl Iterator<Item = String>) -> i64 {
+    let widest = y_tick_labels.map(|l| text_px(&l, 2)).max().unwrap_or(0) as i64;
+    LEFT.max(6 + text_height(2) as i64 + 8 + widest + 10)
+}
+
 /// Draws `chart` into the rectangle (x, y, w, h) of `c`.
 pub(crate) fn draw_chart(c: &mut Canvas, x: i64, y: i64, w: i64, h: i64, chart: &Chart) {
     c.fill_rect(x, y, w, h, WHITE);
-    c.text(x + LEFT, y + 8, &chart.title, 2, BLACK);
-    let (px, py, pw, ph) = (x + LEFT, y + TOP, w - LEFT - RIGHT, h - TOP - BOTTOM);
+    let ph = h - TOP - BOTTOM;
     let ((x0, x1), (y0, mut y1)) = data_range(&chart.content);
     // Room above the data for the legend, so it hides none of it.
     let entries = match &chart.content {
@@ -142,11 +148,15 @@ pub(crate) fn draw_chart(c: &mut Canvas, x: i64, y: i64, w: i64, h: i64, chart: 
         let frac = ((entries as i64 * 22 + 26) as f64 / ph as f64).min(0.6);
         y1 = y0 + (y1 - y0) / (1.0 - frac);
     }
-    let sx = |v: f64| px as f64 + (v - x0) / (x1 - x0) * pw as f64;
-    let sy = |v: f64| (py + ph) as f64 - (v - y0) / (y1 - y0) * ph as f64;
-    // Grid and ticks.
+    // Grid and ticks; the plot starts right of the widest y tick label and
+    // the vertical y label.
     let (xt, xs) = nice_ticks(x0, x1, 8);
     let (yt, ys) = nice_ticks(y0, y1, 6);
+    let left = left_margin(yt.iter().map(|t| tick_label(*t, ys)));
+    let (px, py, pw) = (x + left, y + TOP, w - left - RIGHT);
+    c.text(px, y + 8, &chart.title, 2, BLACK);
+    let sx = |v: f64| px as f64 + (v - x0) / (x1 - x0) * pw as f64;
+    let sy = |v: f64| (py + ph) as f64 - (v - y0) / (y1 - y0) * ph as f64;
     for t in &xt {
         let tx = sx(*t).round() as i64;
         c.fill_rect(tx, py, 1, ph, LIGHT_GREY);
@@ -268,6 +278,11 @@ mod tests {
         assert_eq!(s, 0.02);
         assert_eq!(t.len(), 4);
         assert_eq!(tick_label(-0.02, s), "-0.02");
+        // Short labels keep the usual margin; long ones push the plot right
+        // of the vertical y label instead of under it.
+        assert_eq!(left_margin(["0.05".to_string()].into_iter()), LEFT);
+        let long = "-0.0125".to_string();
+        assert!(left_margin([long.clone()].into_iter()) >= 6 + text_height(2) as i64 + text_px(&long, 2) as i64);
         assert_eq!(tick_label(-1e-17, s), "0.00");
         let (_, s) = nice_ticks(0.0, 1.0, 4);
         assert_eq!(tick_label(0.25, s), "0.25");
