@@ -290,7 +290,9 @@ pub struct FitnessEvaluator {
     nav_east: Vec<f64>,
     // Soundings.
     s_event: Vec<u32>,
-    s_rx_index: Vec<u32>,
+    /// The receive time's attitude interval as a step from the transmit
+    /// event's (a walking hint: saturated steps only cost a longer walk).
+    s_rx_step: Vec<u16>,
     s_sin_tx: Vec<f64>,
     s_sin_rx: Vec<f64>,
     s_twtt: Vec<f64>,
@@ -434,7 +436,7 @@ impl FitnessEvaluator {
             nav_north: nav.samples().iter().map(|s| s.north_m).collect(),
             nav_east: nav.samples().iter().map(|s| s.east_m).collect(),
             s_event: Vec::new(),
-            s_rx_index: Vec::new(),
+            s_rx_step: Vec::new(),
             s_sin_tx: Vec::new(),
             s_sin_rx: Vec::new(),
             s_twtt: Vec::new(),
@@ -453,7 +455,7 @@ impl FitnessEvaluator {
             v.reserve_exact(n);
         }
         me.s_event.reserve_exact(n);
-        me.s_rx_index.reserve_exact(n);
+        me.s_rx_step.reserve_exact(n);
         let mut last_event: Option<(u32, u64)> = None; // (ping, tx time bits)
         let (n0, n1) = nav.span_s();
         let att_times = att.times_s();
@@ -501,7 +503,9 @@ impl FitnessEvaluator {
                 last_event = Some(key);
             }
             me.s_event.push((me.events.len() - 1) as u32);
-            me.s_rx_index.push(ri as u32);
+            let tx_index = me.events[me.events.len() - 1].attitude_index as usize;
+            me.s_rx_step
+                .push(u16::try_from(ri.saturating_sub(tx_index)).unwrap_or(u16::MAX));
             // (Radians for now; their sines are taken in parallel below.)
             me.s_sin_tx.push(beam.tx_steer_rad);
             me.s_sin_rx.push(beam.rx_steer_rad);
@@ -657,6 +661,12 @@ impl FitnessEvaluator {
         self.unsolvable
     }
 
+    /// Where the walk to sounding `i`'s receive-time attitude interval starts.
+    #[inline(always)]
+    fn rx_attitude_hint(&self, i: usize) -> u32 {
+        self.events[self.s_event[i] as usize].attitude_index + u32::from(self.s_rx_step[i])
+    }
+
     /// Removes the soundings at `sorted` (increasing positions).
     fn remove_soundings(&mut self, sorted: &[usize]) {
         fn retain<T: Copy>(v: &mut Vec<T>, sorted: &[usize]) {
@@ -674,7 +684,7 @@ impl FitnessEvaluator {
             v.shrink_to_fit();
         }
         retain(&mut self.s_event, sorted);
-        retain(&mut self.s_rx_index, sorted);
+        retain(&mut self.s_rx_step, sorted);
         retain(&mut self.s_sin_tx, sorted);
         retain(&mut self.s_sin_rx, sorted);
         retain(&mut self.s_twtt, sorted);
@@ -684,7 +694,7 @@ impl FitnessEvaluator {
     fn shrink_to_fit(&mut self) {
         self.events.shrink_to_fit();
         self.s_event.shrink_to_fit();
-        self.s_rx_index.shrink_to_fit();
+        self.s_rx_step.shrink_to_fit();
         self.s_sin_tx.shrink_to_fit();
         self.s_sin_rx.shrink_to_fit();
         self.s_twtt.shrink_to_fit();
@@ -876,7 +886,7 @@ impl FitnessEvaluator {
         let rx = self.pose(
             candidate,
             rx_time,
-            self.s_rx_index[i],
+            self.rx_attitude_hint(i),
             rx_north,
             rx_east,
             lever_rx,
@@ -1052,7 +1062,7 @@ impl FitnessEvaluator {
             };
             let (row, w) = self
                 .attitude
-                .locate(rx_time + ctx.candidate.latency_s, self.s_rx_index[i]);
+                .locate(rx_time + ctx.candidate.latency_s, self.rx_attitude_hint(i));
             let tx = &ctx.tx_poses[event];
             b.set_attitude(lane, row, w);
             b.rx_north[lane] = north;
