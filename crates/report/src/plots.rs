@@ -57,6 +57,17 @@ pub(crate) fn nice_ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
     (ticks, step)
 }
 
+/// [`nice_ticks`] with a step of at least 1, for axes that count.
+pub(crate) fn count_ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
+    let (ticks, step) = nice_ticks(lo, hi, target);
+    if step >= 1.0 || !(hi > lo) {
+        return (ticks, step);
+    }
+    let first = lo.ceil() as i64;
+    let last = hi.floor() as i64;
+    ((first..=last).map(|k| k as f64).collect(), 1.0)
+}
+
 /// Formats a tick value with as many decimals as the step needs.
 pub(crate) fn tick_label(v: f64, step: f64) -> String {
     let mut decimals = 0usize;
@@ -151,7 +162,11 @@ pub(crate) fn draw_chart(c: &mut Canvas, x: i64, y: i64, w: i64, h: i64, chart: 
     // Grid and ticks; the plot starts right of the widest y tick label and
     // the vertical y label.
     let (xt, xs) = nice_ticks(x0, x1, 8);
-    let (yt, ys) = nice_ticks(y0, y1, 6);
+    let (yt, ys) = match &chart.content {
+        // A histogram counts: whole-number ticks only.
+        Content::Histogram { .. } => count_ticks(y0, y1, 6),
+        Content::Lines(_) => nice_ticks(y0, y1, 6),
+    };
     let left = left_margin(yt.iter().map(|t| tick_label(*t, ys)));
     let (px, py, pw) = (x + left, y + TOP, w - left - RIGHT);
     c.text(px, y + 8, &chart.title, 2, BLACK);
@@ -278,6 +293,9 @@ mod tests {
         assert_eq!(s, 0.02);
         assert_eq!(t.len(), 4);
         assert_eq!(tick_label(-0.02, s), "-0.02");
+        // Counts take whole-number ticks: 0, 1 on an axis to 1.38.
+        assert_eq!(count_ticks(0.0, 1.38, 6), (vec![0.0, 1.0], 1.0));
+        assert_eq!(count_ticks(0.0, 60.0, 6).1, 10.0);
         // Short labels keep the usual margin; long ones push the plot right
         // of the vertical y label instead of under it.
         assert_eq!(left_margin(["0.05".to_string()].into_iter()), LEFT);
