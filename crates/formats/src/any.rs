@@ -98,10 +98,9 @@ pub fn read_any_heads(path: &Path, heads: Heads) -> Result<Vec<HeadRead>, InputE
                 });
             }
         }
-        let (survey, warnings) = read_any(path)?;
         return Ok(vec![HeadRead {
-            survey,
-            warnings,
+            survey: read_survey_input(path)?,
+            warnings: Vec::new(),
             rx_head: 1,
         }]);
     };
@@ -143,43 +142,40 @@ pub fn read_any_heads(path: &Path, heads: Heads) -> Result<Vec<HeadRead>, InputE
 /// `.all` / `.kmall` or GSF file (RX head 1 of a dual-head system). Returns
 /// the survey and the conversion's warnings, each prefixed with the path.
 pub fn read_any(path: &Path) -> Result<(Survey, Vec<String>), InputError> {
+    let mut reads = read_any_heads(path, Heads::One(1))?;
+    let read = reads.pop().ok_or_else(|| InputError::NoSuchHead {
+        path: path.into(),
+        head: 1,
+    })?;
+    Ok((read.survey, read.warnings))
+}
+
+/// An input that is not a vendor file: an interchange directory or a
+/// `.wbs` survey (or the error saying what it is not).
+fn read_survey_input(path: &Path) -> Result<Survey, InputError> {
     if !path.exists() {
         return Err(InputError::NotFound(path.into()));
     }
     let interchange = InterchangeReader;
     if interchange.can_read(path) {
-        return interchange
-            .read(path)
-            .map(|s| (s, Vec::new()))
-            .map_err(|cause| InputError::Survey {
-                kind: "interchange survey",
-                path: path.into(),
-                cause,
-            });
+        return interchange.read(path).map_err(|cause| InputError::Survey {
+            kind: "interchange survey",
+            path: path.into(),
+            cause,
+        });
     }
     if path.extension().is_some_and(|e| e == "wbs") {
-        return binary::read_survey(path)
-            .map(|s| (s, Vec::new()))
-            .map_err(|cause| InputError::Survey {
-                kind: "binary survey",
-                path: path.into(),
-                cause,
-            });
+        return binary::read_survey(path).map_err(|cause| InputError::Survey {
+            kind: "binary survey",
+            path: path.into(),
+            cause,
+        });
     }
     if path.is_dir() {
         return Err(InputError::Unrecognised {
             path: path.into(),
             reason: "a directory without beams.csv is not an interchange survey",
         });
-    }
-    if let Some(format) = vendor_format(path) {
-        let (survey, warnings) = crate::read_survey(path).map_err(|cause| InputError::Vendor {
-            format,
-            path: path.into(),
-            cause,
-        })?;
-        let warnings = warnings.iter().map(|w| format!("{}: {w}", path.display())).collect();
-        return Ok((survey, warnings));
     }
     Err(InputError::Unrecognised {
         path: path.into(),
