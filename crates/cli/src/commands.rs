@@ -1,6 +1,6 @@
 //! The subcommands.
 
-use crate::input::{read_heads, read_survey};
+use crate::input::{read_heads, read_survey, read_survey_head};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -131,10 +131,8 @@ impl SimulateArgs {
 pub fn simulate(args: SimulateArgs) -> Result<()> {
     let mut config = args.config();
     if let Some(path) = &args.installation_from {
-        let (_, survey) = read_heads(path, wobble_formats::Heads::One(args.head))
-            .with_context(|| format!("taking the installation from {}", path.display()))?
-            .pop()
-            .context("no survey read")?;
+        let survey = read_survey_head(path, args.head)
+            .with_context(|| format!("taking the installation from {}", path.display()))?;
         config.installation = Some(wobble_survey::Installation {
             ray_origin: wobble_survey::RayOrigin::Midpoint,
             ..survey.installation().clone()
@@ -485,9 +483,7 @@ pub struct ApplyArgs {
 
 /// `wobble apply`.
 pub fn apply(args: ApplyArgs) -> Result<()> {
-    let (_, survey) = read_heads(&args.input, wobble_formats::Heads::One(args.head))?
-        .pop()
-        .context("no survey read")?;
+    let survey = read_survey_head(&args.input, args.head)?;
     let doc = CalibrationDocument::read(&args.calibration)?;
     let params = ErrorParameters::from(doc.parameters);
     let (soundings, skipped) = apply_calibration(&survey, &params);

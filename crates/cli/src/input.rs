@@ -1,16 +1,20 @@
 //! Reading any supported input into a survey (see `wobble_formats::read_any`).
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use std::path::Path;
 use wobble_survey::Survey;
 
 /// Reads an interchange directory, a binary (`.wbs`) survey, or a Kongsberg
 /// `.all` / `.kmall` or GSF file; the conversion's warnings go to stderr.
 pub fn read_survey(path: &Path) -> Result<Survey> {
-    let (survey, warnings) = wobble_formats::read_any(path)?;
-    for w in &warnings {
-        eprintln!("warning: {w}");
-    }
+    read_survey_head(path, 1)
+}
+
+/// [`read_survey`] for RX head `head` (1-based) of a vendor file with several.
+pub fn read_survey_head(path: &Path, head: u8) -> Result<Survey> {
+    let (_, survey) = read_heads(path, wobble_formats::Heads::One(head))?
+        .pop()
+        .context("no survey read")?;
     Ok(survey)
 }
 

@@ -1,6 +1,6 @@
 //! `wobble report`: shaded relief before and after, diagnostics, HTML.
 
-use crate::input::read_heads;
+use crate::input::read_survey_head;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::path::PathBuf;
@@ -48,9 +48,7 @@ fn keyed(survey: &wobble_survey::Survey, params: &ErrorParameters) -> Vec<KeyedS
 
 /// `wobble report`.
 pub fn report(args: ReportArgs) -> Result<()> {
-    let (_, survey) = read_heads(&args.input, wobble_formats::Heads::One(args.head))?
-        .pop()
-        .context("no survey read")?;
+    let survey = read_survey_head(&args.input, args.head)?;
     let doc = CalibrationDocument::read(&args.calibration)?;
     let params = ErrorParameters::from(doc.parameters);
     let before = keyed(&survey, &ErrorParameters::NONE);
