@@ -350,19 +350,10 @@ struct PreparedLine {
     coarse: Option<FitnessEvaluator>,
 }
 
-fn random_subset(full: &FitnessEvaluator, count: usize, seed: u64) -> Option<Vec<wobble_fitness::SoundingIndex>> {
-    if count == 0 || full.len() <= count {
-        return None;
-    }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut idx = sample(&mut rng, full.len(), count).into_vec();
-    idx.sort_unstable();
-    Some(idx.into_iter().map(|i| full.soundings()[i]).collect())
-}
-
 /// `count` soundings of `full` in random runs of `run` neighbours (adjacent
 /// beams of one ping and sector, mostly), so that the vectorised kernel's
-/// blocks share a transmit event and attitude rows.
+/// blocks share a transmit event and attitude rows; `run` = 1 draws single
+/// soundings. `None` when `full` has no more than that.
 fn random_runs(
     full: &FitnessEvaluator,
     count: usize,
@@ -422,7 +413,7 @@ fn prepare_line(survey: &Survey, config: &CalibrationConfig, lines: usize) -> Re
         None => full.clone(),
     };
     let coarse = if full.len() > 2 * per_line(config.refine_subsample) {
-        match random_subset(&full, per_line(config.refine_subsample), config.seed ^ 0x5eed) {
+        match random_runs(&full, per_line(config.refine_subsample), 1, config.seed ^ 0x5eed) {
             Some(s) => Some(full.subset(survey, &s)?),
             None => None,
         }
