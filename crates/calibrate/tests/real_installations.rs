@@ -51,6 +51,18 @@ fn installations(dir: &Path) -> Vec<(String, Installation)> {
     out
 }
 
+/// The committed fixtures' tolerances: latency ms, roll scale, yaw °,
+/// lever x m, lever y m.
+const TOLERANCE: [f64; 5] = [0.3, 5e-4, 0.05, 0.01, 0.01];
+/// From SI to the units of [`TOLERANCE`].
+const UNIT: [f64; 5] = [1e3, 1.0, 180.0 / std::f64::consts::PI, 1.0, 1.0];
+
+/// The estimate's errors in the units of [`TOLERANCE`].
+fn errors(estimate: &ErrorParameters, truth: &ErrorParameters) -> [f64; 5] {
+    let (e, t) = (estimate.to_array(), truth.to_array());
+    std::array::from_fn(|i| (e[i] - t[i]) * UNIT[i])
+}
+
 const COMBINED: ErrorParameters = ErrorParameters {
     latency_s: 0.010,
     roll_scale: 1.02,
@@ -73,8 +85,6 @@ fn combined_errors_are_recovered_on_every_real_installation() {
         found.len(),
         dir.display()
     );
-    // Fixture tolerances: latency ms, roll scale, yaw °, lever x m, lever y m.
-    let tolerance: [f64; 5] = [0.3, 5e-4, 0.05, 0.01, 0.01];
     let mut failures = Vec::new();
     for (k, (name, installation)) in found.into_iter().enumerate() {
         let installation = Installation {
@@ -98,19 +108,16 @@ fn combined_errors_are_recovered_on_every_real_installation() {
                 continue;
             }
         };
-        let e = cal.parameters.to_array();
-        let t = COMBINED.to_array();
-        let unit = [1e3, 1.0, 1f64.to_degrees(), 1.0, 1.0];
+        let error = errors(&cal.parameters, &COMBINED);
         let rays = if k % 4 == 1 { "profile" } else { "straight" };
         let mut line = format!("{name} ({rays} rays): {} soundings;", cal.soundings_used);
         if cal.soundings_used < 50_000 {
             failures.push(format!("{name}: only {} soundings used", cal.soundings_used));
         }
         for i in 0..5 {
-            let error = (e[i] - t[i]) * unit[i];
-            let sigma = cal.sigma[i].map_or(f64::NAN, |s| s * unit[i]);
+            let (error, sigma) = (error[i], cal.sigma[i].map_or(f64::NAN, |s| s * UNIT[i]));
             line += &format!(" {error:+.4} (σ {sigma:.4})");
-            if !(error.abs() <= tolerance[i]) {
+            if !(error.abs() <= TOLERANCE[i]) {
                 failures.push(format!("{name}: parameter {i} off by {error} (σ {sigma})"));
             }
         }
@@ -159,14 +166,9 @@ fn the_two_heads_of_a_dual_head_system_calibrate_jointly() {
     assert_eq!(lines[0].attitude(), lines[1].attitude());
     let joint =
         wobble_calibrate::calibrate_joint(&lines, &CalibrationConfig::default(), &mut |_| {}).expect("calibrates");
-    let e = joint.joint.parameters.to_array();
-    let t = COMBINED.to_array();
-    let unit = [1e3, 1.0, 1f64.to_degrees(), 1.0, 1.0];
-    let tolerance: [f64; 5] = [0.3, 5e-4, 0.05, 0.01, 0.01];
-    for i in 0..5 {
-        let error = (e[i] - t[i]) * unit[i];
+    for (i, error) in errors(&joint.joint.parameters, &COMBINED).into_iter().enumerate() {
         println!("parameter {i}: joint error {error:+.5}");
-        assert!(error.abs() <= tolerance[i], "parameter {i} off by {error}");
+        assert!(error.abs() <= TOLERANCE[i], "parameter {i} off by {error}");
     }
     assert!(joint.per_line.iter().all(Result::is_ok), "{:?}", joint.per_line);
     assert!(joint.inconsistent.is_empty(), "{:?}", joint.inconsistent);
@@ -190,8 +192,6 @@ fn random_errors_within_the_bounds_are_recovered() {
         }));
     }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2026);
-    let tolerance: [f64; 5] = [0.3, 5e-4, 0.05, 0.01, 0.01];
-    let unit = [1e3, 1.0, 1f64.to_degrees(), 1.0, 1.0];
     let mut failures = Vec::new();
     for k in 0..12 {
         let truth = ErrorParameters {
@@ -215,10 +215,9 @@ fn random_errors_within_the_bounds_are_recovered() {
         })
         .expect("simulates");
         let cal = calibrate(&sim.survey, &CalibrationConfig::default(), &mut |_| {}).expect("calibrates");
-        let (e, t) = (cal.parameters.to_array(), truth.to_array());
-        let errors: Vec<f64> = (0..5).map(|i| (e[i] - t[i]) * unit[i]).collect();
+        let (t, errors) = (truth.to_array(), errors(&cal.parameters, &truth));
         println!("case {k}: truth {t:?}, depth {depth_m:.0} m, errors {errors:+.5?}");
-        if (0..5).any(|i| errors[i].abs() > tolerance[i]) {
+        if (0..5).any(|i| errors[i].abs() > TOLERANCE[i]) {
             failures.push(format!("case {k}: truth {t:?}: errors {errors:?}"));
         }
     }
