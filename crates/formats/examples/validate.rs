@@ -45,7 +45,7 @@ fn main() {
             for r in rows.iter().filter(|r| r.skipped.is_none()) {
                 println!(
                     "{} h{}: mean depth {:.1} m; mean differences depth {:+.3} across {:+.3} along {:+.3}; \
-                     |tx depth − XYZ88| max {}; |datagram − attitude heading| max {:.3}°; failures {}",
+                     |tx depth − XYZ88| max {}; |datagram − attitude heading| max {:.3}°; mean pitch {:+.2}°; failures {}",
                     r.file,
                     r.head,
                     r.mean_depth_m,
@@ -54,6 +54,7 @@ fn main() {
                     r.along.mean,
                     r.tx_depth_max.map_or("–".to_string(), |t| format!("{t:.3}")),
                     r.heading_diff_max_deg,
+                    r.mean_pitch_deg,
                     r.failures
                 );
             }

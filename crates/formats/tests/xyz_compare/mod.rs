@@ -253,6 +253,8 @@ pub struct Row {
     pub tx_depth_max: Option<f64>,
     /// Largest |datagram heading − attitude heading| at the ping time, degrees.
     pub heading_diff_max_deg: f64,
+    /// Mean recorded pitch at the compared pings' times, degrees.
+    pub mean_pitch_deg: f64,
     /// Beams georeferencing failed on.
     pub failures: usize,
     /// Or why the file could not be compared.
@@ -273,6 +275,7 @@ impl Row {
             mean_depth_m: 0.0,
             tx_depth_max: None,
             heading_diff_max_deg: 0.0,
+            mean_pitch_deg: 0.0,
             failures: 0,
             skipped: Some(why),
         }
@@ -306,6 +309,7 @@ struct Acc {
     depth: Vec<f64>,
     beams: Vec<BeamDiff>,
     heading_diff_max_deg: f64,
+    pitch_sum_deg: f64,
     within: usize,
     failures: usize,
     pings: usize,
@@ -314,6 +318,10 @@ struct Acc {
 impl Acc {
     /// The datagram's heading (the frame of the sonar's along/across) vs
     /// the attitude's at the same time.
+    fn note_pitch(&mut self, attitude_rad: f64) {
+        self.pitch_sum_deg += attitude_rad.to_degrees();
+    }
+
     fn note_heading(&mut self, datagram_deg: f64, attitude_rad: f64) {
         let d = (datagram_deg - attitude_rad.to_degrees() + 540.0).rem_euclid(360.0) - 180.0;
         self.heading_diff_max_deg = self.heading_diff_max_deg.max(d.abs());
@@ -354,6 +362,7 @@ impl Acc {
             },
             tx_depth_max,
             heading_diff_max_deg: self.heading_diff_max_deg,
+            mean_pitch_deg: self.pitch_sum_deg / self.pings.max(1) as f64,
             failures: self.failures,
             skipped: None,
         };
@@ -744,6 +753,7 @@ pub fn compare_all(path: &Path, g: Geometry) -> Detailed {
             };
             acc.pings += 1;
             acc.note_heading(x.heading_deg, att.heading_rad);
+            acc.note_pitch(att.pitch_rad);
             let sectors = ping_timing(ping).1;
             let r_att = att.attitude().r_level_from_vessel();
             let o_tx = acoustic_centre_m(n0, e0, i.ref_below_waterline_m, att.heave_m, &r_att, i.lever_arm_tx_m);
@@ -830,6 +840,7 @@ pub fn compare_kmall(path: &Path, g: Geometry) -> Detailed {
             };
             acc.pings += 1;
             acc.note_heading(m.ping_info.heading_vessel_deg, att.heading_rad);
+            acc.note_pitch(att.pitch_rad);
             let (ping_time, sectors) = ping_timing(ping);
             // The reference point is the motion sensor, at the vessel reference point in these files.
             let ref_z = i.ref_below_waterline_m - att.heave_m;
