@@ -371,7 +371,7 @@ fn random_runs(
         starts
             .into_iter()
             .flat_map(|r| r * run..(r + 1) * run)
-            .map(|i| full.soundings()[i])
+            .filter_map(|i| full.soundings().get(i))
             .collect(),
     )
 }
@@ -429,13 +429,48 @@ pub fn calibrate(
     config: &CalibrationConfig,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<Calibration, CalibrateError> {
+    let (line, motion, warning) = prepare_single(survey, config)?;
+    finish_single(&line, motion, warning, config, progress)
+}
+
+/// [`calibrate`] taking the survey by value: it is dropped as soon as the
+/// evaluators are prepared, so the search and the refinement run without
+/// it (the peak memory of a calibration is then the survey plus its
+/// prepared soundings, not those plus the refinement's work space). Same
+/// result as [`calibrate`].
+pub fn calibrate_owned(
+    survey: Survey,
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<Calibration, CalibrateError> {
+    let (line, motion, warning) = prepare_single(&survey, config)?;
+    drop(survey);
+    finish_single(&line, motion, warning, config, progress)
+}
+
+/// Everything of a single-line calibration that needs the survey.
+fn prepare_single(
+    survey: &Survey,
+    config: &CalibrationConfig,
+) -> Result<(PreparedLine, MotionSummary, Option<String>), CalibrateError> {
     check_config(config)?;
     let motion = summarize_motion(survey);
     check_motion(&motion, config)?;
     let line = prepare_line(survey, config, 1)?;
+    let warning = unsolvable_warning(survey, &line.full);
+    Ok((line, motion, warning))
+}
+
+fn finish_single(
+    line: &PreparedLine,
+    motion: MotionSummary,
+    warning: Option<String>,
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<Calibration, CalibrateError> {
     let coarse = line.coarse.as_ref().map(|c| c as &dyn Objective);
     let mut cal = solve(&line.full, &line.global, coarse, motion, config, progress)?;
-    cal.warnings.extend(unsolvable_warning(survey, &line.full));
+    cal.warnings.extend(warning);
     Ok(cal)
 }
 

@@ -28,7 +28,7 @@ mod refine;
 pub use apply::{CorrectedSounding, apply_calibration};
 pub use calibrate::{
     CalibrateError, Calibration, CalibrationConfig, GlobalMethod, Joint, JointCalibration, Objective, ProgressEvent,
-    calibrate, calibrate_joint,
+    calibrate, calibrate_joint, calibrate_owned,
 };
 pub use feasibility::{MotionSummary, summarize_motion};
 pub use params::{Bounds, Parameter, ParameterSet};

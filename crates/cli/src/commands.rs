@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 use wobble_calibrate::{
     Calibration, CalibrationConfig, GlobalMethod, Parameter, ParameterSet, ProgressEvent, apply_calibration,
-    calibrate as run_calibration,
+    calibrate_owned as run_calibration,
 };
 use wobble_fitness::{SelectionConfig, SurfaceKind};
 use wobble_motion::ErrorParameters;
@@ -251,7 +251,9 @@ fn progress_bar(quiet: bool) -> ProgressBar {
     bar
 }
 
-fn run_with_progress(survey: &wobble_survey::Survey, config: &CalibrationConfig, quiet: bool) -> Result<Calibration> {
+/// Calibrates `survey`, which is dropped once it is prepared (see
+/// [`wobble_calibrate::calibrate_owned`]).
+fn run_with_progress(survey: wobble_survey::Survey, config: &CalibrationConfig, quiet: bool) -> Result<Calibration> {
     let bar = progress_bar(quiet);
     let mut sink = |e: ProgressEvent| match e {
         ProgressEvent::Global {
@@ -379,7 +381,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         return calibrate_joint_lines(&args, lines, &config, start);
     }
     let (name, survey) = lines.pop().context("no line read")?;
-    let cal = run_with_progress(&survey, &config, args.quiet).with_context(|| format!("calibrating {name}"))?;
+    let cal = run_with_progress(survey, &config, args.quiet).with_context(|| format!("calibrating {name}"))?;
     cal.to_document()
         .write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
@@ -575,7 +577,7 @@ pub fn demo(args: DemoArgs) -> Result<()> {
         seed: args.seed,
         ..CalibrationConfig::default()
     };
-    let cal = run_with_progress(&survey, &config, args.quiet)?;
+    let cal = run_with_progress(survey, &config, args.quiet)?;
     print_summary(&cal, Some(&truth), start.elapsed().as_secs_f64());
     Ok(())
 }

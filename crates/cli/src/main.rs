@@ -8,6 +8,7 @@ mod batch;
 mod commands;
 mod input;
 mod inspect;
+mod memory;
 mod report;
 
 use anyhow::Result;
@@ -41,6 +42,7 @@ enum Command {
 }
 
 fn main() {
+    memory::single_allocator_arena();
     let cli = Cli::parse();
     let result: Result<()> = match cli.command {
         Command::Demo(a) => commands::demo(a),

@@ -11,7 +11,7 @@ use crate::lanes::{
     BlockConstants, BlockInputs, BlockOutputs, Derivatives, LANES, PoseDerivatives, pose_block, straight_block,
 };
 use crate::profile_lanes::{LaunchInputs, LaunchTangents, Layers};
-use crate::selection::{SelectionConfig, SoundingIndex, select_soundings};
+use crate::selection::{SelectionConfig, SoundingIndex, SoundingRuns, select_soundings};
 use crate::surface::{SurfaceKind, fit_surface, solve_spd};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -296,7 +296,8 @@ pub struct FitnessEvaluator {
     s_sin_tx: Vec<f64>,
     s_sin_rx: Vec<f64>,
     s_twtt: Vec<f64>,
-    soundings: Vec<SoundingIndex>,
+    /// Which survey sounding each one is, as runs of consecutive beams.
+    soundings: SoundingRuns,
     surface: SurfaceKind,
     centre_n: f64,
     centre_e: f64,
@@ -379,10 +380,9 @@ impl FitnessEvaluator {
         Self::from_selection(survey, soundings.to_vec(), surface, latency_margin_s)
     }
 
-    /// [`Self::from_soundings`] taking the selection by value: the
-    /// evaluator keeps the soundings it uses in the selection's own
-    /// storage instead of a copy (8 bytes per sounding less at the peak of
-    /// a calibration).
+    /// [`Self::from_soundings`] taking the selection by value: it is
+    /// released (turned into runs of consecutive beams) before the
+    /// evaluator's own arrays are allocated, so it is not part of the peak.
     pub fn from_selection(
         survey: &Survey,
         soundings: Vec<SoundingIndex>,
@@ -410,11 +410,13 @@ impl FitnessEvaluator {
 
     fn build(
         survey: &Survey,
-        mut soundings: Vec<SoundingIndex>,
+        soundings: Vec<SoundingIndex>,
         surface: SurfaceKind,
         latency_margin_s: f64,
         attitude: std::sync::Arc<AttitudeTable>,
     ) -> Result<Self, FitnessError> {
+        let n = soundings.len();
+        let selection: SoundingRuns = soundings.into_iter().collect();
         let att = survey.attitude();
         let inst = survey.installation();
         let (a0, a1) = att.span_s();
@@ -440,7 +442,7 @@ impl FitnessEvaluator {
             s_sin_tx: Vec::new(),
             s_sin_rx: Vec::new(),
             s_twtt: Vec::new(),
-            soundings: Vec::new(),
+            soundings: SoundingRuns::new(),
             surface,
             centre_n: 0.0,
             centre_e: 0.0,
@@ -450,7 +452,6 @@ impl FitnessEvaluator {
             rms_uncorrected_m: f64::INFINITY,
             unsolvable: None,
         };
-        let n = soundings.len();
         for v in [&mut me.s_sin_tx, &mut me.s_sin_rx, &mut me.s_twtt] {
             v.reserve_exact(n);
         }
@@ -460,11 +461,7 @@ impl FitnessEvaluator {
         let (n0, n1) = nav.span_s();
         let att_times = att.times_s();
         let (mut att_hint_tx, mut att_hint_rx, mut nav_hint) = (0, 0, 0);
-        // The soundings kept are compacted to the front of `soundings`,
-        // which becomes the evaluator's own list.
-        let mut kept = 0;
-        for next in 0..n {
-            let s = &soundings[next];
+        for s in selection.iter() {
             let Some(ping) = survey.pings().get(s.ping as usize) else {
                 continue;
             };
@@ -510,11 +507,9 @@ impl FitnessEvaluator {
             me.s_sin_tx.push(beam.tx_steer_rad);
             me.s_sin_rx.push(beam.rx_steer_rad);
             me.s_twtt.push(beam.twtt_s);
-            soundings[kept] = soundings[next];
-            kept += 1;
+            me.soundings.push(s);
         }
-        soundings.truncate(kept);
-        me.soundings = soundings;
+        drop(selection);
         let needed = surface.terms() + 10;
         if me.soundings.len() < needed {
             return Err(FitnessError::TooFewSoundings {
@@ -615,7 +610,7 @@ impl FitnessEvaluator {
         if let Some(&first) = missing.first() {
             me.unsolvable = Some(Unsolvable {
                 count: missing.len(),
-                first: me.soundings[first],
+                first: me.soundings.get(first).expect("a kept sounding"),
             });
             me.remove_soundings(&missing);
             if me.soundings.len() < needed {
@@ -688,7 +683,19 @@ impl FitnessEvaluator {
         retain(&mut self.s_sin_tx, sorted);
         retain(&mut self.s_sin_rx, sorted);
         retain(&mut self.s_twtt, sorted);
-        retain(&mut self.soundings, sorted);
+        let mut gone = sorted.iter().peekable();
+        self.soundings = std::mem::take(&mut self.soundings)
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| {
+                let drop = gone.peek() == Some(&i);
+                if drop {
+                    gone.next();
+                }
+                !drop
+            })
+            .map(|(_, s)| s)
+            .collect();
     }
 
     fn shrink_to_fit(&mut self) {
@@ -721,8 +728,9 @@ impl FitnessEvaluator {
         ok.then_some(out)
     }
 
-    /// The soundings used, in order.
-    pub fn soundings(&self) -> &[SoundingIndex] {
+    /// The soundings used, in order (as runs of consecutive beams; `to_vec`
+    /// gives the plain list).
+    pub fn soundings(&self) -> &SoundingRuns {
         &self.soundings
     }
     /// Number of soundings used.

@@ -38,7 +38,9 @@ mod selection;
 mod surface;
 
 pub use evaluator::{FitnessError, FitnessEvaluator, Linearization, MAX_LINEARIZED, Unsolvable};
-pub use selection::{FlatAreaConfig, FlatAreaReport, FlatCell, SelectionConfig, SoundingIndex, select_soundings};
+pub use selection::{
+    FlatAreaConfig, FlatAreaReport, FlatCell, SelectionConfig, SoundingIndex, SoundingRuns, select_soundings,
+};
 pub use surface::{SurfaceFit, SurfaceKind, fit_surface, fit_surface_coefficients};
 
 #[doc(hidden)]

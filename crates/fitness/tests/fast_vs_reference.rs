@@ -47,7 +47,7 @@ proptest! {
             lever_arm_error_y_m: dy,
         };
         let fast = eval.rms_m(&params);
-        let reference = reference::residuals(&sim.survey, &params, eval.soundings(), surface).expect("solves");
+        let reference = reference::residuals(&sim.survey, &params, &eval.soundings().to_vec(), surface).expect("solves");
         prop_assert!((fast - reference.rms_m).abs() <= 1e-9 * reference.rms_m, "{} vs {}", fast, reference.rms_m);
         let residuals = eval.residuals(&params).expect("solves");
         prop_assert_eq!(residuals.len(), reference.residuals.len());
@@ -107,7 +107,7 @@ proptest! {
             lever_arm_error_y_m: dy,
         };
         let fast = eval.rms_m(&params);
-        let reference = reference::residuals(&survey, &params, eval.soundings(), surface).expect("solves");
+        let reference = reference::residuals(&survey, &params, &eval.soundings().to_vec(), surface).expect("solves");
         prop_assert!((fast - reference.rms_m).abs() <= 1e-9 * reference.rms_m, "{} vs {}", fast, reference.rms_m);
         let residuals = eval.residuals(&params).expect("solves");
         prop_assert_eq!(residuals.len(), reference.residuals.len());
@@ -135,8 +135,8 @@ fn prepared_positions_follow_the_ray_origin() {
     for (survey, other) in [(&offset, &midpoint), (&midpoint, &offset)] {
         let eval = FitnessEvaluator::from_soundings(survey, &soundings, SurfaceKind::Plane, 0.06).expect("prepares");
         let fast = eval.positions(&params);
-        let own = reference::georeference(survey, &params, eval.soundings());
-        let theirs = reference::georeference(other, &params, eval.soundings());
+        let own = reference::georeference(survey, &params, &eval.soundings().to_vec());
+        let theirs = reference::georeference(other, &params, &eval.soundings().to_vec());
         for ((f, a), b) in fast.iter().zip(&own).zip(&theirs) {
             let (f, a, b) = (
                 f.expect("solves"),
@@ -206,7 +206,7 @@ proptest! {
             lever_arm_error_y_m: dy,
         };
         let fast = eval.rms_m(&params);
-        let reference = reference::residuals(&survey, &params, eval.soundings(), SurfaceKind::Quadric).expect("solves");
+        let reference = reference::residuals(&survey, &params, &eval.soundings().to_vec(), SurfaceKind::Quadric).expect("solves");
         prop_assert!((fast - reference.rms_m).abs() <= 1e-9 * reference.rms_m, "{} vs {}", fast, reference.rms_m);
         let residuals = eval.residuals(&params).expect("solves");
         prop_assert_eq!(residuals.len(), reference.residuals.len());

@@ -89,7 +89,8 @@ fn fast_path_equals_reference_path() {
             },
         ] {
             let fast = eval.rms_m(&params);
-            let reference = reference::residuals(&sim.survey, &params, eval.soundings(), surface).expect("solves");
+            let reference =
+                reference::residuals(&sim.survey, &params, &eval.soundings().to_vec(), surface).expect("solves");
             let rel = (fast - reference.rms_m).abs() / reference.rms_m;
             assert!(rel < 1e-9, "{surface:?} {params:?}: {fast} vs {}", reference.rms_m);
             let fast_res = eval.residuals(&params).expect("solves");
