@@ -24,7 +24,7 @@ pub fn summarize_motion(survey: &Survey) -> MotionSummary {
     let pings = survey.pings();
     let times: Vec<f64> = pings
         .iter()
-        .filter_map(|p| p.beams.first().map(|b| b.tx_time_s))
+        .filter_map(|p| p.beams.first().map(|b| p.tx_time_s(b)))
         .collect();
     let (t0, t1) = match (times.first(), times.last()) {
         (Some(a), Some(b)) => (*a, *b),

@@ -468,7 +468,7 @@ impl FitnessEvaluator {
             let Some(beam) = ping.beams.get(s.beam as usize) else {
                 continue;
             };
-            let (t_tx, t_rx) = (beam.tx_time_s, beam.rx_time_s());
+            let (t_tx, t_rx) = (ping.tx_time_s(beam), ping.rx_time_s(beam));
             if !(t_tx - margin >= a0 && t_rx + margin <= a1) {
                 continue;
             }

@@ -47,7 +47,7 @@ pub use surface::{SurfaceFit, SurfaceKind, fit_surface, fit_surface_coefficients
 pub mod doc_support {
     //! A tiny hand-made survey for doc examples (no simulator dependency).
     use wobble_motion::{AttitudeSample, AttitudeSeries};
-    use wobble_survey::{Beam, Installation, Navigation, NavigationSample, Ping, Survey};
+    use wobble_survey::{BeamRecord, Installation, Navigation, NavigationSample, Ping, Survey};
 
     /// Ten pings of eleven beams over a flat 20 m seabed, level vessel.
     pub fn tiny_survey() -> Survey {
@@ -71,12 +71,12 @@ pub mod doc_support {
         ])
         .expect("valid");
         let pings = (0..10)
-            .map(|p| Ping {
-                ping: p,
-                beams: (0..11)
-                    .map(|b| {
+            .map(|p| {
+                Ping::from_records(
+                    p,
+                    (0..11).map(|b| {
                         let angle = (b as f64 - 5.0) * 0.1;
-                        Beam {
+                        BeamRecord {
                             beam: b,
                             tx_time_s: 0.2 + p as f64 * 0.1,
                             twtt_s: 2.0 * 20.0 / angle.cos() / 1500.0,
@@ -84,8 +84,9 @@ pub mod doc_support {
                             rx_steer_rad: angle,
                             sector: 0,
                         }
-                    })
-                    .collect(),
+                    }),
+                )
+                .expect("valid")
             })
             .collect();
         Survey::new(Installation::default(), attitude, navigation, pings, None).expect("valid")

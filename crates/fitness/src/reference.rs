@@ -5,7 +5,7 @@
 use glam::DVec3;
 use wobble_beam::{ArrayPose, BeamObservation, GeometryError, RayModel, acoustic_centre_m, sounding_position};
 use wobble_motion::{ErrorParameters, MotionError};
-use wobble_survey::{Beam, Survey};
+use wobble_survey::{BeamRecord, Survey};
 
 /// Why one beam could not be georeferenced.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -59,7 +59,7 @@ fn array_pose(survey: &Survey, params: &ErrorParameters, time_s: f64, transmit: 
 }
 
 /// Georeferences one beam: (north, east, depth) in metres.
-pub fn georeference_beam(survey: &Survey, params: &ErrorParameters, beam: &Beam) -> Result<DVec3, BeamError> {
+pub fn georeference_beam(survey: &Survey, params: &ErrorParameters, beam: &BeamRecord) -> Result<DVec3, BeamError> {
     let tx = array_pose(survey, params, beam.tx_time_s, true)?;
     let rx = array_pose(survey, params, beam.rx_time_s(), false)?;
     let obs = BeamObservation {
@@ -78,7 +78,10 @@ pub fn georeference(
 ) -> Vec<Result<DVec3, BeamError>> {
     soundings
         .iter()
-        .map(|s| georeference_beam(survey, params, &survey.pings()[s.ping as usize].beams[s.beam as usize]))
+        .map(|s| {
+            let ping = &survey.pings()[s.ping as usize];
+            georeference_beam(survey, params, &ping.record(&ping.beams[s.beam as usize]))
+        })
         .collect()
 }
 

@@ -229,15 +229,16 @@ pub fn select_soundings(survey: &Survey, config: &SelectionConfig) -> (Vec<Sound
                 continue;
             }
             if let Some(limit) = config.max_across_track_m {
-                let Ok(p) = georeference_beam(survey, &ErrorParameters::NONE, beam) else {
+                let record = ping.record(beam);
+                let Ok(p) = georeference_beam(survey, &ErrorParameters::NONE, &record) else {
                     continue;
                 };
-                let Some((n, e)) = survey.navigation().position_at(beam.tx_time_s) else {
+                let Some((n, e)) = survey.navigation().position_at(record.tx_time_s) else {
                     continue;
                 };
                 let heading = survey
                     .attitude()
-                    .sample_at(beam.tx_time_s)
+                    .sample_at(record.tx_time_s)
                     .map(|s| s.heading_rad)
                     .unwrap_or(0.0);
                 let across = -(p.x - n) * heading.sin() + (p.y - e) * heading.cos();
@@ -288,10 +289,14 @@ fn flat_area(
     let located: Vec<(SoundingIndex, DVec3)> = soundings
         .iter()
         .filter_map(|s| {
-            let beam = &survey.pings()[s.ping as usize].beams[s.beam as usize];
-            georeference_beam(survey, &ErrorParameters::NONE, beam)
-                .ok()
-                .map(|p| (*s, p))
+            let ping = &survey.pings()[s.ping as usize];
+            georeference_beam(
+                survey,
+                &ErrorParameters::NONE,
+                &ping.record(&ping.beams[s.beam as usize]),
+            )
+            .ok()
+            .map(|p| (*s, p))
         })
         .collect();
     let mut depths: Vec<f64> = located.iter().map(|(_, p)| p.z).collect();

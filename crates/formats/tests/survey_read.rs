@@ -75,7 +75,7 @@ fn all_dual_rx_gives_one_survey_per_head() {
     for b in &ping.beams {
         assert!(close(b.tx_steer_rad.to_degrees(), 1.25));
         assert!(b.twtt_s > 0.01 && b.twtt_s < 0.1);
-        assert!(b.tx_time_s > 1.6e9);
+        assert!(ping.tx_time_s(b) > 1.6e9);
     }
     // read_survey reads head 1 and says so.
     let (one, warnings) = read_survey_with(&p, &extrapolated()).expect("read");
@@ -168,7 +168,7 @@ fn all_sectors_have_their_own_transmit_time() {
             ping.beams
                 .iter()
                 .find(|b| b.sector == k)
-                .map(|b| b.tx_time_s)
+                .map(|b| ping.tx_time_s(b))
                 .expect("sector")
         };
         assert!((t(0) - t(1) - 0.00085).abs() < 1e-5 && (t(2) - t(1) - 0.0017).abs() < 1e-5);

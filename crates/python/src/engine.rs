@@ -41,9 +41,9 @@ pub fn decode_survey(bytes: &[u8]) -> Result<Survey> {
 
 /// First transmit and last receive time of any beam, s (`None` without beams).
 pub fn time_span(survey: &Survey) -> Option<(f64, f64)> {
-    let beams = survey.pings().iter().flat_map(|p| p.beams.iter());
-    let (lo, hi) = beams.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| {
-        (lo.min(b.tx_time_s), hi.max(b.rx_time_s()))
+    let beams = survey.pings().iter().flat_map(|p| p.beams.iter().map(move |b| (p, b)));
+    let (lo, hi) = beams.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (p, b)| {
+        (lo.min(p.tx_time_s(b)), hi.max(p.rx_time_s(b)))
     });
     (lo <= hi).then_some((lo, hi))
 }

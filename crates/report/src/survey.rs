@@ -45,7 +45,7 @@ pub fn roll_rate_deg_s(survey: &Survey, time_s: f64) -> f64 {
 /// recorded heading if they are less than 1 m apart).
 pub fn line_heading_rad(survey: &Survey) -> f64 {
     let pings = survey.pings();
-    let time = |p: usize| pings.get(p).and_then(|p| p.beams.first()).map(|b| b.tx_time_s);
+    let time = |p: usize| pings.get(p).and_then(|p| p.beams.first().map(|b| p.tx_time_s(b)));
     let nav = survey.navigation();
     if let (Some(t0), Some(t1)) = (time(0), time(pings.len().saturating_sub(1))) {
         if let (Some(a), Some(b)) = (nav.position_at(t0), nav.position_at(t1)) {
@@ -80,7 +80,7 @@ impl ReportInput {
         let mut flat = 0usize;
         for p in survey.pings() {
             for b in &p.beams {
-                beams.insert((p.ping, b.beam), (flat, *b));
+                beams.insert((p.ping, b.beam), (flat, p.record(b)));
                 flat += 1;
             }
         }

@@ -12,7 +12,7 @@ use thiserror::Error;
 use wobble_beam::{SoundSpeedProfile, acoustic_centre_m, trace_constant_gradient};
 use wobble_motion::{AttitudeSample, AttitudeSeries, ErrorParameters};
 use wobble_survey::interchange::representable_radians;
-use wobble_survey::{Beam, Installation, Navigation, NavigationSample, Ping, Survey, TruthDocument};
+use wobble_survey::{BeamRecord, Installation, Navigation, NavigationSample, Ping, Survey, TruthDocument};
 
 /// Errors of the simulator.
 #[derive(Debug, Error)]
@@ -509,7 +509,7 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
                 // Beyond what the arrays steer: not formed.
                 continue;
             }
-            beams.push(Beam {
+            beams.push(BeamRecord {
                 beam: beam_index as u32,
                 tx_time_s,
                 twtt_s,
@@ -520,10 +520,7 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
             });
             true_soundings.push(point.to_array());
         }
-        pings.push(Ping {
-            ping: ping_index as u64,
-            beams,
-        });
+        pings.push(Ping::from_records(ping_index as u64, beams)?);
     }
 
     // Inject the errors (§3): attitude, then lever arms.

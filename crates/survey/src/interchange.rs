@@ -597,7 +597,7 @@ fn beams_csv(pings: &[Ping]) -> String {
                 "{},{},{},{},{},{},{}",
                 ping.ping,
                 b.beam,
-                b.tx_time_s,
+                ping.tx_time_s(b),
                 b.twtt_s,
                 degrees_for_file(b.tx_steer_rad),
                 degrees_for_file(b.rx_steer_rad),

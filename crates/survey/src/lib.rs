@@ -33,7 +33,7 @@ mod reader;
 
 pub use documents::{CalibrationDocument, ParameterUncertainties, ParameterValues, TruthDocument};
 pub use error::SurveyError;
-pub use model::{Beam, Installation, Navigation, NavigationSample, Ping, Survey};
+pub use model::{Beam, BeamRecord, Installation, MAX_TX_TIMES_PER_PING, Navigation, NavigationSample, Ping, Survey};
 pub use reader::SurveyReader;
 pub use wobble_beam::{RayOrigin, SoundSpeedProfile};
 pub use wobble_motion::{AttitudeSample, AttitudeSeries, ErrorParameters};

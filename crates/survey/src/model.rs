@@ -146,9 +146,11 @@ impl Navigation {
     }
 }
 
-/// One detected beam.
+/// One detected beam as recorded: a row of the interchange beam table
+/// (`beams.csv`, interchange §3), its transmit time included. A [`Ping`]
+/// stores it as a [`Beam`] and the transmit time once per transmit event.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Beam {
+pub struct BeamRecord {
     /// Beam number within the ping.
     pub beam: u32,
     /// Transmit time of this beam's sector, s.
@@ -163,20 +165,161 @@ pub struct Beam {
     pub sector: u16,
 }
 
-impl Beam {
+impl BeamRecord {
     /// Receive time, s.
     pub fn rx_time_s(&self) -> f64 {
         self.tx_time_s + self.twtt_s
     }
 }
 
-/// One ping: its number and its beams (in beam order).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// One detected beam as a [`Ping`] stores it (32 bytes): its transmit
+/// time is the ping's transmit event `tx_event` ([`Ping::tx_time_s`]),
+/// shared by the beams of one sector instead of repeated per beam.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Beam {
+    /// Two-way travel time, s (received at the transmit time plus this).
+    pub twtt_s: f64,
+    /// Transmit steering θt, rad, positive forward.
+    pub tx_steer_rad: f64,
+    /// Receive steering θr, rad, positive to starboard.
+    pub rx_steer_rad: f64,
+    /// Beam number within the ping.
+    pub beam: u32,
+    /// Transmit sector (0 when unknown).
+    pub sector: u16,
+    /// Position of this beam's transmit time in [`Ping::tx_times_s`].
+    pub tx_event: u16,
+}
+
+/// One ping: its number, its beams (in beam order) and their transmit
+/// times, each distinct time once.
+///
+/// Build it with [`Ping::from_records`] or [`Ping::push`]; the fields are
+/// public for reading and editing, and [`Survey::new`] checks that every
+/// beam's `tx_event` names one of `tx_times_s`. Its serde form (and so the
+/// `.wbs` encoding) is a list of [`BeamRecord`]s, as before beams shared
+/// their transmit times.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(into = "PingRecords", try_from = "PingRecords")]
 pub struct Ping {
     /// Ping number.
     pub ping: u64,
+    /// The distinct transmit times of the ping's beams, s.
+    pub tx_times_s: Vec<f64>,
     /// The beams.
     pub beams: Vec<Beam>,
+}
+
+/// Most distinct transmit times one ping can hold (a beam names its
+/// ping's transmit time by a 16-bit position).
+pub const MAX_TX_TIMES_PER_PING: usize = u16::MAX as usize + 1;
+
+impl Ping {
+    /// An empty ping.
+    pub fn new(ping: u64) -> Self {
+        Self {
+            ping,
+            ..Self::default()
+        }
+    }
+
+    /// A ping of the given beams, in order.
+    pub fn from_records(ping: u64, records: impl IntoIterator<Item = BeamRecord>) -> Result<Self, SurveyError> {
+        let records = records.into_iter();
+        let mut me = Self::new(ping);
+        me.beams.reserve_exact(records.size_hint().0);
+        for r in records {
+            me.push(r)?;
+        }
+        Ok(me)
+    }
+
+    /// Appends a beam; its transmit time joins the ping's transmit times
+    /// unless an equal one is there (equal bits). An error when the ping
+    /// would hold more than [`MAX_TX_TIMES_PER_PING`] distinct times.
+    pub fn push(&mut self, r: BeamRecord) -> Result<(), SurveyError> {
+        let bits = r.tx_time_s.to_bits();
+        // Beams come sector by sector: the last time is nearly always it.
+        let found = match self.tx_times_s.last() {
+            Some(t) if t.to_bits() == bits => Some(self.tx_times_s.len() - 1),
+            _ => self.tx_times_s.iter().position(|t| t.to_bits() == bits),
+        };
+        let tx_event = match found {
+            Some(k) => k,
+            None => {
+                if self.tx_times_s.len() == MAX_TX_TIMES_PER_PING {
+                    return Err(SurveyError::Invalid(format!(
+                        "ping {} beam {}: more than {MAX_TX_TIMES_PER_PING} distinct transmit times in one ping",
+                        self.ping, r.beam
+                    )));
+                }
+                self.tx_times_s.push(r.tx_time_s);
+                self.tx_times_s.len() - 1
+            }
+        };
+        self.beams.push(Beam {
+            twtt_s: r.twtt_s,
+            tx_steer_rad: r.tx_steer_rad,
+            rx_steer_rad: r.rx_steer_rad,
+            beam: r.beam,
+            sector: r.sector,
+            tx_event: tx_event as u16,
+        });
+        Ok(())
+    }
+
+    /// Transmit time of `beam` (one of this ping's), s.
+    #[inline]
+    pub fn tx_time_s(&self, beam: &Beam) -> f64 {
+        self.tx_times_s[beam.tx_event as usize]
+    }
+
+    /// Receive time of `beam` (one of this ping's), s.
+    #[inline]
+    pub fn rx_time_s(&self, beam: &Beam) -> f64 {
+        self.tx_time_s(beam) + beam.twtt_s
+    }
+
+    /// `beam` (one of this ping's) with its transmit time.
+    pub fn record(&self, beam: &Beam) -> BeamRecord {
+        BeamRecord {
+            beam: beam.beam,
+            tx_time_s: self.tx_time_s(beam),
+            twtt_s: beam.twtt_s,
+            tx_steer_rad: beam.tx_steer_rad,
+            rx_steer_rad: beam.rx_steer_rad,
+            sector: beam.sector,
+        }
+    }
+
+    /// The beams with their transmit times, in order.
+    pub fn records(&self) -> impl ExactSizeIterator<Item = BeamRecord> + '_ {
+        self.beams.iter().map(|b| self.record(b))
+    }
+}
+
+/// The serde form of a [`Ping`]: its number and its beams as records.
+#[derive(Serialize, Deserialize)]
+#[serde(rename = "Ping")]
+struct PingRecords {
+    ping: u64,
+    beams: Vec<BeamRecord>,
+}
+
+impl From<Ping> for PingRecords {
+    fn from(p: Ping) -> Self {
+        Self {
+            beams: p.records().collect(),
+            ping: p.ping,
+        }
+    }
+}
+
+impl TryFrom<PingRecords> for Ping {
+    type Error = SurveyError;
+    fn try_from(p: PingRecords) -> Result<Self, SurveyError> {
+        Ping::from_records(p.ping, p.beams)
+    }
 }
 
 /// A survey line: everything needed to georeference its soundings.
@@ -213,7 +356,16 @@ impl Survey {
                 )));
             }
             for beam in &ping.beams {
-                let fields = [beam.tx_time_s, beam.twtt_s, beam.tx_steer_rad, beam.rx_steer_rad];
+                let Some(&tx_time_s) = ping.tx_times_s.get(beam.tx_event as usize) else {
+                    return Err(SurveyError::Invalid(format!(
+                        "ping {} beam {}: transmit event {} of {}",
+                        ping.ping,
+                        beam.beam,
+                        beam.tx_event,
+                        ping.tx_times_s.len()
+                    )));
+                };
+                let fields = [tx_time_s, beam.twtt_s, beam.tx_steer_rad, beam.rx_steer_rad];
                 if fields.iter().any(|v| !v.is_finite()) {
                     return Err(SurveyError::Invalid(format!(
                         "ping {} beam {}: non-finite value",
@@ -234,7 +386,7 @@ impl Survey {
                         ping.ping, beam.beam
                     )));
                 }
-                let (t0, t1) = (beam.tx_time_s, beam.rx_time_s());
+                let (t0, t1) = (tx_time_s, tx_time_s + beam.twtt_s);
                 if t0 < a0 || t1 > a1 {
                     return Err(SurveyError::Invalid(format!(
                         "ping {} beam {}: time {t0:.6}..{t1:.6} s is outside the attitude span {a0:.6}..{a1:.6} s",
@@ -313,5 +465,120 @@ impl Survey {
         Option<SoundSpeedProfile>,
     ) {
         (self.installation, self.attitude, self.navigation, self.pings, self.svp)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(beam: u32, tx_time_s: f64, sector: u16) -> BeamRecord {
+        BeamRecord {
+            beam,
+            tx_time_s,
+            twtt_s: 0.03 + f64::from(beam) * 1e-4,
+            tx_steer_rad: 0.01 * f64::from(sector),
+            rx_steer_rad: -0.5 + 0.01 * f64::from(beam),
+            sector,
+        }
+    }
+
+    #[test]
+    fn a_beam_is_32_bytes() {
+        assert_eq!(std::mem::size_of::<Beam>(), 32);
+    }
+
+    #[test]
+    fn a_ping_keeps_each_distinct_transmit_time_once_and_gives_the_records_back() {
+        // Three sectors, the middle one interleaved with the first.
+        let times = [10.0, 10.00085, 10.0017];
+        let records: Vec<BeamRecord> = (0..30u32)
+            .map(|b| {
+                let sector = [0, 1, 0, 1, 2][(b % 5) as usize];
+                record(b, times[sector as usize], sector)
+            })
+            .collect();
+        let ping = Ping::from_records(7, records.clone()).unwrap();
+        assert_eq!(ping.tx_times_s, vec![10.0, 10.00085, 10.0017]);
+        assert_eq!(ping.records().collect::<Vec<_>>(), records);
+        for (b, r) in ping.beams.iter().zip(&records) {
+            assert_eq!(ping.tx_time_s(b).to_bits(), r.tx_time_s.to_bits());
+            assert_eq!(ping.rx_time_s(b).to_bits(), r.rx_time_s().to_bits());
+        }
+    }
+
+    #[test]
+    fn times_equal_in_value_but_not_in_bits_stay_apart() {
+        let ping = Ping::from_records(1, [record(0, 0.0, 0), record(1, -0.0, 0)]).unwrap();
+        assert_eq!(ping.tx_times_s.len(), 2);
+        assert_eq!(ping.record(&ping.beams[1]).tx_time_s.to_bits(), (-0.0f64).to_bits());
+    }
+
+    #[test]
+    fn the_serde_form_is_the_list_of_records() {
+        #[derive(Serialize)]
+        struct Before {
+            ping: u64,
+            beams: Vec<BeamRecord>,
+        }
+        let records: Vec<BeamRecord> = (0..12)
+            .map(|b| record(b, 5.0 + f64::from(b / 4) * 1e-3, (b / 4) as u16))
+            .collect();
+        let ping = Ping::from_records(3, records.clone()).unwrap();
+        let config = bincode::config::standard();
+        let now = bincode::serde::encode_to_vec(&ping, config).unwrap();
+        let before = bincode::serde::encode_to_vec(
+            &Before {
+                ping: 3,
+                beams: records,
+            },
+            config,
+        )
+        .unwrap();
+        assert_eq!(now, before);
+        let (back, _): (Ping, usize) = bincode::serde::decode_from_slice(&now, config).unwrap();
+        assert_eq!(back, ping);
+    }
+
+    #[test]
+    fn too_many_distinct_transmit_times_are_an_error_naming_the_ping_and_beam() {
+        let mut ping = Ping::new(9);
+        for b in 0..MAX_TX_TIMES_PER_PING as u32 {
+            ping.push(record(b, f64::from(b), 0)).unwrap();
+        }
+        let e = ping.push(record(70_000, -1.0, 0)).unwrap_err().to_string();
+        assert!(e.contains("ping 9 beam 70000"), "{e}");
+        // A time already there still joins.
+        ping.push(record(70_001, 3.0, 0)).unwrap();
+    }
+
+    #[test]
+    fn a_survey_refuses_a_beam_naming_a_missing_transmit_time() {
+        let attitude = AttitudeSeries::new(
+            (0..3)
+                .map(|i| wobble_motion::AttitudeSample {
+                    time_s: f64::from(i),
+                    roll_rad: 0.0,
+                    pitch_rad: 0.0,
+                    heading_rad: 0.0,
+                    heave_m: 0.0,
+                })
+                .collect(),
+        )
+        .unwrap();
+        let navigation = Navigation::new(
+            (0..3)
+                .map(|i| NavigationSample {
+                    time_s: f64::from(i),
+                    north_m: 0.0,
+                    east_m: 0.0,
+                })
+                .collect(),
+        )
+        .unwrap();
+        let mut ping = Ping::from_records(1, [record(0, 0.5, 0)]).unwrap();
+        ping.beams[0].tx_event = 1;
+        let e = Survey::new(Installation::default(), attitude, navigation, vec![ping], None).unwrap_err();
+        assert!(e.to_string().contains("ping 1 beam 0: transmit event 1 of 1"), "{e}");
     }
 }

@@ -11,8 +11,8 @@ use wobble_survey::interchange::{
     InterchangeReader, degrees_for_file, read_survey_dir, representable_radians, write_survey_dir,
 };
 use wobble_survey::{
-    AttitudeSample, AttitudeSeries, Beam, ErrorParameters, Installation, Navigation, NavigationSample, Ping, RayOrigin,
-    SoundSpeedProfile, Survey, SurveyError, SurveyReader, TruthDocument,
+    AttitudeSample, AttitudeSeries, BeamRecord, ErrorParameters, Installation, Navigation, NavigationSample, Ping,
+    RayOrigin, SoundSpeedProfile, Survey, SurveyError, SurveyReader, TruthDocument,
 };
 
 // ---------------------------------------------------------------------------
@@ -467,7 +467,8 @@ fn high_precision_times_keep_f64_precision() {
     let expected: f64 = t0.parse().unwrap();
     assert_eq!(times[0].to_bits(), expected.to_bits());
     assert_ne!(times[0], f64::from(expected as f32));
-    let beam = survey.pings()[0].beams[0];
+    let ping = &survey.pings()[0];
+    let beam = ping.record(&ping.beams[0]);
     assert_eq!(beam.tx_time_s, "1668000000.133456789".parse::<f64>().unwrap());
     assert_eq!(beam.twtt_s, 0.030000000001);
     for (i, pair) in times.windows(2).enumerate() {
@@ -618,7 +619,7 @@ fn realistic_survey(seed: u64, snap: bool) -> Survey {
                 .map(|b| {
                     let sector = (b / 10) as u16;
                     let across = -1.0 + 2.0 * b as f64 / 29.0;
-                    Beam {
+                    BeamRecord {
                         beam: b,
                         tx_time_s: ping_t + f64::from(sector) * 0.0017,
                         twtt_s: 0.03 / (1.0 - 0.5 * across.abs()) + rng.between(-1e-4, 1e-4),
@@ -627,11 +628,8 @@ fn realistic_survey(seed: u64, snap: bool) -> Survey {
                         sector,
                     }
                 })
-                .collect();
-            Ping {
-                ping: 1000 + 3 * p,
-                beams,
-            }
+                .collect::<Vec<_>>();
+            Ping::from_records(1000 + 3 * p, beams).unwrap()
         })
         .collect();
     let installation = Installation {
@@ -773,7 +771,7 @@ fn unsnapped_angles_are_within_one_ulp_and_everything_else_exact() {
     assert!(near(i.mount_tx.roll_rad, j.mount_tx.roll_rad) && near(i.mount_tx.heading_rad, j.mount_tx.heading_rad));
     for (p, q) in survey.pings().iter().zip(back.pings()) {
         assert_eq!(p.ping, q.ping);
-        for (x, y) in p.beams.iter().zip(&q.beams) {
+        for (x, y) in p.records().zip(q.records()) {
             assert_eq!(
                 (x.beam, x.tx_time_s, x.twtt_s, x.sector),
                 (y.beam, y.tx_time_s, y.twtt_s, y.sector)
@@ -843,7 +841,7 @@ fn a_failed_write_leaves_the_old_survey_and_no_temporaries() {
 #[test]
 fn a_survey_without_beams_is_refused() {
     let (i, a, n, _, s) = realistic_survey(8, true).into_parts();
-    let empty = Survey::new(i, a, n, vec![Ping { ping: 1, beams: vec![] }], s).unwrap();
+    let empty = Survey::new(i, a, n, vec![Ping::new(1)], s).unwrap();
     let dir = tempfile::tempdir().unwrap();
     assert!(matches!(
         write_survey_dir(dir.path(), &empty, None),

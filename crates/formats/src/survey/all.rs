@@ -22,7 +22,7 @@
 use std::path::Path;
 
 use wobble_frames::Mount;
-use wobble_survey::{Beam, Installation, Ping, Survey};
+use wobble_survey::{BeamRecord, Installation, Ping, Survey};
 
 use super::common::{
     CounterUnwrap, Fix, RawAttitude, attitude_series, keep_covered_pings, median, navigation, profile_and_array_speed,
@@ -243,7 +243,7 @@ fn convert(
             continue;
         }
         let t0 = n.header.time();
-        let beams: Vec<Beam> = n
+        let beams: Vec<BeamRecord> = n
             .beams
             .iter()
             .enumerate()
@@ -251,7 +251,7 @@ fn convert(
             .filter(|(_, b)| b.two_way_travel_time_s > 0.0 && b.pointing_angle_deg.abs() < 89.0)
             .filter_map(|(i, b)| {
                 let sector = n.tx_sectors.get(usize::from(b.sector_index))?;
-                Some(Beam {
+                Some(BeamRecord {
                     beam: i as u32,
                     tx_time_s: t0 + sector.transmit_delay_s,
                     twtt_s: b.two_way_travel_time_s,
@@ -267,7 +267,7 @@ fn convert(
             empty += 1;
             continue;
         }
-        pings.push(Ping { ping: number, beams });
+        pings.push(Ping::from_records(number, beams).map_err(|e| e.to_string())?);
     }
     if empty > 0 {
         warnings.push(format!("{empty} pings without a valid detection dropped"));

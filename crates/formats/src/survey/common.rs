@@ -251,8 +251,8 @@ pub(crate) fn keep_covered_pings(
     let kept: Vec<Ping> = pings
         .into_iter()
         .filter(|p| {
-            let t0 = p.beams.iter().map(|b| b.tx_time_s).fold(f64::INFINITY, f64::min);
-            let t1 = p.beams.iter().map(|b| b.rx_time_s()).fold(f64::NEG_INFINITY, f64::max);
+            let t0 = p.beams.iter().map(|b| p.tx_time_s(b)).fold(f64::INFINITY, f64::min);
+            let t1 = p.beams.iter().map(|b| p.rx_time_s(b)).fold(f64::NEG_INFINITY, f64::max);
             let in_att = t0 >= attitude.0 && t1 <= attitude.1;
             let in_nav = t0 >= navigation.0 && t1 <= navigation.1;
             if !in_att {

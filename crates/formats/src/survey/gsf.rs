@@ -25,7 +25,7 @@
 use std::path::Path;
 
 use glam::DVec3;
-use wobble_survey::{Beam, Installation, Ping, Survey};
+use wobble_survey::{BeamRecord, Installation, Ping, Survey};
 
 use super::common::{Fix, RawAttitude, attitude_series, keep_covered_pings, navigation, sound_speed_profile};
 use super::{ReadOptions, SurveyRead, survey_error};
@@ -113,7 +113,7 @@ pub(crate) fn convert(file: &GsfFile, options: &ReadOptions) -> Result<SurveyRea
         };
         let forward = p.beam_angle_forward();
         let sector = p.sector_number();
-        let beams: Vec<Beam> = (0..tt.len().min(angle.len()))
+        let beams: Vec<BeamRecord> = (0..tt.len().min(angle.len()))
             .filter(|&b| p.is_unflagged(b) && tt[b] > 0.0 && angle[b].abs() < 89.0)
             .map(|b| {
                 let tilt = forward
@@ -121,7 +121,7 @@ pub(crate) fn convert(file: &GsfFile, options: &ReadOptions) -> Result<SurveyRea
                     .map(|f| 90.0 - f)
                     .filter(|t| t.is_finite() && t.abs() < 45.0)
                     .unwrap_or(0.0);
-                Beam {
+                BeamRecord {
                     beam: b as u32,
                     tx_time_s: p.time,
                     twtt_s: tt[b],
@@ -134,7 +134,7 @@ pub(crate) fn convert(file: &GsfFile, options: &ReadOptions) -> Result<SurveyRea
         if beams.is_empty() {
             continue;
         }
-        pings.push(Ping { ping: i as u64, beams });
+        pings.push(Ping::from_records(i as u64, beams).map_err(|e| e.to_string())?);
     }
     let pings = keep_covered_pings(pings, attitude.span_s(), nav.span_s(), &mut warnings);
     let installation = Installation {

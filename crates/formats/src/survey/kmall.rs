@@ -23,7 +23,7 @@ use std::path::Path;
 
 use glam::DVec3;
 use wobble_frames::Mount;
-use wobble_survey::{Beam, Installation, Ping, Survey};
+use wobble_survey::{BeamRecord, Installation, Ping, Survey};
 
 use super::common::{
     CounterUnwrap, Fix, RawAttitude, attitude_series, keep_covered_pings, median, navigation, profile_and_array_speed,
@@ -242,7 +242,7 @@ fn convert(
             continue;
         }
         let t0 = m.header.time();
-        let beams: Vec<Beam> = m
+        let beams: Vec<BeamRecord> = m
             .main_soundings()
             .iter()
             .filter(|s| s.is_valid_main() && s.two_way_travel_time_sec > 0.0 && s.beam_angle_re_rx_deg.abs() < 89.0)
@@ -252,7 +252,7 @@ fn convert(
                     .iter()
                     .find(|x| x.tx_sector_numb == s.tx_sector_numb)
                     .or_else(|| m.tx_sectors.get(usize::from(s.tx_sector_numb)))?;
-                Some(Beam {
+                Some(BeamRecord {
                     beam: u32::from(s.sounding_index),
                     tx_time_s: t0 + sector.sector_transmit_delay_sec,
                     twtt_s: s.two_way_travel_time_sec,
@@ -271,7 +271,7 @@ fn convert(
         let mut beams = beams;
         beams.sort_by_key(|b| b.beam);
         beams.dedup_by_key(|b| b.beam);
-        pings.push(Ping { ping: number, beams });
+        pings.push(Ping::from_records(number, beams).map_err(|e| e.to_string())?);
     }
     if empty > 0 {
         warnings.push(format!("{empty} #MRZ without a valid detection dropped"));

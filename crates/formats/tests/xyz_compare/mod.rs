@@ -37,7 +37,7 @@ use wobble_formats::kmall::KmallFile;
 use wobble_formats::survey::{ArraySoundSpeed, ReadOptions, read_surveys};
 use wobble_frames::Attitude;
 use wobble_motion::ErrorParameters;
-use wobble_survey::{Beam, Survey};
+use wobble_survey::{BeamRecord, Survey};
 
 /// Which georeferencing to compare.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -417,7 +417,7 @@ pub fn root_rule_disagreements(dir: &Path) -> (usize, usize) {
             };
             for r in reads {
                 let s = &r.survey;
-                for b in s.pings().iter().flat_map(|p| &p.beams) {
+                for b in s.pings().iter().flat_map(|p| p.records()) {
                     let (Some((_, a_tx)), Some((_, a_rx)), Ok(att)) = (
                         pose(s, b.tx_time_s, true),
                         pose(s, b.rx_time_s(), false),
@@ -525,7 +525,7 @@ struct Context {
 /// transmit sectors of the ping.
 fn poses(
     s: &Survey,
-    b: &Beam,
+    b: &BeamRecord,
     g: Geometry,
     ping_time: f64,
     sectors: usize,
@@ -533,7 +533,7 @@ fn poses(
 ) -> Option<(ArrayPose, ArrayPose)> {
     let shifted;
     let b = if let Geometry::TimeShift(ms) = g {
-        shifted = Beam {
+        shifted = BeamRecord {
             tx_time_s: b.tx_time_s + f64::from(ms) / 1000.0,
             ..*b
         };
@@ -606,7 +606,14 @@ fn poses(
 /// `georeference_beam`, or, for the diagnostics that change the poses, the
 /// library's `sounding_position` with the survey's own ray model on the
 /// changed poses.
-fn georeference(s: &Survey, b: &Beam, g: Geometry, ping_time: f64, sectors: usize, ctx: &Context) -> Option<DVec3> {
+fn georeference(
+    s: &Survey,
+    b: &BeamRecord,
+    g: Geometry,
+    ping_time: f64,
+    sectors: usize,
+    ctx: &Context,
+) -> Option<DVec3> {
     match g {
         Geometry::HeaveAtTransmit
         | Geometry::AttitudeAtTransmit
@@ -629,7 +636,7 @@ fn georeference(s: &Survey, b: &Beam, g: Geometry, ping_time: f64, sectors: usiz
 
 /// The ping's first transmit time and number of transmit sectors.
 fn ping_timing(ping: &wobble_survey::Ping) -> (f64, usize) {
-    let t0 = ping.beams.iter().map(|b| b.tx_time_s).fold(f64::INFINITY, f64::min);
+    let t0 = ping.records().map(|b| b.tx_time_s).fold(f64::INFINITY, f64::min);
     let sectors = ping.beams.iter().map(|b| usize::from(b.sector) + 1).max().unwrap_or(1);
     (t0, sectors)
 }
@@ -650,10 +657,10 @@ pub fn pose_path_agreement(dir: &Path) -> (usize, f64) {
             };
             for r in reads {
                 let s = &r.survey;
-                for b in s.pings().iter().flat_map(|p| &p.beams) {
+                for b in s.pings().iter().flat_map(|p| p.records()) {
                     let (Some((tx, rx)), Ok(p)) = (
-                        poses(s, b, Geometry::Wobble, b.tx_time_s, 1, &Context::default()),
-                        georeference_beam(s, &ErrorParameters::NONE, b),
+                        poses(s, &b, Geometry::Wobble, b.tx_time_s, 1, &Context::default()),
+                        georeference_beam(s, &ErrorParameters::NONE, &b),
                     ) else {
                         continue;
                     };
@@ -768,11 +775,11 @@ pub fn compare_all(path: &Path, g: Geometry) -> Detailed {
                 r_att.apply(antenna)
             };
             let (along0, across0) = along_across(DVec3::new(n0 + offset.x, e0 + offset.y, 0.0), n0, e0, heading);
-            for b in &ping.beams {
+            for b in ping.records() {
                 let Some(xb) = x.beams.get(b.beam as usize).filter(|xb| xb.is_valid()) else {
                     continue;
                 };
-                let Some(p) = georeference(survey, b, g, t0, sectors, &ctx) else {
+                let Some(p) = georeference(survey, &b, g, t0, sectors, &ctx) else {
                     acc.failures += 1;
                     continue;
                 };
@@ -845,11 +852,11 @@ pub fn compare_kmall(path: &Path, g: Geometry) -> Detailed {
             // The reference point is the motion sensor, at the vessel reference point in these files.
             let ref_z = i.ref_below_waterline_m - att.heave_m;
             let heading = m.ping_info.heading_vessel_deg.to_radians();
-            for b in &ping.beams {
+            for b in ping.records() {
                 let Some(s) = m.soundings.iter().find(|s| u32::from(s.sounding_index) == b.beam) else {
                     continue;
                 };
-                let Some(p) = georeference(survey, b, g, ping_time, sectors, &ctx) else {
+                let Some(p) = georeference(survey, &b, g, ping_time, sectors, &ctx) else {
                     acc.failures += 1;
                     continue;
                 };

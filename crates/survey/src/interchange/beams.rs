@@ -11,7 +11,7 @@
 
 use super::table::{Column, Header, Record, Table, bad_field};
 use super::{ATTITUDE_FILE, NAVIGATION_FILE, ReadOptions};
-use crate::{AttitudeSeries, Beam, Navigation, Ping, SurveyError};
+use crate::{AttitudeSeries, Beam, BeamRecord, Navigation, Ping, SurveyError};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -71,7 +71,7 @@ pub(super) fn read_beams(
 #[derive(Debug)]
 struct BeamBlock {
     /// The beams in file order, up to the failing row.
-    beams: Vec<Beam>,
+    beams: Vec<BeamRecord>,
     /// Consecutive beams of one ping: its number and how many.
     runs: Vec<(u64, usize)>,
     /// `(row, line)` (row: index in `beams`) where a row's line is not the
@@ -124,7 +124,7 @@ fn parse_block(columns: &Columns, spans: &Spans, header: &Header, text: &str, fi
 
 /// One row: its ping and beam, in the order of the checks of a row read
 /// alone, but for the duplicate check (the caller's, later).
-fn parse_row(columns: &Columns, spans: &Spans, record: &Record) -> Result<(u64, Beam), Failure> {
+fn parse_row(columns: &Columns, spans: &Spans, record: &Record) -> Result<(u64, BeamRecord), Failure> {
     let failure = |key| move |error| Failure { key, error };
     let ping: u64 = record.integer(columns.ping).map_err(failure(None))?;
     let number: u32 = record.integer(columns.beam).map_err(failure(None))?;
@@ -133,8 +133,8 @@ fn parse_row(columns: &Columns, spans: &Spans, record: &Record) -> Result<(u64, 
 }
 
 /// The fields of a row after its ping and beam.
-fn parse_beam(columns: &Columns, spans: &Spans, record: &Record, number: u32) -> Result<Beam, SurveyError> {
-    let beam = Beam {
+fn parse_beam(columns: &Columns, spans: &Spans, record: &Record, number: u32) -> Result<BeamRecord, SurveyError> {
+    let beam = BeamRecord {
         beam: number,
         tx_time_s: record.number(columns.tx_time)?,
         twtt_s: record.number(columns.twtt)?,
@@ -199,7 +199,7 @@ struct Run {
 /// One ping's beams in file order, and where they are in the file.
 #[derive(Debug, Default)]
 struct Group {
-    beams: Vec<Beam>,
+    ping: Ping,
     runs: Vec<Run>,
 }
 
@@ -252,12 +252,32 @@ impl Groups {
         for (ping, len) in block.runs {
             let beams = block.beams.get(start..start + len).unwrap_or_default();
             let row = self.rows + start;
-            let group = self.pings.entry(ping).or_default();
+            let group = self.pings.entry(ping).or_insert_with(|| Group {
+                ping: Ping::new(ping),
+                runs: Vec::new(),
+            });
             match group.runs.last_mut() {
                 Some(run) if run.row + run.len == row => run.len += len,
                 _ => group.runs.push(Run { row, len }),
             }
-            group.beams.extend_from_slice(beams);
+            group.ping.beams.reserve(beams.len());
+            let pushed = beams.iter().enumerate().try_for_each(|(k, b)| {
+                group.ping.push(*b).map_err(|e| {
+                    let message = match e {
+                        SurveyError::Invalid(m) => m,
+                        e => e.to_string(),
+                    };
+                    (row + k, message)
+                })
+            });
+            if let Err((row, message)) = pushed {
+                return Err(SurveyError::BadField {
+                    path: path.into(),
+                    line: self.line_of(row),
+                    column: "tx_time_s".into(),
+                    message,
+                });
+            }
             start += len;
         }
         self.rows += block.beams.len();
@@ -271,7 +291,7 @@ impl Groups {
             let first = self
                 .pings
                 .get(&ping)
-                .and_then(|group| Some(group.row_of(group.beams.iter().position(|b| b.beam == number)?)));
+                .and_then(|group| Some(group.row_of(group.ping.beams.iter().position(|b| b.beam == number)?)));
             if let Some(first_row) = first {
                 let duplicate = Duplicate {
                     row: self.rows,
@@ -295,17 +315,16 @@ impl Groups {
         }
         let pings = std::mem::take(&mut self.pings);
         Ok(pings
-            .into_iter()
-            .map(|(ping, mut group)| {
+            .into_values()
+            .map(|mut group| {
                 // A ping continued in a later block may have grown its
                 // vector by doubling.
-                if group.beams.capacity() > group.beams.len() + group.beams.len() / 8 {
-                    group.beams.shrink_to_fit();
+                let beams = &mut group.ping.beams;
+                if beams.capacity() > beams.len() + beams.len() / 8 {
+                    beams.shrink_to_fit();
                 }
-                Ping {
-                    ping,
-                    beams: group.beams,
-                }
+                group.ping.tx_times_s.shrink_to_fit();
+                group.ping
             })
             .collect())
     }
@@ -324,12 +343,12 @@ impl Groups {
         self.pings
             .par_iter()
             .map_init(Vec::new, |scratch, (&ping, group)| {
-                let (first, second) = first_repeat(&group.beams, scratch)?;
+                let (first, second) = first_repeat(&group.ping.beams, scratch)?;
                 Some(Duplicate {
                     row: group.row_of(second),
                     first_row: group.row_of(first),
                     ping,
-                    beam: group.beams.get(second)?.beam,
+                    beam: group.ping.beams.get(second)?.beam,
                 })
             })
             .flatten()
@@ -392,11 +411,11 @@ mod tests {
             .iter()
             .map(|&beam| Beam {
                 beam,
-                tx_time_s: 0.0,
                 twtt_s: 1.0,
                 tx_steer_rad: 0.0,
                 rx_steer_rad: 0.0,
                 sector: 0,
+                tx_event: 0,
             })
             .collect()
     }

@@ -11,8 +11,8 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 use wobble_survey::interchange::{ATTITUDE_FILE, BEAMS_FILE, NAVIGATION_FILE, SVP_FILE};
 use wobble_survey::{
-    AttitudeSample, AttitudeSeries, Beam, Installation, Navigation, NavigationSample, Ping, SoundSpeedProfile, Survey,
-    SurveyError,
+    AttitudeSample, AttitudeSeries, BeamRecord, Installation, Navigation, NavigationSample, Ping, SoundSpeedProfile,
+    Survey, SurveyError,
 };
 
 /// The old `read_survey_dir` but for `installation.json`, which is given.
@@ -140,7 +140,7 @@ fn read_beams(path: &Path, attitude: &AttitudeSeries, navigation: &Navigation) -
         ("attitude", ATTITUDE_FILE, attitude.span_s()),
         ("navigation", NAVIGATION_FILE, navigation.span_s()),
     ];
-    let mut pings: BTreeMap<u64, Vec<Beam>> = BTreeMap::new();
+    let mut pings: BTreeMap<u64, Vec<BeamRecord>> = BTreeMap::new();
     let mut seen: HashMap<(u64, u32), usize> = HashMap::new();
     for record in table.records() {
         let record = record?;
@@ -152,7 +152,7 @@ fn read_beams(path: &Path, attitude: &AttitudeSeries, navigation: &Navigation) -
                 format!("ping {ping} beam {number} appears twice (first at line {first})"),
             ));
         }
-        let beam = Beam {
+        let beam = BeamRecord {
             beam: number,
             tx_time_s: record.number(tx_time)?,
             twtt_s: record.number(twtt)?,
@@ -199,7 +199,10 @@ fn read_beams(path: &Path, attitude: &AttitudeSeries, navigation: &Navigation) -
         }
         pings.entry(ping).or_default().push(beam);
     }
-    Ok(pings.into_iter().map(|(ping, beams)| Ping { ping, beams }).collect())
+    pings
+        .into_iter()
+        .map(|(ping, beams)| Ping::from_records(ping, beams))
+        .collect()
 }
 
 fn read_svp(path: &Path) -> Result<SoundSpeedProfile, SurveyError> {
