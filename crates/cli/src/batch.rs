@@ -8,7 +8,7 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-use wobble_calibrate::{CalibrationConfig, calibrate};
+use wobble_calibrate::{CalibrationConfig, calibrate_owned};
 use wobble_survey::interchange;
 
 /// Arguments of `wobble batch`.
@@ -151,7 +151,7 @@ pub fn batch(args: BatchArgs) -> Result<()> {
                 // Each line is read only when its turn comes, so memory stays
                 // bounded by the lines in flight.
                 let outcome = read_survey(line).and_then(|survey| {
-                    let cal = calibrate(&survey, &config, &mut |_| {})?;
+                    let cal = calibrate_owned(survey, &config, &mut |_| {})?;
                     let doc = cal.to_document();
                     doc.write(&args.out.join(format!("{}.calibration.json", stem(line))))?;
                     Ok(doc)
