@@ -3,7 +3,9 @@
 //! refinement calls it: base plus five perturbations; with exact
 //! derivatives and with forward differences only), and an RMS evaluation of
 //! a 2000-sounding subsample (the global search's size). With
-//! `LINPARTS=1`, also linearisations of parameter subsets.
+//! `LINPARTS=1`, also linearisations of parameter subsets; with
+//! `ONLY_EVALS=1`, only the evaluations (for counting their instructions,
+//! `docs/performance.md`).
 //!
 //! Rays through a sound-speed profile: `SVP=1` simulates the line with the
 //! simulator's profile (10 points), `SVP=N` (N ≥ 2) with that profile
@@ -99,6 +101,9 @@ fn main() {
         eval.len() as f64 * evals as f64 / dt / 1e6,
         dt / (eval.len() as f64 * evals as f64) * 1e9
     );
+    if std::env::var_os("ONLY_EVALS").is_some() {
+        return;
+    }
     let perturbed: Vec<ErrorParameters> = [
         (1e-4, 0.0, 0.0, 0.0, 0.0),
         (0.0, 1e-6, 0.0, 0.0, 0.0),
