@@ -498,7 +498,7 @@ mod tests {
                 record(b, times[sector as usize], sector)
             })
             .collect();
-        let ping = Ping::from_records(7, records.clone()).unwrap();
+        let ping = Ping::from_records(7, records.clone()).expect("valid");
         assert_eq!(ping.tx_times_s, vec![10.0, 10.00085, 10.0017]);
         assert_eq!(ping.records().collect::<Vec<_>>(), records);
         for (b, r) in ping.beams.iter().zip(&records) {
@@ -509,7 +509,7 @@ mod tests {
 
     #[test]
     fn times_equal_in_value_but_not_in_bits_stay_apart() {
-        let ping = Ping::from_records(1, [record(0, 0.0, 0), record(1, -0.0, 0)]).unwrap();
+        let ping = Ping::from_records(1, [record(0, 0.0, 0), record(1, -0.0, 0)]).expect("valid");
         assert_eq!(ping.tx_times_s.len(), 2);
         assert_eq!(ping.record(&ping.beams[1]).tx_time_s.to_bits(), (-0.0f64).to_bits());
     }
@@ -524,9 +524,9 @@ mod tests {
         let records: Vec<BeamRecord> = (0..12)
             .map(|b| record(b, 5.0 + f64::from(b / 4) * 1e-3, (b / 4) as u16))
             .collect();
-        let ping = Ping::from_records(3, records.clone()).unwrap();
+        let ping = Ping::from_records(3, records.clone()).expect("valid");
         let config = bincode::config::standard();
-        let now = bincode::serde::encode_to_vec(&ping, config).unwrap();
+        let now = bincode::serde::encode_to_vec(&ping, config).expect("valid");
         let before = bincode::serde::encode_to_vec(
             &Before {
                 ping: 3,
@@ -534,9 +534,9 @@ mod tests {
             },
             config,
         )
-        .unwrap();
+        .expect("valid");
         assert_eq!(now, before);
-        let (back, _): (Ping, usize) = bincode::serde::decode_from_slice(&now, config).unwrap();
+        let (back, _): (Ping, usize) = bincode::serde::decode_from_slice(&now, config).expect("valid");
         assert_eq!(back, ping);
     }
 
@@ -544,12 +544,12 @@ mod tests {
     fn too_many_distinct_transmit_times_are_an_error_naming_the_ping_and_beam() {
         let mut ping = Ping::new(9);
         for b in 0..MAX_TX_TIMES_PER_PING as u32 {
-            ping.push(record(b, f64::from(b), 0)).unwrap();
+            ping.push(record(b, f64::from(b), 0)).expect("valid");
         }
-        let e = ping.push(record(70_000, -1.0, 0)).unwrap_err().to_string();
+        let e = ping.push(record(70_000, -1.0, 0)).expect_err("an error").to_string();
         assert!(e.contains("ping 9 beam 70000"), "{e}");
         // A time already there still joins.
-        ping.push(record(70_001, 3.0, 0)).unwrap();
+        ping.push(record(70_001, 3.0, 0)).expect("valid");
     }
 
     #[test]
@@ -565,7 +565,7 @@ mod tests {
                 })
                 .collect(),
         )
-        .unwrap();
+        .expect("valid");
         let navigation = Navigation::new(
             (0..3)
                 .map(|i| NavigationSample {
@@ -575,10 +575,10 @@ mod tests {
                 })
                 .collect(),
         )
-        .unwrap();
-        let mut ping = Ping::from_records(1, [record(0, 0.5, 0)]).unwrap();
+        .expect("valid");
+        let mut ping = Ping::from_records(1, [record(0, 0.5, 0)]).expect("valid");
         ping.beams[0].tx_event = 1;
-        let e = Survey::new(Installation::default(), attitude, navigation, vec![ping], None).unwrap_err();
+        let e = Survey::new(Installation::default(), attitude, navigation, vec![ping], None).expect_err("an error");
         assert!(e.to_string().contains("ping 1 beam 0: transmit event 1 of 1"), "{e}");
     }
 }
