@@ -30,12 +30,12 @@ pub struct Refinement {
     pub evaluations: usize,
 }
 
-/// Forward-difference steps: a thousandth of each parameter's typical size,
-/// except latency: the attitude is interpolated linearly between samples
-/// (10–20 ms apart), so the fitness is piecewise smooth in latency and a
-/// step of 0.1 ms (a secant over many sample alignments) gives the
-/// Gauss–Newton step that converges in one or two iterations, where an
-/// infinitesimal step sees only one segment's slope.
+/// Perturbation steps: a thousandth of each parameter's typical size, and
+/// 0.1 ms for latency. The prepared evaluator recognises a single-parameter
+/// step and differentiates exactly instead (all five parameters), so these
+/// steps are taken as differences only for soundings on the scalar path
+/// and by objectives without exact derivatives. (A latency step much below
+/// 0.1 ms would be quantised: epoch times are multiples of 2⁻²² s.)
 fn steps(set: &ParameterSet) -> Vec<f64> {
     set.members()
         .iter()

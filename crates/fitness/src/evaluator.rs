@@ -195,12 +195,12 @@ fn walk_interval(times: &[f64], t: f64, hint: &mut usize) -> usize {
 }
 
 /// Which parameter with an exact derivative (0: lever-arm error x, 1:
-/// lever-arm error y, 2: yaw misalignment, 3: roll scale; the order of
+/// lever-arm error y, 2: yaw misalignment, 3: roll scale, 4: latency; the order of
 /// `lanes::Derivatives::d_position`) `perturbed` moves by `step` (up to the
 /// rounding of the sum) with everything else as in `base`, if that is all
 /// it does.
 fn single_perturbation(base: &ErrorParameters, perturbed: &ErrorParameters, step: f64) -> Option<usize> {
-    if perturbed.latency_s != base.latency_s || !(step != 0.0) {
+    if !(step != 0.0) {
         return None;
     }
     let moved = [
@@ -208,6 +208,7 @@ fn single_perturbation(base: &ErrorParameters, perturbed: &ErrorParameters, step
         (base.lever_arm_error_y_m, perturbed.lever_arm_error_y_m),
         (base.yaw_misalignment_rad, perturbed.yaw_misalignment_rad),
         (base.roll_scale, perturbed.roll_scale),
+        (base.latency_s, perturbed.latency_s),
     ];
     let mut found = None;
     for (index, (from, to)) in moved.into_iter().enumerate() {
@@ -1103,7 +1104,7 @@ impl FitnessEvaluator {
     /// path (the library).
     ///
     /// With `derivatives`, also the exact derivatives of the positions with
-    /// respect to the lever-arm errors, yaw misalignment and roll scale
+    /// respect to the lever-arm errors, yaw misalignment, roll scale and latency
     /// (the order of [`Derivatives`]): each parameter moves both poses as
     /// in [`straight_block`] (a lever-arm
     /// error `e` moves each centre by `−R·e`; κ and ρ turn both arrays),
@@ -1170,6 +1171,7 @@ impl FitnessEvaluator {
                 [-t.columns[1], DVec3::ZERO, -r.columns[1], DVec3::ZERO],
                 [t.d_centre[0], t.d_axis[0], r.d_centre[0], r.d_axis[0]],
                 [t.d_centre[1], t.d_axis[1], r.d_centre[1], r.d_axis[1]],
+                [t.d_centre[2], t.d_axis[2], r.d_centre[2], r.d_axis[2]],
             ];
             for (q, motion) in rates.iter().enumerate() {
                 for (w, v) in motion.iter().enumerate() {
@@ -1552,8 +1554,9 @@ impl FitnessEvaluator {
             .enumerate()
             .map(|(j, p)| self.context_with(p, j == 0))
             .collect();
-        // Perturbations of one lever-arm error, the yaw misalignment or the
-        // roll scale alone are differentiated exactly (straight rays: see
+        // Perturbations of one parameter alone (a lever-arm error, the yaw
+        // misalignment, the roll scale or the latency) are differentiated
+        // exactly (straight rays: see
         // `lanes::straight_block`; profile rays: `Self::profile_block`), so
         // they cost no georeferencing of their own.
         let exact: Vec<Option<usize>> = perturbed
@@ -1667,7 +1670,7 @@ mod tests {
     }
 
     /// The exact derivatives (lever-arm errors, yaw misalignment, roll
-    /// scale) give the same Gauss–Newton sums as forward differences
+    /// scale, latency) give the same Gauss–Newton sums as forward differences
     /// (disguised by a step off by 1e-9 so that they are not recognised), to
     /// the forward differences' own O(step) error: straight rays, and rays
     /// through a profile from either origin (where no lane may fall back to
@@ -1700,22 +1703,28 @@ mod tests {
                 lever_arm_error_x_m: 0.3,
                 lever_arm_error_y_m: -0.2,
             };
-            let steps = [1e-4, 1e-4, 1e-5, 1e-6];
+            // Latency's step is 2⁻¹⁶ s, a multiple of the spacing of f64 at
+            // epoch times (2⁻²² s near 1.7·10⁹ s), so that the attitude is
+            // read exactly that much later; a step of 1e-7 s would move it
+            // by 2.4e-7 s. (The refinement needs no step: latency's
+            // derivative is exact.)
+            let steps = [1e-4, 1e-4, 1e-5, 1e-6, 2f64.powi(-16)];
             let perturb = |index: usize, h: f64| {
                 let mut p = base;
                 match index {
                     0 => p.lever_arm_error_x_m += h,
                     1 => p.lever_arm_error_y_m += h,
                     2 => p.yaw_misalignment_rad += h,
-                    _ => p.roll_scale += h,
+                    3 => p.roll_scale += h,
+                    _ => p.latency_s += h,
                 }
                 p
             };
-            let exact_set: Vec<ErrorParameters> = (0..4).map(|i| perturb(i, steps[i])).collect();
+            let exact_set: Vec<ErrorParameters> = (0..5).map(|i| perturb(i, steps[i])).collect();
             for (i, p) in exact_set.iter().enumerate() {
                 assert_eq!(single_perturbation(&base, p, steps[i]), Some(i));
             }
-            let disguised: Vec<ErrorParameters> = (0..4).map(|i| perturb(i, steps[i] * (1.0 + 1e-9))).collect();
+            let disguised: Vec<ErrorParameters> = (0..5).map(|i| perturb(i, steps[i] * (1.0 + 1e-9))).collect();
             for (i, p) in disguised.iter().enumerate() {
                 assert_eq!(single_perturbation(&base, p, steps[i]), None);
             }
@@ -1734,13 +1743,13 @@ mod tests {
             let differences = eval.linearize(&base, &disguised, &steps).expect("solves");
             assert_eq!(exact.sum_sq_m2, differences.sum_sq_m2);
             assert_ne!(exact.jtj, differences.jtj, "both went the same way");
-            for i in 0..4 {
-                for j in 0..4 {
-                    let (a, b) = (exact.jtj[i * 4 + j], differences.jtj[i * 4 + j]);
-                    let scale = (exact.jtj[i * 4 + i] * exact.jtj[j * 4 + j]).sqrt();
+            for i in 0..5 {
+                for j in 0..5 {
+                    let (a, b) = (exact.jtj[i * 5 + j], differences.jtj[i * 5 + j]);
+                    let scale = (exact.jtj[i * 5 + i] * exact.jtj[j * 5 + j]).sqrt();
                     assert!((a - b).abs() <= 1e-4 * scale, "JᵀJ[{i}][{j}] {a} vs {b}");
                 }
-                let scale = exact.jtj[i * 4 + i].sqrt() * exact.sum_sq_m2.sqrt();
+                let scale = exact.jtj[i * 5 + i].sqrt() * exact.sum_sq_m2.sqrt();
                 let (a, b) = (exact.jtr[i], differences.jtr[i]);
                 assert!((a - b).abs() <= 1e-4 * scale, "Jᵀr[{i}] {a} vs {b}");
             }

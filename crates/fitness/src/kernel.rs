@@ -40,7 +40,7 @@ pub(crate) struct AttitudeRow {
     pub(crate) d_heading: f64,
     pub(crate) heave: f64,
     pub(crate) d_heave: f64,
-    inv_dt: f64,
+    pub(crate) inv_dt: f64,
 }
 
 /// Precomputed recorded attitude.

@@ -21,7 +21,7 @@
 //! the caller recomputes it on the scalar path.
 //!
 //! It also gives, on request, the exact derivatives of the positions with
-//! respect to the lever-arm errors, yaw misalignment and roll scale
+//! respect to the lever-arm errors, yaw misalignment, roll scale and latency
 //! ([`Derivatives`]), and the poses of arrays alone ([`pose_block`], for the
 //! transmit events and for rays through a profile).
 
@@ -65,6 +65,9 @@ pub(crate) struct BlockInputs {
     pub(crate) d_heading: Lanes,
     pub(crate) heave: Lanes,
     pub(crate) d_heave: Lanes,
+    /// 1 / the attitude interval's duration, 1/s (the rates for the
+    /// latency derivative are the steps times this).
+    pub(crate) inv_dt: Lanes,
     /// Reference point at reception (north, east), m.
     pub(crate) rx_north: Lanes,
     pub(crate) rx_east: Lanes,
@@ -97,6 +100,7 @@ impl BlockInputs {
         self.d_heading[lane] = row.d_heading;
         self.heave[lane] = row.heave;
         self.d_heave[lane] = row.d_heave;
+        self.inv_dt[lane] = row.inv_dt;
     }
 }
 
@@ -111,28 +115,34 @@ pub(crate) struct BlockOutputs {
 }
 
 /// The parameters whose derivatives [`straight_block`] computes exactly,
-/// in the order of [`Derivatives::d_position`].
-pub(crate) const EXACT_PARAMETERS: usize = 4;
+/// in the order of [`Derivatives::d_position`]: all five.
+pub(crate) const EXACT_PARAMETERS: usize = 5;
+
+/// Transmit-pose vectors per lane in [`Derivatives`].
+const TX_VECTORS: usize = 8;
 
 /// Derivatives of the sounding positions with respect to the lever-arm
-/// errors x and y, the yaw misalignment κ and the roll scale ρ. The lever
-/// error is subtracted from both recorded lever arms (interchange §3), so
-/// the tx centre moves by −R_tx·e and the rx centre by −R_rx·e for a unit
-/// error along the vessel axis e; κ and ρ turn both arrays.
+/// errors x and y, the yaw misalignment κ, the roll scale ρ and the latency
+/// τ. The lever error is subtracted from both recorded lever arms
+/// (interchange §3), so the tx centre moves by −R_tx·e and the rx centre by
+/// −R_rx·e for a unit error along the vessel axis e; κ and ρ turn both
+/// arrays; τ moves the time at which the recorded attitude is read, so it
+/// turns and heaves both arrays at the recorded rates.
 /// Structure of arrays, so that the derivative loop vectorises.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Derivatives {
-    /// Input: the transmit pose's derivatives per lane, as six vectors
-    /// (columns x, y; ∂centre/∂κ, ∂centre/∂ρ; ∂axis/∂κ, ∂axis/∂ρ), x, y, z.
-    tx: [Lanes; 18],
-    /// Output: ∂P/∂Δx, ∂P/∂Δy, ∂P/∂κ, ∂P/∂ρ (x, y, z) per lane.
+    /// Input: the transmit pose's derivatives per lane, as eight vectors
+    /// (columns x, y; ∂centre/∂κ, ∂centre/∂ρ; ∂axis/∂κ, ∂axis/∂ρ;
+    /// ∂centre/∂τ, ∂axis/∂τ), x, y, z.
+    tx: [Lanes; 3 * TX_VECTORS],
+    /// Output: ∂P/∂Δx, ∂P/∂Δy, ∂P/∂κ, ∂P/∂ρ, ∂P/∂τ (x, y, z) per lane.
     d_position: [[Lanes; 3]; EXACT_PARAMETERS],
 }
 
 impl Default for Derivatives {
     fn default() -> Self {
         Self {
-            tx: [[0.0; LANES]; 18],
+            tx: [[0.0; LANES]; 3 * TX_VECTORS],
             d_position: [[[0.0; LANES]; 3]; EXACT_PARAMETERS],
         }
     }
@@ -149,6 +159,8 @@ impl Derivatives {
             t.d_centre[1],
             t.d_axis[0],
             t.d_axis[1],
+            t.d_centre[2],
+            t.d_axis[2],
         ];
         for (k, v) in vectors.iter().enumerate() {
             self.tx[3 * k][lane] = v.x;
@@ -157,14 +169,14 @@ impl Derivatives {
         }
     }
 
-    /// ∂P/∂(Δx, Δy, κ, ρ) of every lane, to be written (for derivatives
+    /// ∂P/∂(Δx, Δy, κ, ρ, τ) of every lane, to be written (for derivatives
     /// computed outside [`straight_block`]).
     #[inline(always)]
     pub(crate) fn positions_mut(&mut self) -> &mut [[Lanes; 3]; EXACT_PARAMETERS] {
         &mut self.d_position
     }
 
-    /// ∂P/∂(parameter `which`: Δx, Δy, κ, ρ) of lane `lane`.
+    /// ∂P/∂(parameter `which`: Δx, Δy, κ, ρ, τ) of lane `lane`.
     #[inline(always)]
     pub(crate) fn position(&self, which: usize, lane: usize) -> DVec3 {
         let d = &self.d_position[which];
@@ -174,7 +186,7 @@ impl Derivatives {
 
 /// Georeferences every lane of `b` (see the module docs); with
 /// `derivatives`, also the exact derivatives of each position with respect
-/// to the lever-arm errors, yaw misalignment and roll scale: differentiating interchange §4's three
+/// to the lever-arm errors, yaw misalignment, roll scale and latency: differentiating interchange §4's three
 /// equations `F(P; O_tx, O_rx) = 0` at the solution gives
 /// `J·dP = (j₁·dO_tx − (P − O_tx)·da_tx, j₂·dO_rx − (P − O_rx)·da_rx,
 /// ê_t·dO_tx + ê_r·dO_rx)` with `J`'s rows
@@ -261,6 +273,7 @@ fn derivative_block(c: &BlockConstants, b: &BlockInputs, out: &BlockOutputs, d: 
             solve(-t(1), DVec3::ZERO, -r.columns[1], DVec3::ZERO),
             solve(t(2), t(4), r.d_centre[0], r.d_axis[0]),
             solve(t(3), t(5), r.d_centre[1], r.d_axis[1]),
+            solve(t(6), t(7), r.d_centre[2], r.d_axis[2]),
         ];
         for (q, v) in results.iter().enumerate() {
             result[q][0][l] = v.x;
@@ -284,8 +297,10 @@ fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bo
         | !(d_heading.abs() <= SMALL_ANGLE_RAD);
     let (sd, cd) = sin_cos_taylor(d_roll);
     let sin_roll_rec = b.sin_roll[l] * cd + b.cos_roll[l] * sd;
+    let cos_roll_rec = b.cos_roll[l] * cd - b.sin_roll[l] * sd;
     let (sd, cd) = sin_cos_taylor(d_pitch);
     let sin_pitch_rec = b.sin_pitch[l] * cd + b.cos_pitch[l] * sd;
+    let cos_pitch_rec = b.cos_pitch[l] * cd - b.sin_pitch[l] * sd;
     let (sd, cd) = sin_cos_taylor(d_heading);
     let sh = b.sin_heading[l] * cd + b.cos_heading[l] * sd;
     let ch = b.cos_heading[l] * cd - b.sin_heading[l] * sd;
@@ -315,17 +330,35 @@ fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bo
     // moves any R·v by dθ·n × R·v: roll turns about R·e_x (= m0), pitch
     // about R_z(h)·e_y. Yaw misalignment κ moves the corrected angles by
     // dr/dκ = −sin p/(ρ cos r₁), dp/dκ = sin r₁/cos p (differentiating the
-    // Eq 3 inverse above); roll scale by dr/dρ = −r₁/ρ² (r = r₁/ρ).
+    // Eq 3 inverse above); roll scale by dr/dρ = −r₁/ρ² (r = r₁/ρ). Latency
+    // τ reads the recorded attitude at t + τ, so the recorded angles and
+    // heave move at their interval's rates (step · 1/Δt); through the same
+    // inverse, d sin r₁ = cos κ cos r_rec ṙ_rec − sin κ cos p_rec ṗ_rec and
+    // d sin p = sin κ cos r_rec ṙ_rec + cos κ cos p_rec ṗ_rec give
+    // dr/dτ = (d sin r₁ / cos r₁)/ρ and dp/dτ = d sin p / cos p; heading
+    // turns about the level z axis at ḣ_rec, and the centre heaves
+    // (z = ref − heave). Navigation is read at t: τ does not move it.
     let lever_level = rotate(c.lever_rx);
     let pitch_axis = DVec3::new(-sh, ch, 0.0);
-    let dr_dk = -sp / cos_r1 * c.inv_roll_scale;
+    let inv_cos_r1 = 1.0 / cos_r1;
+    let dr_dk = -sp * inv_cos_r1 * c.inv_roll_scale;
     let dp_dk = sin_r1 / cp;
     let dr_drho = -r1 * c.inv_roll_scale * c.inv_roll_scale;
+    let (roll_rate, pitch_rate) = (b.d_roll[l] * b.inv_dt[l], b.d_pitch[l] * b.inv_dt[l]);
+    let (heading_rate, heave_rate) = (b.d_heading[l] * b.inv_dt[l], b.d_heave[l] * b.inv_dt[l]);
+    let (roll_term, pitch_term) = (cos_roll_rec * roll_rate, cos_pitch_rec * pitch_rate);
+    let dr_dtau = (c.cos_yaw * roll_term - c.sin_yaw * pitch_term) * inv_cos_r1 * c.inv_roll_scale;
+    let dp_dtau = (c.sin_yaw * roll_term + c.cos_yaw * pitch_term) / cp;
     let turn = |v: DVec3, dr: f64, dp: f64| dr * m0.cross(v) + dp * pitch_axis.cross(v);
+    let turn_in_time = |v: DVec3| turn(v, dr_dtau, dp_dtau) + heading_rate * DVec3::Z.cross(v);
     let derivatives = PoseDerivatives {
         columns: [m0, m1],
-        d_centre: [turn(lever_level, dr_dk, dp_dk), turn(lever_level, dr_drho, 0.0)],
-        d_axis: [turn(axis, dr_dk, dp_dk), turn(axis, dr_drho, 0.0)],
+        d_centre: [
+            turn(lever_level, dr_dk, dp_dk),
+            turn(lever_level, dr_drho, 0.0),
+            turn_in_time(lever_level) - DVec3::new(0.0, 0.0, heave_rate),
+        ],
+        d_axis: [turn(axis, dr_dk, dp_dk), turn(axis, dr_drho, 0.0), turn_in_time(axis)],
     };
     (centre, axis, flagged, derivatives)
 }
@@ -335,18 +368,18 @@ fn pose_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, DVec3, bo
 pub(crate) struct PoseDerivatives {
     /// R·e_x and R·e_y: the centre moves by −these per unit lever-arm error x, y.
     pub(crate) columns: [DVec3; 2],
-    /// ∂centre/∂κ and ∂centre/∂ρ.
-    pub(crate) d_centre: [DVec3; 2],
-    /// ∂axis/∂κ and ∂axis/∂ρ.
-    pub(crate) d_axis: [DVec3; 2],
+    /// ∂centre/∂κ, ∂centre/∂ρ and ∂centre/∂τ.
+    pub(crate) d_centre: [DVec3; 3],
+    /// ∂axis/∂κ, ∂axis/∂ρ and ∂axis/∂τ.
+    pub(crate) d_axis: [DVec3; 3],
 }
 
 impl PoseDerivatives {
     /// All zero.
     pub(crate) const ZERO: Self = Self {
         columns: [DVec3::ZERO; 2],
-        d_centre: [DVec3::ZERO; 2],
-        d_axis: [DVec3::ZERO; 2],
+        d_centre: [DVec3::ZERO; 3],
+        d_axis: [DVec3::ZERO; 3],
     };
 }
 

@@ -715,7 +715,7 @@ mod tests {
             sep in proptest::array::uniform8((-0.5f64..0.5, -0.5f64..0.5, -0.2f64..0.2)),
             steer in proptest::array::uniform8((-0.15f64..0.15, -1.0f64..1.0)),
             twtt in proptest::array::uniform8(0.01f64..0.1),
-            rates in proptest::collection::vec(-1.0f64..1.0, 4 * 12 * LANES),
+            rates in proptest::collection::vec(-1.0f64..1.0, EXACT_PARAMETERS * 12 * LANES),
             offset in proptest::bool::ANY,
         ) {
             use glam::DVec3;
