@@ -194,6 +194,15 @@ fn walk_interval(times: &[f64], t: f64, hint: &mut usize) -> usize {
     i
 }
 
+/// The least power of two ≥ `x` (1 for `x` ≤ 1 or not finite).
+fn power_of_two_at_least(x: f64) -> f64 {
+    let mut p = 1.0;
+    while p < x && x.is_finite() {
+        p *= 2.0;
+    }
+    p
+}
+
 /// Which parameter with an exact derivative (0: lever-arm error x, 1:
 /// lever-arm error y, 2: yaw misalignment, 3: roll scale, 4: latency; the order of
 /// `lanes::Derivatives::d_position`) `perturbed` moves by `step` (up to the
@@ -302,7 +311,8 @@ pub struct FitnessEvaluator {
     surface: SurfaceKind,
     centre_n: f64,
     centre_e: f64,
-    scale: f64,
+    /// 1 / the horizontal scale of the reduced coordinates (a power of two).
+    inv_scale: f64,
     reference_coefficients: [f64; 6],
     latency_margin_s: f64,
     rms_uncorrected_m: f64,
@@ -447,7 +457,7 @@ impl FitnessEvaluator {
             surface,
             centre_n: 0.0,
             centre_e: 0.0,
-            scale: 1.0,
+            inv_scale: 1.0,
             reference_coefficients: [0.0; 6],
             latency_margin_s: margin,
             rms_uncorrected_m: f64::INFINITY,
@@ -569,11 +579,14 @@ impl FitnessEvaluator {
         let centre = if count > 0 { sum / count as f64 } else { DVec3::ZERO };
         me.centre_n = centre.x;
         me.centre_e = centre.y;
-        me.scale = (centre.x - lo.x)
+        let extent = (centre.x - lo.x)
             .max(hi.x - centre.x)
             .max(centre.y - lo.y)
             .max(hi.y - centre.y)
             .max(1.0);
+        // A power of two at least the extent: dividing by it is multiplying
+        // by its exact reciprocal, so the hot loop multiplies.
+        me.inv_scale = 1.0 / power_of_two_at_least(extent);
         // Reference coefficients start at zero; reduced() then gives z − 0.
         let terms = surface.terms();
         let partial: Vec<(Accumulator, Vec<usize>)> = (0..chunks)
@@ -1221,8 +1234,8 @@ impl FitnessEvaluator {
 
     #[inline]
     fn reduced(&self, p: DVec3) -> (f64, f64, f64) {
-        let x = (p.x - self.centre_n) / self.scale;
-        let y = (p.y - self.centre_e) / self.scale;
+        let x = (p.x - self.centre_n) * self.inv_scale;
+        let y = (p.y - self.centre_e) * self.inv_scale;
         let mut row = [0.0; 6];
         self.surface.design_row(x, y, &mut row);
         let terms = self.surface.terms();
@@ -1318,12 +1331,12 @@ impl FitnessEvaluator {
         let mut z = [0.0; LANES];
         for l in 0..LANES {
             let x = if used[l] {
-                (out.x[l] - self.centre_n) / self.scale
+                (out.x[l] - self.centre_n) * self.inv_scale
             } else {
                 0.0
             };
             let y = if used[l] {
-                (out.y[l] - self.centre_e) / self.scale
+                (out.y[l] - self.centre_e) * self.inv_scale
             } else {
                 0.0
             };
@@ -1437,7 +1450,7 @@ impl FitnessEvaluator {
                 for j in 0..k {
                     if let Some(axis) = exact[j] {
                         let dp = derivatives.position(axis, lane);
-                        let value = dp.z - (slope_x * dp.x + slope_y * dp.y) / self.scale;
+                        let value = dp.z - (slope_x * dp.x + slope_y * dp.y) * self.inv_scale;
                         d[j][lane] = if used[lane] { value } else { 0.0 };
                     }
                 }
