@@ -747,6 +747,35 @@ impl FitnessEvaluator {
     pub fn soundings(&self) -> &SoundingRuns {
         &self.soundings
     }
+    /// Heap bytes this evaluator holds, by part: `(per_sounding, other)`.
+    /// `per_sounding` is the arrays with one entry per sounding (steering
+    /// sines, travel time, event index, receive attitude step: 30 B each);
+    /// `other` is the transmit events, the navigation, the sounding runs, the
+    /// profile's layers and the attitude table (shared with
+    /// [`Self::subset`]s, so counted in each).
+    pub fn heap_bytes(&self) -> (usize, usize) {
+        fn bytes<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let per_sounding = bytes(&self.s_event)
+            + bytes(&self.s_rx_step)
+            + bytes(&self.s_sin_tx)
+            + bytes(&self.s_sin_rx)
+            + bytes(&self.s_twtt);
+        let layers = match &self.rays {
+            Rays::Profile(layers, ..) => layers.heap_bytes(),
+            Rays::Straight(_) => 0,
+        };
+        let other = bytes(&self.events)
+            + bytes(&self.nav_time)
+            + bytes(&self.nav_north)
+            + bytes(&self.nav_east)
+            + self.soundings.heap_bytes()
+            + layers
+            + self.attitude.heap_bytes();
+        (per_sounding, other)
+    }
+
     /// Number of soundings used.
     pub fn len(&self) -> usize {
         self.soundings.len()
@@ -1767,6 +1796,28 @@ mod tests {
                 assert!((a - b).abs() <= 1e-4 * scale, "Jᵀr[{i}] {a} vs {b}");
             }
         }
+    }
+
+    /// The prepared evaluator keeps 30 bytes per sounding, and the rest
+    /// (events, navigation, sounding runs, attitude table) is small beside
+    /// it on a survey of whole swaths: the memory budget of
+    /// `docs/performance.md` § Memory.
+    #[test]
+    fn the_evaluator_keeps_30_bytes_per_sounding() {
+        let sim = simulate(&SimConfig {
+            seed: 3,
+            pings: 400,
+            ..SimConfig::default()
+        })
+        .expect("simulates");
+        let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
+        let eval = FitnessEvaluator::from_selection(&sim.survey, soundings, SurfaceKind::Plane, 0.06).expect("ok");
+        let (per_sounding, other) = eval.heap_bytes();
+        assert_eq!(per_sounding, 30 * eval.len());
+        assert_eq!(eval.soundings().run_count(), 400, "one run per ping");
+        // Mostly the attitude table: ~100 B per attitude sample, ~5 B per
+        // sounding at this line's ping and attitude rates.
+        assert!(other < 8 * eval.len(), "{other} B besides the {} soundings", eval.len());
     }
 
     /// A linearisation (exact derivatives and differences, straight and

@@ -74,6 +74,11 @@ impl Candidate {
 }
 
 impl AttitudeTable {
+    /// Heap bytes held.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        self.time.capacity() * std::mem::size_of::<f64>() + self.rows.capacity() * std::mem::size_of::<AttitudeRow>()
+    }
+
     /// Samples held.
     pub(crate) fn len(&self) -> usize {
         self.time.len()

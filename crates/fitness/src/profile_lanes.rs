@@ -121,6 +121,12 @@ pub(crate) struct Layers {
 }
 
 impl Layers {
+    /// Heap bytes held (the layer table and the profile's two columns).
+    pub(crate) fn heap_bytes(&self) -> usize {
+        self.table.capacity() * std::mem::size_of::<[f64; 4]>()
+            + 2 * self.profile.depths_m().len() * std::mem::size_of::<f64>()
+    }
+
     /// The layers of `profile`, with the library's gradients, and runs of
     /// layers of zero gradient (the library's `|g| < 1e-12`) merged into
     /// one: vendor profiles record speeds to 0.1 m/s, so equal speeds in a

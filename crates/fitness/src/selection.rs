@@ -105,6 +105,11 @@ impl SoundingRuns {
         self.iter().collect()
     }
 
+    /// Heap bytes held (16 per run).
+    pub fn heap_bytes(&self) -> usize {
+        self.runs.capacity() * std::mem::size_of::<Run>()
+    }
+
     /// Releases spare capacity.
     pub fn shrink_to_fit(&mut self) {
         self.runs.shrink_to_fit();
