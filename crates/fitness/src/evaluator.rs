@@ -1097,12 +1097,18 @@ impl FitnessEvaluator {
         mut derivatives: Option<&mut Derivatives>,
     ) -> BlockInputs {
         let mut b = BlockInputs::default();
+        // The block's own slices, indexed below `n`: no bounds check per lane.
+        let s_event = &self.s_event[start..start + n];
+        let s_rx_step = &self.s_rx_step[start..start + n];
+        let s_twtt = &self.s_twtt[start..start + n];
+        let s_sin_tx = &self.s_sin_tx[start..start + n];
+        let s_sin_rx = &self.s_sin_rx[start..start + n];
         for lane in 0..LANES {
             // Lanes past `n` repeat the last sounding; their results are dropped.
-            let i = start + lane.min(n - 1);
-            let event = self.s_event[i] as usize;
+            let i = lane.min(n - 1);
+            let event = s_event[i] as usize;
             let ev = &self.events[event];
-            let rx_time = ev.time_s + self.s_twtt[i];
+            let rx_time = ev.time_s + s_twtt[i];
             let (north, east) = if rx_time < ev.nav_end_s {
                 // The elapsed time as the reference path sees it: `rx_time`
                 // rounded at the magnitude of absolute (epoch) seconds.
@@ -1111,9 +1117,8 @@ impl FitnessEvaluator {
             } else {
                 self.navigation_at(rx_time, ev.nav_index)
             };
-            let (row, w) = self
-                .attitude
-                .locate(rx_time + ctx.candidate.latency_s, self.rx_attitude_hint(i));
+            let hint = ev.attitude_index + u32::from(s_rx_step[i]);
+            let (row, w) = self.attitude.locate(rx_time + ctx.candidate.latency_s, hint);
             let tx = &ctx.tx_poses[event];
             b.set_attitude(lane, row, w);
             b.rx_north[lane] = north;
@@ -1124,9 +1129,9 @@ impl FitnessEvaluator {
             b.tx_ax[lane] = tx.axis.x;
             b.tx_ay[lane] = tx.axis.y;
             b.tx_az[lane] = tx.axis.z;
-            b.sin_tx[lane] = self.s_sin_tx[i];
-            b.sin_rx[lane] = self.s_sin_rx[i];
-            b.path_m[lane] = sound_speed_ms * self.s_twtt[i];
+            b.sin_tx[lane] = s_sin_tx[i];
+            b.sin_rx[lane] = s_sin_rx[i];
+            b.path_m[lane] = sound_speed_ms * s_twtt[i];
             if let Some(d) = derivatives.as_deref_mut() {
                 // A transmit pose from the scalar path has no derivatives:
                 // the lane is flagged, so its differences are taken instead.
