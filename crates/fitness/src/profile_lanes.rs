@@ -158,6 +158,50 @@ impl Layers {
         }
     }
 
+    /// The profile's speed at `z` (finite), exactly as
+    /// `SoundSpeedProfile::speed_at` gives it, finding the profile interval
+    /// by walking from `hint` (left at the interval found): the lanes of a
+    /// block start at nearly the same depth, so the walk is a step or none.
+    #[inline(always)]
+    pub(crate) fn speed_at_from(&self, z: f64, hint: &mut usize) -> f64 {
+        let (d, c) = (self.profile.depths_m(), self.profile.speeds_ms());
+        let n = d.len();
+        if z <= d[0] {
+            return c[0];
+        }
+        if z >= d[n - 1] {
+            return c[n - 1];
+        }
+        // The last i with d[i] ≤ z (the library's partition point − 1).
+        let mut i = (*hint).min(n - 2);
+        while i + 1 < n - 1 && d[i + 1] <= z {
+            i += 1;
+        }
+        while i > 0 && d[i] > z {
+            i -= 1;
+        }
+        *hint = i;
+        let w = (z - d[i]) / (d[i + 1] - d[i]);
+        c[i] + w * (c[i + 1] - c[i])
+    }
+
+    /// The first layer whose bottom is below `z` (finite), walking from
+    /// `hint` (left there).
+    #[inline(always)]
+    pub(crate) fn layer_below_from(&self, z: f64, hint: &mut usize) -> usize {
+        let t = &self.table;
+        // The last row's bottom is infinite: the first walk ends there.
+        let mut k = (*hint).min(t.len() - 1);
+        while k + 1 < t.len() && t[k][0] <= z {
+            k += 1;
+        }
+        while k > 0 && t[k - 1][0] > z {
+            k -= 1;
+        }
+        *hint = k;
+        k
+    }
+
     /// Layers held (after merging).
     #[cfg(test)]
     pub(crate) fn len(&self) -> usize {
@@ -437,15 +481,26 @@ pub(crate) fn trace_block<const SENSITIVITY: bool>(
     let mut remaining = [0.0; LANES];
     let mut next = [0usize; LANES];
     let mut active = [false; LANES];
+    // Where the walks for the start speed and layer begin: the first lane's
+    // by binary search, the others from the lane before.
+    let (mut speed_hint, mut layer_hint) = (0usize, 0usize);
     for l in 0..LANES {
         // Start depth, speed and layer as the library finds them.
         let ok = z0[l].is_finite() && p[l].is_finite() && tau[l].is_finite() && tau[l] >= 0.0;
         let zl = if ok { z0[l] } else { 0.0 };
         z[l] = zl;
-        c[l] = layers.profile.speed_at(zl);
+        if l == 0 {
+            speed_hint = layers
+                .profile
+                .depths_m()
+                .partition_point(|&d| d <= zl)
+                .saturating_sub(1);
+            layer_hint = layers.table.partition_point(|row| row[0] <= zl);
+        }
+        c[l] = layers.speed_at_from(zl, &mut speed_hint);
         // The first layer whose bottom is below z (the library's next
         // profile point below z, or the merged run holding it).
-        next[l] = layers.table.partition_point(|row| row[0] <= zl);
+        next[l] = layers.layer_below_from(zl, &mut layer_hint);
         remaining[l] = tau[l];
         flagged[l] |= !ok;
         active[l] = !flagged[l];
@@ -624,6 +679,27 @@ mod tests {
         .expect("valid");
         // Above 0 + [0, 2] | [2, 3] | [3, 5] | [5, 6] | [6, 7] + below 7.
         assert_eq!(Layers::new(&profile).len(), 5);
+    }
+
+    proptest! {
+        /// The walks from any hint find what the library's binary searches
+        /// find, bit for bit: the start speed and the layer below.
+        #[test]
+        fn walks_from_a_hint_equal_the_binary_searches(
+            z in -5.0f64..500.0,
+            speed_hint in 0usize..20,
+            layer_hint in 0usize..20,
+        ) {
+            let profile = SoundSpeedProfile::new(
+                vec![0.5, 2.0, 5.0, 10.0, 12.0, 14.0, 30.0, 120.0, 400.0],
+                vec![1510.0, 1508.0, 1508.0, 1508.0, 1500.0, 1490.0, 1490.0, 1492.0, 1488.0],
+            ).expect("valid");
+            let layers = Layers::new(&profile);
+            let mut h = speed_hint;
+            prop_assert_eq!(layers.speed_at_from(z, &mut h).to_bits(), profile.speed_at(z).to_bits());
+            let mut h = layer_hint;
+            prop_assert_eq!(layers.layer_below_from(z, &mut h), layers.table.partition_point(|row| row[0] <= z));
+        }
     }
 
     proptest! {
