@@ -386,6 +386,13 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         .write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     print_summary(&cal, None, start.elapsed().as_secs_f64());
+    if let Some(bytes) = crate::memory::peak_resident_bytes() {
+        println!(
+            "peak resident memory {:.1} MiB ({:.0} B per sounding used)",
+            bytes as f64 / (1024.0 * 1024.0),
+            bytes as f64 / cal.soundings_used.max(1) as f64
+        );
+    }
     println!("wrote {}", args.out.display());
     Ok(())
 }

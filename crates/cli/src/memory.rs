@@ -1,4 +1,4 @@
-//! The allocator's arenas: one for the whole process.
+//! The process's memory: one allocator arena, and its peak resident set.
 
 /// Makes glibc's allocator use a single arena for all threads. By default
 /// each thread that allocates gets an arena of its own; the reader's worker
@@ -25,4 +25,19 @@ pub fn single_allocator_arena() {
             mallopt(M_ARENA_MAX, 1);
         }
     }
+}
+
+/// The process's peak resident set so far, bytes (`VmHWM` of
+/// `/proc/self/status`); `None` where there is no such file.
+pub fn peak_resident_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line
+        .trim_start_matches("VmHWM:")
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    Some(kib * 1024)
 }

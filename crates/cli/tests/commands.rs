@@ -254,3 +254,33 @@ fn receive_heads_are_chosen_with_head() {
     let gsf = gsf.to_str().expect("utf8");
     assert!(stderr(&["calibrate", gsf, "--head", "2"]).contains("RX head 2 requested, a GSF file is read as one head"));
 }
+
+/// Issue 5's memory budget, measured on the binary: a 5·10^5-sounding line
+/// read from its interchange files and calibrated peaks at most at 100 bytes
+/// of resident memory per sounding (the survey, the evaluator, the binary
+/// and the allocator all included). Linux only (the peak is `VmHWM`).
+#[test]
+fn a_half_million_sounding_calibration_stays_within_100_bytes_per_sounding() {
+    if !Path::new("/proc/self/status").exists() {
+        return;
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let line = dir.path().join("line");
+    let line = line.to_str().expect("utf8");
+    ok(&["simulate", line, "--pings", "2000"]);
+    let out = dir.path().join("c.json");
+    let text = ok(&["calibrate", line, "--out", out.to_str().expect("utf8"), "--quiet"]);
+    let report = text
+        .lines()
+        .find(|l| l.starts_with("peak resident memory"))
+        .expect("the peak is reported");
+    let per_sounding: f64 = report
+        .split('(')
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|b| b.parse().ok())
+        .expect("bytes per sounding");
+    let soundings = text.contains("501779 soundings");
+    assert!(soundings, "the default 2000-ping line: {text}");
+    assert!(per_sounding <= 100.0, "{report}");
+}
