@@ -201,31 +201,43 @@ pub(crate) fn straight_block(
 ) {
     let mut points = [DVec3::ZERO; LANES];
     let mut step2 = [0.0; LANES];
-    let mut ends: [Ends; LANES] = [(DVec3::ZERO, DVec3::ZERO, 0.0, DVec3::ZERO, DVec3::ZERO, 0.0, 0.0); LANES];
+    // The rx poses, kept for a third Newton step (the rest of each lane's
+    // ends are in `b`), by component so that the lane loop stores vectors.
+    let mut rx = [[0.0; LANES]; 6];
     for l in 0..LANES {
-        let (p, s2, e, flagged) = straight_lane(c, b, l);
+        let (p, s2, (o_rx, a_rx), flagged) = straight_lane(c, b, l);
         points[l] = p;
         step2[l] = s2;
-        ends[l] = e;
+        (rx[0][l], rx[1][l], rx[2][l]) = (o_rx.x, o_rx.y, o_rx.z);
+        (rx[3][l], rx[4][l], rx[5][l]) = (a_rx.x, a_rx.y, a_rx.z);
         out.flagged[l] = flagged;
     }
     // Two steps from the first-order start suffice where the arrays are
     // close compared with the range; otherwise the whole block takes a third.
-    let converged = |step2: &[f64; LANES], ends: &[Ends; LANES]| {
+    let converged = |step2: &[f64; LANES]| {
         let mut all = true;
         for l in 0..LANES {
-            let tolerance = 1e-8 * ends[l].6;
+            let tolerance = 1e-8 * b.path_m[l];
             all &= step2[l] < tolerance * tolerance;
         }
         all
     };
-    if !converged(&step2, &ends) {
+    if !converged(&step2) {
         for l in 0..LANES {
-            (points[l], step2[l]) = newton_step(points[l], ends[l]);
+            let ends = (
+                DVec3::new(b.tx_x[l], b.tx_y[l], b.tx_z[l]),
+                DVec3::new(b.tx_ax[l], b.tx_ay[l], b.tx_az[l]),
+                b.sin_tx[l],
+                DVec3::new(rx[0][l], rx[1][l], rx[2][l]),
+                DVec3::new(rx[3][l], rx[4][l], rx[5][l]),
+                b.sin_rx[l],
+                b.path_m[l],
+            );
+            (points[l], step2[l]) = newton_step(points[l], ends);
         }
     }
     for l in 0..LANES {
-        let tolerance = 1e-8 * ends[l].6;
+        let tolerance = 1e-8 * b.path_m[l];
         out.flagged[l] |= !(step2[l] < tolerance * tolerance);
         out.x[l] = points[l].x;
         out.y[l] = points[l].y;
@@ -421,7 +433,7 @@ pub(crate) fn pose_block(
 }
 
 #[inline(always)]
-fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, Ends, bool) {
+fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, (DVec3, DVec3), bool) {
     // Rx pose at reception.
     let (o_rx, a_rx, mut flagged, _) = pose_lane(c, b, l);
     let o_tx = DVec3::new(b.tx_x[l], b.tx_y[l], b.tx_z[l]);
@@ -464,7 +476,7 @@ fn straight_lane(c: &BlockConstants, b: &BlockInputs, l: usize) -> (DVec3, f64, 
     let ends = (o_tx, a_tx, sin_tx, o_rx, a_rx, sin_rx, path_m);
     let (p, _) = newton_step(p, ends);
     let (p, step2) = newton_step(p, ends);
-    (p, step2, ends, flagged)
+    (p, step2, (o_rx, a_rx), flagged)
 }
 
 /// The two array ends and the path length of one sounding.
