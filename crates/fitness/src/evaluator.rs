@@ -252,6 +252,15 @@ struct Event {
     attitude_index: u32,
 }
 
+impl Event {
+    /// Where the walk to a sounding's receive-time attitude interval
+    /// starts: this event's interval plus the sounding's stored step.
+    #[inline(always)]
+    fn rx_attitude_hint(&self, step: u16) -> u32 {
+        self.attitude_index + u32::from(step)
+    }
+}
+
 /// What one candidate fixes for a whole evaluation.
 struct Context {
     arch: pulp::Arch,
@@ -670,44 +679,37 @@ impl FitnessEvaluator {
         self.unsolvable
     }
 
-    /// Where the walk to sounding `i`'s receive-time attitude interval starts.
-    #[inline(always)]
-    fn rx_attitude_hint(&self, i: usize) -> u32 {
-        self.events[self.s_event[i] as usize].attitude_index + u32::from(self.s_rx_step[i])
-    }
-
     /// Removes the soundings at `sorted` (increasing positions).
     fn remove_soundings(&mut self, sorted: &[usize]) {
-        fn retain<T: Copy>(v: &mut Vec<T>, sorted: &[usize]) {
+        // Whether position `i` stays, asked for i = 0, 1, 2, … in turn.
+        let survivors = || {
             let mut gone = sorted.iter().peekable();
-            let mut kept = 0;
-            for i in 0..v.len() {
-                if gone.peek() == Some(&&i) {
+            move |i: usize| {
+                let removed = gone.peek() == Some(&&i);
+                if removed {
                     gone.next();
-                } else {
-                    v[kept] = v[i];
-                    kept += 1;
                 }
+                !removed
             }
-            v.truncate(kept);
+        };
+        fn retain<T>(v: &mut Vec<T>, mut keep: impl FnMut(usize) -> bool) {
+            let mut i = 0;
+            v.retain(|_| {
+                i += 1;
+                keep(i - 1)
+            });
             v.shrink_to_fit();
         }
-        retain(&mut self.s_event, sorted);
-        retain(&mut self.s_rx_step, sorted);
-        retain(&mut self.s_sin_tx, sorted);
-        retain(&mut self.s_sin_rx, sorted);
-        retain(&mut self.s_twtt, sorted);
-        let mut gone = sorted.iter().peekable();
+        retain(&mut self.s_event, survivors());
+        retain(&mut self.s_rx_step, survivors());
+        retain(&mut self.s_sin_tx, survivors());
+        retain(&mut self.s_sin_rx, survivors());
+        retain(&mut self.s_twtt, survivors());
+        let mut keep = survivors();
         self.soundings = std::mem::take(&mut self.soundings)
             .iter()
             .enumerate()
-            .filter(|(i, _)| {
-                let drop = gone.peek() == Some(&i);
-                if drop {
-                    gone.next();
-                }
-                !drop
-            })
+            .filter(|&(i, _)| keep(i))
             .map(|(_, s)| s)
             .collect();
     }
@@ -937,7 +939,7 @@ impl FitnessEvaluator {
         let rx = self.pose(
             candidate,
             rx_time,
-            self.rx_attitude_hint(i),
+            self.events[event].rx_attitude_hint(self.s_rx_step[i]),
             rx_north,
             rx_east,
             lever_rx,
@@ -1117,7 +1119,7 @@ impl FitnessEvaluator {
             } else {
                 self.navigation_at(rx_time, ev.nav_index)
             };
-            let hint = ev.attitude_index + u32::from(s_rx_step[i]);
+            let hint = ev.rx_attitude_hint(s_rx_step[i]);
             let (row, w) = self.attitude.locate(rx_time + ctx.candidate.latency_s, hint);
             let tx = &ctx.tx_poses[event];
             b.set_attitude(lane, row, w);
