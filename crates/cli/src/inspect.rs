@@ -73,10 +73,13 @@ pub fn render(ins: &Inspection) -> String {
     let _ = writeln!(o, "{}", ins.path);
     let _ = writeln!(
         o,
-        "  format      {} ({} bytes), sonar {}",
+        "  format      {} ({} bytes), sonar {}{}",
         ins.format,
         ins.file_size,
-        ins.sonar_model.as_deref().unwrap_or("unknown")
+        ins.sonar_model.as_deref().unwrap_or("unknown"),
+        ins.sonar_serial
+            .as_deref()
+            .map_or(String::new(), |s| format!(", serial {s}"))
     );
     let counts: Vec<String> = ins.datagram_counts.iter().map(|(k, v)| format!("{k}:{v}")).collect();
     let _ = writeln!(o, "  datagrams   {}", counts.join(" "));
@@ -144,8 +147,13 @@ pub fn render(ins: &Inspection) -> String {
     if let Some(t) = ins.ping_time_span {
         let _ = writeln!(
             o,
-            "  ping time   {:.2} s from the first to the last ping",
-            t.max - t.min
+            "  ping time   {:.2} s from the first to the last ping{}",
+            t.max - t.min,
+            if ins.pings > 1 && t.max > t.min {
+                format!(", {:.1} pings/s", (ins.pings - 1) as f64 / (t.max - t.min))
+            } else {
+                String::new()
+            }
         );
     }
     match ins.depth_range_m {
@@ -155,6 +163,13 @@ pub fn render(ins: &Inspection) -> String {
         None => {
             let _ = writeln!(o, "  depth       –");
         }
+    }
+    if let Some(r) = ins.nadir_slant_range_m {
+        let _ = writeln!(
+            o,
+            "  nadir range {:.2}–{:.2} m slant range at the array's nadir",
+            r.min, r.max
+        );
     }
     for w in &ins.warnings {
         let _ = writeln!(o, "  warning     {w}");

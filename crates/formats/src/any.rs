@@ -5,7 +5,7 @@
 use crate::{Format, FormatError, detect_format};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
-use wobble_survey::{Survey, SurveyError, SurveyReader, binary, interchange::InterchangeReader};
+use wobble_survey::{InstallationPatch, Survey, SurveyError, SurveyReader, binary, interchange::InterchangeReader};
 
 /// Why an input could not be read.
 #[derive(Debug, Error)]
@@ -88,6 +88,18 @@ pub struct HeadRead {
 /// [`read_any`] for the chosen RX heads: `Heads::One(n)` gives head `n` (an
 /// error if the input has none), `Heads::All` one survey per head.
 pub fn read_any_heads(path: &Path, heads: Heads) -> Result<Vec<HeadRead>, InputError> {
+    read_any_heads_with(path, heads, &InstallationPatch::default())
+}
+
+/// [`read_any_heads`] with the user's installation (`--installation
+/// FILE.json`, [`wobble_survey::interchange::read_installation_patch`]):
+/// every field it gives replaces the input's own, and it completes a
+/// vendor file that lacks fields (such a file is refused without them).
+pub fn read_any_heads_with(
+    path: &Path,
+    heads: Heads,
+    installation: &InstallationPatch,
+) -> Result<Vec<HeadRead>, InputError> {
     let Some(format) = vendor_format(path) else {
         // Interchange and binary surveys: one head.
         if let Heads::One(head) = heads {
@@ -98,9 +110,24 @@ pub fn read_any_heads(path: &Path, heads: Heads) -> Result<Vec<HeadRead>, InputE
                 });
             }
         }
+        let mut survey = read_survey_input(path)?;
+        let mut warnings = Vec::new();
+        if !installation.is_empty() {
+            let given = installation.over(survey.installation());
+            survey = survey.with_installation(given).map_err(|cause| InputError::Survey {
+                kind: "the given installation for",
+                path: path.into(),
+                cause,
+            })?;
+            warnings.push(format!(
+                "{}: installation: {} from the given installation file",
+                path.display(),
+                crate::survey::given_fields(installation)
+            ));
+        }
         return Ok(vec![HeadRead {
-            survey: read_survey_input(path)?,
-            warnings: Vec::new(),
+            survey,
+            warnings,
             rx_head: 1,
         }]);
     };
@@ -114,6 +141,7 @@ pub fn read_any_heads(path: &Path, heads: Heads) -> Result<Vec<HeadRead>, InputE
         Heads::One(head) => {
             let options = crate::survey::ReadOptions {
                 rx_head: head,
+                installation: installation.clone(),
                 ..crate::survey::ReadOptions::default()
             };
             // (A file without this head is the reader's error: "no RX head n".)
@@ -124,17 +152,21 @@ pub fn read_any_heads(path: &Path, heads: Heads) -> Result<Vec<HeadRead>, InputE
                 rx_head: head,
             }])
         }
-        Heads::All => Ok(
-            crate::survey::read_surveys(path, &crate::survey::ReadOptions::default())
-                .map_err(vendor_error)?
-                .into_iter()
-                .map(|r| HeadRead {
-                    warnings: prefixed(r.warnings),
-                    survey: r.survey,
-                    rx_head: r.rx_head,
-                })
-                .collect(),
-        ),
+        Heads::All => Ok(crate::survey::read_surveys(
+            path,
+            &crate::survey::ReadOptions {
+                installation: installation.clone(),
+                ..crate::survey::ReadOptions::default()
+            },
+        )
+        .map_err(vendor_error)?
+        .into_iter()
+        .map(|r| HeadRead {
+            warnings: prefixed(r.warnings),
+            survey: r.survey,
+            rx_head: r.rx_head,
+        })
+        .collect()),
     }
 }
 

@@ -93,6 +93,13 @@ impl<R: Read + Seek, F: Framing> FrameReader<R, F> {
         })
     }
 
+    /// Starts framing at byte `pos` (clamped to the stream length) instead
+    /// of the stream start, for formats whose file header is no datagram
+    /// (XTF). Call before the first [`FrameReader::next_datagram`].
+    pub(crate) fn start_at(&mut self, pos: u64) {
+        self.pos = pos.min(self.len);
+    }
+
     /// The file name used in errors.
     pub(crate) fn file(&self) -> &Path {
         &self.file

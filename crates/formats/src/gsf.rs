@@ -117,6 +117,19 @@ pub mod subrecord {
     pub const SCALE_FACTORS: u8 = 100;
 }
 
+/// The sonar model a ping's sensor-specific subrecord id names, for the
+/// Kongsberg ids of GSF's `gsf.h` (`GSF_SWATH_BATHY_SUBRECORD_EM710_SPECIFIC`
+/// = 133 and its neighbours); `None` for the others.
+pub fn sensor_model(sensor_id: u8) -> Option<&'static str> {
+    match sensor_id {
+        133 => Some("EM710"),
+        134 => Some("EM302"),
+        135 => Some("EM122"),
+        149 => Some("EM2040"),
+        _ => None,
+    }
+}
+
 /// Highest beam-array subrecord id.
 const MAX_ARRAY_ID: u8 = 31;
 
@@ -387,6 +400,13 @@ impl Framing for GsfFraming {
             .and_then(|b| b.first_chunk::<4>())
             .map(|b| u32::from_be_bytes(*b))
             .unwrap_or(0);
+        let data = dgm.get(if id & 0x8000_0000 != 0 { 12 } else { 8 }..).unwrap_or(&[]);
+        if let Err(why) = structure_fits(id & 0x003F_FFFF, data) {
+            // Most GSF records carry no checksum, so a damaged size field is
+            // only visible as a size that disagrees with the record's own
+            // counts; trusting it would swallow the records behind it.
+            return Verdict::Resync(format!("{}: {why}", record_name(id & 0x003F_FFFF)));
+        }
         if id & 0x8000_0000 != 0 {
             let stored = dgm
                 .get(8..12)
@@ -406,6 +426,64 @@ impl Framing for GsfFraming {
             }
         }
         Verdict::Ok
+    }
+}
+
+/// Bytes of a `SWATH_BATHYMETRY_PING`'s fixed part before its subrecords:
+/// GSF 3.x (ellipsoid height, separation, GPS tide corrector and a spare
+/// after the speed) and GSF 2.x.
+const PING_FIXED_BYTES: [usize; 2] = [56, 42];
+
+/// How far a ping's last subrecord may claim to run past the end of the
+/// record. CARIS-written files (the EX1811 sample) declare the trailing
+/// intensity series one byte longer than the record holds; GSF's own
+/// library decodes that subrecord from its content and reads such pings.
+const LAST_SUBRECORD_OVERRUN: usize = 3;
+
+/// Padded length of `n` bytes of record data.
+fn padded(n: usize) -> usize {
+    n.div_ceil(4) * 4
+}
+
+/// Whether a record's data (`data`, padding included) has the size its
+/// own counts imply: the attitude, profile and comment counts, and the
+/// chain of ping subrecords, must end with the data (up to padding).
+fn structure_fits(record_id: u32, data: &[u8]) -> Result<(), String> {
+    let be16 = |at: usize| {
+        data.get(at..at + 2)
+            .map(|b| usize::from(u16::from_be_bytes([b[0], b[1]])))
+    };
+    let be32 = |at: usize| {
+        data.get(at..at + 4)
+            .map(|b| u32::from_be_bytes([b[0], b[1], b[2], b[3]]) as usize)
+    };
+    let expect = |need: Option<usize>, what: &str| match need {
+        Some(n) if padded(n) == data.len() => Ok(()),
+        Some(n) => Err(format!("{what} need {n} bytes but the record holds {}", data.len())),
+        None => Err(format!("record of {} bytes is too short for its {what}", data.len())),
+    };
+    match record_id {
+        record::ATTITUDE => expect(be16(8).map(|n| 10 + 10 * n), "attitude measurements"),
+        record::SOUND_VELOCITY_PROFILE => expect(be32(24).map(|n| 28 + 8 * n), "profile points"),
+        record::COMMENT => expect(be32(8).map(|n| 12 + n), "comment characters"),
+        record::SWATH_BATHYMETRY_PING => {
+            let chain_end = |start: usize| {
+                let mut at = start;
+                while at + 4 <= data.len() {
+                    at += 4 + (be32(at)? & 0x00FF_FFFF);
+                }
+                Some(at)
+            };
+            let fits = PING_FIXED_BYTES.iter().any(|&start| {
+                chain_end(start).is_some_and(|end| end + 3 >= data.len() && end <= data.len() + LAST_SUBRECORD_OVERRUN)
+            });
+            if fits {
+                Ok(())
+            } else {
+                Err(format!("subrecords do not end with the record's {} bytes", data.len()))
+            }
+        }
+        _ => Ok(()),
     }
 }
 
@@ -534,7 +612,15 @@ impl GsfDecoder {
         while d.remaining() > 4 {
             let w = d.u32("subrecord id and size")?;
             let id = (w >> 24) as u8;
-            let size = (w & 0x00FF_FFFF) as usize;
+            let declared = (w & 0x00FF_FFFF) as usize;
+            let undecoded = matches!(id, subrecord::QUALITY_FLAGS | subrecord::INTENSITY_SERIES | 0) || id > 100;
+            // An undecoded last subrecord may overrun by a few bytes (see
+            // `LAST_SUBRECORD_OVERRUN`): it is skipped either way.
+            let size = if undecoded && declared > d.remaining() && declared - d.remaining() <= LAST_SUBRECORD_OVERRUN {
+                d.remaining()
+            } else {
+                declared
+            };
             let mut s = d.sub(size, "subrecord")?;
             match id {
                 subrecord::SCALE_FACTORS => self.scale_factors(&mut s)?,
@@ -820,5 +906,83 @@ impl GsfFile {
         let mut v: Vec<GsfAttitudeSample> = self.attitude.iter().flat_map(|a| a.samples.iter().copied()).collect();
         v.sort_by(|a, b| a.time.total_cmp(&b.time));
         v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Cursor as Bytes;
+
+    /// One GSF record: size, id (no checksum), data padded to four bytes.
+    fn record(id: u32, data: &[u8]) -> Vec<u8> {
+        let mut data = data.to_vec();
+        data.resize(padded(data.len()), 0);
+        let mut out = (data.len() as u32).to_be_bytes().to_vec();
+        out.extend(id.to_be_bytes());
+        out.extend(data);
+        out
+    }
+
+    fn attitude_record(base_s: u32, samples: u16) -> Vec<u8> {
+        let mut d = base_s.to_be_bytes().to_vec();
+        d.extend(0u32.to_be_bytes());
+        d.extend(samples.to_be_bytes());
+        for k in 0..samples {
+            // offset ms, pitch, roll, heave, heading (0.01 units)
+            for v in [k * 10, 100, 200, 5, 9000] {
+                d.extend(v.to_be_bytes());
+            }
+        }
+        record(record::ATTITUDE, &d)
+    }
+
+    fn records(data: Vec<u8>) -> (Vec<GsfRecord>, Vec<Warning>) {
+        let mut r = GsfReader::new(Bytes::new(data), "test.gsf").expect("in memory");
+        let mut out = Vec::new();
+        while let Some(rec) = r.next_record().expect("memory reads") {
+            out.push(rec);
+        }
+        (out, r.take_warnings())
+    }
+
+    #[test]
+    fn a_damaged_size_costs_one_record_not_the_ones_behind_it() {
+        let mut file = Vec::new();
+        for k in 0..200 {
+            file.extend(attitude_record(1_000 + k, 1));
+        }
+        let (clean, warnings) = records(file.clone());
+        assert_eq!(clean.len(), 200);
+        assert!(warnings.is_empty(), "{warnings:?}");
+        // Record 10's size grows by 4096: still a multiple of four and
+        // within the file, so only its own sample count can tell.
+        let at = 10 * 28;
+        let size = u32::from_be_bytes([file[at], file[at + 1], file[at + 2], file[at + 3]]) + 4096;
+        file[at..at + 4].copy_from_slice(&size.to_be_bytes());
+        let (damaged, warnings) = records(file);
+        assert_eq!(damaged.len(), 199, "{warnings:?}");
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(warnings[0].message.contains("attitude measurements"), "{warnings:?}");
+    }
+
+    #[test]
+    fn sizes_must_match_the_records_own_counts() {
+        let att = attitude_record(5, 3);
+        assert!(structure_fits(record::ATTITUDE, &att[8..]).is_ok());
+        assert!(structure_fits(record::ATTITUDE, &att[8..att.len() - 4]).is_err());
+        assert!(structure_fits(record::ATTITUDE, &[0; 4]).is_err());
+        // A ping of the GSF 3 fixed part and one 8-byte subrecord.
+        let mut ping = vec![0u8; 56];
+        ping.extend((u32::from(subrecord::QUALITY_FLAGS) << 24 | 8).to_be_bytes());
+        ping.extend([0u8; 8]);
+        assert!(structure_fits(record::SWATH_BATHYMETRY_PING, &ping).is_ok());
+        // The last subrecord may claim up to three bytes the record lacks...
+        let mut overrun = ping.clone();
+        overrun[56..60].copy_from_slice(&(u32::from(subrecord::QUALITY_FLAGS) << 24 | 11).to_be_bytes());
+        assert!(structure_fits(record::SWATH_BATHYMETRY_PING, &overrun).is_ok());
+        // ...but not more.
+        overrun[56..60].copy_from_slice(&(u32::from(subrecord::QUALITY_FLAGS) << 24 | 40).to_be_bytes());
+        assert!(structure_fits(record::SWATH_BATHYMETRY_PING, &overrun).is_err());
     }
 }

@@ -11,6 +11,7 @@ use serde::Serialize;
 use crate::all::{AllDatagram, AllReader, SensorDescriptor};
 use crate::gsf::{GsfReader, GsfRecord};
 use crate::kmall::{KmallDatagram, KmallReader};
+use crate::xtf::{Packet, XtfReader};
 use crate::{FormatError, Warning};
 
 /// A supported file format.
@@ -24,6 +25,8 @@ pub enum Format {
     Kmall,
     /// Generic Sensor Format.
     Gsf,
+    /// eXtended Triton Format (R2Sonic `BTH0` bathymetry as QINSy writes it).
+    Xtf,
 }
 
 impl std::fmt::Display for Format {
@@ -32,6 +35,7 @@ impl std::fmt::Display for Format {
             Format::All => "Kongsberg .all",
             Format::Kmall => "Kongsberg .kmall",
             Format::Gsf => "GSF",
+            Format::Xtf => "XTF",
         })
     }
 }
@@ -58,9 +62,10 @@ pub fn detect_format(path: impl AsRef<Path>) -> Result<Format, FormatError> {
         Some("all") => Ok(Format::All),
         Some("kmall") => Ok(Format::Kmall),
         Some("gsf") => Ok(Format::Gsf),
+        Some("xtf") => Ok(Format::Xtf),
         _ => Err(FormatError::UnknownFormat {
             file: path.to_path_buf(),
-            reason: "content matches no supported format and the extension is not .all, .kmall or .gsf".into(),
+            reason: "content matches no supported format and the extension is not .all, .kmall, .gsf or .xtf".into(),
         }),
     }
 }
@@ -81,7 +86,33 @@ pub fn detect_bytes(head: &[u8]) -> Option<Format> {
             return Some(Format::Gsf);
         }
     }
+    if looks_like_xtf(head) {
+        return Some(Format::Xtf);
+    }
     None
+}
+
+/// An XTF file header: `FileFormat` 123, a `SystemType` byte that is not
+/// printable text (the XTF description's values are 1 and 202; a JSON
+/// document also starts with `{` = 123, followed by text), then the
+/// NUL-padded ASCII recording program name (bytes 2–9, starting with a
+/// letter) and version (bytes 10–17; the first 6 in a 16-byte head).
+fn looks_like_xtf(head: &[u8]) -> bool {
+    let text = |b: &[u8]| {
+        let end = b.iter().position(|&c| c == 0).unwrap_or(b.len());
+        let (t, pad) = b.split_at(end);
+        t.iter().all(|c| c.is_ascii_graphic() || *c == b' ') && pad.iter().all(|&c| c == 0)
+    };
+    match head.get(..16) {
+        Some(h) => {
+            h[0] == crate::xtf::FILE_FORMAT
+                && !(h[1].is_ascii_graphic() || h[1].is_ascii_whitespace())
+                && h[2].is_ascii_alphabetic()
+                && text(&h[2..10])
+                && text(&h[10..16])
+        }
+        None => false,
+    }
 }
 
 /// Smallest and largest value seen.
@@ -140,13 +171,18 @@ pub struct Inspection {
     pub format: Format,
     /// File size, bytes.
     pub file_size: u64,
-    /// Sonar model, e.g. `"EM2040"` (GSF: from the comments, if named there).
+    /// Sonar model, e.g. `"EM2040"` (GSF: from the comments, if named
+    /// there; XTF: `"R2Sonic "` and the BTH0 H0 model number, `"R2Sonic 2026"`).
     pub sonar_model: Option<String>,
+    /// Sonar serial number where the file gives one (XTF: the BTH0 H0
+    /// serial number as written, e.g. `"100996-2026"`).
+    pub sonar_serial: Option<String>,
     /// Sound datagram/record counts by type: `.all` letters (`"N"`, `"A"`),
-    /// `.kmall` type and version (`"#MRZ(v3)"`), GSF record names.
+    /// `.kmall` type and version (`"#MRZ(v3)"`), GSF record names, XTF
+    /// packet header type numbers (`"3"`, `"65"`, `"107"`).
     pub datagram_counts: BTreeMap<String, u64>,
     /// Ping cycles: distinct ping counters (`.all` `N`, else `X`; `.kmall`
-    /// `#MRZ` `pingCnt`), or GSF ping records.
+    /// `#MRZ` `pingCnt`; XTF BTH0 H0 ping numbers), or GSF ping records.
     pub pings: u64,
     /// Ping datagrams (`N`, `#MRZ`, ping records); more than `pings` with two RX heads.
     pub ping_datagrams: u64,
@@ -155,7 +191,8 @@ pub struct Inspection {
     /// Beams per ping datagram (`N` beams, `numSoundingsMaxMain`, `number_beams`).
     pub beams_per_ping: Option<Range<u32>>,
     /// Valid detections per ping datagram (`N` beams with detection bit 7
-    /// clear, `.kmall` `numSoundingsValidMain`, GSF unflagged beams).
+    /// clear, `.kmall` `numSoundingsValidMain`, GSF unflagged beams, XTF
+    /// BTH0 points flagged phase or magnitude detection in Q0).
     pub valid_beams_per_ping: Option<Range<u32>>,
     /// `.kmall` extra detections per `#MRZ` (`numExtraDetections`).
     pub extra_detections_per_ping: Option<Range<u32>>,
@@ -173,8 +210,14 @@ pub struct Inspection {
     pub ping_time_span: Option<Range<f64>>,
     /// Depth below the water line of valid detections, m: `.all` XYZ 88 `z` +
     /// transmit transducer depth; `.kmall` `z_reRefPoint_m −
-    /// z_waterLevelReRefPoint_m`; GSF depth of unflagged beams.
+    /// z_waterLevelReRefPoint_m`; GSF depth of unflagged beams. XTF: none
+    /// (BTH0 holds ranges and angles, no depths; see `nadir_slant_range_m`).
     pub depth_range_m: Option<Range<f64>>,
+    /// XTF: slant range at the array's nadir, m: two-way travel time × H0
+    /// sound speed / 2 of the centre point(s) of every ping (points `n/2 − 1`
+    /// and `n/2` of an even `n`, `n/2` of an odd one), valid points only.
+    /// `None` for the other formats.
+    pub nadir_slant_range_m: Option<Range<f64>>,
     /// Problems the reader recovered from.
     pub warnings: Vec<Warning>,
 }
@@ -186,6 +229,7 @@ impl Inspection {
             format,
             file_size,
             sonar_model: None,
+            sonar_serial: None,
             datagram_counts: BTreeMap::new(),
             pings: 0,
             ping_datagrams: 0,
@@ -200,6 +244,7 @@ impl Inspection {
             time_span: None,
             ping_time_span: None,
             depth_range_m: None,
+            nadir_slant_range_m: None,
             warnings: Vec::new(),
         }
     }
@@ -306,6 +351,7 @@ pub fn inspect(path: impl AsRef<Path>) -> Result<Inspection, FormatError> {
         Format::All => inspect_all(path),
         Format::Kmall => inspect_kmall(path),
         Format::Gsf => inspect_gsf(path),
+        Format::Xtf => inspect_xtf(path),
     }
 }
 
@@ -459,10 +505,12 @@ fn inspect_gsf(path: &Path) -> Result<Inspection, FormatError> {
     let mut r = GsfReader::open(path)?;
     let mut ins = Inspection::new(path, Format::Gsf, r.stream_len());
     let mut streams = Streams::default();
+    let mut sensor_model = None;
     while let Some(rec) = r.next_record()? {
         *ins.datagram_counts.entry(rec.header().name()).or_default() += 1;
         match rec {
             GsfRecord::Ping(p) => {
+                sensor_model = sensor_model.or(p.sensor_id.and_then(crate::gsf::sensor_model));
                 ins.time(p.time);
                 ins.ping_time(p.time);
                 ins.pings += 1;
@@ -494,6 +542,73 @@ fn inspect_gsf(path: &Path) -> Result<Inspection, FormatError> {
         }
     }
     ins.rx_heads = u64::from(ins.pings > 0);
+    // The source file named in a comment is the better witness: CARIS
+    // writes an all-zero sensor subrecord with an unrelated id in some files.
+    if ins.sonar_model.is_none() {
+        ins.sonar_model = sensor_model.map(str::to_string);
+    }
+    ins.attitude = streams.finish();
+    ins.warnings = r.take_warnings();
+    Ok(ins)
+}
+
+/// The centre point(s) of `n` points: `n/2 − 1` and `n/2` for even `n`,
+/// `n/2` for odd `n`.
+fn centre_points(n: usize) -> std::ops::Range<usize> {
+    if n.is_multiple_of(2) {
+        (n / 2).saturating_sub(1)..n / 2 + usize::from(n > 0)
+    } else {
+        n / 2..n / 2 + 1
+    }
+}
+
+fn inspect_xtf(path: &Path) -> Result<Inspection, FormatError> {
+    let mut r = XtfReader::open(path)?;
+    let mut ins = Inspection::new(path, Format::Xtf, r.stream_len());
+    let mut streams = Streams::default();
+    let mut pings = std::collections::BTreeSet::new();
+    let mut heads = std::collections::BTreeSet::new();
+    while let Some(p) = r.next_packet()? {
+        *ins.datagram_counts
+            .entry(p.header().header_type.to_string())
+            .or_default() += 1;
+        match p {
+            Packet::Attitude(a) => {
+                ins.time(a.time);
+                streams.add("3", 0, None, std::iter::once(a.time), 0);
+            }
+            Packet::RawPosition(x) => ins.time(x.time),
+            Packet::Navigation(x) => ins.time(x.time),
+            Packet::Gyro(x) => ins.time(x.time),
+            Packet::Bathy(b) => {
+                let h = &b.bth0.h0;
+                ins.sonar_model
+                    .get_or_insert_with(|| format!("R2Sonic {}", h.model_number));
+                ins.sonar_serial.get_or_insert_with(|| h.serial_number.clone());
+                let t = b.bth0.time();
+                ins.time(t);
+                ins.ping_time(t);
+                pings.insert(h.ping_number);
+                heads.insert(b.header.sub_channel_number);
+                ins.ping_datagrams += 1;
+                let n = b.bth0.points();
+                extend(&mut ins.beams_per_ping, n as u32);
+                extend(
+                    &mut ins.valid_beams_per_ping,
+                    (0..n).filter(|&i| b.bth0.is_valid(i)).count() as u32,
+                );
+                extend(&mut ins.tx_sectors_per_ping, 1);
+                for i in centre_points(n).filter(|&i| b.bth0.is_valid(i)) {
+                    if let Some(r) = b.bth0.slant_range_m(i) {
+                        extend(&mut ins.nadir_slant_range_m, r);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    ins.pings = pings.len() as u64;
+    ins.rx_heads = heads.len() as u64;
     ins.attitude = streams.finish();
     ins.warnings = r.take_warnings();
     Ok(ins)
@@ -502,6 +617,14 @@ fn inspect_gsf(path: &Path) -> Result<Inspection, FormatError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn centre() {
+        assert_eq!(centre_points(256), 127..129);
+        assert_eq!(centre_points(5), 2..3);
+        assert_eq!(centre_points(1), 0..1);
+        assert_eq!(centre_points(0), 0..0);
+    }
 
     #[test]
     fn model_from_comment() {
@@ -518,5 +641,18 @@ mod tests {
         assert_eq!(detect_bytes(&[0, 0, 0, 0, 2, b'N', 0, 0]), Some(Format::All));
         assert_eq!(detect_bytes(b"\0\0\0\x0c\0\0\0\x01GSF-v03.06"), Some(Format::Gsf));
         assert_eq!(detect_bytes(b"hello"), None);
+        let mut xtf = [0u8; 16];
+        xtf[0] = 0x7B;
+        xtf[1] = 202;
+        xtf[2..7].copy_from_slice(b"QINSy");
+        xtf[10..13].copy_from_slice(b"223");
+        assert_eq!(detect_bytes(&xtf), Some(Format::Xtf));
+        xtf[4] = 0x01; // a control character in the program name
+        assert_eq!(detect_bytes(&xtf), None);
+        xtf[4] = b'N';
+        xtf[8] = b'x'; // text after the NUL padding
+        assert_eq!(detect_bytes(&xtf), None);
+        assert_eq!(detect_bytes(&xtf[..15]), None);
+        assert_eq!(detect_bytes(b"{\"json\": true, \"x\": 1}"), None);
     }
 }

@@ -1,6 +1,8 @@
 //! Binary readers for multibeam sonar files: Kongsberg EM `.all`
-//! ([`all`]), Kongsberg `.kmall` ([`kmall`]) and the Generic Sensor Format
-//! ([`gsf`]), plus a format-agnostic summary ([`inspect()`]).
+//! ([`all`]), Kongsberg `.kmall` ([`kmall`]), the Generic Sensor Format
+//! ([`gsf`]) and XTF with R2Sonic `BTH0` bathymetry ([`xtf`]; decoded and
+//! inspected, not yet converted into a survey), plus a format-agnostic
+//! summary ([`inspect()`]).
 //!
 //! # Purpose
 //!
@@ -22,7 +24,8 @@
 //! * Angles are in degrees with the sign convention *of the file*: `.all`
 //!   beam pointing angles are **positive to port**, `.kmall`
 //!   `beamAngleReRx_deg` as Kongsberg defines it, GSF beam angles as GSF
-//!   defines them. Distances are metres, sound speeds m/s.
+//!   defines them; XTF in degrees, its R2Sonic `BTH0` records in radians
+//!   (`…_deg` / `…_rad` field names). Distances are metres, sound speeds m/s.
 //! * Vessel frame of the lever arms: x forward, y starboard, z down.
 //!
 //! # Robustness
@@ -31,7 +34,7 @@
 //! [`FormatError`] instead of panicking, and counts read from a file are
 //! checked against the bytes actually present before anything is allocated.
 //! The streaming readers ([`all::AllReader`], [`kmall::KmallReader`],
-//! [`gsf::GsfReader`]) read one datagram at a time into a reused buffer;
+//! [`gsf::GsfReader`], [`xtf::XtfReader`]) read one datagram at a time into a reused buffer;
 //! damaged datagrams are skipped, damaged framing is re-synchronised, and a
 //! file ending mid-datagram ends the stream — each with a [`Warning`] —
 //! keeping everything read before.
@@ -59,8 +62,9 @@ pub mod gsf;
 pub mod inspect;
 pub mod kmall;
 pub mod survey;
+pub mod xtf;
 
-pub use any::{HeadRead, Heads, InputError, read_any, read_any_heads};
+pub use any::{HeadRead, Heads, InputError, read_any, read_any_heads, read_any_heads_with};
 pub use error::{FormatError, Warning};
 pub use inspect::{AttitudeStream, Format, Inspection, Range, detect_format, inspect};
 pub use survey::{

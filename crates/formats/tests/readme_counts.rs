@@ -191,6 +191,34 @@ fn expectations() -> Vec<Expect> {
             vec![span(att("A", 909, 2, 100.0), 5.0, 0.051), att("n", 980, 2, 100.0)],
             (29.7, 31.1, 0.06),
         ),
+        // The README's depth range (11.6–12.0 m) is narrower than the
+        // file's valid XYZ 88 soundings (10.91–15.47 m, outer beams
+        // included): the figure checked here is what the soundings hold.
+        Expect {
+            valid: Some((383, 400)),
+            ping_rate: Some((22.7, 0.1)),
+            ping_span: Some((6.9, 0.051)),
+            ..all(
+                "em710_0000_20200107_035504_Investigator.all",
+                "EM710",
+                158,
+                158,
+                1,
+                (400, 400),
+                Some((3, 3)),
+                vec![
+                    Att {
+                        datagrams: Some(14),
+                        ..span(att("A", 1427, 2, 100.0), 7.1, 0.051)
+                    },
+                    Att {
+                        datagrams: Some(71),
+                        ..att("n", 710, 1, 100.0)
+                    },
+                ],
+                (10.91, 15.47, 0.01),
+            )
+        },
     ];
     let km = |file, model, pings, beams, valid, sectors, attitude, depth, ping_span| Expect {
         file,
@@ -312,6 +340,20 @@ fn expectations() -> Vec<Expect> {
             },
             (1459.0, 1710.0, 0.5),
             (6.6, 0.051),
+        ),
+        // The README's 1496–1901 m is the range of the pings' centre-beam
+        // depths (1495.8–1908.0 m); the unflagged beams of this steep
+        // seabed span 1165.6–2316.7 m, which is what is checked.
+        gsf(
+            "em302_0059_20181102_212138_EX1811.gsf",
+            50,
+            Att {
+                datagrams: Some(73695),
+                nulls: Some(0),
+                ..span(att("ATTITUDE", 73695, 1, 100.0), 737.0, 0.51)
+            },
+            (1165.6, 2316.7, 0.05),
+            (298.5, 0.051),
         ),
     ]);
     v

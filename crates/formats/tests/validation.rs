@@ -33,7 +33,7 @@ fn find<'a>(rows: &'a [Row], file_prefix: &str, head: u8) -> &'a Row {
 /// along RMS m, smallest share of beams within target %) for wobble's
 /// geometry: today's figures plus a margin of about 20 % (at least 3 mm,
 /// 5 points).
-const WOBBLE_GUARDS: [(&str, u8, f64, f64, f64, f64); 14] = [
+const WOBBLE_GUARDS: [(&str, u8, f64, f64, f64, f64); 15] = [
     ("em2040_0077", 1, 0.014, 0.035, 0.009, 0.0),
     ("em2040_0077", 2, 0.008, 0.021, 0.007, 80.0),
     ("em2040_a-c", 1, 0.014, 0.087, 0.130, 0.0),
@@ -42,6 +42,7 @@ const WOBBLE_GUARDS: [(&str, u8, f64, f64, f64, f64); 14] = [
     ("em2040_turbeams", 1, 0.022, 0.010, 0.018, 83.0),
     ("em2040_turbeams", 2, 0.024, 0.055, 0.017, 0.0),
     ("em2045", 1, 0.017, 0.023, 0.022, 40.0),
+    ("em710_0000", 1, 0.271, 0.320, 0.044, 0.0),
     ("em710_a-f", 1, 0.119, 0.076, 0.023, 99.0),
     ("em710_g", 1, 0.030, 0.060, 0.015, 99.5),
     ("em710_he", 1, 0.134, 0.053, 0.041, 58.0),
@@ -57,7 +58,7 @@ fn wobble_geometry_reproduces_the_sonar() {
     };
     println!("{}", xyz_compare::markdown(&rows));
     let compared: Vec<&Row> = rows.iter().filter(|r| r.skipped.is_none()).collect();
-    // 8 .all files (3 with two heads) and 3 .kmall files with attitude.
+    // 9 .all files (3 with two heads) and 3 .kmall files with attitude.
     assert_eq!(compared.len(), WOBBLE_GUARDS.len(), "{rows:#?}");
     for r in &compared {
         assert!(r.beams > 400, "{}: only {} beams compared", r.file, r.beams);

@@ -22,8 +22,8 @@ mod table;
 pub use angle::{degrees_for_file, representable_radians};
 
 use crate::{
-    AttitudeSample, AttitudeSeries, Installation, Navigation, NavigationSample, Ping, RayOrigin, SoundSpeedProfile,
-    Survey, SurveyError, SurveyReader, TruthDocument,
+    AttitudeSample, AttitudeSeries, Installation, InstallationPatch, Navigation, NavigationSample, Ping, RayOrigin,
+    SoundSpeedProfile, Survey, SurveyError, SurveyReader, TruthDocument,
 };
 use glam::DVec3;
 use json::Json;
@@ -153,6 +153,19 @@ fn bad_document(path: &Path, message: impl Into<String>) -> SurveyError {
 }
 
 fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
+    let patch = read_installation_patch(path)?;
+    if let Some(key) = patch.missing().first() {
+        return Err(bad_document(path, format!("missing key `{key}`")));
+    }
+    let installation = patch.over(&Installation::default());
+    installation.validate().map_err(|e| bad_document(path, e.to_string()))?;
+    Ok(installation)
+}
+
+/// Reads an `installation.json` of which every key but `format` may be
+/// missing: what a user gives to override or complete the installation a
+/// vendor file holds (`--installation FILE.json`).
+pub fn read_installation_patch(path: &Path) -> Result<InstallationPatch, SurveyError> {
     let text = read_text(path, "installation: lever arms, mounts, waterline, sound speed")?;
     let doc = json::parse(&text).map_err(|m| bad_document(path, m))?;
     if !matches!(doc, Json::Object(_)) {
@@ -194,46 +207,42 @@ fn read_installation(path: &Path) -> Result<Installation, SurveyError> {
         }
         Ok(v)
     };
-    let get = |key: &str| {
-        doc.get(key)
-            .ok_or_else(|| bad_document(path, format!("missing key `{key}`")))
-    };
-    let scalar = |key: &str| get(key).and_then(|v| number(key, v));
-    let triple = |key: &str| -> Result<[f64; 3], SurveyError> {
-        match get(key)? {
-            Json::Array(items) if items.len() == 3 => {
+    let scalar = |key: &str| doc.get(key).map(|v| number(key, v)).transpose();
+    let triple = |key: &str| -> Result<Option<[f64; 3]>, SurveyError> {
+        match doc.get(key) {
+            None => Ok(None),
+            Some(Json::Array(items)) if items.len() == 3 => {
                 let mut out = [0.0; 3];
                 for (slot, item) in out.iter_mut().zip(items) {
                     *slot = number(key, item)?;
                 }
-                Ok(out)
+                Ok(Some(out))
             }
-            other => Err(bad_document(
+            Some(other) => Err(bad_document(
                 path,
                 format!("key `{key}`: expected an array of 3 numbers, found {}", other.kind()),
             )),
         }
     };
-    let mount = |key: &str| triple(key).map(|[r, p, h]| Mount::new(r.to_radians(), p.to_radians(), h.to_radians()));
-    let installation = Installation {
-        lever_arm_tx_m: DVec3::from_array(triple("lever_arm_tx_m")?),
-        lever_arm_rx_m: DVec3::from_array(triple("lever_arm_rx_m")?),
+    let mount =
+        |key: &str| triple(key).map(|t| t.map(|[r, p, h]| Mount::new(r.to_radians(), p.to_radians(), h.to_radians())));
+    let patch = InstallationPatch {
+        lever_arm_tx_m: triple("lever_arm_tx_m")?.map(DVec3::from_array),
+        lever_arm_rx_m: triple("lever_arm_rx_m")?.map(DVec3::from_array),
         mount_tx: mount("mount_tx_deg")?,
         mount_rx: mount("mount_rx_deg")?,
         ref_below_waterline_m: scalar("ref_below_waterline_m")?,
         sound_speed_ms: scalar("sound_speed_ms")?,
-        // interchange §4: the virtual concentric array starts at the midpoint.
-        ray_origin: RayOrigin::Midpoint,
     };
-    let c = installation.sound_speed_ms;
-    if !(c > 1000.0 && c < 2000.0) {
-        return Err(bad_document(
-            path,
-            format!("key `sound_speed_ms`: {c} m/s is not a sound speed in water"),
-        ));
+    if let Some(c) = patch.sound_speed_ms {
+        if !(c > 1000.0 && c < 2000.0) {
+            return Err(bad_document(
+                path,
+                format!("key `sound_speed_ms`: {c} m/s is not a sound speed in water"),
+            ));
+        }
     }
-    installation.validate().map_err(|e| bad_document(path, e.to_string()))?;
-    Ok(installation)
+    Ok(patch)
 }
 
 /// A column whose values must increase down its table (times, depths).

@@ -27,12 +27,14 @@
 pub mod binary;
 mod documents;
 mod error;
+mod installation_patch;
 pub mod interchange;
 mod model;
 mod reader;
 
 pub use documents::{CalibrationDocument, ParameterUncertainties, ParameterValues, TruthDocument};
 pub use error::SurveyError;
+pub use installation_patch::{IncompleteInstallation, InstallationPatch};
 pub use model::{Beam, BeamRecord, Installation, MAX_TX_TIMES_PER_PING, Navigation, NavigationSample, Ping, Survey};
 pub use reader::SurveyReader;
 pub use wobble_beam::{RayOrigin, SoundSpeedProfile};

@@ -441,6 +441,13 @@ impl Survey {
         self.installation.ray_origin = origin;
         self
     }
+    /// The same survey with another installation (validated; the beams
+    /// and series need no re-validation, they do not depend on it).
+    pub fn with_installation(mut self, installation: Installation) -> Result<Self, SurveyError> {
+        installation.validate()?;
+        self.installation = installation;
+        Ok(self)
+    }
     /// Number of beams in all pings.
     pub fn beam_count(&self) -> usize {
         self.pings.iter().map(|p| p.beams.len()).sum()

@@ -66,7 +66,7 @@ use std::path::Path;
 
 pub use common::LocalFrame;
 pub use wobble_survey::RayOrigin;
-use wobble_survey::{Survey, SurveyError, SurveyReader};
+use wobble_survey::{InstallationPatch, Survey, SurveyError, SurveyReader};
 
 use crate::{Format, FormatError, detect_format};
 
@@ -106,6 +106,11 @@ pub struct ReadOptions {
     /// (default [`ArraySoundSpeed::Recorded`], as before this option
     /// existed; see its variants for what the sample files say).
     pub array_sound_speed: ArraySoundSpeed,
+    /// The user's installation (`--installation FILE.json`): every field it
+    /// gives replaces the file's; a file that lacks a field georeferencing
+    /// needs, and gets none here, is refused naming the field. Empty by
+    /// default.
+    pub installation: InstallationPatch,
 }
 
 /// Which sound speed the arrays saw, for [`ReadOptions::array_sound_speed`].
@@ -148,6 +153,7 @@ impl Default for ReadOptions {
             keep_cleaned_beams: false,
             ray_origin: RayOrigin::BistaticOffset,
             array_sound_speed: ArraySoundSpeed::Recorded,
+            installation: InstallationPatch::default(),
         }
     }
 }
@@ -176,19 +182,13 @@ pub fn read_survey(path: impl AsRef<Path>) -> Result<(Survey, Vec<String>), Form
 /// Reads any supported file into one survey (RX head `options.rx_head`).
 pub fn read_survey_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<(Survey, Vec<String>), FormatError> {
     let path = path.as_ref();
-    let r = match detect_format(path)? {
-        Format::All => all::read(path, options, Some(options.rx_head))?,
-        Format::Kmall => kmall::read(path, options, Some(options.rx_head))?,
-        Format::Gsf if options.rx_head != 1 => {
-            return Err(survey_error(
-                path,
-                format!("RX head {} requested, a GSF file is read as one head", options.rx_head),
-            ));
-        }
-        Format::Gsf => vec![gsf::read(path, options)?],
-    };
-    let mut r = r.into_iter();
-    match r.next() {
+    if detect_format(path)? == Format::Gsf && options.rx_head != 1 {
+        return Err(survey_error(
+            path,
+            format!("RX head {} requested, a GSF file is read as one head", options.rx_head),
+        ));
+    }
+    match convert(path, options, Some(options.rx_head))?.into_iter().next() {
         Some(one) => Ok((one.survey, one.warnings)),
         None => Err(survey_error(path, format!("no RX head {}", options.rx_head))),
     }
@@ -196,12 +196,44 @@ pub fn read_survey_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result
 
 /// Reads any supported file into one survey per RX head.
 pub fn read_surveys(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Vec<SurveyRead>, FormatError> {
-    let path = path.as_ref();
-    match detect_format(path)? {
-        Format::All => all::read(path, options, None),
-        Format::Kmall => kmall::read(path, options, None),
-        Format::Gsf => Ok(vec![gsf::read(path, options)?]),
+    convert(path.as_ref(), options, None)
+}
+
+/// The conversion of `path` (head `head`, or every head), with the user's
+/// installation ([`ReadOptions::installation`]) over the file's.
+fn convert(path: &Path, options: &ReadOptions, head: Option<u8>) -> Result<Vec<SurveyRead>, FormatError> {
+    let reads = match detect_format(path)? {
+        Format::All => all::read(path, options, head)?,
+        Format::Kmall => kmall::read(path, options, head)?,
+        Format::Gsf => vec![gsf::read(path, options)?],
+        Format::Xtf => return Err(crate::xtf::survey_not_implemented(path)),
+    };
+    if options.installation.is_empty() {
+        return Ok(reads);
     }
+    reads
+        .into_iter()
+        .map(|mut read| {
+            let installation = options.installation.over(read.survey.installation());
+            read.survey = read
+                .survey
+                .with_installation(installation)
+                .map_err(|e| survey_error(path, format!("the given installation: {e}")))?;
+            read.warnings.push(format!(
+                "installation: {} from the given installation file, the rest from the file",
+                given_fields(&options.installation)
+            ));
+            Ok(read)
+        })
+        .collect()
+}
+
+/// The `installation.json` keys a patch gives, for messages.
+pub(crate) fn given_fields(patch: &InstallationPatch) -> String {
+    let missing = patch.missing();
+    let all = InstallationPatch::default().missing();
+    let given: Vec<&str> = all.into_iter().filter(|k| !missing.contains(k)).collect();
+    given.join(", ")
 }
 
 pub(crate) fn survey_error(path: &Path, reason: impl Into<String>) -> FormatError {

@@ -8,10 +8,16 @@ use std::path::PathBuf;
 pub const DATA_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
 
 /// Every sample file (sorted), or `None` with a printed note when the
-/// folder is absent.
+/// folder is absent outside CI. Under `CI=true` a missing folder fails the
+/// test: CI must not pass by skipping the real files.
 pub fn sample_files() -> Option<Vec<PathBuf>> {
     let dir = PathBuf::from(DATA_DIR);
     if !dir.is_dir() {
+        assert!(
+            std::env::var("CI").map_or(true, |v| v != "true"),
+            "{} not found: CI needs the shared sample files",
+            dir.display()
+        );
         println!("note: {} not found; skipping tests on real files", dir.display());
         return None;
     }
