@@ -22,6 +22,7 @@ use wobble_formats::Format;
 use wobble_formats::all::AllReader;
 use wobble_formats::gsf::GsfReader;
 use wobble_formats::kmall::KmallReader;
+use wobble_formats::xtf::XtfReader;
 
 /// Forwards to [`System`], recording the largest single request.
 struct PeakAlloc;
@@ -89,7 +90,8 @@ fn read(format: Format, data: &[u8]) -> Outcome {
         Format::All => drain!(AllReader::new(src, name), next_datagram),
         Format::Kmall => drain!(KmallReader::new(src, name), next_datagram),
         Format::Gsf => drain!(GsfReader::new(src, name), next_record),
-        _ => unreachable!("no other formats"),
+        Format::Xtf => drain!(XtfReader::new(src, name), next_packet),
+        other => panic!("{other}: a format this test does not know; add its reader"),
     }
 }
 
@@ -98,8 +100,15 @@ fn boundaries(format: Format, data: &[u8]) -> Vec<u64> {
     read(format, data).offsets
 }
 
+/// Where a datagram's length field starts, bytes from the datagram's start
+/// (XTF: after the magic, type, sub-channel, channel count and reserved words).
+fn length_field_at(format: Format) -> usize {
+    if format == Format::Xtf { 10 } else { 0 }
+}
+
 fn read_u32(format: Format, b: &[u8]) -> u32 {
-    let a = [b[0], b[1], b[2], b[3]];
+    let at = length_field_at(format);
+    let a = [b[at], b[at + 1], b[at + 2], b[at + 3]];
     if format == Format::Gsf {
         u32::from_be_bytes(a)
     } else {
@@ -113,7 +122,8 @@ fn write_u32(format: Format, b: &mut [u8], v: u32) {
     } else {
         v.to_le_bytes()
     };
-    b[..4].copy_from_slice(&a);
+    let at = length_field_at(format);
+    b[at..at + 4].copy_from_slice(&a);
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -139,7 +149,7 @@ const KINDS: [Kind; 7] = [
     Kind::FlipBodyFixChecksum,
 ];
 
-/// Mutations per file (15 files → 420 reads).
+/// Mutations per file (18 files → 504 reads).
 const PER_FILE: usize = 28;
 
 /// Recomputes the `.all` checksum of the datagram at `start..end`.
@@ -329,7 +339,8 @@ fn decoders_survive_damaged_datagrams() {
                     Format::All => wobble_formats::all::decode_datagram(&d, start as u64, false).is_ok(),
                     Format::Kmall => wobble_formats::kmall::decode_datagram(&d, start as u64).is_ok(),
                     Format::Gsf => gsf.decode(&d, start as u64).is_ok(),
-                    _ => unreachable!("no other formats"),
+                    Format::Xtf => wobble_formats::xtf::decode_packet(&d, start as u64).is_ok(),
+                    other => panic!("{other}: a format this test does not know; add its decoder"),
                 };
                 let peak = PEAK.load(Ordering::Relaxed);
                 assert!(
@@ -351,7 +362,7 @@ fn decoders_survive_damaged_datagrams() {
 #[test]
 fn empty_and_tiny_inputs() {
     let _guard = serial();
-    for format in [Format::All, Format::Kmall, Format::Gsf] {
+    for format in [Format::All, Format::Kmall, Format::Gsf, Format::Xtf] {
         for data in [&[][..], &[0u8][..], &[0u8; 7][..], &[0xffu8; 64][..], &[0u8; 64][..]] {
             let out = read(format, data);
             assert!(out.offsets.is_empty(), "{format:?} {data:?}");

@@ -57,8 +57,12 @@ struct Expect {
     attitude: Vec<Att>,
     /// Depth range and tolerance: half the README's last digit plus 0.01 m
     /// (em710_g's shallowest valid XYZ 88 sounding is 125.849 m where the
-    /// README prints 125.9).
-    depth: (f64, f64, f64),
+    /// README prints 125.9). `None`: the file holds no depths (XTF).
+    depth: Option<(f64, f64, f64)>,
+    /// Nadir slant range and tolerance, m (XTF).
+    nadir_slant_range: Option<(f64, f64, f64)>,
+    /// Sonar serial number, where the README gives one.
+    serial: Option<&'static str>,
 }
 
 #[allow(clippy::too_many_lines)]
@@ -76,7 +80,9 @@ fn expectations() -> Vec<Expect> {
         ping_rate: None,
         ping_span: None,
         attitude,
-        depth,
+        depth: Some(depth),
+        nadir_slant_range: None,
+        serial: None,
     };
     let mut v = vec![
         all(
@@ -233,7 +239,9 @@ fn expectations() -> Vec<Expect> {
         ping_rate: None,
         ping_span,
         attitude,
-        depth,
+        depth: Some(depth),
+        nadir_slant_range: None,
+        serial: None,
     };
     v.extend([
         Expect {
@@ -317,7 +325,9 @@ fn expectations() -> Vec<Expect> {
         ping_rate: None,
         ping_span: Some(ping_span),
         attitude: vec![a],
-        depth,
+        depth: Some(depth),
+        nadir_slant_range: None,
+        serial: None,
     };
     v.extend([
         gsf(
@@ -356,6 +366,25 @@ fn expectations() -> Vec<Expect> {
             (298.5, 0.051),
         ),
     ]);
+    // BTH0 holds travel times and angles, no depths: the README's figure is
+    // the nadir slant range.
+    v.push(Expect {
+        file: "r2sonic2026_0009_150708_R2Testing.xtf",
+        model: "R2Sonic 2026",
+        pings: 923,
+        ping_datagrams: 923,
+        rx_heads: 1,
+        beams: (256, 256),
+        valid: None,
+        extra: None,
+        sectors: None,
+        ping_rate: Some((19.2, 0.051)),
+        ping_span: Some((48.1, 0.051)),
+        attitude: vec![span(att("3", 1203, 1, 25.0), 48.0, 0.51)],
+        depth: None,
+        nadir_slant_range: Some((10.2, 10.9, 0.06)),
+        serial: Some("100996"),
+    });
     v
 }
 
@@ -379,6 +408,10 @@ fn readme_datagram_table(readme: &str) -> Vec<(String, BTreeMap<String, u64>, Op
         let (Some(name), Some(list)) = (cells.get(1), cells.get(2)) else {
             continue;
         };
+        if let Some(xtf) = xtf_packet_counts(list) {
+            out.push((name.to_string(), xtf, None));
+            continue;
+        }
         let mut counts = BTreeMap::new();
         let mut svp = None;
         let toks: Vec<&str> = list.split_whitespace().collect();
@@ -398,6 +431,23 @@ fn readme_datagram_table(readme: &str) -> Vec<(String, BTreeMap<String, u64>, Op
         out.push((name.to_string(), counts, svp));
     }
     out
+}
+
+/// The README's XTF row, `XTF packets (…): 3 (attitude):1203, 107 (raw
+/// position):1204, …`: header type numbers and counts, each `N (name):count`.
+fn xtf_packet_counts(list: &str) -> Option<BTreeMap<String, u64>> {
+    let rest = list.strip_prefix("XTF packets")?;
+    let (_, entries) = rest.split_once("):")?;
+    let pieces: Vec<&str> = entries.split("):").collect();
+    let mut counts = BTreeMap::new();
+    for pair in pieces.windows(2) {
+        // `pair[0]` ends with `N (name`, `pair[1]` starts with the count.
+        let (before, _) = pair[0].rsplit_once(" (")?;
+        let packet = before.rsplit([' ', ',']).next()?;
+        let count: String = pair[1].chars().take_while(char::is_ascii_digit).collect();
+        counts.insert(packet.to_string(), count.parse().ok()?);
+    }
+    (!counts.is_empty()).then_some(counts)
 }
 
 /// README names abbreviate the middle with `…`.
@@ -437,7 +487,7 @@ fn inspect_matches_readme() {
     let readme = std::fs::read_to_string(Path::new(common::DATA_DIR).join("README.md"))
         .expect("README.md next to the sample files");
     let table = readme_datagram_table(&readme);
-    assert!(table.len() >= 15, "README datagram table not found or incomplete");
+    assert!(table.len() >= 18, "README datagram table not found or incomplete");
     let expects = expectations();
     let mut checked = 0;
     for path in &files {
@@ -540,9 +590,25 @@ fn inspect_matches_readme() {
             assert_eq!(active, vec![1], "{name}: active A sensor");
         }
 
-        let d = ins.depth_range_m.unwrap_or_else(|| panic!("{name}: no depths"));
-        close("min depth", name, d.min, e.depth.0, e.depth.2);
-        close("max depth", name, d.max, e.depth.1, e.depth.2);
+        match e.depth {
+            Some((lo, hi, tol)) => {
+                let d = ins.depth_range_m.unwrap_or_else(|| panic!("{name}: no depths"));
+                close("min depth", name, d.min, lo, tol);
+                close("max depth", name, d.max, hi, tol);
+            }
+            None => assert!(ins.depth_range_m.is_none(), "{name}: depths from no depth field"),
+        }
+        if let Some((lo, hi, tol)) = e.nadir_slant_range {
+            let r = ins
+                .nadir_slant_range_m
+                .unwrap_or_else(|| panic!("{name}: no nadir slant range"));
+            close("min nadir slant range", name, r.min, lo, tol);
+            close("max nadir slant range", name, r.max, hi, tol);
+        }
+        if let Some(serial) = e.serial {
+            let got = ins.sonar_serial.as_deref().unwrap_or_default();
+            assert!(got.starts_with(serial), "{name}: serial {got:?}, README says {serial}");
+        }
 
         // The JSON form must serialise.
         let json = serde_json::to_string(&ins).expect("json");

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 /// The shared sample-data folder (read-only, never copied into the repo).
 pub const DATA_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
 
-/// Every sample file (sorted), or `None` with a printed note when the
+/// Every sample file in the data folder's sub-folders (sorted), or `None` with a printed note when the
 /// folder is absent outside CI. Under `CI=true` a missing folder fails the
 /// test: CI must not pass by skipping the real files.
 pub fn sample_files() -> Option<Vec<PathBuf>> {
@@ -21,17 +21,13 @@ pub fn sample_files() -> Option<Vec<PathBuf>> {
         println!("note: {} not found; skipping tests on real files", dir.display());
         return None;
     }
+    // Every file in every sub-folder: a file added to the folder is a file
+    // the tests must handle (the top level holds only the notes).
     let mut out = Vec::new();
-    for sub in ["all", "kmall", "gsf"] {
-        let Ok(rd) = std::fs::read_dir(dir.join(sub)) else {
-            continue;
-        };
-        for e in rd.flatten() {
-            let p = e.path();
-            if p.is_file() {
-                out.push(p);
-            }
-        }
+    let subs = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    for sub in subs.flatten().map(|e| e.path()).filter(|p| p.is_dir()) {
+        let files = std::fs::read_dir(&sub).unwrap_or_else(|e| panic!("{}: {e}", sub.display()));
+        out.extend(files.flatten().map(|e| e.path()).filter(|p| p.is_file()));
     }
     out.sort();
     Some(out)
