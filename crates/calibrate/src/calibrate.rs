@@ -684,8 +684,7 @@ fn warnings(
     for p in set.members() {
         let (lo, hi) = bounds.of(p);
         let v = values[p.index()];
-        let tol = 1e-3 * (hi - lo);
-        if v - lo < tol || hi - v < tol {
+        if bounds.on_bound(p, v) {
             out.push(format!(
                 "{} ended on its bound ({:.4} {}): widen the bounds or check the data",
                 p.cli_name(),

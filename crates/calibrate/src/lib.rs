@@ -24,6 +24,7 @@ mod calibrate;
 mod feasibility;
 mod params;
 mod refine;
+mod split_half;
 
 pub use apply::{CorrectedSounding, apply_calibration};
 pub use calibrate::{
@@ -33,3 +34,4 @@ pub use calibrate::{
 pub use feasibility::{MotionSummary, summarize_motion};
 pub use params::{Bounds, Parameter, ParameterSet};
 pub use refine::{Refinement, refine};
+pub use split_half::{HalfComparison, SplitHalf, split_half};

@@ -171,6 +171,13 @@ impl Bounds {
     pub fn of(&self, p: Parameter) -> (f64, f64) {
         self.ranges[p.index()]
     }
+    /// Whether `value` of `p` lies within 0.1 % of the bounds' width of
+    /// either bound (the search stopped there, not at a minimum).
+    pub fn on_bound(&self, p: Parameter, value: f64) -> bool {
+        let (lo, hi) = self.of(p);
+        let tol = 1e-3 * (hi - lo);
+        value - lo < tol || hi - value < tol
+    }
     /// The bounds of a set's members.
     pub fn for_set(&self, set: &ParameterSet) -> Vec<(f64, f64)> {
         set.members().iter().map(|p| self.of(*p)).collect()

@@ -26,6 +26,8 @@ pub struct BatchArgs {
     /// Seed of each line's global search.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    #[command(flatten)]
+    pub installation: crate::input::InstallationArg,
 }
 
 /// One line's outcome, as written to the summary.
@@ -135,6 +137,7 @@ pub fn batch(args: BatchArgs) -> Result<()> {
         .num_threads(jobs.max(1))
         .build()
         .context("starting the worker threads")?;
+    let installation = args.installation.patch()?;
     let done = AtomicUsize::new(0);
     let total = lines.len();
     let started = Instant::now();
@@ -150,7 +153,7 @@ pub fn batch(args: BatchArgs) -> Result<()> {
                 let t = Instant::now();
                 // Each line is read only when its turn comes, so memory stays
                 // bounded by the lines in flight.
-                let outcome = read_survey(line).and_then(|survey| {
+                let outcome = read_survey(line, &installation).and_then(|survey| {
                     let cal = calibrate_owned(survey, &config, &mut |_| {})?;
                     let doc = cal.to_document();
                     doc.write(&args.out.join(format!("{}.calibration.json", stem(line))))?;

@@ -14,6 +14,7 @@ use wobble_calibrate::{
 use wobble_fitness::{SelectionConfig, SurfaceKind};
 use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, SonarKind, simulate as run_simulation};
+use wobble_survey::InstallationPatch;
 use wobble_survey::{CalibrationDocument, interchange};
 
 /// Sonar kinds on the command line.
@@ -90,6 +91,8 @@ pub struct SimulateArgs {
     /// With --installation-from: the receive head whose installation is taken (1, 2, …).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..), requires = "installation_from")]
     pub head: u8,
+    #[command(flatten)]
+    pub installation: crate::input::InstallationArg,
     /// Beams steered more than this many degrees from their array's broadside are not formed
     /// (about 75 for a receive head tilted to one side; 90 forms the whole fan).
     #[arg(long, default_value_t = 90.0)]
@@ -131,7 +134,7 @@ impl SimulateArgs {
 pub fn simulate(args: SimulateArgs) -> Result<()> {
     let mut config = args.config();
     if let Some(path) = &args.installation_from {
-        let survey = read_survey_head(path, args.head)
+        let survey = read_survey_head(path, args.head, &args.installation.patch()?)
             .with_context(|| format!("taking the installation from {}", path.display()))?;
         config.installation = Some(wobble_survey::Installation {
             ray_origin: wobble_survey::RayOrigin::Midpoint,
@@ -172,6 +175,8 @@ pub struct CalibrateArgs {
     /// its own; with --joint one parameter vector for them, since they share the motion sensor).
     #[arg(long, default_value = "1", value_parser = crate::input::parse_heads)]
     pub head: wobble_formats::Heads,
+    #[command(flatten)]
+    pub installation: crate::input::InstallationArg,
     /// Where to write calibration.json.
     #[arg(long, default_value = "calibration.json")]
     pub out: PathBuf,
@@ -205,6 +210,10 @@ pub struct CalibrateArgs {
     /// Write the flat-area selection's cells (centre, soundings, curvature, roughness, kept) to this JSON file.
     #[arg(long, requires = "flat_area")]
     pub selection_report: Option<PathBuf>,
+    /// Also calibrate the first and second half of the pings alone and compare each
+    /// parameter's halves with their combined σ (written to calibration.json as `split_half`).
+    #[arg(long, conflicts_with = "joint")]
+    pub split_half: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -330,9 +339,10 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
             args.inputs.len()
         );
     }
+    let installation = args.installation.patch()?;
     let mut lines = Vec::new();
     for path in &args.inputs {
-        lines.extend(read_heads(path, args.head)?);
+        lines.extend(read_heads(path, args.head, &installation)?);
     }
     if lines.len() > 1 && !args.joint {
         bail!(
@@ -381,11 +391,28 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         return calibrate_joint_lines(&args, lines, &config, start);
     }
     let (name, survey) = lines.pop().context("no line read")?;
+    let halves = if args.split_half {
+        if !args.quiet {
+            eprintln!("split-half check: calibrating each half of the line alone");
+        }
+        Some(
+            wobble_calibrate::split_half(&survey, &config)
+                .with_context(|| format!("calibrating the halves of {name}"))?,
+        )
+    } else {
+        None
+    };
     let cal = run_with_progress(survey, &config, args.quiet).with_context(|| format!("calibrating {name}"))?;
-    cal.to_document()
-        .write(&args.out)
+    let mut doc = cal.to_document();
+    if let Some(h) = &halves {
+        doc.extra.insert("split_half".into(), split_half_json(h));
+    }
+    doc.write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     print_summary(&cal, None, start.elapsed().as_secs_f64());
+    if let Some(h) = &halves {
+        print_split_half(h);
+    }
     if let Some(bytes) = crate::memory::peak_resident_bytes() {
         println!(
             "peak resident memory {:.1} MiB ({:.0} B per sounding used)",
@@ -395,6 +422,74 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     }
     println!("wrote {}", args.out.display());
     Ok(())
+}
+
+/// The split-half comparison as calibration.json's `split_half` (display units).
+fn split_half_json(h: &wobble_calibrate::SplitHalf) -> serde_json::Value {
+    let rows: Vec<serde_json::Value> = h
+        .comparisons
+        .iter()
+        .map(|c| {
+            let p = c.parameter;
+            serde_json::json!({
+                "parameter": p.file_key(),
+                "unit": p.display_unit(),
+                "first": p.to_display(c.first),
+                "second": p.to_display(c.second),
+                "difference": p.to_display(c.difference),
+                "combined_sigma": p.to_display(c.combined_sigma),
+                "z": c.z,
+                "on_bound": c.on_bound,
+                "consistent": c.consistent(),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "first_pings": [h.first_pings.0, h.first_pings.1],
+        "second_pings": [h.second_pings.0, h.second_pings.1],
+        "limit_sigma": wobble_calibrate::SplitHalf::LIMIT_SIGMA,
+        "parameters": rows,
+    })
+}
+
+/// The split-half table and a warning per parameter whose halves disagree.
+fn print_split_half(h: &wobble_calibrate::SplitHalf) {
+    println!(
+        "split-half check (pings {}:{} against {}:{}):",
+        h.first_pings.0, h.first_pings.1, h.second_pings.0, h.second_pings.1
+    );
+    println!(
+        "{:<18} {:>12} {:>12} {:>12} {:>12} {:>7}  unit",
+        "parameter", "first", "second", "difference", "combined σ", "z"
+    );
+    for c in &h.comparisons {
+        let p = c.parameter;
+        println!(
+            "{:<18} {:>12.6} {:>12.6} {:>12.6} {:>12.6} {:>7.1}  {}",
+            p.cli_name(),
+            p.to_display(c.first),
+            p.to_display(c.second),
+            p.to_display(c.difference),
+            p.to_display(c.combined_sigma),
+            c.z,
+            p.display_unit()
+        );
+    }
+    for c in h.comparisons.iter().filter(|c| !c.consistent()) {
+        let why = if c.on_bound {
+            "a half ended on its search bound".to_string()
+        } else {
+            format!(
+                "the halves differ by {:.1} combined σ (more than {})",
+                c.z,
+                wobble_calibrate::SplitHalf::LIMIT_SIGMA
+            )
+        };
+        println!(
+            "warning: {}: {why}: its σ does not describe this line's error; the line does not support this estimate",
+            c.parameter.cli_name()
+        );
+    }
 }
 
 fn calibrate_joint_lines(
@@ -488,11 +583,13 @@ pub struct ApplyArgs {
     /// Receive head of a vendor file with several (1, 2, …).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..))]
     pub head: u8,
+    #[command(flatten)]
+    pub installation: crate::input::InstallationArg,
 }
 
 /// `wobble apply`.
 pub fn apply(args: ApplyArgs) -> Result<()> {
-    let survey = read_survey_head(&args.input, args.head)?;
+    let survey = read_survey_head(&args.input, args.head, &args.installation.patch()?)?;
     let doc = CalibrationDocument::read(&args.calibration)?;
     let params = ErrorParameters::from(doc.parameters);
     let (soundings, skipped) = apply_calibration(&survey, &params);
@@ -579,7 +676,7 @@ pub fn demo(args: DemoArgs) -> Result<()> {
         sim.survey.beam_count(),
         dir.display()
     );
-    let survey = read_survey(&dir)?;
+    let survey = read_survey(&dir, &InstallationPatch::default())?;
     let config = CalibrationConfig {
         seed: args.seed,
         ..CalibrationConfig::default()

@@ -1,18 +1,41 @@
-//! Reading any supported input into a survey (see `wobble_formats::read_any`).
+//! Reading any supported input into a survey (see `wobble_formats::read_any`),
+//! with the user's installation over the input's own.
 
 use anyhow::{Context, Result};
-use std::path::Path;
-use wobble_survey::Survey;
+use clap::Args;
+use std::path::{Path, PathBuf};
+use wobble_survey::{InstallationPatch, Survey};
 
-/// Reads an interchange directory, a binary (`.wbs`) survey, or a Kongsberg
-/// `.all` / `.kmall` or GSF file; the conversion's warnings go to stderr.
-pub fn read_survey(path: &Path) -> Result<Survey> {
-    read_survey_head(path, 1)
+/// `--installation FILE.json`, shared by every command that reads a survey.
+#[derive(Args, Debug, Clone, Default)]
+pub struct InstallationArg {
+    /// installation.json (interchange §2) whose keys override or complete the input's
+    /// installation; every key but `format` may be left out. A vendor file that lacks what
+    /// georeferencing needs (an XTF file gives no waterline) is refused without it.
+    #[arg(long, value_name = "FILE.json")]
+    pub installation: Option<PathBuf>,
+}
+
+impl InstallationArg {
+    /// The installation fields the user gave (none without `--installation`).
+    pub fn patch(&self) -> Result<InstallationPatch> {
+        match &self.installation {
+            None => Ok(InstallationPatch::default()),
+            Some(path) => wobble_survey::interchange::read_installation_patch(path)
+                .with_context(|| format!("reading --installation {}", path.display())),
+        }
+    }
+}
+
+/// Reads an interchange directory, a binary (`.wbs`) survey, or a vendor
+/// file; the conversion's warnings go to stderr.
+pub fn read_survey(path: &Path, installation: &InstallationPatch) -> Result<Survey> {
+    read_survey_head(path, 1, installation)
 }
 
 /// [`read_survey`] for RX head `head` (1-based) of a vendor file with several.
-pub fn read_survey_head(path: &Path, head: u8) -> Result<Survey> {
-    let (_, survey) = read_heads(path, wobble_formats::Heads::One(head))?
+pub fn read_survey_head(path: &Path, head: u8, installation: &InstallationPatch) -> Result<Survey> {
+    let (_, survey) = read_heads(path, wobble_formats::Heads::One(head), installation)?
         .pop()
         .context("no survey read")?;
     Ok(survey)
@@ -32,8 +55,12 @@ pub fn parse_heads(text: &str) -> Result<wobble_formats::Heads, String> {
 /// Reads the chosen RX heads of an input: (name, survey) per head, the name
 /// being the path, with the head when the input was read by head; the
 /// conversion's warnings go to stderr.
-pub fn read_heads(path: &Path, heads: wobble_formats::Heads) -> Result<Vec<(String, Survey)>> {
-    let reads = wobble_formats::read_any_heads(path, heads)?;
+pub fn read_heads(
+    path: &Path,
+    heads: wobble_formats::Heads,
+    installation: &InstallationPatch,
+) -> Result<Vec<(String, Survey)>> {
+    let reads = wobble_formats::read_any_heads_with(path, heads, installation)?;
     let several = reads.len() > 1 || heads != wobble_formats::Heads::One(1);
     Ok(reads
         .into_iter()

@@ -30,6 +30,8 @@ pub struct ReportArgs {
     /// Receive head of a vendor file with several (1, 2, …).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..))]
     pub head: u8,
+    #[command(flatten)]
+    pub installation: crate::input::InstallationArg,
 }
 
 fn keyed(survey: &wobble_survey::Survey, params: &ErrorParameters) -> Vec<KeyedSounding> {
@@ -48,7 +50,7 @@ fn keyed(survey: &wobble_survey::Survey, params: &ErrorParameters) -> Vec<KeyedS
 
 /// `wobble report`.
 pub fn report(args: ReportArgs) -> Result<()> {
-    let survey = read_survey_head(&args.input, args.head)?;
+    let survey = read_survey_head(&args.input, args.head, &args.installation.patch()?)?;
     let doc = CalibrationDocument::read(&args.calibration)?;
     let params = ErrorParameters::from(doc.parameters);
     let before = keyed(&survey, &ErrorParameters::NONE);

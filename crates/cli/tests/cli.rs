@@ -27,6 +27,12 @@ fn sample(rel: &str) -> Option<PathBuf> {
     if p.is_file() {
         Some(p)
     } else {
+        // CI must not pass by skipping the real files.
+        assert!(
+            std::env::var("CI").map_or(true, |v| v != "true"),
+            "{} not found: CI needs the shared sample files",
+            p.display()
+        );
         println!("note: {} not found; skipping", p.display());
         None
     }

@@ -15,7 +15,8 @@
 //! structs close to the file (field names follow the format documents),
 //! and [`survey`] converts them into wobble's survey model
 //! ([`read_survey`], [`read_surveys`], the [`wobble_survey::SurveyReader`]s
-//! [`AllSurveyReader`], [`KmallSurveyReader`], [`GsfSurveyReader`]).
+//! [`AllSurveyReader`], [`KmallSurveyReader`], [`GsfSurveyReader`],
+//! [`XtfSurveyReader`]).
 //!
 //! # Conventions
 //!
@@ -69,7 +70,7 @@ pub use error::{FormatError, Warning};
 pub use inspect::{AttitudeStream, Format, Inspection, Range, detect_format, inspect};
 pub use survey::{
     AllSurveyReader, ArraySoundSpeed, GsfSurveyReader, KmallSurveyReader, RayOrigin, ReadOptions, SurveyRead,
-    read_survey, read_survey_with, read_surveys,
+    XtfSurveyReader, read_survey, read_survey_with, read_surveys,
 };
 
 /// [`Inspection`] as pretty-printed JSON (for `--json` output).

@@ -18,6 +18,12 @@ fn file(rel: &str) -> Option<PathBuf> {
     if p.is_file() {
         Some(p)
     } else {
+        // CI must not pass by skipping the real files.
+        assert!(
+            std::env::var("CI").map_or(true, |v| v != "true"),
+            "{} not found: CI needs the shared sample files",
+            p.display()
+        );
         println!("note: {} not found; skipping", p.display());
         None
     }
@@ -372,4 +378,83 @@ fn array_sound_speed_options() {
     assert_eq!(sp.speeds_ms()[0], i.sound_speed_ms);
     assert_eq!(&sp.depths_m()[1..], &rp.depths_m()[1..]);
     assert!((sp.speed_at(25.0) - (1477.15 + (1505.92 - 1477.15) * (25.0 - tx_depth) / (50.0 - tx_depth))).abs() < 0.01);
+}
+
+const XTF: &str = "xtf/r2sonic2026_0009_150708_R2Testing.xtf";
+
+/// The XTF file gives lever arms, mounts and sound speed but no waterline:
+/// without one from the user it is refused by that field's name; with one,
+/// the rest comes from the file header and the BTH0 records.
+#[test]
+fn xtf_survey_needs_the_waterline_and_takes_the_rest_from_the_file() {
+    let Some(p) = file(XTF) else {
+        return;
+    };
+    let refused = read_survey(&p).expect_err("no waterline in an XTF file");
+    let message = refused.to_string();
+    assert!(message.contains("ref_below_waterline_m"), "{message}");
+    assert!(message.contains("--installation"), "{message}");
+    assert!(
+        !message.contains("lever_arm"),
+        "the file gives the lever arms: {message}"
+    );
+
+    let waterline = wobble_survey::InstallationPatch {
+        ref_below_waterline_m: Some(0.25),
+        ..Default::default()
+    };
+    let options = ReadOptions {
+        installation: waterline.clone(),
+        ..ReadOptions::default()
+    };
+    let (survey, warnings) = read_survey_with(&p, &options).expect("XTF with a waterline");
+    let inst = survey.installation();
+    // XTF channel offsets X 5.341 starboard, Y 1.219 forward, Z 3.38 down.
+    for arm in [inst.lever_arm_tx_m, inst.lever_arm_rx_m] {
+        assert!(
+            (arm - glam::DVec3::new(1.219, 5.341, 3.38)).abs().max_element() < 1e-6,
+            "{arm}"
+        );
+    }
+    let mount = inst.mount_rx.to_degrees();
+    for (got, want) in mount.iter().zip([1.77, 2.81, 1.19]) {
+        assert!((got - want).abs() < 1e-5, "{mount:?}");
+    }
+    assert_eq!(inst.mount_tx, inst.mount_rx);
+    assert!(close(inst.ref_below_waterline_m, 0.25));
+    // The median H0 sound speed (1514.96–1514.97 m/s over the line).
+    assert!((inst.sound_speed_ms - 1514.97).abs() < 0.02, "{}", inst.sound_speed_ms);
+    // 923 pings, 2 of them starting before the first attitude sample.
+    assert_eq!(survey.pings().len(), 921);
+    assert_eq!(survey.beam_count(), 921 * 256);
+    assert!(
+        warnings.iter().any(|w| w.contains("2 outside the attitude record")),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings.iter().any(|w| w.contains("ref_below_waterline_m")),
+        "{warnings:?}"
+    );
+    // Beams: travel time and angle as BTH0 gives them, the port-most first.
+    let ping = &survey.pings()[0];
+    let first = &ping.beams[0];
+    assert!(first.rx_steer_rad < -1.0 && first.twtt_s > 0.01, "{first:?}");
+
+    // A user's lever arm replaces the file's; the rest stays the file's.
+    let options = ReadOptions {
+        installation: wobble_survey::InstallationPatch {
+            lever_arm_rx_m: Some(glam::DVec3::new(0.1, 0.2, 0.3)),
+            ..waterline
+        },
+        ..ReadOptions::default()
+    };
+    let (survey, _) = read_survey_with(&p, &options).expect("XTF with a lever arm");
+    assert_eq!(survey.installation().lever_arm_rx_m, glam::DVec3::new(0.1, 0.2, 0.3));
+    assert!((survey.installation().lever_arm_tx_m.x - 1.219).abs() < 1e-6);
+    // One head only.
+    let two = ReadOptions {
+        rx_head: 2,
+        ..ReadOptions::default()
+    };
+    assert!(read_survey_with(&p, &two).is_err());
 }

@@ -2,7 +2,7 @@
 //! ([`wobble_survey::Survey`]): [`read_survey`] (one survey, any format),
 //! [`read_surveys`] (one survey per RX head) and the [`SurveyReader`]
 //! implementations [`AllSurveyReader`], [`KmallSurveyReader`] and
-//! [`GsfSurveyReader`].
+//! [`GsfSurveyReader`], [`XtfSurveyReader`].
 //!
 //! # What every conversion does
 //!
@@ -61,6 +61,7 @@ mod all;
 mod common;
 mod gsf;
 mod kmall;
+mod xtf;
 
 use std::path::Path;
 
@@ -182,10 +183,14 @@ pub fn read_survey(path: impl AsRef<Path>) -> Result<(Survey, Vec<String>), Form
 /// Reads any supported file into one survey (RX head `options.rx_head`).
 pub fn read_survey_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<(Survey, Vec<String>), FormatError> {
     let path = path.as_ref();
-    if detect_format(path)? == Format::Gsf && options.rx_head != 1 {
+    let format = detect_format(path)?;
+    if matches!(format, Format::Gsf | Format::Xtf) && options.rx_head != 1 {
         return Err(survey_error(
             path,
-            format!("RX head {} requested, a GSF file is read as one head", options.rx_head),
+            format!(
+                "RX head {} requested, a {format} file is read as one head",
+                options.rx_head
+            ),
         ));
     }
     match convert(path, options, Some(options.rx_head))?.into_iter().next() {
@@ -206,7 +211,7 @@ fn convert(path: &Path, options: &ReadOptions, head: Option<u8>) -> Result<Vec<S
         Format::All => all::read(path, options, head)?,
         Format::Kmall => kmall::read(path, options, head)?,
         Format::Gsf => vec![gsf::read(path, options)?],
-        Format::Xtf => return Err(crate::xtf::survey_not_implemented(path)),
+        Format::Xtf => vec![xtf::read(path, options)?],
     };
     if options.installation.is_empty() {
         return Ok(reads);
@@ -309,6 +314,15 @@ survey_reader!(
     Format::Kmall,
     "kongsberg-kmall",
     "kmall"
+);
+survey_reader!(
+    /// XTF files with R2Sonic bathymetry (see the [`survey`](self) module
+    /// docs); the file gives no waterline, so the options' installation
+    /// must.
+    XtfSurveyReader,
+    Format::Xtf,
+    "xtf-r2sonic",
+    "xtf"
 );
 survey_reader!(
     /// GSF files; GSF carries no installation, see [`read_survey`] and `README.md`.

@@ -804,13 +804,5 @@ impl XtfFile {
     }
 }
 
-/// The error for reading an XTF file as a survey (not implemented yet).
-pub(crate) fn survey_not_implemented(path: &Path) -> FormatError {
-    FormatError::Survey {
-        file: path.to_path_buf(),
-        reason: "XTF to survey conversion not implemented yet (inspect works)".into(),
-    }
-}
-
 #[cfg(test)]
 mod tests;

@@ -1,0 +1,137 @@
+//! The split-half check: the line's first and second half calibrated alone,
+//! each parameter's difference set against the halves' combined σ.
+//!
+//! The σ a calibration reports (s²(JᵀJ)⁻¹) holds when the residuals about
+//! the surface are independent noise. Seabed relief the surface cannot
+//! follow, or an error the model lacks, makes them correlated, and the σ
+//! then says nothing of the real error. Two halves of one line share the
+//! installation, so a well-modelled line gives halves that agree within
+//! their σ; halves that differ by more than [`SplitHalf::LIMIT_SIGMA`]
+//! combined σ show that the σ cannot be trusted for that parameter.
+
+use wobble_survey::Survey;
+
+use crate::calibrate::{CalibrateError, Calibration, CalibrationConfig, calibrate};
+use crate::params::Parameter;
+
+/// One parameter compared between the halves (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HalfComparison {
+    /// The parameter.
+    pub parameter: Parameter,
+    /// Estimate of the first half.
+    pub first: f64,
+    /// Estimate of the second half.
+    pub second: f64,
+    /// `second − first`.
+    pub difference: f64,
+    /// `√(σ₁² + σ₂²)`, the σ of the difference if the halves' σ held.
+    pub combined_sigma: f64,
+    /// `|difference| / combined_sigma`.
+    pub z: f64,
+    /// Either half ended on a search bound for this parameter.
+    pub on_bound: bool,
+}
+
+impl HalfComparison {
+    /// The halves agree within [`SplitHalf::LIMIT_SIGMA`] and neither
+    /// ended on a bound.
+    pub fn consistent(&self) -> bool {
+        !self.on_bound && self.z.is_finite() && self.z <= SplitHalf::LIMIT_SIGMA
+    }
+}
+
+/// The two halves' calibrations and their comparison.
+#[derive(Debug, Clone)]
+pub struct SplitHalf {
+    /// Ping positions of the first half, `start..end`.
+    pub first_pings: (usize, usize),
+    /// Ping positions of the second half.
+    pub second_pings: (usize, usize),
+    /// The first half calibrated alone.
+    pub first: Calibration,
+    /// The second half calibrated alone.
+    pub second: Calibration,
+    /// Every solved parameter with a σ in both halves, in set order.
+    pub comparisons: Vec<HalfComparison>,
+}
+
+impl SplitHalf {
+    /// Halves farther apart than this many combined σ are inconsistent.
+    pub const LIMIT_SIGMA: f64 = 3.0;
+
+    /// The parameters whose halves disagree (or ended on a bound).
+    pub fn inconsistent(&self) -> Vec<Parameter> {
+        self.comparisons
+            .iter()
+            .filter(|c| !c.consistent())
+            .map(|c| c.parameter)
+            .collect()
+    }
+}
+
+/// Calibrates the first and second half of the pings `config` selects
+/// (all, or its `ping_range`) alone, with `config` otherwise unchanged, and
+/// compares them.
+pub fn split_half(survey: &Survey, config: &CalibrationConfig) -> Result<SplitHalf, CalibrateError> {
+    let (start, end) = config
+        .selection
+        .ping_range
+        .unwrap_or((0, survey.pings().len()))
+        .clamp_to(survey.pings().len());
+    let mid = start + (end - start) / 2;
+    let half = |range: (usize, usize)| {
+        let mut c = config.clone();
+        c.selection.ping_range = Some(range);
+        calibrate(survey, &c, &mut |_| {})
+    };
+    let (first_pings, second_pings) = ((start, mid), (mid, end));
+    let first = half(first_pings)?;
+    let second = half(second_pings)?;
+    let comparisons = compare(&first, &second, config);
+    Ok(SplitHalf {
+        first_pings,
+        second_pings,
+        first,
+        second,
+        comparisons,
+    })
+}
+
+/// Per solved parameter with a σ in both calibrations.
+fn compare(first: &Calibration, second: &Calibration, config: &CalibrationConfig) -> Vec<HalfComparison> {
+    let (values_1, values_2) = (first.parameters.to_array(), second.parameters.to_array());
+    config
+        .solve
+        .members()
+        .into_iter()
+        .filter_map(|parameter| {
+            let i = parameter.index();
+            let (s1, s2) = (first.sigma[i]?, second.sigma[i]?);
+            let (a, b) = (values_1[i], values_2[i]);
+            let combined_sigma = s1.hypot(s2);
+            let on_bound = [a, b].iter().any(|&v| config.bounds.on_bound(parameter, v));
+            Some(HalfComparison {
+                parameter,
+                first: a,
+                second: b,
+                difference: b - a,
+                combined_sigma,
+                z: (b - a).abs() / combined_sigma,
+                on_bound,
+            })
+        })
+        .collect()
+}
+
+/// A ping range clamped to `n` pings.
+trait ClampTo {
+    fn clamp_to(self, n: usize) -> (usize, usize);
+}
+
+impl ClampTo for (usize, usize) {
+    fn clamp_to(self, n: usize) -> (usize, usize) {
+        let end = self.1.min(n);
+        (self.0.min(end), end)
+    }
+}
