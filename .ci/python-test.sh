@@ -6,8 +6,9 @@
 # the `wobble` CLI). Its last line is `N passed, M failed`.
 #
 # If the build tools cannot be installed (no package registry), it prints
-# `python bindings test SKIPPED: ...` and exits 0; any failure after the
-# install fails the script.
+# `python bindings test SKIPPED: ...` and exits 0 on a developer's machine,
+# but fails under CI=true (CI must not pass by skipping); any failure after
+# the install fails the script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$(pwd)
@@ -23,6 +24,10 @@ venv_python="$work/venv/bin/python"
 if ! "$venv_python" -m pip install --disable-pip-version-check --quiet \
     "maturin>=1.5,<2" "numpy>=1.16" "dask[distributed]" >"$work/pip.log" 2>&1; then
     reason=$(grep -E 'ERROR|error|Could not|No matching' "$work/pip.log" | tail -n 1 || true)
+    if [ "${CI:-}" = "true" ]; then
+        echo "python bindings test FAILED: cannot install build tools (${reason:-pip install failed}); CI needs them"
+        exit 1
+    fi
     echo "python bindings test SKIPPED: cannot install build tools (${reason:-pip install failed})"
     exit 0
 fi

@@ -15,6 +15,21 @@ use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, simulate};
 use wobble_survey::{Installation, RayOrigin};
 
+/// Whether `path` is absent (said on stdout); under `CI=true` an absent
+/// path fails the test: CI must not pass by skipping the real files.
+fn missing(path: &Path) -> bool {
+    if path.exists() {
+        return false;
+    }
+    assert!(
+        std::env::var("CI").map_or(true, |v| v != "true"),
+        "{} not found: CI needs the shared sample files",
+        path.display()
+    );
+    println!("{} is missing: nothing to check", path.display());
+    true
+}
+
 fn data_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
 }
@@ -27,8 +42,18 @@ fn installations(dir: &Path) -> Vec<(String, Installation)> {
         nav_extrapolation_s: 10.0,
         ..ReadOptions::default()
     };
+    // XTF gives no waterline; the simulation does not depend on it.
+    let xtf_options = ReadOptions {
+        installation: wobble_survey::InstallationPatch {
+            ref_below_waterline_m: Some(0.0),
+            ..Default::default()
+        },
+        ..options.clone()
+    };
     let mut out = Vec::new();
-    for sub in ["all", "kmall"] {
+    // GSF holds no installation (arrays at the reference point), so it adds nothing here.
+    for sub in ["all", "kmall", "xtf"] {
+        let options = if sub == "xtf" { &xtf_options } else { &options };
         let Ok(entries) = std::fs::read_dir(dir.join(sub)) else {
             continue;
         };
@@ -38,7 +63,7 @@ fn installations(dir: &Path) -> Vec<(String, Installation)> {
             let name = path
                 .file_name()
                 .map_or(String::new(), |n| n.to_string_lossy().into_owned());
-            match read_surveys(&path, &options) {
+            match read_surveys(&path, options) {
                 Ok(reads) => {
                     for r in reads {
                         out.push((format!("{name} head {}", r.rx_head), r.survey.installation().clone()));
@@ -74,8 +99,7 @@ const COMBINED: ErrorParameters = ErrorParameters {
 #[test]
 fn combined_errors_are_recovered_on_every_real_installation() {
     let dir = data_dir();
-    if !dir.exists() {
-        println!("{} is missing: nothing to check", dir.display());
+    if missing(&dir) {
         return;
     }
     let found = installations(&dir);
@@ -133,8 +157,7 @@ fn combined_errors_are_recovered_on_every_real_installation() {
 #[test]
 fn the_two_heads_of_a_dual_head_system_calibrate_jointly() {
     let path = data_dir().join("all/em2040_0077_20221109_123655_Belgica.all");
-    if !path.exists() {
-        println!("{} is missing: nothing to check", path.display());
+    if missing(&path) {
         return;
     }
     let options = ReadOptions {
@@ -183,7 +206,7 @@ fn random_errors_within_the_bounds_are_recovered() {
     use rand::{RngExt, SeedableRng};
     let dir = data_dir();
     let mut choices: Vec<Option<Installation>> = vec![None];
-    if dir.exists() {
+    if !missing(&dir) {
         choices.extend(installations(&dir).into_iter().map(|(_, i)| {
             Some(Installation {
                 ray_origin: RayOrigin::Midpoint,

@@ -410,8 +410,12 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     doc.write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     print_summary(&cal, None, start.elapsed().as_secs_f64());
-    if let Some(h) = &halves {
-        print_split_half(h);
+    match &halves {
+        Some(h) => print_split_half(h),
+        None => println!(
+            "note: the ± 1σ hold if the residuals about the surface are independent noise; on a real line, \
+             --split-half checks them against the halves of the line"
+        ),
     }
     if let Some(bytes) = crate::memory::peak_resident_bytes() {
         println!(

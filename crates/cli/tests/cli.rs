@@ -237,3 +237,95 @@ fn simulate_calibrate_apply_round_trip() {
     let n = std::fs::read_to_string(&out).expect("out").lines().count();
     assert!(n > 10_000, "{n}");
 }
+
+/// The R2Sonic XTF: `inspect` names the sonar and serial; `calibrate`
+/// refuses it by the missing field's name until `--installation` gives
+/// the waterline, then writes a calibration with the split-half check.
+#[test]
+fn xtf_is_refused_without_an_installation_and_calibrates_with_one() {
+    let Some(p) = sample("xtf/r2sonic2026_0009_150708_R2Testing.xtf") else {
+        return;
+    };
+    let o = wobble(&["inspect", s(&p)]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("sonar R2Sonic 2026, serial 100996-2026"), "{out}");
+    assert!(out.contains("107:1204 3:1203 65:923"), "{out}");
+    assert!(out.contains("pings       923"), "{out}");
+    assert!(out.contains("3 sensor 0: 1203 samples"), "{out}");
+    assert!(out.contains("19.2 pings/s"), "{out}");
+
+    let dir = tempfile::tempdir().expect("temp dir");
+    let cal = dir.path().join("calibration.json");
+    let o = wobble(&["calibrate", s(&p), "--quiet", "--out", s(&cal)]);
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("ref_below_waterline_m") && err.contains("--installation"),
+        "{err}"
+    );
+    assert!(!cal.exists(), "nothing written on a refusal");
+
+    let inst = dir.path().join("installation.json");
+    std::fs::write(
+        &inst,
+        r#"{"format": "wobble-interchange/1", "ref_below_waterline_m": 0.0}"#,
+    )
+    .expect("write");
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, r#"{"format": "wobble-interchange/1", "lever_arm_rx_m": [1, 2]}"#).expect("write");
+    let o = wobble(&[
+        "calibrate",
+        s(&p),
+        "--installation",
+        s(&bad),
+        "--quiet",
+        "--out",
+        s(&cal),
+    ]);
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("bad.json") && err.contains("lever_arm_rx_m"), "{err}");
+
+    let o = wobble(&[
+        "calibrate",
+        s(&p),
+        "--installation",
+        s(&inst),
+        "--split-half",
+        "--quiet",
+        "--out",
+        s(&cal),
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("split-half check (pings 0:460 against 460:921)"), "{out}");
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&cal).expect("read")).expect("json");
+    let rows = doc["split_half"]["parameters"].as_array().expect("split_half rows");
+    assert_eq!(rows.len(), 5);
+    for r in rows {
+        assert!(r["z"].as_f64().is_some() && r["consistent"].is_boolean(), "{r}");
+    }
+    // Every parameter the halves do not support is said to be so.
+    let unsupported = rows.iter().filter(|r| r["consistent"] == false).count();
+    assert_eq!(
+        out.matches("the line does not support this estimate").count(),
+        unsupported,
+        "{out}"
+    );
+    let xyz = dir.path().join("soundings.xyz");
+    let o = wobble(&[
+        "apply",
+        s(&p),
+        "--installation",
+        s(&inst),
+        "--calibration",
+        s(&cal),
+        "--out",
+        s(&xyz),
+        "--format",
+        "xyz",
+    ]);
+    assert!(o.status.success(), "{}", text(&o).1);
+    assert!(std::fs::metadata(&xyz).expect("written").len() > 1000);
+}

@@ -18,9 +18,16 @@ pub const DEFAULT_SOLVE: &str = "latency,roll_scale,yaw_misalignment,lever_arm_x
 /// `.all` / `.kmall` or GSF file, exactly as `wobble calibrate` does (both
 /// use `wobble_formats::read_any`). The conversion's warnings (which the CLI
 /// prints to stderr) are returned as `"PATH: warning"` strings.
-/// `head` is the RX head (1-based) of a vendor file with several.
-pub fn read_survey_head(path: &Path, head: u8) -> Result<(Survey, Vec<String>)> {
-    let read = wobble_formats::read_any_heads(path, wobble_formats::Heads::One(head))?
+/// `head` is the RX head (1-based) of a vendor file with several;
+/// `installation` an `installation.json` whose keys override or complete
+/// the input's installation (`--installation FILE.json`).
+pub fn read_survey_head(path: &Path, head: u8, installation: Option<&Path>) -> Result<(Survey, Vec<String>)> {
+    let patch = match installation {
+        None => wobble_survey::InstallationPatch::default(),
+        Some(p) => wobble_survey::interchange::read_installation_patch(p)
+            .with_context(|| format!("reading installation {}", p.display()))?,
+    };
+    let read = wobble_formats::read_any_heads_with(path, wobble_formats::Heads::One(head), &patch)?
         .pop()
         .context("no survey read")?;
     Ok((read.survey, read.warnings))
@@ -317,15 +324,15 @@ mod tests {
     fn inputs_are_read_or_refused_as_the_cli_does() {
         let tmp = tempfile::tempdir().expect("tempdir");
         let missing = tmp.path().join("nope");
-        let e = read_survey_head(&missing, 1).expect_err("missing");
+        let e = read_survey_head(&missing, 1, None).expect_err("missing");
         assert_eq!(
             format!("{e:#}"),
             format!("{}: no such file or directory", missing.display())
         );
-        let e = read_survey_head(tmp.path(), 1).expect_err("empty dir");
+        let e = read_survey_head(tmp.path(), 1, None).expect_err("empty dir");
         assert!(format!("{e:#}").ends_with("a directory without beams.csv is not an interchange survey"));
         let line = small_line(tmp.path(), 20);
-        let (survey, warnings) = read_survey_head(&line, 1).expect("read");
+        let (survey, warnings) = read_survey_head(&line, 1, None).expect("read");
         assert!(warnings.is_empty());
         assert_eq!(survey.pings().len(), 20);
         let (t0, t1) = time_span(&survey).expect("span");
@@ -340,7 +347,7 @@ mod tests {
     fn too_short_a_line_is_refused_with_the_cli_chain() {
         let tmp = tempfile::tempdir().expect("tempdir");
         let line = small_line(tmp.path(), 20);
-        let (survey, _) = read_survey_head(&line, 1).expect("read");
+        let (survey, _) = read_survey_head(&line, 1, None).expect("read");
         let e = calibrate(&survey, "L", &CalibrateOptions::default()).expect_err("too short");
         assert!(
             format!("{e:#}").starts_with("calibrating L: cannot calibrate: "),

@@ -67,12 +67,12 @@ pub struct PySurvey {
 }
 
 impl PySurvey {
-    fn read(py: Python<'_>, path: PathBuf, head: u8) -> PyResult<Self> {
+    fn read(py: Python<'_>, path: PathBuf, head: u8, installation: Option<PathBuf>) -> PyResult<Self> {
         if head == 0 {
             return Err(wobble_err(anyhow::anyhow!("`head` counts from 1")));
         }
         let (survey, warnings) = py
-            .detach(|| engine::read_survey_head(&path, head))
+            .detach(|| engine::read_survey_head(&path, head, installation.as_deref()))
             .map_err(wobble_err)?;
         for w in &warnings {
             warn(py, w)?;
@@ -87,11 +87,12 @@ impl PySurvey {
 
 #[pymethods]
 impl PySurvey {
-    /// Reads a survey: `Survey(path, head=1)` is `read_survey(path, head=1)`.
+    /// Reads a survey: `Survey(path, head=1, installation=None)` is
+    /// `read_survey(path, head=1, installation=None)`.
     #[new]
-    #[pyo3(signature = (path, *, head=1))]
-    fn new(py: Python<'_>, path: PathBuf, head: u8) -> PyResult<Self> {
-        Self::read(py, path, head)
+    #[pyo3(signature = (path, *, head=1, installation=None))]
+    fn new(py: Python<'_>, path: PathBuf, head: u8, installation: Option<PathBuf>) -> PyResult<Self> {
+        Self::read(py, path, head, installation)
     }
 
     /// Number of pings.
@@ -202,19 +203,23 @@ fn survey_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<(Arc<wobble_su
             "expected a wobble.Survey or a path (str or os.PathLike), got {kind}"
         )));
     };
-    let s = PySurvey::read(py, path, 1)?;
+    let s = PySurvey::read(py, path, 1, None)?;
     let label = s.source.clone().unwrap_or_default();
     Ok((s.inner, label))
 }
 
 /// Reads a survey line: an interchange directory, a binary `.wbs` survey, or
 /// a Kongsberg `.all` / `.kmall` or GSF file (RX head `head`, 1 by default,
-/// of a system with several). Vendor conversion warnings are issued as `UserWarning`s and kept
-/// in `Survey.warnings`. Raises `WobbleError` with the CLI's message.
+/// of a system with several). `installation`: an `installation.json` whose
+/// keys (every one but `format` optional) override or complete the file's
+/// installation, as the CLI's `--installation` (an XTF file gives no
+/// waterline and is refused without one). Vendor conversion warnings are
+/// issued as `UserWarning`s and kept in `Survey.warnings`. Raises
+/// `WobbleError` with the CLI's message.
 #[pyfunction]
-#[pyo3(signature = (path, *, head=1))]
-fn read_survey(py: Python<'_>, path: PathBuf, head: u8) -> PyResult<PySurvey> {
-    PySurvey::read(py, path, head)
+#[pyo3(signature = (path, *, head=1, installation=None))]
+fn read_survey(py: Python<'_>, path: PathBuf, head: u8, installation: Option<PathBuf>) -> PyResult<PySurvey> {
+    PySurvey::read(py, path, head, installation)
 }
 
 /// Simulates a survey line with known wobble errors into the interchange

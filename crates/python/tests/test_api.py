@@ -230,6 +230,7 @@ def test_read_survey_chooses_the_receive_head():
         assert "no RX head 2" in str(e), str(e)
     dual = REPO.parent / "shared" / "data" / "all" / "em2040_0077_20221109_123655_Belgica.all"
     if not dual.exists():
+        assert os.environ.get("CI") != "true", f"{dual} not found: CI needs the shared sample files"
         return
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -242,6 +243,27 @@ def test_read_survey_chooses_the_receive_head():
             assert "RX head 3 requested, the file has 2" in str(e), str(e)
     assert all(h.soundings > 0 for h in heads)
     assert heads[0].soundings != heads[1].soundings or heads[0].warnings != heads[1].warnings
+
+
+def test_read_survey_takes_an_installation():
+    xtf = REPO.parent / "shared" / "data" / "xtf" / "r2sonic2026_0009_150708_R2Testing.xtf"
+    if not xtf.exists():
+        assert os.environ.get("CI") != "true", f"{xtf} not found: CI needs the shared sample files"
+        return
+    try:
+        wobble.read_survey(xtf)
+        raise AssertionError("no error")
+    except wobble.WobbleError as e:
+        assert "ref_below_waterline_m" in str(e), str(e)
+    with tempfile.TemporaryDirectory() as tmp:
+        inst = Path(tmp) / "installation.json"
+        inst.write_text('{"format": "wobble-interchange/1", "ref_below_waterline_m": 0.3}')
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            s = wobble.read_survey(xtf, installation=inst)
+            assert wobble.Survey(xtf, installation=str(inst)).soundings == s.soundings
+    assert s.pings == 921
+    assert any("ref_below_waterline_m" in w for w in s.warnings), s.warnings
 
 
 TESTS = [v for k, v in list(globals().items()) if k.startswith("test_") and callable(v)]
@@ -267,3 +289,4 @@ if __name__ == "__main__":
         p, f = run(TESTS)
     print(f"{p} passed, {f} failed")
     sys.exit(1 if f else 0)
+
