@@ -406,6 +406,10 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     let mut doc = cal.to_document();
     if let Some(h) = &halves {
         doc.extra.insert("split_half".into(), split_half_json(h));
+        // The halves' verdicts join the calibration's warnings, where scripts look.
+        if let Some(serde_json::Value::Array(list)) = doc.extra.get_mut("warnings") {
+            list.extend(split_half_warnings(h).into_iter().map(serde_json::Value::from));
+        }
     }
     doc.write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
@@ -479,21 +483,32 @@ fn print_split_half(h: &wobble_calibrate::SplitHalf) {
             p.display_unit()
         );
     }
-    for c in h.comparisons.iter().filter(|c| !c.consistent()) {
-        let why = if c.on_bound {
-            "a half ended on its search bound".to_string()
-        } else {
-            format!(
-                "the halves differ by {:.1} combined σ (more than {})",
-                c.z,
-                wobble_calibrate::SplitHalf::LIMIT_SIGMA
-            )
-        };
-        println!(
-            "warning: {}: {why}: its σ does not describe this line's error; the line does not support this estimate",
-            c.parameter.cli_name()
-        );
+    for w in split_half_warnings(h) {
+        println!("warning: {w}");
     }
+}
+
+/// One warning per parameter whose halves disagree or ended on a bound.
+fn split_half_warnings(h: &wobble_calibrate::SplitHalf) -> Vec<String> {
+    h.comparisons
+        .iter()
+        .filter(|c| !c.consistent())
+        .map(|c| {
+            let why = if c.on_bound {
+                "a half ended on its search bound".to_string()
+            } else {
+                format!(
+                    "the halves differ by {:.1} combined σ (more than {})",
+                    c.z,
+                    wobble_calibrate::SplitHalf::LIMIT_SIGMA
+                )
+            };
+            format!(
+                "{}: {why}: its σ does not describe this line's error; the line does not support this estimate",
+                c.parameter.cli_name()
+            )
+        })
+        .collect()
 }
 
 fn calibrate_joint_lines(

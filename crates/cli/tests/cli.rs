@@ -313,6 +313,11 @@ fn xtf_is_refused_without_an_installation_and_calibrates_with_one() {
         unsupported,
         "{out}"
     );
+    let in_doc = doc["warnings"].as_array().expect("warnings").iter();
+    let unsupported_in_doc = in_doc
+        .filter(|w| w.as_str().is_some_and(|w| w.contains("does not support")))
+        .count();
+    assert_eq!(unsupported_in_doc, unsupported, "{doc}");
     let xyz = dir.path().join("soundings.xyz");
     let o = wobble(&[
         "apply",

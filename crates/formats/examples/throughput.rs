@@ -11,6 +11,7 @@ use std::time::Instant;
 use wobble_formats::all::AllReader;
 use wobble_formats::gsf::GsfReader;
 use wobble_formats::kmall::KmallReader;
+use wobble_formats::xtf::{FILE_HEADER_LEN, XtfReader};
 
 const DATA_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
 
@@ -23,18 +24,28 @@ fn files(sub: &str) -> Vec<PathBuf> {
 }
 
 /// Whole sample files of one format, concatenated and repeated to `target`
-/// bytes (every datagram a real one, in file order).
+/// bytes (every datagram a real one, in file order). XTF: the first file's
+/// 1024-byte file header once, then the packets of every file.
 fn build(sub: &str, target: usize) -> Vec<u8> {
     let mut unit = Vec::new();
+    let mut head = Vec::new();
     for p in files(sub) {
         if let Ok(b) = std::fs::read(&p) {
-            unit.extend_from_slice(&b);
+            if sub == "xtf" && b.len() > FILE_HEADER_LEN {
+                if head.is_empty() {
+                    head.extend_from_slice(&b[..FILE_HEADER_LEN]);
+                }
+                unit.extend_from_slice(&b[FILE_HEADER_LEN..]);
+            } else {
+                unit.extend_from_slice(&b);
+            }
         }
     }
     if unit.is_empty() {
         return unit;
     }
     let mut out = Vec::with_capacity(target + unit.len());
+    out.extend_from_slice(&head);
     while out.len() < target {
         out.extend_from_slice(&unit);
     }
@@ -63,6 +74,15 @@ fn run(sub: &str, src: impl std::io::Read + std::io::Seek) -> (u64, usize) {
             }
             (n, r.warnings().len())
         }
+        "xtf" => {
+            let Ok(mut r) = XtfReader::new(src, "bench") else {
+                return (0, 0);
+            };
+            while let Ok(Some(_)) = r.next_packet() {
+                n += 1;
+            }
+            (n, r.warnings().len())
+        }
         _ => {
             let Ok(mut r) = GsfReader::new(src, "bench") else {
                 return (0, 0);
@@ -81,7 +101,7 @@ fn main() {
         println!("note: {DATA_DIR} not found; nothing to measure");
         return;
     }
-    for sub in ["all", "kmall", "gsf"] {
+    for sub in ["all", "kmall", "gsf", "xtf"] {
         let data = build(sub, mb * 1_000_000);
         if data.is_empty() {
             continue;
@@ -100,6 +120,7 @@ fn main() {
                 let r = match sub {
                     "all" => AllReader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_datagram() {}),
                     "kmall" => KmallReader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_datagram() {}),
+                    "xtf" => XtfReader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_packet() {}),
                     _ => GsfReader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_record() {}),
                 };
                 let rate = size / t.elapsed().as_secs_f64();
