@@ -232,6 +232,11 @@ fn receive_heads_are_chosen_with_head() {
     let dual =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/all/em2040_0077_20221109_123655_Belgica.all");
     if !dual.exists() {
+        assert!(
+            std::env::var("CI").map_or(true, |v| v != "true"),
+            "{} not found: CI needs the shared sample files",
+            dual.display()
+        );
         return;
     }
     let dual = dual.to_str().expect("utf8");

@@ -12,12 +12,7 @@ use wobble_formats::kmall::KmallFile;
 
 fn file(rel: &str) -> Option<PathBuf> {
     let p = Path::new(common::DATA_DIR).join(rel);
-    if p.is_file() {
-        Some(p)
-    } else {
-        println!("note: {} not found; skipping", p.display());
-        None
-    }
+    (!common::missing(&p)).then_some(p)
 }
 
 #[test]

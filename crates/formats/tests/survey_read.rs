@@ -15,18 +15,7 @@ use wobble_survey::SurveyReader;
 
 fn file(rel: &str) -> Option<PathBuf> {
     let p = Path::new(common::DATA_DIR).join(rel);
-    if p.is_file() {
-        Some(p)
-    } else {
-        // CI must not pass by skipping the real files.
-        assert!(
-            std::env::var("CI").map_or(true, |v| v != "true"),
-            "{} not found: CI needs the shared sample files",
-            p.display()
-        );
-        println!("note: {} not found; skipping", p.display());
-        None
-    }
+    (!common::missing(&p)).then_some(p)
 }
 
 fn extrapolated() -> ReadOptions {

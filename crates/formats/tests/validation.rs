@@ -16,8 +16,7 @@ use xyz_compare::{Geometry, Row, compare_dir};
 
 fn rows(g: Geometry) -> Option<Vec<Row>> {
     let dir = Path::new(common::DATA_DIR);
-    if !dir.is_dir() {
-        println!("note: {} not found; skipping", dir.display());
+    if common::missing(dir) {
         return None;
     }
     Some(compare_dir(dir, g))
@@ -175,7 +174,7 @@ fn sound_speed_at_the_arrays_differs_between_kmall_files() {
 #[test]
 fn larger_u_z_is_the_root_in_front_of_the_rx_face_on_every_beam() {
     let dir = Path::new(common::DATA_DIR);
-    if !dir.is_dir() {
+    if common::missing(dir) {
         return;
     }
     let (checked, differ) = xyz_compare::root_rule_disagreements(dir);
@@ -188,7 +187,7 @@ fn larger_u_z_is_the_root_in_front_of_the_rx_face_on_every_beam() {
 #[test]
 fn diagnostic_poses_are_the_library_poses() {
     let dir = Path::new(common::DATA_DIR);
-    if !dir.is_dir() {
+    if common::missing(dir) {
         return;
     }
     let (beams, worst) = xyz_compare::pose_path_agreement(dir);

@@ -188,8 +188,9 @@ pub fn read_survey_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result
         return Err(survey_error(
             path,
             format!(
-                "RX head {} requested, a {format} file is read as one head",
-                options.rx_head
+                "RX head {} requested, {} file is read as one head",
+                options.rx_head,
+                if format == Format::Xtf { "an XTF" } else { "a GSF" }
             ),
         ));
     }

@@ -33,6 +33,21 @@ pub fn sample_files() -> Option<Vec<PathBuf>> {
     Some(out)
 }
 
+/// Whether `path` is absent (said on stdout, so the test can skip it); under
+/// `CI=true` an absent path fails the test instead.
+pub fn missing(path: &std::path::Path) -> bool {
+    if path.exists() {
+        return false;
+    }
+    assert!(
+        std::env::var("CI").map_or(true, |v| v != "true"),
+        "{} not found: CI needs the shared sample files",
+        path.display()
+    );
+    println!("note: {} not found; skipping", path.display());
+    true
+}
+
 /// A small seeded PRNG (SplitMix64) so the tests need no extra dependency.
 pub struct Rng(pub u64);
 
