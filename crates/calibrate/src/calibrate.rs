@@ -778,10 +778,10 @@ impl Calibration {
                 lever_arm_error_x_m: to_file(Parameter::LeverArmX, s[3]),
                 lever_arm_error_y_m: to_file(Parameter::LeverArmY, s[4]),
             },
-            rms_before_m: self.rms_before_m,
-            rms_after_m: self.rms_after_m,
-            soundings_used: self.soundings_used,
-            evaluations: self.evaluations,
+            rms_before_m: Some(self.rms_before_m),
+            rms_after_m: Some(self.rms_after_m),
+            soundings_used: Some(self.soundings_used),
+            evaluations: Some(self.evaluations),
             extra,
         }
     }

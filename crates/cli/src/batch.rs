@@ -166,8 +166,8 @@ pub fn batch(args: BatchArgs) -> Result<()> {
                         eprintln!(
                             "[{n}/{total}] {}: ok ({seconds:.1} s, RMS {:.4} → {:.4} m)",
                             line.display(),
-                            doc.rms_before_m,
-                            doc.rms_after_m
+                            doc.rms_before_m.unwrap_or(f64::NAN),
+                            doc.rms_after_m.unwrap_or(f64::NAN)
                         );
                         LineResult {
                             line: line.display().to_string(),
@@ -175,9 +175,9 @@ pub fn batch(args: BatchArgs) -> Result<()> {
                             error: None,
                             parameters: Some(doc.parameters),
                             uncertainty_1sigma: Some(doc.uncertainty_1sigma),
-                            rms_before_m: Some(doc.rms_before_m),
-                            rms_after_m: Some(doc.rms_after_m),
-                            soundings_used: Some(doc.soundings_used),
+                            rms_before_m: doc.rms_before_m,
+                            rms_after_m: doc.rms_after_m,
+                            soundings_used: doc.soundings_used,
                             seconds,
                         }
                     }

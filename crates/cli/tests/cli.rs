@@ -186,6 +186,31 @@ fn apply_accepts_a_vendor_file() {
     // Depths of the EM2042 OS02 line: 8.0–10.1 m below the water line.
     let depth: f64 = rows[1].rsplit(',').next().and_then(|d| d.parse().ok()).expect("depth");
     assert!((7.5..10.5).contains(&depth), "{depth}");
+
+    // A calibration written by hand (a manual patch test, another tool):
+    // only `format` and `parameters`, or a null uncertainty. Zero
+    // parameters give the same soundings as the full document above.
+    for (name, document) in [
+        (
+            "minimal.json",
+            r#"{"format": "wobble-calibration/1",
+                "parameters": {"latency_s": 0.0, "roll_scale": 1.0, "yaw_misalignment_deg": 0.0,
+                               "lever_arm_error_x_m": 0.0, "lever_arm_error_y_m": 0.0}}"#,
+        ),
+        (
+            "null.json",
+            r#"{"format": "wobble-calibration/1", "uncertainty_1sigma": null,
+                "parameters": {"latency_s": 0.0, "roll_scale": 1.0, "yaw_misalignment_deg": 0.0,
+                               "lever_arm_error_x_m": 0.0, "lever_arm_error_y_m": 0.0}}"#,
+        ),
+    ] {
+        let hand = dir.path().join(name);
+        std::fs::write(&hand, document).expect("write");
+        let again = dir.path().join(format!("{name}.csv"));
+        let o = wobble(&["apply", s(&p), "--calibration", s(&hand), "--out", s(&again)]);
+        assert!(o.status.success(), "{name}: {}", text(&o).1);
+        assert_eq!(std::fs::read_to_string(&again).expect("output"), csv, "{name}");
+    }
 }
 
 #[test]

@@ -162,8 +162,9 @@ impl ReportInput {
             row("lever_arm_x", p.lever_arm_error_x_m, s.lever_arm_error_x_m, "m"),
             row("lever_arm_y", p.lever_arm_error_y_m, s.lever_arm_error_y_m, "m"),
         ];
-        self.rms_before_m = doc.rms_before_m;
-        self.rms_after_m = doc.rms_after_m;
+        // NaN: the document does not say (a hand-written calibration).
+        self.rms_before_m = doc.rms_before_m.unwrap_or(f64::NAN);
+        self.rms_after_m = doc.rms_after_m.unwrap_or(f64::NAN);
         if let Some(w) = doc.extra.get("warnings").and_then(|w| w.as_array()) {
             self.warnings = w.iter().filter_map(|v| v.as_str().map(str::to_string)).collect();
         }

@@ -75,22 +75,34 @@ pub struct TruthDocument {
 }
 
 /// `calibration.json` (interchange §5), plus optional fields wobble adds.
+///
+/// Only `format` and `parameters` are required: a calibration from a
+/// manual patch test or from another tool holds no uncertainties, RMS or
+/// counts, and `uncertainty_1sigma` may be `null` (interchange §5: "null
+/// where a method gives none"). What is absent reads as `None` and is not
+/// written back.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CalibrationDocument {
     /// Always `wobble-calibration/1`.
     pub format: String,
     /// The estimated parameters.
     pub parameters: ParameterValues,
-    /// Their 1σ uncertainties (least-squares covariance s²(JᵀJ)⁻¹).
+    /// Their 1σ uncertainties (least-squares covariance s²(JᵀJ)⁻¹); all
+    /// `None` when the document gives none or `null`.
+    #[serde(default, deserialize_with = "null_as_default")]
     pub uncertainty_1sigma: ParameterUncertainties,
     /// RMS of the residuals about the fitted surface before correction, m.
-    pub rms_before_m: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rms_before_m: Option<f64>,
     /// RMS after correction, m.
-    pub rms_after_m: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rms_after_m: Option<f64>,
     /// Soundings used.
-    pub soundings_used: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub soundings_used: Option<usize>,
     /// Fitness evaluations spent.
-    pub evaluations: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub evaluations: Option<usize>,
     /// Anything else (solved set, correlation matrix, warnings, method).
     #[serde(flatten)]
     pub extra: serde_json::Map<String, serde_json::Value>,
@@ -132,6 +144,16 @@ impl CalibrationDocument {
     }
 }
 
+/// A JSON `null` as the type's default (serde's `default` covers only a
+/// missing key).
+fn null_as_default<'de, D, T>(deserializer: D) -> Result<T, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Default + Deserialize<'de>,
+{
+    Ok(Option::<T>::deserialize(deserializer)?.unwrap_or_default())
+}
+
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path, format: &str) -> Result<T, SurveyError> {
     let text = std::fs::read_to_string(path).map_err(|e| SurveyError::io(path, e))?;
     let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| SurveyError::BadDocument {
@@ -157,4 +179,75 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path, format: &str) -> Resul
         path: path.into(),
         message: e.to_string(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PARAMETERS: &str = r#""parameters": {"latency_s": 0.012, "roll_scale": 1.01, "yaw_misalignment_deg": 0.5,
+        "lever_arm_error_x_m": 0.1, "lever_arm_error_y_m": -0.2}"#;
+
+    fn read(text: &str) -> Result<CalibrationDocument, SurveyError> {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("calibration.json");
+        std::fs::write(&path, text).expect("write");
+        CalibrationDocument::read(&path)
+    }
+
+    #[test]
+    fn a_hand_written_calibration_needs_only_format_and_parameters() {
+        let doc = read(&format!(r#"{{"format": "wobble-calibration/1", {PARAMETERS}}}"#)).expect("minimal");
+        assert_eq!(doc.parameters.latency_s, 0.012);
+        assert_eq!(doc.uncertainty_1sigma, ParameterUncertainties::default());
+        assert_eq!(
+            (doc.rms_before_m, doc.soundings_used, doc.evaluations),
+            (None, None, None)
+        );
+        let doc = read(&format!(
+            r#"{{"format": "wobble-calibration/1", {PARAMETERS}, "uncertainty_1sigma": null}}"#
+        ))
+        .expect("null uncertainty");
+        assert_eq!(doc.uncertainty_1sigma, ParameterUncertainties::default());
+        let doc = read(&format!(
+            r#"{{"format": "wobble-calibration/1", {PARAMETERS}, "uncertainty_1sigma": {{"latency_s": 0.001}}}}"#
+        ))
+        .expect("one uncertainty");
+        assert_eq!(doc.uncertainty_1sigma.latency_s, Some(0.001));
+        assert_eq!(doc.uncertainty_1sigma.roll_scale, None);
+        // Absent fields are not written back as nulls.
+        let text = serde_json::to_string(&doc).expect("json");
+        assert!(
+            !text.contains("rms_before_m") && !text.contains("evaluations"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn parameters_and_format_stay_required() {
+        let e = read(r#"{"format": "wobble-calibration/1"}"#).expect_err("no parameters");
+        assert!(e.to_string().contains("parameters"), "{e}");
+        let e = read(&format!(r#"{{{PARAMETERS}}}"#)).expect_err("no format");
+        assert!(e.to_string().contains("format"), "{e}");
+        let e = read(&format!(
+            r#"{{"format": "wobble-calibration/1", {PARAMETERS}, "rms_before_m": "big"}}"#
+        ))
+        .expect_err("a present field must be valid");
+        assert!(e.to_string().contains("invalid type"), "{e}");
+    }
+
+    #[test]
+    fn a_full_calibration_round_trips_unchanged() {
+        let text = format!(
+            r#"{{"format": "wobble-calibration/1", {PARAMETERS},
+            "uncertainty_1sigma": {{"latency_s": 0.0002, "roll_scale": null, "yaw_misalignment_deg": 0.01,
+                                   "lever_arm_error_x_m": 0.003, "lever_arm_error_y_m": 0.004}},
+            "rms_before_m": 0.12, "rms_after_m": 0.03, "soundings_used": 1000, "evaluations": 500,
+            "warnings": ["w"]}}"#
+        );
+        let doc = read(&text).expect("full");
+        let again: serde_json::Value = serde_json::to_value(&doc).expect("json");
+        let original: serde_json::Value = serde_json::from_str(&text).expect("json");
+        assert_eq!(again, original);
+    }
 }
