@@ -34,4 +34,4 @@ pub use calibrate::{
 pub use feasibility::{MotionSummary, summarize_motion};
 pub use params::{Bounds, Parameter, ParameterSet};
 pub use refine::{Refinement, refine};
-pub use split_half::{HalfComparison, SplitHalf, split_half};
+pub use split_half::{HalfComparison, SplitHalf, SupportedCalibration, calibrate_supported, split_half};

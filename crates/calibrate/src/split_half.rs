@@ -8,11 +8,16 @@
 //! installation, so a well-modelled line gives halves that agree within
 //! their σ; halves that differ by more than [`SplitHalf::LIMIT_SIGMA`]
 //! combined σ show that the σ cannot be trusted for that parameter.
+//!
+//! [`calibrate_supported`] acts on the check: a parameter the halves do
+//! not support is not estimated (it stays at its `start` value, no error
+//! by default), the others are solved again and checked again, until every
+//! parameter left is supported or none is.
 
 use wobble_survey::Survey;
 
 use crate::calibrate::{CalibrateError, Calibration, CalibrationConfig, calibrate};
-use crate::params::Parameter;
+use crate::params::{Parameter, ParameterSet};
 
 /// One parameter compared between the halves (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -122,6 +127,64 @@ fn compare(first: &Calibration, second: &Calibration, config: &CalibrationConfig
             })
         })
         .collect()
+}
+
+/// A calibration of only the parameters the line supports.
+#[derive(Debug, Clone)]
+pub struct SupportedCalibration {
+    /// The final calibration: every solved parameter's halves agree.
+    pub calibration: Calibration,
+    /// Every split-half check made, in order: the first on the requested
+    /// parameters, each next one on those left.
+    pub checks: Vec<SplitHalf>,
+    /// The parameters not estimated, in the order they were dropped.
+    pub dropped: Vec<Parameter>,
+}
+
+/// Calibrates `survey` with only the parameters of `config.solve` whose
+/// halves agree ([`split_half`]): the others are dropped (held at
+/// `config.start`) and the rest solved and checked again, until all left
+/// agree. Refuses with [`CalibrateError::InsufficientData`] naming them
+/// when no parameter is supported.
+pub fn calibrate_supported(
+    survey: &Survey,
+    config: &CalibrationConfig,
+) -> Result<SupportedCalibration, CalibrateError> {
+    let mut solve = config.solve;
+    let mut checks = Vec::new();
+    let mut dropped = Vec::new();
+    loop {
+        let mut c = config.clone();
+        c.solve = solve;
+        let check = split_half(survey, &c)?;
+        let inconsistent = check.inconsistent();
+        checks.push(check);
+        if inconsistent.is_empty() {
+            let calibration = calibrate(survey, &c, &mut |_| {})?;
+            return Ok(SupportedCalibration {
+                calibration,
+                checks,
+                dropped,
+            });
+        }
+        let left: Vec<Parameter> = solve
+            .members()
+            .into_iter()
+            .filter(|p| !inconsistent.contains(p))
+            .collect();
+        dropped.extend(inconsistent);
+        if left.is_empty() {
+            let names: Vec<&str> = dropped.iter().map(|p| p.cli_name()).collect();
+            return Err(CalibrateError::InsufficientData(format!(
+                "the line supports none of the parameters: the first and second half of the line, \
+                 calibrated alone, disagree by more than {} combined σ (or end on a search bound) \
+                 for {}",
+                SplitHalf::LIMIT_SIGMA,
+                names.join(", ")
+            )));
+        }
+        solve = left.into_iter().fold(ParameterSet::none(), ParameterSet::with);
+    }
 }
 
 /// A ping range clamped to `n` pings.

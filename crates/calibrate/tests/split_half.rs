@@ -2,7 +2,7 @@
 //! model holds agree within their combined σ, and the check names the
 //! parameter whose halves were given different errors.
 
-use wobble_calibrate::{CalibrationConfig, Parameter, SplitHalf, split_half};
+use wobble_calibrate::{CalibrationConfig, Parameter, SplitHalf, calibrate, calibrate_supported, split_half};
 use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, simulate};
 
@@ -47,10 +47,9 @@ fn halves_of_a_simulated_line_agree_within_their_sigma() {
     assert!(rms_z > 0.3 && rms_z < SplitHalf::LIMIT_SIGMA, "RMS z {rms_z}");
 }
 
-#[test]
-fn halves_with_different_latency_are_flagged() {
-    // One line recorded twice, 10 ms apart in latency: the attitude of the
-    // first recording before the middle ping, of the second after it.
+/// One line recorded twice, 10 ms apart in latency: the attitude of the
+/// first recording before the middle ping, of the second after it.
+fn spliced_latencies() -> wobble_survey::Survey {
     let line = |latency_s: f64| {
         simulate(&SimConfig {
             seed: 21,
@@ -72,8 +71,12 @@ fn halves_with_different_latency_are_flagged() {
         .collect();
     let (installation, _, navigation, pings, svp) = early.into_parts();
     let attitude = wobble_motion::AttitudeSeries::new(samples).expect("attitude");
-    let spliced = wobble_survey::Survey::new(installation, attitude, navigation, pings, svp).expect("survey");
-    let h = split_half(&spliced, &CalibrationConfig::default()).expect("halves calibrate");
+    wobble_survey::Survey::new(installation, attitude, navigation, pings, svp).expect("survey")
+}
+
+#[test]
+fn halves_with_different_latency_are_flagged() {
+    let h = split_half(&spliced_latencies(), &CalibrationConfig::default()).expect("halves calibrate");
     let latency = h
         .comparisons
         .iter()
@@ -82,4 +85,34 @@ fn halves_with_different_latency_are_flagged() {
     println!("{latency:?}");
     assert!((latency.difference - 0.010).abs() < 0.002, "{latency:?}");
     assert!(h.inconsistent().contains(&Parameter::Latency), "{:?}", h.comparisons);
+}
+
+/// Only the supported parameters are estimated. A line whose latency
+/// changes half way has no constant installation: with the latency held at
+/// zero the others disagree between the halves too, and the line is
+/// refused with each parameter named. On a consistent line nothing is
+/// dropped and the result is the plain calibration's. (The CLI test on the
+/// R2Sonic line shows a partial result: only the across-track lever arm.)
+#[test]
+fn only_supported_parameters_are_estimated() {
+    let e = calibrate_supported(&spliced_latencies(), &CalibrationConfig::default()).expect_err("refused");
+    let text = e.to_string();
+    assert!(
+        text.contains("supports none of the parameters") && text.contains("latency"),
+        "{text}"
+    );
+
+    let sim = simulate(&SimConfig {
+        seed: 12,
+        pings: 400,
+        errors: COMBINED,
+        ..SimConfig::default()
+    })
+    .expect("simulation");
+    let config = CalibrationConfig::default();
+    let s = calibrate_supported(&sim.survey, &config).expect("supported");
+    assert!(s.dropped.is_empty(), "{:?}", s.dropped);
+    assert_eq!(s.checks.len(), 1);
+    let plain = calibrate(&sim.survey, &config, &mut |_| {}).expect("plain");
+    assert_eq!(s.calibration.parameters, plain.parameters);
 }

@@ -210,8 +210,9 @@ pub struct CalibrateArgs {
     /// Write the flat-area selection's cells (centre, soundings, curvature, roughness, kept) to this JSON file.
     #[arg(long, requires = "flat_area")]
     pub selection_report: Option<PathBuf>,
-    /// Also calibrate the first and second half of the pings alone and compare each
-    /// parameter's halves with their combined σ (written to calibration.json as `split_half`).
+    /// Calibrate the first and second half of the pings alone and estimate only the parameters
+    /// whose halves agree within 3 combined σ (the others are held at no error, named in a
+    /// warning; every check is in calibration.json as `split_half`).
     #[arg(long, conflicts_with = "joint")]
     pub split_half: bool,
     /// No progress bar.
@@ -391,31 +392,42 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         return calibrate_joint_lines(&args, lines, &config, start);
     }
     let (name, survey) = lines.pop().context("no line read")?;
-    let halves = if args.split_half {
+    let (cal, supported) = if args.split_half {
         if !args.quiet {
-            eprintln!("split-half check: calibrating each half of the line alone");
+            eprintln!("split-half check: calibrating each half of the line alone, then only what they agree on");
         }
-        Some(
-            wobble_calibrate::split_half(&survey, &config)
-                .with_context(|| format!("calibrating the halves of {name}"))?,
-        )
+        let supported = wobble_calibrate::calibrate_supported(&survey, &config)
+            .with_context(|| format!("calibrating {name} with the split-half check"))?;
+        (supported.calibration.clone(), Some(supported))
     } else {
-        None
+        let cal = run_with_progress(survey, &config, args.quiet).with_context(|| format!("calibrating {name}"))?;
+        (cal, None)
     };
-    let cal = run_with_progress(survey, &config, args.quiet).with_context(|| format!("calibrating {name}"))?;
     let mut doc = cal.to_document();
-    if let Some(h) = &halves {
-        doc.extra.insert("split_half".into(), split_half_json(h));
+    if let Some(s) = &supported {
+        let checks: Vec<serde_json::Value> = s.checks.iter().map(split_half_json).collect();
+        let dropped: Vec<&str> = s.dropped.iter().map(|p| p.file_key()).collect();
+        doc.extra.insert(
+            "split_half".into(),
+            serde_json::json!({"checks": checks, "not_estimated": dropped}),
+        );
         // The halves' verdicts join the calibration's warnings, where scripts look.
         if let Some(serde_json::Value::Array(list)) = doc.extra.get_mut("warnings") {
-            list.extend(split_half_warnings(h).into_iter().map(serde_json::Value::from));
+            list.extend(supported_warnings(s).into_iter().map(serde_json::Value::from));
         }
     }
     doc.write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     print_summary(&cal, None, start.elapsed().as_secs_f64());
-    match &halves {
-        Some(h) => print_split_half(h),
+    match &supported {
+        Some(s) => {
+            for h in &s.checks {
+                print_split_half(h);
+            }
+            for w in supported_warnings(s) {
+                println!("warning: {w}");
+            }
+        }
         None => println!(
             "note: the ± 1σ hold if the residuals about the surface are independent noise; on a real line, \
              --split-half checks them against the halves of the line"
@@ -483,16 +495,13 @@ fn print_split_half(h: &wobble_calibrate::SplitHalf) {
             p.display_unit()
         );
     }
-    for w in split_half_warnings(h) {
-        println!("warning: {w}");
-    }
 }
 
-/// One warning per parameter whose halves disagree or ended on a bound.
-fn split_half_warnings(h: &wobble_calibrate::SplitHalf) -> Vec<String> {
-    h.comparisons
+/// One warning per parameter not estimated: why its halves did not agree.
+fn supported_warnings(s: &wobble_calibrate::SupportedCalibration) -> Vec<String> {
+    s.checks
         .iter()
-        .filter(|c| !c.consistent())
+        .flat_map(|h| h.comparisons.iter().filter(|c| !c.consistent()))
         .map(|c| {
             let why = if c.on_bound {
                 "a half ended on its search bound".to_string()
@@ -504,7 +513,7 @@ fn split_half_warnings(h: &wobble_calibrate::SplitHalf) -> Vec<String> {
                 )
             };
             format!(
-                "{}: {why}: its σ does not describe this line's error; the line does not support this estimate",
+                "{}: not estimated (held at no error): {why}; the line does not support this estimate",
                 c.parameter.cli_name()
             )
         })

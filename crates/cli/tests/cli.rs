@@ -312,43 +312,93 @@ fn xtf_is_refused_without_an_installation_and_calibrates_with_one() {
     assert!(!o.status.success());
     assert!(err.contains("bad.json") && err.contains("lever_arm_rx_m"), "{err}");
 
+    // With the header's installation the halves agree on no parameter
+    // (docs/validation.md): refused, each parameter named, nothing written.
+    let split = |installation: &Path| {
+        wobble(&[
+            "calibrate",
+            s(&p),
+            "--installation",
+            s(installation),
+            "--split-half",
+            "--quiet",
+            "--out",
+            s(&cal),
+        ])
+    };
+    let o = split(&inst);
+    let (_, err) = text(&o);
+    assert!(!o.status.success());
+    assert!(err.contains("the line supports none of the parameters"), "{err}");
+    for name in [
+        "latency",
+        "roll_scale",
+        "yaw_misalignment",
+        "lever_arm_x",
+        "lever_arm_y",
+    ] {
+        assert!(err.contains(name), "{name}: {err}");
+    }
+    assert!(!cal.exists(), "nothing written on a refusal");
+
+    // Without the check the same line calibrates, with the σ's caveat.
     let o = wobble(&[
         "calibrate",
         s(&p),
         "--installation",
         s(&inst),
-        "--split-half",
         "--quiet",
         "--out",
         s(&cal),
     ]);
     let (out, err) = text(&o);
     assert!(o.status.success(), "{err}");
+    assert!(out.contains("--split-half checks them"), "{out}");
+
+    // Zero lever arms: only what the halves agree on is estimated.
+    let zero = dir.path().join("zero.json");
+    std::fs::write(
+        &zero,
+        r#"{"format": "wobble-interchange/1", "ref_below_waterline_m": 0.0,
+            "lever_arm_tx_m": [0, 0, 0], "lever_arm_rx_m": [0, 0, 0]}"#,
+    )
+    .expect("write");
+    let o = split(&zero);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
     assert!(out.contains("split-half check (pings 0:460 against 460:921)"), "{out}");
     let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&cal).expect("read")).expect("json");
-    let rows = doc["split_half"]["parameters"].as_array().expect("split_half rows");
-    assert_eq!(rows.len(), 5);
-    for r in rows {
-        assert!(r["z"].as_f64().is_some() && r["consistent"].is_boolean(), "{r}");
+    let checks = doc["split_half"]["checks"].as_array().expect("checks");
+    assert_eq!(checks[0]["parameters"].as_array().expect("rows").len(), 5);
+    let last = checks.last().expect("a check")["parameters"].as_array().expect("rows");
+    assert!(!last.is_empty());
+    for r in last {
+        assert_eq!(r["consistent"], true, "every estimated parameter is supported: {r}");
+        let key = r["parameter"].as_str().expect("key");
+        assert!(doc["uncertainty_1sigma"][key].is_number(), "{key}: {doc}");
     }
-    // Every parameter the halves do not support is said to be so.
-    let unsupported = rows.iter().filter(|r| r["consistent"] == false).count();
-    assert_eq!(
-        out.matches("the line does not support this estimate").count(),
-        unsupported,
-        "{out}"
-    );
-    let in_doc = doc["warnings"].as_array().expect("warnings").iter();
-    let unsupported_in_doc = in_doc
-        .filter(|w| w.as_str().is_some_and(|w| w.contains("does not support")))
-        .count();
-    assert_eq!(unsupported_in_doc, unsupported, "{doc}");
+    let dropped = doc["split_half"]["not_estimated"].as_array().expect("not_estimated");
+    let warnings = doc["warnings"].as_array().expect("warnings");
+    for d in dropped {
+        let key = d.as_str().expect("key");
+        assert!(
+            doc["uncertainty_1sigma"][key].is_null(),
+            "{key} is not estimated: {doc}"
+        );
+        assert!(
+            warnings
+                .iter()
+                .any(|w| w.as_str().is_some_and(|w| w.contains("not estimated"))),
+            "{doc}"
+        );
+    }
+    assert_eq!(dropped.len() + last.len(), 5);
     let xyz = dir.path().join("soundings.xyz");
     let o = wobble(&[
         "apply",
         s(&p),
         "--installation",
-        s(&inst),
+        s(&zero),
         "--calibration",
         s(&cal),
         "--out",
