@@ -19,8 +19,8 @@
 //!     the static waterline), so `ref_below_waterline_m` must come from
 //!     the user;
 //!   - sound speed at the arrays: the median H0 `SoundSpeed` (the sonar's
-//!     own value, which steered its beams). The file has no profile: rays
-//!     are straight.
+//!     own value, which steered its beams) of the pings with one between
+//!     1300 and 1800 m/s. The file has no profile: rays are straight.
 //! * **Attitude**: attitude packets (type 3): roll, pitch, heading and
 //!   heave, XTF signs = wobble's (heave positive up), at the packet time.
 //! * **Navigation**: raw position packets (107), else navigation packets
@@ -98,6 +98,22 @@ pub(crate) fn convert(file: &XtfFile, options: &ReadOptions) -> Result<SurveyRea
         return Err("no R2Sonic bathymetry packets (XTF types 65 and 68)".into());
     }
     let header = file.file_header.as_ref();
+    // The installation first: without it nothing else is worth converting.
+    let sound_speed = median(
+        file.bathy
+            .iter()
+            .map(|b| b.bth0.h0.sound_speed_mps)
+            .filter(|c| c.is_finite() && (1300.0..1800.0).contains(c)),
+    );
+    let from_file = InstallationPatch {
+        sound_speed_ms: sound_speed,
+        ..header_installation(header)
+    };
+    let installation = options
+        .installation
+        .overlaid_on(&from_file)
+        .complete("the XTF file", options.ray_origin)
+        .map_err(|e| e.to_string())?;
 
     let raw: Vec<RawAttitude> = file
         .attitude
@@ -155,13 +171,6 @@ pub(crate) fn convert(file: &XtfFile, options: &ReadOptions) -> Result<SurveyRea
         &mut warnings,
     )?;
 
-    let sound_speed = median(
-        file.bathy
-            .iter()
-            .map(|b| b.bth0.h0.sound_speed_mps)
-            .filter(|c| c.is_finite() && (1300.0..1800.0).contains(c)),
-    )
-    .ok_or("no H0 sound speed between 1300 and 1800 m/s")?;
     let tilted = file.bathy.iter().filter(|b| b.bth0.h0.rx_mount_tilt_rad != 0.0).count();
     if tilted > 0 {
         warnings.push(format!(
@@ -211,15 +220,6 @@ pub(crate) fn convert(file: &XtfFile, options: &ReadOptions) -> Result<SurveyRea
     pings.sort_by(|a, b| a.tx_time_s(&a.beams[0]).total_cmp(&b.tx_time_s(&b.beams[0])));
     let pings = keep_covered_pings(pings, attitude.span_s(), nav.span_s(), &mut warnings);
 
-    let from_file = InstallationPatch {
-        sound_speed_ms: Some(sound_speed),
-        ..header_installation(header)
-    };
-    let installation = options
-        .installation
-        .overlaid_on(&from_file)
-        .complete("the XTF file", options.ray_origin)
-        .map_err(|e| e.to_string())?;
     let survey = Survey::new(installation, attitude, nav, pings, None).map_err(|e| e.to_string())?;
 
     let model = file.bathy[0].bth0.h0.model_number.trim();
@@ -247,5 +247,68 @@ fn fix(time: f64, lat_deg: f64, lon_deg: f64) -> Fix {
         lon_deg,
         speed_m_s: None,
         course_deg: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::xtf::tests::{attitude_packet, bathy_packet, file_header, position_packet};
+    use crate::xtf::{decode_file_header, decode_packet};
+
+    fn file(header: &[u8]) -> XtfFile {
+        let mut f = XtfFile {
+            file_header: Some(decode_file_header(header).expect("header")),
+            ..XtfFile::default()
+        };
+        for p in [
+            attitude_packet(908, 0.2),
+            position_packet(),
+            bathy_packet(),
+            attitude_packet(948, -0.16),
+        ] {
+            f.push(decode_packet(&p, 0).expect("packet"));
+        }
+        f
+    }
+
+    #[test]
+    fn the_channel_offsets_are_the_lever_arms_from_the_motion_sensor() {
+        let h = decode_file_header(&file_header(1)).expect("header");
+        let patch = header_installation(Some(&h));
+        // Channel X 5.341 starboard, Y 1.219 forward, Z 3.38 down; the
+        // motion sensor 0.25 m to starboard (MRUOffsetX).
+        let arm = patch.lever_arm_rx_m.expect("lever arm");
+        assert!(
+            (arm - DVec3::new(1.219, 5.341 - 0.25, 3.38)).abs().max_element() < 1e-6,
+            "{arm}"
+        );
+        assert_eq!(patch.lever_arm_tx_m, patch.lever_arm_rx_m);
+        let mount = patch.mount_tx.expect("mount").to_degrees();
+        for (got, want) in mount.iter().zip([1.77, 2.81, 1.19]) {
+            assert!((got - want).abs() < 1e-5, "{mount:?}");
+        }
+        assert_eq!(patch.ref_below_waterline_m, None);
+        assert_eq!(header_installation(None), InstallationPatch::default());
+    }
+
+    #[test]
+    fn zero_offsets_are_not_an_installation_and_are_refused_by_name() {
+        let mut bytes = file_header(1);
+        bytes[256 + 48..256 + 72].fill(0);
+        let h = decode_file_header(&bytes).expect("header");
+        assert_eq!(header_installation(Some(&h)), InstallationPatch::default());
+        let e = convert(&file(&bytes), &ReadOptions::default()).expect_err("no installation");
+        for key in [
+            "lever_arm_tx_m",
+            "lever_arm_rx_m",
+            "mount_tx_deg",
+            "mount_rx_deg",
+            "ref_below_waterline_m",
+        ] {
+            assert!(e.contains(key), "{key}: {e}");
+        }
+        assert!(!e.contains("sound_speed_ms"), "the sonar gives its sound speed: {e}");
+        assert!(e.contains("--installation"), "{e}");
     }
 }

@@ -805,4 +805,4 @@ impl XtfFile {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -6,7 +6,7 @@ use super::*;
 
 /// A 14-byte packet header followed by `body`, `NumBytesThisRecord`
 /// filled in (padded to `pad_to` bytes when given).
-fn packet(t: u8, sub: u8, body: &[u8], pad_to: Option<usize>) -> Vec<u8> {
+pub(crate) fn packet(t: u8, sub: u8, body: &[u8], pad_to: Option<usize>) -> Vec<u8> {
     let mut p = vec![0xCE, 0xFA, t, sub, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0];
     p.extend_from_slice(body);
     if let Some(n) = pad_to {
@@ -23,7 +23,7 @@ fn date(y: u16, mo: u8, d: u8, h: u8, mi: u8, s: u8) -> Vec<u8> {
     v
 }
 
-fn attitude_packet(ms: u16, roll: f32) -> Vec<u8> {
+pub(crate) fn attitude_packet(ms: u16, roll: f32) -> Vec<u8> {
     let mut b = vec![0u8; 8];
     b.extend_from_slice(&0u32.to_le_bytes());
     b.extend_from_slice(&0u32.to_le_bytes());
@@ -38,7 +38,7 @@ fn attitude_packet(ms: u16, roll: f32) -> Vec<u8> {
     packet(header_type::ATTITUDE, 0, &b, None)
 }
 
-fn position_packet() -> Vec<u8> {
+pub(crate) fn position_packet() -> Vec<u8> {
     let mut b = date(2015, 7, 8, 23, 52, 15);
     b.extend_from_slice(&9080u16.to_le_bytes());
     for v in [37.756_85f64, -122.377_45, 2.05] {
@@ -51,7 +51,7 @@ fn position_packet() -> Vec<u8> {
     packet(header_type::POS_RAW_NAVIGATION, 0, &b, None)
 }
 
-fn bathy_packet() -> Vec<u8> {
+pub(crate) fn bathy_packet() -> Vec<u8> {
     let mut ph = date(2015, 7, 8, 23, 52, 15);
     ph.push(92);
     ph.extend_from_slice(&189u16.to_le_bytes());
@@ -71,7 +71,7 @@ fn bathy_packet() -> Vec<u8> {
     packet(header_type::QINSY_R2SONIC_BATHY, 0, &ph, Some(64 * 9))
 }
 
-fn file_header(channels: u16) -> Vec<u8> {
+pub(crate) fn file_header(channels: u16) -> Vec<u8> {
     let mut h = vec![0u8; FILE_HEADER_LEN];
     h[0] = FILE_FORMAT;
     h[1] = 202;
