@@ -15,24 +15,11 @@ use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, simulate};
 use wobble_survey::{Installation, RayOrigin};
 
-/// Whether `path` is absent (said on stdout); under `CI=true` an absent
-/// path fails the test: CI must not pass by skipping the real files.
-fn missing(path: &Path) -> bool {
-    if path.exists() {
-        return false;
-    }
-    assert!(
-        std::env::var("CI").map_or(true, |v| v != "true"),
-        "{} not found: CI needs the shared sample files",
-        path.display()
-    );
-    println!("{} is missing: nothing to check", path.display());
-    true
+fn data_dir() -> PathBuf {
+    PathBuf::from(wobble_testdata::DATA_DIR)
 }
 
-fn data_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
-}
+use wobble_testdata::missing;
 
 /// (file and head, installation) of every head of every sample file that
 /// reads (the cut files hold few position fixes: the navigation is

@@ -6,8 +6,6 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const DATA_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
-
 fn wobble(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_wobble"))
         .args(args)
@@ -23,19 +21,7 @@ fn text(o: &Output) -> (String, String) {
 }
 
 fn sample(rel: &str) -> Option<PathBuf> {
-    let p = Path::new(DATA_DIR).join(rel);
-    if p.is_file() {
-        Some(p)
-    } else {
-        // CI must not pass by skipping the real files.
-        assert!(
-            std::env::var("CI").map_or(true, |v| v != "true"),
-            "{} not found: CI needs the shared sample files",
-            p.display()
-        );
-        println!("note: {} not found; skipping", p.display());
-        None
-    }
+    wobble_testdata::sample(rel)
 }
 
 fn s(p: &Path) -> &str {

@@ -229,16 +229,9 @@ fn receive_heads_are_chosen_with_head() {
     let out = wobble(&["calibrate", line, "--head", "0"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("is not a receive head"));
-    let dual =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/all/em2040_0077_20221109_123655_Belgica.all");
-    if !dual.exists() {
-        assert!(
-            std::env::var("CI").map_or(true, |v| v != "true"),
-            "{} not found: CI needs the shared sample files",
-            dual.display()
-        );
+    let Some(dual) = wobble_testdata::sample("all/em2040_0077_20221109_123655_Belgica.all") else {
         return;
-    }
+    };
     let dual = dual.to_str().expect("utf8");
     let stderr = |args: &[&str]| {
         let out = wobble(args);
@@ -255,7 +248,9 @@ fn receive_heads_are_chosen_with_head() {
         head2.contains("(head 2)") && head2.contains("too few pings: 3"),
         "{head2}"
     );
-    let gsf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/gsf/em302_GSF3_08_test_file.gsf");
+    let Some(gsf) = wobble_testdata::sample("gsf/em302_GSF3_08_test_file.gsf") else {
+        return;
+    };
     let gsf = gsf.to_str().expect("utf8");
     assert!(stderr(&["calibrate", gsf, "--head", "2"]).contains("RX head 2 requested, a GSF file is read as one head"));
 }

@@ -2,17 +2,14 @@
 //! per-sector tilt and delay, per-beam pointing angle and travel time,
 //! head/serial mapping, lever arms and mount angles, attitude, SVP.
 
-mod common;
-
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use wobble_formats::all::{AllFile, SensorDescriptor};
 use wobble_formats::gsf::GsfFile;
 use wobble_formats::kmall::KmallFile;
 
 fn file(rel: &str) -> Option<PathBuf> {
-    let p = Path::new(common::DATA_DIR).join(rel);
-    (!common::missing(&p)).then_some(p)
+    wobble_testdata::sample(rel)
 }
 
 #[test]

@@ -163,7 +163,7 @@ fn fix_all_checksum(d: &mut [u8], start: usize, end: usize) {
 #[test]
 fn mutated_files_never_panic_and_allocate_boundedly() {
     let _guard = serial();
-    let Some(files) = common::sample_files() else {
+    let Some(files) = wobble_testdata::sample_files() else {
         return;
     };
     let mut total = 0usize;
@@ -306,7 +306,7 @@ fn mutated_files_never_panic_and_allocate_boundedly() {
 #[test]
 fn decoders_survive_damaged_datagrams() {
     let _guard = serial();
-    let Some(files) = common::sample_files() else {
+    let Some(files) = wobble_testdata::sample_files() else {
         return;
     };
     let mut decoded = 0usize;

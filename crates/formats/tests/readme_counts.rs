@@ -3,8 +3,6 @@
 //! README itself; the per-file figures of the "Files" table (pings,
 //! beams/ping, attitude samples and rates, depth range) are transcribed below.
 
-mod common;
-
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -481,10 +479,10 @@ fn close(what: &str, file: &str, got: f64, want: f64, tol: f64) {
 
 #[test]
 fn inspect_matches_readme() {
-    let Some(files) = common::sample_files() else {
+    let Some(files) = wobble_testdata::sample_files() else {
         return;
     };
-    let readme = std::fs::read_to_string(Path::new(common::DATA_DIR).join("README.md"))
+    let readme = std::fs::read_to_string(Path::new(wobble_testdata::DATA_DIR).join("README.md"))
         .expect("README.md next to the sample files");
     let table = readme_datagram_table(&readme);
     assert!(table.len() >= 18, "README datagram table not found or incomplete");

@@ -14,8 +14,7 @@ use wobble_formats::{
 use wobble_survey::SurveyReader;
 
 fn file(rel: &str) -> Option<PathBuf> {
-    let p = Path::new(common::DATA_DIR).join(rel);
-    (!common::missing(&p)).then_some(p)
+    wobble_testdata::sample(rel)
 }
 
 fn extrapolated() -> ReadOptions {
@@ -282,7 +281,7 @@ fn local_frame() {
 
 #[test]
 fn damaged_files_give_errors_or_surveys_never_panics() {
-    let Some(files) = common::sample_files() else {
+    let Some(files) = wobble_testdata::sample_files() else {
         return;
     };
     let dir = std::env::temp_dir().join(format!("wobble-formats-survey-{}", std::process::id()));

@@ -2,8 +2,6 @@
 //! `examples/throughput.rs` on ~100 MB): real `.all` datagrams repeated to
 //! 20 MB in memory, every datagram decoded.
 
-mod common;
-
 use std::io::Cursor;
 use std::time::Instant;
 
@@ -11,7 +9,7 @@ use wobble_formats::all::AllReader;
 
 #[test]
 fn all_reader_streams_fast() {
-    let Some(files) = common::sample_files() else {
+    let Some(files) = wobble_testdata::sample_files() else {
         return;
     };
     let mut unit = Vec::new();
@@ -50,7 +48,7 @@ fn all_reader_streams_fast() {
 /// every packet decoded (BTH0 sections included).
 #[test]
 fn xtf_reader_streams_fast() {
-    let Some(files) = common::sample_files() else {
+    let Some(files) = wobble_testdata::sample_files() else {
         return;
     };
     let xtf: Vec<_> = files

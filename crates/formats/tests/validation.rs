@@ -8,15 +8,14 @@
 //! origin or timing mistake in the conversion or the geometry costs
 //! centimetres to metres, and fails them.
 
-mod common;
 mod xyz_compare;
 
 use std::path::Path;
 use xyz_compare::{Geometry, Row, compare_dir};
 
 fn rows(g: Geometry) -> Option<Vec<Row>> {
-    let dir = Path::new(common::DATA_DIR);
-    if common::missing(dir) {
+    let dir = Path::new(wobble_testdata::DATA_DIR);
+    if wobble_testdata::missing(dir) {
         return None;
     }
     Some(compare_dir(dir, g))
@@ -173,8 +172,8 @@ fn sound_speed_at_the_arrays_differs_between_kmall_files() {
 
 #[test]
 fn larger_u_z_is_the_root_in_front_of_the_rx_face_on_every_beam() {
-    let dir = Path::new(common::DATA_DIR);
-    if common::missing(dir) {
+    let dir = Path::new(wobble_testdata::DATA_DIR);
+    if wobble_testdata::missing(dir) {
         return;
     }
     let (checked, differ) = xyz_compare::root_rule_disagreements(dir);
@@ -186,8 +185,8 @@ fn larger_u_z_is_the_root_in_front_of_the_rx_face_on_every_beam() {
 /// does: unchanged, they reproduce `georeference_beam` to rounding.
 #[test]
 fn diagnostic_poses_are_the_library_poses() {
-    let dir = Path::new(common::DATA_DIR);
-    if common::missing(dir) {
+    let dir = Path::new(wobble_testdata::DATA_DIR);
+    if wobble_testdata::missing(dir) {
         return;
     }
     let (beams, worst) = xyz_compare::pose_path_agreement(dir);
