@@ -14,7 +14,7 @@
 //! by default), the others are solved again and checked again, until every
 //! parameter left is supported or none is.
 
-use wobble_survey::Survey;
+use wobble_survey::{CalibrationDocument, Survey};
 
 use crate::calibrate::{CalibrateError, Calibration, CalibrationConfig, calibrate};
 use crate::params::{Parameter, ParameterSet};
@@ -139,6 +139,80 @@ pub struct SupportedCalibration {
     pub checks: Vec<SplitHalf>,
     /// The parameters not estimated, in the order they were dropped.
     pub dropped: Vec<Parameter>,
+}
+
+impl SplitHalf {
+    /// This check as a `calibration.json` value (display units: latency in
+    /// ms, yaw in degrees, as the CLI prints them; `unit` names them).
+    pub fn to_json(&self) -> serde_json::Value {
+        let rows: Vec<serde_json::Value> = self
+            .comparisons
+            .iter()
+            .map(|c| {
+                let p = c.parameter;
+                serde_json::json!({
+                    "parameter": p.file_key(),
+                    "unit": p.display_unit(),
+                    "first": p.to_display(c.first),
+                    "second": p.to_display(c.second),
+                    "difference": p.to_display(c.difference),
+                    "combined_sigma": p.to_display(c.combined_sigma),
+                    "z": c.z,
+                    "on_bound": c.on_bound,
+                    "consistent": c.consistent(),
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "first_pings": [self.first_pings.0, self.first_pings.1],
+            "second_pings": [self.second_pings.0, self.second_pings.1],
+            "limit_sigma": Self::LIMIT_SIGMA,
+            "parameters": rows,
+        })
+    }
+}
+
+impl SupportedCalibration {
+    /// One warning per parameter not estimated, saying why.
+    pub fn warnings(&self) -> Vec<String> {
+        self.checks
+            .iter()
+            .flat_map(|h| h.comparisons.iter().filter(|c| !c.consistent()))
+            .map(|c| {
+                let why = if c.on_bound {
+                    "a half ended on its search bound".to_string()
+                } else {
+                    format!(
+                        "the halves differ by {:.1} combined σ (more than {})",
+                        c.z,
+                        SplitHalf::LIMIT_SIGMA
+                    )
+                };
+                format!(
+                    "{}: not estimated (held at no error): {why}; the line does not support this estimate",
+                    c.parameter.cli_name()
+                )
+            })
+            .collect()
+    }
+
+    /// `calibration.json`: the final calibration's document with every check
+    /// (`split_half.checks`), the parameters not estimated
+    /// (`split_half.not_estimated`) and [`Self::warnings`] joined to its
+    /// warnings.
+    pub fn to_document(&self) -> CalibrationDocument {
+        let mut doc = self.calibration.to_document();
+        let checks: Vec<serde_json::Value> = self.checks.iter().map(SplitHalf::to_json).collect();
+        let dropped: Vec<&str> = self.dropped.iter().map(|p| p.file_key()).collect();
+        doc.extra.insert(
+            "split_half".into(),
+            serde_json::json!({"checks": checks, "not_estimated": dropped}),
+        );
+        if let Some(serde_json::Value::Array(list)) = doc.extra.get_mut("warnings") {
+            list.extend(self.warnings().into_iter().map(serde_json::Value::from));
+        }
+        doc
+    }
 }
 
 /// Calibrates `survey` with only the parameters of `config.solve` whose

@@ -403,19 +403,10 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         let cal = run_with_progress(survey, &config, args.quiet).with_context(|| format!("calibrating {name}"))?;
         (cal, None)
     };
-    let mut doc = cal.to_document();
-    if let Some(s) = &supported {
-        let checks: Vec<serde_json::Value> = s.checks.iter().map(split_half_json).collect();
-        let dropped: Vec<&str> = s.dropped.iter().map(|p| p.file_key()).collect();
-        doc.extra.insert(
-            "split_half".into(),
-            serde_json::json!({"checks": checks, "not_estimated": dropped}),
-        );
-        // The halves' verdicts join the calibration's warnings, where scripts look.
-        if let Some(serde_json::Value::Array(list)) = doc.extra.get_mut("warnings") {
-            list.extend(supported_warnings(s).into_iter().map(serde_json::Value::from));
-        }
-    }
+    let doc = match &supported {
+        Some(s) => s.to_document(),
+        None => cal.to_document(),
+    };
     doc.write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     print_summary(&cal, None, start.elapsed().as_secs_f64());
@@ -424,7 +415,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
             for h in &s.checks {
                 print_split_half(h);
             }
-            for w in supported_warnings(s) {
+            for w in s.warnings() {
                 println!("warning: {w}");
             }
         }
@@ -444,35 +435,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     Ok(())
 }
 
-/// The split-half comparison as calibration.json's `split_half` (display units).
-fn split_half_json(h: &wobble_calibrate::SplitHalf) -> serde_json::Value {
-    let rows: Vec<serde_json::Value> = h
-        .comparisons
-        .iter()
-        .map(|c| {
-            let p = c.parameter;
-            serde_json::json!({
-                "parameter": p.file_key(),
-                "unit": p.display_unit(),
-                "first": p.to_display(c.first),
-                "second": p.to_display(c.second),
-                "difference": p.to_display(c.difference),
-                "combined_sigma": p.to_display(c.combined_sigma),
-                "z": c.z,
-                "on_bound": c.on_bound,
-                "consistent": c.consistent(),
-            })
-        })
-        .collect();
-    serde_json::json!({
-        "first_pings": [h.first_pings.0, h.first_pings.1],
-        "second_pings": [h.second_pings.0, h.second_pings.1],
-        "limit_sigma": wobble_calibrate::SplitHalf::LIMIT_SIGMA,
-        "parameters": rows,
-    })
-}
-
-/// The split-half table and a warning per parameter whose halves disagree.
+/// The split-half table of one check.
 fn print_split_half(h: &wobble_calibrate::SplitHalf) {
     println!(
         "split-half check (pings {}:{} against {}:{}):",
@@ -495,29 +458,6 @@ fn print_split_half(h: &wobble_calibrate::SplitHalf) {
             p.display_unit()
         );
     }
-}
-
-/// One warning per parameter not estimated: why its halves did not agree.
-fn supported_warnings(s: &wobble_calibrate::SupportedCalibration) -> Vec<String> {
-    s.checks
-        .iter()
-        .flat_map(|h| h.comparisons.iter().filter(|c| !c.consistent()))
-        .map(|c| {
-            let why = if c.on_bound {
-                "a half ended on its search bound".to_string()
-            } else {
-                format!(
-                    "the halves differ by {:.1} combined σ (more than {})",
-                    c.z,
-                    wobble_calibrate::SplitHalf::LIMIT_SIGMA
-                )
-            };
-            format!(
-                "{}: not estimated (held at no error): {why}; the line does not support this estimate",
-                c.parameter.cli_name()
-            )
-        })
-        .collect()
 }
 
 fn calibrate_joint_lines(

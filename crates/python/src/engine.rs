@@ -165,6 +165,8 @@ pub struct CalibrateOptions {
     pub symmetric: bool,
     /// Automatic flat-area selection.
     pub flat_area: bool,
+    /// Estimate only what both halves of the line support (`--split-half`).
+    pub split_half: bool,
 }
 
 impl Default for CalibrateOptions {
@@ -177,6 +179,7 @@ impl Default for CalibrateOptions {
             pings: None,
             symmetric: false,
             flat_area: false,
+            split_half: false,
         }
     }
 }
@@ -221,11 +224,20 @@ impl CalibrateOptions {
 /// Calibrates one line as `wobble calibrate LINE` does and returns the
 /// `calibration.json` document as JSON text (the file the CLI writes, before
 /// pretty-printing). `label` names the line in the error chain.
+/// With `options.split_half`, as `wobble calibrate --split-half`: only the
+/// parameters both halves of the line support are estimated.
 pub fn calibrate(survey: &Survey, label: &str, options: &CalibrateOptions) -> Result<String> {
     let config = options.config()?;
-    let cal =
-        wobble_calibrate::calibrate(survey, &config, &mut |_| {}).with_context(|| format!("calibrating {label}"))?;
-    serde_json::to_string(&cal.to_document()).context("encoding the calibration")
+    let doc = if options.split_half {
+        wobble_calibrate::calibrate_supported(survey, &config)
+            .with_context(|| format!("calibrating {label} with the split-half check"))?
+            .to_document()
+    } else {
+        wobble_calibrate::calibrate(survey, &config, &mut |_| {})
+            .with_context(|| format!("calibrating {label}"))?
+            .to_document()
+    };
+    serde_json::to_string(&doc).context("encoding the calibration")
 }
 
 /// Corrected soundings as columns.

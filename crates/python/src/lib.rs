@@ -283,12 +283,14 @@ fn simulate(
 /// `method` is "de", "ga" or "none"; `solve` a comma-separated subset of
 /// latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y; `surface`
 /// "plane" or "quadric"; `pings` an optional `(A, B)` range of ping
-/// positions. Same inputs and seed, same result as the CLI, bit for bit.
-/// Runs without the GIL.
+/// positions; `split_half=True` estimates only the parameters whose
+/// halves of the line agree, as `--split-half` (its checks are in the
+/// result's `split_half`). Same inputs and seed, same result as the CLI,
+/// bit for bit. Runs without the GIL.
 #[pyfunction]
 #[pyo3(signature = (
     survey_or_path, *, method="de", seed=1, solve=engine::DEFAULT_SOLVE, surface="plane", pings=None,
-    symmetric=false, flat_area=false
+    symmetric=false, flat_area=false, split_half=false
 ))]
 #[allow(
     clippy::too_many_arguments,
@@ -304,6 +306,7 @@ fn calibrate<'py>(
     pings: Option<(usize, usize)>,
     symmetric: bool,
     flat_area: bool,
+    split_half: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let options = engine::CalibrateOptions {
         method: method.to_owned(),
@@ -313,6 +316,7 @@ fn calibrate<'py>(
         pings,
         symmetric,
         flat_area,
+        split_half,
     };
     // Refuse bad options before reading a large file.
     options.config().map_err(wobble_err)?;

@@ -266,6 +266,16 @@ def test_read_survey_takes_an_installation():
     assert any("ref_below_waterline_m" in w for w in s.warnings), s.warnings
 
 
+def test_calibrate_split_half_matches_the_cli():
+    out = workdir("split") / "cli.json"
+    cli("calibrate", line(), "--split-half", "--out", out, "--quiet")
+    want = json.loads(Path(out).read_text())
+    got = wobble.calibrate(line(), split_half=True)
+    assert_same_calibration(got, want, "split_half=True")
+    assert got["split_half"] == want["split_half"], (got["split_half"], want["split_half"])
+    assert len(got["split_half"]["checks"]) >= 1
+
+
 TESTS = [v for k, v in list(globals().items()) if k.startswith("test_") and callable(v)]
 
 
