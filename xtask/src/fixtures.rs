@@ -19,13 +19,7 @@ pub struct Fixture {
 
 /// The combined case of the paper (1.02, 10 ms, 2°, 0.5 m, 0.5 m).
 pub fn combined_errors() -> ErrorParameters {
-    ErrorParameters {
-        latency_s: 0.010,
-        roll_scale: 1.02,
-        yaw_misalignment_rad: 2f64.to_radians(),
-        lever_arm_error_x_m: 0.5,
-        lever_arm_error_y_m: 0.5,
-    }
+    ErrorParameters::PAPER_COMBINED
 }
 
 /// Pings of each compact fixture (keeps `fixtures/` well under 20 MB).

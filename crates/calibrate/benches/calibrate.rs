@@ -10,13 +10,7 @@ use wobble_sim::{SimConfig, simulate};
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("calibration");
     group.sample_size(10).measurement_time(Duration::from_secs(20));
-    let truth = ErrorParameters {
-        latency_s: 0.010,
-        roll_scale: 1.02,
-        yaw_misalignment_rad: 2f64.to_radians(),
-        lever_arm_error_x_m: 0.5,
-        lever_arm_error_y_m: 0.5,
-    };
+    let truth = ErrorParameters::PAPER_COMBINED;
     for soundings in [100_000usize, 500_000] {
         let sim = simulate(&SimConfig {
             pings: soundings / 250,

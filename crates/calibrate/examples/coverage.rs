@@ -7,13 +7,7 @@ use wobble_sim::{SimConfig, simulate};
 fn main() {
     let a: Vec<usize> = std::env::args().skip(1).filter_map(|s| s.parse().ok()).collect();
     let (seeds, pings) = (a.first().copied().unwrap_or(40), a.get(1).copied().unwrap_or(400));
-    let truth = ErrorParameters {
-        latency_s: 0.010,
-        roll_scale: 1.02,
-        yaw_misalignment_rad: 2f64.to_radians(),
-        lever_arm_error_x_m: 0.5,
-        lever_arm_error_y_m: 0.5,
-    };
+    let truth = ErrorParameters::PAPER_COMBINED;
     let t = truth.to_array();
     let (mut one, mut two) = ([0usize; 5], [0usize; 5]);
     let mut z2 = [0.0f64; 5];

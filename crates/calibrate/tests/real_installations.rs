@@ -75,13 +75,7 @@ fn errors(estimate: &ErrorParameters, truth: &ErrorParameters) -> [f64; 5] {
     std::array::from_fn(|i| (e[i] - t[i]) * UNIT[i])
 }
 
-const COMBINED: ErrorParameters = ErrorParameters {
-    latency_s: 0.010,
-    roll_scale: 1.02,
-    yaw_misalignment_rad: 0.034_906_585_039_886_59, // 2°
-    lever_arm_error_x_m: 0.5,
-    lever_arm_error_y_m: 0.5,
-};
+const COMBINED: ErrorParameters = ErrorParameters::PAPER_COMBINED;
 
 #[test]
 fn combined_errors_are_recovered_on_every_real_installation() {

@@ -6,13 +6,7 @@ use wobble_calibrate::{CalibrationConfig, Parameter, SplitHalf, calibrate, calib
 use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, simulate};
 
-const COMBINED: ErrorParameters = ErrorParameters {
-    latency_s: 0.010,
-    roll_scale: 1.02,
-    yaw_misalignment_rad: 0.034_906_585_039_886_59, // 2°
-    lever_arm_error_x_m: 0.5,
-    lever_arm_error_y_m: 0.5,
-};
+const COMBINED: ErrorParameters = ErrorParameters::PAPER_COMBINED;
 
 #[test]
 fn halves_of_a_simulated_line_agree_within_their_sigma() {

@@ -10,13 +10,7 @@ use wobble_survey::Survey;
 
 #[test]
 fn beams_without_a_solution_are_left_out_and_named() {
-    let truth = ErrorParameters {
-        latency_s: 0.01,
-        roll_scale: 1.02,
-        yaw_misalignment_rad: 2f64.to_radians(),
-        lever_arm_error_x_m: 0.5,
-        lever_arm_error_y_m: 0.5,
-    };
+    let truth = ErrorParameters::PAPER_COMBINED;
     let sim = simulate(&SimConfig {
         pings: 400,
         errors: truth,

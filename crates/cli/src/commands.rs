@@ -616,13 +616,7 @@ pub struct DemoArgs {
 /// `wobble demo`: the paper's combined case (1.02, 10 ms, 2°, 0.5 m, 0.5 m).
 pub fn demo(args: DemoArgs) -> Result<()> {
     let start = Instant::now();
-    let truth = ErrorParameters {
-        latency_s: 0.010,
-        roll_scale: 1.02,
-        yaw_misalignment_rad: 2f64.to_radians(),
-        lever_arm_error_x_m: 0.5,
-        lever_arm_error_y_m: 0.5,
-    };
+    let truth = ErrorParameters::PAPER_COMBINED;
     let sim = run_simulation(&SimConfig {
         seed: args.seed,
         pings: args.pings,

@@ -6,13 +6,7 @@ use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, simulate};
 
 fn combined() -> ErrorParameters {
-    ErrorParameters {
-        latency_s: 0.010,
-        roll_scale: 1.02,
-        yaw_misalignment_rad: 2f64.to_radians(),
-        lever_arm_error_x_m: 0.5,
-        lever_arm_error_y_m: 0.5,
-    }
+    ErrorParameters::PAPER_COMBINED
 }
 
 fn check_truth(config: SimConfig) -> (f64, f64) {

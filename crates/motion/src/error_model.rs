@@ -36,6 +36,17 @@ impl ErrorParameters {
         lever_arm_error_y_m: 0.0,
     };
 
+    /// The paper's combined case (Yun et al. 2022), wobble's standard test:
+    /// latency 10 ms, roll scale 1.02, yaw misalignment 2°, lever-arm
+    /// errors 0.5 m in x and y.
+    pub const PAPER_COMBINED: Self = Self {
+        latency_s: 0.010,
+        roll_scale: 1.02,
+        yaw_misalignment_rad: 2f64.to_radians(),
+        lever_arm_error_x_m: 0.5,
+        lever_arm_error_y_m: 0.5,
+    };
+
     /// The parameters as a vector in the fixed order
     /// `[latency_s, roll_scale, yaw_misalignment_rad, lever_arm_error_x_m, lever_arm_error_y_m]`.
     pub fn to_array(&self) -> [f64; 5] {
