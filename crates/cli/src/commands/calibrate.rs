@@ -1,0 +1,300 @@
+//! `wobble calibrate`: one line, several lines jointly, or with the split-half check.
+
+use super::summary::{print_summary, progress_bar, run_with_progress};
+use crate::input::read_heads;
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+use std::time::Instant;
+use wobble_calibrate::{CalibrationConfig, GlobalMethod, ParameterSet, ProgressEvent};
+use wobble_fitness::{SelectionConfig, SurfaceKind};
+use wobble_survey::interchange;
+
+/// Surfaces on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum SurfaceArg {
+    /// A least-squares plane (the paper).
+    Plane,
+    /// A bi-quadratic surface (paper §5.3).
+    Quadric,
+}
+
+/// Arguments of `wobble calibrate`.
+#[derive(Args, Debug)]
+pub struct CalibrateArgs {
+    /// Input line(s): interchange directories, .wbs surveys, or Kongsberg .all/.kmall or GSF files (several need --joint).
+    #[arg(required = true, num_args = 1..)]
+    pub inputs: Vec<PathBuf>,
+    /// Calibrate all the given lines with one parameter vector (each keeps its own surface).
+    #[arg(long)]
+    pub joint: bool,
+    /// Receive head of a vendor file with several: 1, 2, … or `all` (every head as a line of
+    /// its own; with --joint one parameter vector for them, since they share the motion sensor).
+    #[arg(long, default_value = "1", value_parser = crate::input::parse_heads)]
+    pub head: wobble_formats::Heads,
+    #[command(flatten)]
+    pub installation: crate::input::InstallationArg,
+    /// Where to write calibration.json.
+    #[arg(long, default_value = "calibration.json")]
+    pub out: PathBuf,
+    /// Global search: de (differential evolution), ga (the paper's GA), none (least squares only).
+    #[arg(long, default_value = "de")]
+    pub method: GlobalMethod,
+    /// Seed of the global search.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Parameters to solve, comma-separated: latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y.
+    #[arg(long, default_value = "latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y")]
+    pub solve: ParameterSet,
+    /// Pings to use, as A:B (positions, B exclusive).
+    #[arg(long, value_parser = parse_range)]
+    pub pings: Option<(usize, usize)>,
+    /// Surface fitted to the soundings.
+    #[arg(long, value_enum, default_value_t = SurfaceArg::Plane)]
+    pub surface: SurfaceArg,
+    /// Keep only beams with |across-track distance| at most this, metres.
+    #[arg(long)]
+    pub max_across_m: Option<f64>,
+    /// Keep only beams with |rx steering| in MIN:MAX, degrees (e.g. 10:60).
+    #[arg(long, value_parser = parse_angle_range)]
+    pub beam_angles: Option<(f64, f64)>,
+    /// Keep only areas whose fitted curvature is below the threshold (paper §5.1).
+    #[arg(long)]
+    pub flat_area: bool,
+    /// Keep equal numbers of port and starboard beams per ping (the paper's symmetric soundings).
+    #[arg(long)]
+    pub symmetric: bool,
+    /// Write the flat-area selection's cells (centre, soundings, curvature, roughness, kept) to this JSON file.
+    #[arg(long, requires = "flat_area")]
+    pub selection_report: Option<PathBuf>,
+    /// Calibrate the first and second half of the pings alone and estimate only the parameters
+    /// whose halves agree within 3 combined σ (the others are held at no error, named in a
+    /// warning; every check is in calibration.json as `split_half`).
+    #[arg(long, conflicts_with = "joint")]
+    pub split_half: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn parse_angle_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}`: expected MIN:MAX in degrees"))?;
+    let a: f64 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{a}` is not an angle in degrees"))?;
+    let b: f64 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{b}` is not an angle in degrees"))?;
+    if !(0.0 <= a && a < b && b <= 90.0) {
+        return Err(format!("`{s}`: need 0 ≤ MIN < MAX ≤ 90"));
+    }
+    Ok((a, b))
+}
+
+fn parse_range(s: &str) -> Result<(usize, usize), String> {
+    let (a, b) = s.split_once(':').ok_or_else(|| format!("`{s}`: expected A:B"))?;
+    let a: usize = a.trim().parse().map_err(|_| format!("`{a}` is not a ping position"))?;
+    let b: usize = b.trim().parse().map_err(|_| format!("`{b}` is not a ping position"))?;
+    if b <= a {
+        return Err(format!("`{s}`: B must be greater than A"));
+    }
+    Ok((a, b))
+}
+
+/// `wobble calibrate`.
+pub fn calibrate(args: CalibrateArgs) -> Result<()> {
+    let start = Instant::now();
+    if args.inputs.len() > 1 && !args.joint {
+        bail!(
+            "{} lines given: add --joint to calibrate them together, or use `wobble batch` to calibrate each alone",
+            args.inputs.len()
+        );
+    }
+    let installation = args.installation.patch()?;
+    let mut lines = Vec::new();
+    for path in &args.inputs {
+        lines.extend(read_heads(path, args.head, &installation)?);
+    }
+    if lines.len() > 1 && !args.joint {
+        bail!(
+            "{} has {} receive heads: add --joint to calibrate them together (they share the motion sensor), or choose one with --head",
+            args.inputs[0].display(),
+            lines.len()
+        );
+    }
+    let config = CalibrationConfig {
+        solve: args.solve,
+        method: args.method,
+        seed: args.seed,
+        surface: match args.surface {
+            SurfaceArg::Plane => SurfaceKind::Plane,
+            SurfaceArg::Quadric => SurfaceKind::Quadric,
+        },
+        selection: SelectionConfig {
+            ping_range: args.pings,
+            symmetric: args.symmetric,
+            max_across_track_m: args.max_across_m,
+            min_abs_beam_angle_deg: args.beam_angles.map_or(0.0, |r| r.0),
+            max_abs_beam_angle_deg: args.beam_angles.map_or(90.0, |r| r.1),
+            flat_area: args.flat_area.then(Default::default),
+            ..SelectionConfig::default()
+        },
+        ..CalibrationConfig::default()
+    };
+    if let Some(path) = &args.selection_report {
+        let (_, report) = wobble_fitness::select_soundings(&lines[0].1, &config.selection);
+        if let Some(report) = report {
+            let text = serde_json::to_string_pretty(&report)?;
+            interchange::write_atomically(path, text.as_bytes())
+                .with_context(|| format!("writing {}", path.display()))?;
+            println!(
+                "flat-area selection: kept {} of {} soundings in {} of {} cells of {:.1} m (details in {})",
+                report.soundings_kept,
+                report.soundings_before,
+                report.cells.iter().filter(|c| c.kept).count(),
+                report.cells.len(),
+                report.cell_size_m,
+                path.display()
+            );
+        }
+    }
+    if args.joint {
+        return calibrate_joint_lines(&args, lines, &config, start);
+    }
+    let (name, survey) = lines.pop().context("no line read")?;
+    let (cal, supported) = if args.split_half {
+        if !args.quiet {
+            eprintln!("split-half check: calibrating each half of the line alone, then only what they agree on");
+        }
+        let supported = wobble_calibrate::calibrate_supported(&survey, &config)
+            .with_context(|| format!("calibrating {name} with the split-half check"))?;
+        (supported.calibration.clone(), Some(supported))
+    } else {
+        let cal = run_with_progress(survey, &config, args.quiet).with_context(|| format!("calibrating {name}"))?;
+        (cal, None)
+    };
+    let doc = match &supported {
+        Some(s) => s.to_document(),
+        None => cal.to_document(),
+    };
+    doc.write(&args.out)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    print_summary(&cal, None, start.elapsed().as_secs_f64());
+    match &supported {
+        Some(s) => {
+            for h in &s.checks {
+                print_split_half(h);
+            }
+            for w in s.warnings() {
+                println!("warning: {w}");
+            }
+        }
+        None => println!(
+            "note: the ± 1σ hold if the residuals about the surface are independent noise; on a real line, \
+             --split-half checks them against the halves of the line"
+        ),
+    }
+    if let Some(bytes) = crate::memory::peak_resident_bytes() {
+        println!(
+            "peak resident memory {:.1} MiB ({:.0} B per sounding used)",
+            bytes as f64 / (1024.0 * 1024.0),
+            bytes as f64 / cal.soundings_used.max(1) as f64
+        );
+    }
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// The split-half table of one check.
+fn print_split_half(h: &wobble_calibrate::SplitHalf) {
+    println!(
+        "split-half check (pings {}:{} against {}:{}):",
+        h.first_pings.0, h.first_pings.1, h.second_pings.0, h.second_pings.1
+    );
+    println!(
+        "{:<18} {:>12} {:>12} {:>12} {:>12} {:>7}  unit",
+        "parameter", "first", "second", "difference", "combined σ", "z"
+    );
+    for c in &h.comparisons {
+        let p = c.parameter;
+        println!(
+            "{:<18} {:>12.6} {:>12.6} {:>12.6} {:>12.6} {:>7.1}  {}",
+            p.cli_name(),
+            p.to_display(c.first),
+            p.to_display(c.second),
+            p.to_display(c.difference),
+            p.to_display(c.combined_sigma),
+            c.z,
+            p.display_unit()
+        );
+    }
+}
+
+fn calibrate_joint_lines(
+    args: &CalibrateArgs,
+    lines: Vec<(String, wobble_survey::Survey)>,
+    config: &CalibrationConfig,
+    start: Instant,
+) -> Result<()> {
+    let (names, surveys): (Vec<String>, Vec<wobble_survey::Survey>) = lines.into_iter().unzip();
+    let bar = progress_bar(args.quiet);
+    bar.set_message("joint calibration");
+    let joint = wobble_calibrate::calibrate_joint(&surveys, config, &mut |e| {
+        if let ProgressEvent::Global { generation, of, .. } = e {
+            bar.set_length(of as u64);
+            bar.set_position(generation as u64);
+        }
+    })
+    .context("joint calibration")?;
+    bar.finish_and_clear();
+    println!("joint estimate over {} lines:", surveys.len());
+    print_summary(&joint.joint, None, start.elapsed().as_secs_f64());
+    println!("\nper line (alone):");
+    println!(
+        "{:<40} {:>11} {:>11} {:>10} {:>9} {:>9}",
+        "line", "latency ms", "roll scale", "yaw deg", "x m", "y m"
+    );
+    let mut per_line = Vec::new();
+    for (name, r) in names.iter().zip(&joint.per_line) {
+        match r {
+            Ok(c) => {
+                let p = c.parameters;
+                println!(
+                    "{:<40} {:>11.4} {:>11.6} {:>10.4} {:>9.4} {:>9.4}",
+                    name,
+                    p.latency_s * 1e3,
+                    p.roll_scale,
+                    p.yaw_misalignment_rad.to_degrees(),
+                    p.lever_arm_error_x_m,
+                    p.lever_arm_error_y_m
+                );
+                per_line.push(serde_json::json!({"line": name.clone(), "calibration": c.to_document()}));
+            }
+            Err(e) => {
+                println!("{name:<40} cannot be calibrated alone: {e}");
+                per_line.push(serde_json::json!({"line": name.clone(), "error": e}));
+            }
+        }
+    }
+    let mut inconsistent = Vec::new();
+    for (line, p, z) in &joint.inconsistent {
+        let name = &names[*line];
+        println!(
+            "warning: {name}: {} differs from the joint estimate by {z:+.1} σ",
+            p.cli_name()
+        );
+        inconsistent.push(serde_json::json!({"line": name, "parameter": p.file_key(), "sigma": z}));
+    }
+    let mut doc = joint.joint.to_document();
+    doc.extra.insert("lines".into(), names.clone().into());
+    doc.extra.insert("per_line".into(), per_line.into());
+    doc.extra.insert("inconsistent".into(), inconsistent.into());
+    doc.write(&args.out)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    println!("wrote {}", args.out.display());
+    Ok(())
+}

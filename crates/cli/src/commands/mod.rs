@@ -1,0 +1,13 @@
+//! The subcommands that simulate, calibrate and apply, one file each
+//! (`inspect`, `report` and `batch` have modules of their own).
+
+mod apply;
+mod calibrate;
+mod demo;
+mod simulate;
+mod summary;
+
+pub use apply::{ApplyArgs, apply};
+pub use calibrate::{CalibrateArgs, calibrate};
+pub use demo::{DemoArgs, demo};
+pub use simulate::{SimulateArgs, simulate};

@@ -1,0 +1,145 @@
+//! `wobble simulate`: a line with known errors into an interchange directory.
+
+use crate::input::read_survey_head;
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+use wobble_motion::ErrorParameters;
+use wobble_sim::{SimConfig, SonarKind, simulate as run_simulation};
+use wobble_survey::interchange;
+
+/// Sonar kinds on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum SonarArg {
+    /// EM2040-like: 256 beams over ±65°, 3 sectors, 8 Hz, ~20 m.
+    Em2040,
+    /// EM1002-like: 111 beams, 1 Hz, ~180 m.
+    Em1002,
+}
+
+/// Arguments of `wobble simulate`.
+#[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
+pub struct SimulateArgs {
+    /// Output interchange directory (created; existing survey files are replaced).
+    pub outdir: PathBuf,
+    /// Random seed (same seed, same survey).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Injected latency, milliseconds (attitude late by this much).
+    #[arg(long, default_value_t = 10.0)]
+    pub latency_ms: f64,
+    /// Injected roll scale (recorded roll = scale × true roll).
+    #[arg(long, default_value_t = 1.02)]
+    pub roll_scale: f64,
+    /// Injected yaw misalignment of the motion sensor, degrees.
+    #[arg(long, default_value_t = 2.0)]
+    pub yaw_deg: f64,
+    /// Injected lever-arm error along x (forward), metres.
+    #[arg(long, default_value_t = 0.5)]
+    pub lever_dx: f64,
+    /// Injected lever-arm error along y (starboard), metres.
+    #[arg(long, default_value_t = 0.5)]
+    pub lever_dy: f64,
+    /// Number of pings.
+    #[arg(long, default_value_t = 400)]
+    pub pings: usize,
+    /// Beams per ping (default: 256 for em2040, 111 for em1002).
+    #[arg(long)]
+    pub beams: Option<usize>,
+    /// Nominal depth, metres (default: 20 for em2040, 180 for em1002).
+    #[arg(long)]
+    pub depth_m: Option<f64>,
+    /// Seabed slope, degrees.
+    #[arg(long, default_value_t = 0.0)]
+    pub slope_deg: f64,
+    /// Random seabed roughness amplitude, metres.
+    #[arg(long, default_value_t = 0.0)]
+    pub roughness_m: f64,
+    /// Sonar to imitate.
+    #[arg(long, value_enum, default_value_t = SonarArg::Em2040)]
+    pub sonar: SonarArg,
+    /// Trace rays through a sound-speed profile (writes svp.csv).
+    #[arg(long)]
+    pub svp: bool,
+    /// Depth noise, 1σ, as a fraction of depth.
+    #[arg(long, default_value_t = 0.0003)]
+    pub noise_fraction: f64,
+    /// Line direction, degrees clockwise from north.
+    #[arg(long, default_value_t = 30.0)]
+    pub heading_deg: f64,
+    /// Speed over ground, metres per second.
+    #[arg(long, default_value_t = 4.0)]
+    pub speed_ms: f64,
+    /// Multiplies every motion amplitude (1: roll 3–4°, pitch 1–2°, heave 0.2–0.4 m).
+    #[arg(long, default_value_t = 1.0)]
+    pub motion_scale: f64,
+    /// Take the true installation (lever arms, mount angles, water line, sound speed) from this
+    /// input instead of the sonar's: an interchange directory, a .wbs survey, or a Kongsberg
+    /// .all/.kmall or GSF file (RX head --head). The simulated rays start at the interchange midpoint.
+    #[arg(long)]
+    pub installation_from: Option<PathBuf>,
+    /// With --installation-from: the receive head whose installation is taken (1, 2, …).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..), requires = "installation_from")]
+    pub head: u8,
+    #[command(flatten)]
+    pub installation: crate::input::InstallationArg,
+    /// Beams steered more than this many degrees from their array's broadside are not formed
+    /// (about 75 for a receive head tilted to one side; 90 forms the whole fan).
+    #[arg(long, default_value_t = 90.0)]
+    pub max_steer_deg: f64,
+}
+
+impl SimulateArgs {
+    fn config(&self) -> SimConfig {
+        SimConfig {
+            seed: self.seed,
+            sonar: match self.sonar {
+                SonarArg::Em2040 => SonarKind::Em2040,
+                SonarArg::Em1002 => SonarKind::Em1002,
+            },
+            pings: self.pings,
+            beams: self.beams,
+            depth_m: self.depth_m,
+            slope_deg: self.slope_deg,
+            roughness_m: self.roughness_m,
+            svp: self.svp,
+            depth_noise_fraction: self.noise_fraction,
+            heading_deg: self.heading_deg,
+            speed_ms: self.speed_ms,
+            motion_scale: self.motion_scale,
+            max_steer_deg: self.max_steer_deg,
+            errors: ErrorParameters {
+                latency_s: self.latency_ms * 1e-3,
+                roll_scale: self.roll_scale,
+                yaw_misalignment_rad: self.yaw_deg.to_radians(),
+                lever_arm_error_x_m: self.lever_dx,
+                lever_arm_error_y_m: self.lever_dy,
+            },
+            ..SimConfig::default()
+        }
+    }
+}
+
+/// `wobble simulate`.
+pub fn simulate(args: SimulateArgs) -> Result<()> {
+    let mut config = args.config();
+    if let Some(path) = &args.installation_from {
+        let survey = read_survey_head(path, args.head, &args.installation.patch()?)
+            .with_context(|| format!("taking the installation from {}", path.display()))?;
+        config.installation = Some(wobble_survey::Installation {
+            ray_origin: wobble_survey::RayOrigin::Midpoint,
+            ..survey.installation().clone()
+        });
+    }
+    let sim = run_simulation(&config).context("simulating")?;
+    interchange::write_survey_dir(&args.outdir, &sim.survey, Some(&sim.truth))
+        .with_context(|| format!("writing {}", args.outdir.display()))?;
+    println!(
+        "wrote {} ({} pings, {} soundings, truth.json with the injected errors)",
+        args.outdir.display(),
+        sim.survey.pings().len(),
+        sim.survey.beam_count()
+    );
+    Ok(())
+}

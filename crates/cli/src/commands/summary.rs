@@ -1,0 +1,94 @@
+//! What the calibrating commands share: the progress bar and the printed summary.
+
+use anyhow::Result;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::Write;
+use wobble_calibrate::{Calibration, CalibrationConfig, Parameter, ProgressEvent, calibrate_owned as run_calibration};
+use wobble_motion::ErrorParameters;
+
+pub(super) fn progress_bar(quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(0);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len} ({elapsed})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// Calibrates `survey`, which is dropped once it is prepared (see
+/// [`wobble_calibrate::calibrate_owned`]).
+pub(super) fn run_with_progress(
+    survey: wobble_survey::Survey,
+    config: &CalibrationConfig,
+    quiet: bool,
+) -> Result<Calibration> {
+    let bar = progress_bar(quiet);
+    let mut sink = |e: ProgressEvent| match e {
+        ProgressEvent::Global {
+            generation,
+            of,
+            best_rms_m,
+        } => {
+            bar.set_length(of as u64);
+            bar.set_position(generation as u64);
+            bar.set_message(format!("global search, best RMS {:.4} m", best_rms_m));
+        }
+        ProgressEvent::Refine { iteration, rms_m } => {
+            bar.set_message(format!("refining (iteration {iteration}), RMS {rms_m:.5} m"));
+        }
+    };
+    let result = run_calibration(survey, config, &mut sink);
+    bar.finish_and_clear();
+    Ok(result?)
+}
+
+pub(super) fn print_summary(cal: &Calibration, truth: Option<&ErrorParameters>, seconds: f64) {
+    let values = cal.parameters.to_array();
+    let truth_values = truth.map(|t| t.to_array());
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(
+        out,
+        "{:<18} {:>14} {:>12} {:>5}{}",
+        "parameter",
+        "estimate",
+        "± 1σ",
+        "unit",
+        if truth.is_some() { "           truth" } else { "" }
+    );
+    for p in Parameter::ALL {
+        let est = p.to_display(values[p.index()]);
+        let sigma = cal.sigma[p.index()]
+            .map(|s| format!("{:.6}", p.to_display(s)))
+            .unwrap_or_else(|| {
+                if cal.solved.contains(p) {
+                    "n/a".into()
+                } else {
+                    "fixed".into()
+                }
+            });
+        let t = truth_values
+            .map(|t| format!("{:>16.6}", p.to_display(t[p.index()])))
+            .unwrap_or_default();
+        let _ = writeln!(
+            out,
+            "{:<18} {:>14.6} {:>12} {:>5}{}",
+            p.cli_name(),
+            est,
+            sigma,
+            p.display_unit(),
+            t
+        );
+    }
+    let _ = writeln!(
+        out,
+        "RMS about the surface: {:.4} m before, {:.4} m after ({} soundings, {} evaluations, {:.2} s)",
+        cal.rms_before_m, cal.rms_after_m, cal.soundings_used, cal.evaluations, seconds
+    );
+    for w in &cal.warnings {
+        let _ = writeln!(out, "warning: {w}");
+    }
+}
