@@ -37,6 +37,9 @@ pub struct VesselMotion {
     pub heading_wander: Sinusoid,
     /// Speed over ground, m/s.
     pub speed_ms: f64,
+    /// (north, east) of the reference point at t = 0, m.
+    #[serde(default)]
+    pub start_m: (f64, f64),
 }
 
 impl VesselMotion {
@@ -65,6 +68,7 @@ impl VesselMotion {
             heading_rad,
             heading_wander,
             speed_ms,
+            start_m: (0.0, 0.0),
         }
     }
     /// Roll at `t`, rad.
@@ -84,9 +88,12 @@ impl VesselMotion {
         self.heading_rad + self.heading_wander.at(t)
     }
     /// (north, east) of the reference point at `t`, m: a straight line
-    /// along the mean heading through the origin at t = 0.
+    /// along the mean heading through `start_m` at t = 0.
     pub fn position_at(&self, t: f64) -> (f64, f64) {
         let s = self.speed_ms * t;
-        (s * self.heading_rad.cos(), s * self.heading_rad.sin())
+        (
+            self.start_m.0 + s * self.heading_rad.cos(),
+            self.start_m.1 + s * self.heading_rad.sin(),
+        )
     }
 }

@@ -80,6 +80,10 @@ pub struct SimConfig {
     /// would exceed this many degrees are not formed (a head tilted to one
     /// side covers only part of the fan); 90 forms every beam of the fan.
     pub max_steer_deg: f64,
+    /// (north, east) the line passes through at its middle ping, m (`None`:
+    /// the line starts at the origin). Lines of one site share the seabed
+    /// and the local frame; centring them on one point makes them overlap.
+    pub line_centre_m: Option<(f64, f64)>,
 }
 
 impl Default for SimConfig {
@@ -105,6 +109,7 @@ impl Default for SimConfig {
             start_time_s: 1_700_000_000.0,
             installation: None,
             max_steer_deg: 90.0,
+            line_centre_m: None,
         }
     }
 }
@@ -161,6 +166,11 @@ fn check(config: &SimConfig) -> Result<(), SimError> {
     }
     if !(config.max_steer_deg > 0.0 && config.max_steer_deg <= 90.0) {
         return bad("the largest steering angle must be in (0, 90] degrees");
+    }
+    if let Some((north_m, east_m)) = config.line_centre_m {
+        if !(north_m.is_finite() && east_m.is_finite() && north_m.abs() < 1e7 && east_m.abs() < 1e7) {
+            return bad("the line centre must be finite and within 10 000 km of the origin");
+        }
     }
     if let Some(installation) = &config.installation {
         installation
@@ -360,7 +370,7 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
     let depth_m = config.depth_m.unwrap_or_else(|| sonar.nominal_depth_m());
     let seabed = build_seabed(config, depth_m, &mut rng);
     let heading = config.heading_deg.to_radians();
-    let motion = VesselMotion::random(&mut rng, heading, config.speed_ms, config.motion_scale);
+    let mut motion = VesselMotion::random(&mut rng, heading, config.speed_ms, config.motion_scale);
     let profile = if config.svp {
         Some(default_profile(depth_m)?)
     } else {
@@ -380,6 +390,10 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
     // travel time around the pings.
     let t0 = config.start_time_s;
     let duration = (config.pings as f64 - 1.0) * sonar.ping_interval_s;
+    if let Some((north_m, east_m)) = config.line_centre_m {
+        let half_m = 0.5 * duration * config.speed_ms;
+        motion.start_m = (north_m - half_m * heading.cos(), east_m - half_m * heading.sin());
+    }
     let max_twtt = 2.0 * 1.5 * depth_m / sonar.half_swath_rad.cos() / 1400.0;
     let margin = 2.0 + max_twtt;
     let attitude_step = 1.0 / sonar.attitude_rate_hz;
