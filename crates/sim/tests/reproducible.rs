@@ -1,0 +1,87 @@
+//! Simulations without a seabed seed are what they always were: hashes of
+//! their bytes (binary survey, truth.json, true soundings) recorded from the
+//! simulator before seabed seeds, crest directions and banks existed.
+
+use wobble_motion::ErrorParameters;
+use wobble_sim::{SimConfig, SonarKind, simulate};
+use wobble_survey::binary;
+
+/// FNV-1a, 64 bit: a stable hash (std's `DefaultHasher` may change between
+/// Rust releases).
+fn fnv1a(bytes: &[u8], mut hash: u64) -> u64 {
+    for &b in bytes {
+        hash ^= u64::from(b);
+        hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    hash
+}
+
+fn fingerprint(config: &SimConfig) -> u64 {
+    let sim = simulate(config).expect("simulates");
+    let mut h = 0xcbf2_9ce4_8422_2325;
+    h = fnv1a(&binary::encode(&sim.survey).expect("encodes"), h);
+    h = fnv1a(&serde_json::to_vec(&sim.truth).expect("truth"), h);
+    for p in &sim.true_soundings {
+        for v in p {
+            h = fnv1a(&v.to_le_bytes(), h);
+        }
+    }
+    h
+}
+
+fn cases() -> Vec<(&'static str, SimConfig)> {
+    let base = SimConfig {
+        pings: 12,
+        beams: Some(48),
+        ..SimConfig::default()
+    };
+    vec![
+        ("default", base.clone()),
+        (
+            "combined over sand waves and roughness",
+            SimConfig {
+                seed: 7,
+                errors: ErrorParameters::PAPER_COMBINED,
+                sand_waves: Some((0.3, 25.0)),
+                roughness_m: 0.05,
+                heading_deg: 110.0,
+                ..base.clone()
+            },
+        ),
+        (
+            "centred line on a slope",
+            SimConfig {
+                seed: 9,
+                slope_deg: 3.0,
+                line_centre_m: Some((120.0, -40.0)),
+                roughness_m: 0.1,
+                ..base.clone()
+            },
+        ),
+        (
+            "EM1002 with a profile",
+            SimConfig {
+                seed: 11,
+                sonar: SonarKind::Em1002,
+                pings: 4,
+                svp: true,
+                sand_waves: Some((0.5, 60.0)),
+                ..base
+            },
+        ),
+    ]
+}
+
+#[test]
+fn simulations_without_a_seabed_seed_are_unchanged() {
+    let expected: [u64; 4] = [
+        0xbef3_b861_3d09_a87c,
+        0xaef7_bc46_dbb8_2ad6,
+        0x68a8_2a6f_2ced_62de,
+        0x247e_ae98_18c0_3f3a,
+    ];
+    for ((name, config), e) in cases().iter().zip(expected) {
+        let got = fingerprint(config);
+        assert_eq!(got, e, "{name}: {got:#018x} instead of {e:#018x}");
+    }
+}
