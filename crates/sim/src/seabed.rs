@@ -1,6 +1,8 @@
 //! Synthetic seabeds: depth (m, positive down) as a function of north and east.
 
+use crate::SimError;
 use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
 
 /// One sinusoidal component of a rough seabed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -16,10 +18,86 @@ pub struct Undulation {
 }
 
 impl Undulation {
+    /// Refuses a component with a non-finite value or a wavelength that is
+    /// not positive.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let values = [self.amplitude_m, self.wavelength_m, self.direction_rad, self.phase_rad];
+        if !values.iter().all(|v| v.is_finite()) {
+            return Err(SimError::Config(
+                "a seabed sinusoid's amplitude, wavelength, direction and phase must be finite".into(),
+            ));
+        }
+        if !(self.wavelength_m > 0.0) {
+            return Err(SimError::Config(
+                "a seabed sinusoid's wavelength must be positive".into(),
+            ));
+        }
+        Ok(())
+    }
     fn depth(&self, north_m: f64, east_m: f64) -> f64 {
         let k = std::f64::consts::TAU / self.wavelength_m;
         let along = north_m * self.direction_rad.cos() + east_m * self.direction_rad.sin();
         self.amplitude_m * (k * along + self.phase_rad).sin()
+    }
+}
+
+/// A straight bank (a ridge; a trough with a negative height) with a
+/// raised-cosine cross-section: the seabed rises by
+/// `height_m · cos²(π d / width_m)` where `d` is the horizontal distance from
+/// the crest line, for `|d| < width_m / 2`, and is untouched beyond.
+///
+/// `width_m` is the full width at the base, where the bank meets the
+/// surrounding seabed (its width at half height is `width_m / 2`). A
+/// raised cosine is chosen over a Gaussian so that "60 m wide" has one
+/// meaning, the bank ends where it says, and slope is continuous
+/// everywhere (the largest slope, `π·height/width`, is at the quarter
+/// points). The crest is infinitely long.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Bank {
+    /// Height of the crest above the surrounding seabed, m (positive: the
+    /// depth is smaller over the bank).
+    pub height_m: f64,
+    /// Full width at the base, m.
+    pub width_m: f64,
+    /// Direction of the crest line, rad clockwise from north.
+    pub crest_direction_rad: f64,
+    /// North of a point on the crest line, m.
+    pub crest_north_m: f64,
+    /// East of a point on the crest line, m.
+    pub crest_east_m: f64,
+}
+
+impl Bank {
+    /// How much shallower the seabed is at (north, east), m.
+    pub fn rise_m(&self, north_m: f64, east_m: f64) -> f64 {
+        let (s, c) = self.crest_direction_rad.sin_cos();
+        // Distance across the crest: along the crest's normal (-sin, cos).
+        let d = -(north_m - self.crest_north_m) * s + (east_m - self.crest_east_m) * c;
+        if d.abs() >= 0.5 * self.width_m {
+            return 0.0;
+        }
+        let profile = (PI * d / self.width_m).cos();
+        self.height_m * profile * profile
+    }
+    /// Refuses a bank with a non-finite value or a width that is not
+    /// positive.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let values = [
+            self.height_m,
+            self.width_m,
+            self.crest_direction_rad,
+            self.crest_north_m,
+            self.crest_east_m,
+        ];
+        if !values.iter().all(|v| v.is_finite()) {
+            return Err(SimError::Config(
+                "the bank's height, width, crest direction and crest point must be finite".into(),
+            ));
+        }
+        if !(self.width_m > 0.0) {
+            return Err(SimError::Config("the bank's width must be positive".into()));
+        }
+        Ok(())
     }
 }
 
@@ -52,6 +130,21 @@ pub enum Seabed {
         slope_east: f64,
         /// The components.
         components: Vec<Undulation>,
+    },
+    /// A plane plus sinusoids plus banks. A seabed without banks is
+    /// [`Seabed::Undulating`] (or [`Seabed::Plane`]), so that its
+    /// `truth.json` reads as it always has.
+    Relief {
+        /// Depth at the origin away from the banks, m.
+        depth_m: f64,
+        /// dz/dn.
+        slope_north: f64,
+        /// dz/de.
+        slope_east: f64,
+        /// The sinusoids (possibly none).
+        components: Vec<Undulation>,
+        /// The banks.
+        banks: Vec<Bank>,
     },
 }
 
@@ -90,9 +183,54 @@ impl Seabed {
                     + slope_east * east_m
                     + components.iter().map(|u| u.depth(north_m, east_m)).sum::<f64>()
             }
+            Self::Relief {
+                depth_m,
+                slope_north,
+                slope_east,
+                components,
+                banks,
+            } => {
+                depth_m
+                    + slope_north * north_m
+                    + slope_east * east_m
+                    + components.iter().map(|u| u.depth(north_m, east_m)).sum::<f64>()
+                    - banks.iter().map(|b| b.rise_m(north_m, east_m)).sum::<f64>()
+            }
         }
     }
-    /// The nominal depth at the origin, m.
+    /// Refuses a seabed with a non-finite number, or a sinusoid or bank
+    /// that [`Undulation::validate`] or [`Bank::validate`] refuses, so that
+    /// `depth_at` is finite everywhere.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let (plane, components, banks): (&[f64], &[Undulation], &[Bank]) = match self {
+            Self::Plane {
+                depth_m,
+                slope_north,
+                slope_east,
+            } => (&[*depth_m, *slope_north, *slope_east], &[], &[]),
+            Self::BiQuadratic { coefficients } => (coefficients, &[], &[]),
+            Self::Undulating {
+                depth_m,
+                slope_north,
+                slope_east,
+                components,
+            } => (&[*depth_m, *slope_north, *slope_east], components, &[]),
+            Self::Relief {
+                depth_m,
+                slope_north,
+                slope_east,
+                components,
+                banks,
+            } => (&[*depth_m, *slope_north, *slope_east], components, banks),
+        };
+        if !plane.iter().all(|v| v.is_finite()) {
+            return Err(SimError::Config("the seabed's depth and slopes must be finite".into()));
+        }
+        components.iter().try_for_each(Undulation::validate)?;
+        banks.iter().try_for_each(Bank::validate)
+    }
+    /// The nominal depth at the origin, m (a bank or a sinusoid through
+    /// the origin counts).
     pub fn nominal_depth_m(&self) -> f64 {
         self.depth_at(0.0, 0.0)
     }
@@ -111,5 +249,69 @@ mod tests {
         assert!((q.depth_at(10.0, 10.0) - (20.0 + 1.0 + 0.1 + 0.2)).abs() < 1e-12);
         let json = serde_json::to_value(&q).expect("serialises");
         assert_eq!(json["kind"], "bi_quadratic");
+    }
+
+    #[test]
+    fn a_bank_rises_over_its_width_and_serialises() {
+        let bank = Bank {
+            height_m: 1.0,
+            width_m: 60.0,
+            crest_direction_rad: 90f64.to_radians(),
+            crest_north_m: 10.0,
+            crest_east_m: 0.0,
+        };
+        let seabed = Seabed::Relief {
+            depth_m: 20.0,
+            slope_north: 0.0,
+            slope_east: 0.0,
+            components: Vec::new(),
+            banks: vec![bank],
+        };
+        // Crest running east through north 10: shallowest along it, half
+        // height 15 m to either side, untouched 30 m away and beyond.
+        assert!((seabed.depth_at(10.0, 123.0) - 19.0).abs() < 1e-12);
+        assert!((seabed.depth_at(25.0, -7.0) - 19.5).abs() < 1e-12);
+        assert!((seabed.depth_at(-5.0, 0.0) - 19.5).abs() < 1e-12);
+        assert_eq!(seabed.depth_at(40.0, 0.0), 20.0);
+        assert_eq!(seabed.depth_at(-100.0, 0.0), 20.0);
+        let json = serde_json::to_value(&seabed).expect("serialises");
+        assert_eq!(json["kind"], "relief");
+        assert_eq!(json["banks"][0]["width_m"], 60.0);
+        let back: Seabed = serde_json::from_value(json).expect("reads back");
+        assert_eq!(back, seabed);
+        assert!(back.validate().is_ok());
+        assert!(
+            Bank {
+                height_m: f64::NAN,
+                ..bank
+            }
+            .validate()
+            .is_err()
+        );
+        assert!(Bank { width_m: -1.0, ..bank }.validate().is_err());
+        assert!(
+            Bank {
+                crest_east_m: f64::INFINITY,
+                ..bank
+            }
+            .validate()
+            .is_err()
+        );
+        let wave = Undulation {
+            amplitude_m: 0.3,
+            wavelength_m: -25.0,
+            direction_rad: 0.0,
+            phase_rad: 0.0,
+        };
+        assert!(matches!(
+            Seabed::Undulating {
+                depth_m: 20.0,
+                slope_north: 0.0,
+                slope_east: 0.0,
+                components: vec![wave],
+            }
+            .validate(),
+            Err(SimError::Config(_))
+        ));
     }
 }

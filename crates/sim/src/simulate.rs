@@ -2,7 +2,7 @@
 //! (§3).
 
 use crate::motion::VesselMotion;
-use crate::seabed::{Seabed, Undulation};
+use crate::seabed::{Bank, Seabed, Undulation};
 use crate::sonar::{SonarKind, SonarModel};
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
@@ -51,9 +51,26 @@ pub struct SimConfig {
     pub slope_direction_deg: f64,
     /// Random roughness amplitude, m (sum of short sinusoids).
     pub roughness_m: f64,
-    /// Sand waves: (amplitude m, wavelength m), crests across the track.
+    /// Sand waves: (amplitude m, wavelength m), one sinusoid whose crests
+    /// run along [`Self::sand_wave_crest_direction_rad`].
     pub sand_waves: Option<(f64, f64)>,
-    /// Replace the generated seabed with this one.
+    /// Direction of the sand waves' crests, rad clockwise from north
+    /// (`None`: the wave vector at heading + 0.3 rad, so crests at about
+    /// 73° to the track). Absolute, not relative to the line, because the
+    /// seabed belongs to the site: lines of other headings see the same
+    /// crests.
+    pub sand_wave_crest_direction_rad: Option<f64>,
+    /// A bank whose crest passes through the middle of the line
+    /// ([`Self::line_centre_m`], or the middle ping's position).
+    pub bank: Option<BankConfig>,
+    /// Seed of the seabed's random parts (roughness components, sand-wave
+    /// phase), drawn from their own generator so that lines of different
+    /// [`Self::seed`] over one `seabed_seed` share the seabed (`None`: they
+    /// are drawn first from the motion and noise generator of `seed`, so
+    /// every line has its own seabed).
+    pub seabed_seed: Option<u64>,
+    /// Replace the generated seabed with this one (the seabed options and
+    /// `seabed_seed` then play no part).
     pub seabed: Option<Seabed>,
     /// The errors to inject.
     pub errors: ErrorParameters,
@@ -98,6 +115,9 @@ impl Default for SimConfig {
             slope_direction_deg: 45.0,
             roughness_m: 0.0,
             sand_waves: None,
+            sand_wave_crest_direction_rad: None,
+            bank: None,
+            seabed_seed: None,
             seabed: None,
             errors: ErrorParameters::NONE,
             svp: false,
@@ -112,6 +132,20 @@ impl Default for SimConfig {
             line_centre_m: None,
         }
     }
+}
+
+/// A bank to put on the generated seabed (see [`Bank`] for the profile).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BankConfig {
+    /// Height of the crest above the surrounding seabed, m (negative: a
+    /// trough); its magnitude must be under half the nominal depth.
+    pub height_m: f64,
+    /// Full width at the base, m.
+    pub width_m: f64,
+    /// Direction of the crest line, rad clockwise from north (`None`: that
+    /// of the sand waves' default, the normal at heading + 0.3 rad, so the
+    /// line crosses the bank obliquely).
+    pub crest_direction_rad: Option<f64>,
 }
 
 /// A simulated line.
@@ -172,6 +206,33 @@ fn check(config: &SimConfig) -> Result<(), SimError> {
             return bad("the line centre must be finite and within 10 000 km of the origin");
         }
     }
+    if let Some((amplitude_m, wavelength_m)) = config.sand_waves {
+        if !(amplitude_m.is_finite() && amplitude_m >= 0.0) {
+            return bad("the sand waves' amplitude must be a non-negative number of metres");
+        }
+        if !(wavelength_m.is_finite() && wavelength_m > 0.0) {
+            return bad("the sand waves' wavelength must be a positive number of metres");
+        }
+    }
+    if let Some(direction) = config.sand_wave_crest_direction_rad {
+        if !direction.is_finite() {
+            return bad("the sand waves' crest direction must be finite");
+        }
+    }
+    if let Some(bank) = &config.bank {
+        let finite = bank.height_m.is_finite()
+            && bank.width_m.is_finite()
+            && bank.crest_direction_rad.is_none_or(|d| d.is_finite());
+        if !finite {
+            return bad("the bank's height, width and crest direction must be finite");
+        }
+        if !(bank.width_m > 0.0) {
+            return bad("the bank's width must be a positive number of metres");
+        }
+    }
+    if let Some(seabed) = &config.seabed {
+        seabed.validate()?;
+    }
     if let Some(installation) = &config.installation {
         installation
             .validate()
@@ -205,7 +266,16 @@ fn default_profile(depth_m: f64) -> Result<SoundSpeedProfile, SimError> {
     )?)
 }
 
-fn build_seabed(config: &SimConfig, depth_m: f64, rng: &mut ChaCha8Rng) -> Seabed {
+/// The wave vector's direction when no crest direction is given: 0.3 rad
+/// off the heading, which every simulation made without one depends on.
+fn default_wave_direction_rad(config: &SimConfig) -> f64 {
+    config.heading_deg.to_radians() + 0.3
+}
+
+/// The seabed of `config`, its random parts drawn from `rng`, and the bank
+/// (if any) through `middle_m`. The draws (12 roughness components, then
+/// the sand-wave phase) keep their order so that seeds keep their seabeds.
+fn build_seabed(config: &SimConfig, depth_m: f64, middle_m: (f64, f64), rng: &mut ChaCha8Rng) -> Seabed {
     if let Some(s) = &config.seabed {
         return s.clone();
     }
@@ -224,12 +294,36 @@ fn build_seabed(config: &SimConfig, depth_m: f64, rng: &mut ChaCha8Rng) -> Seabe
         }
     }
     if let Some((amplitude_m, wavelength_m)) = config.sand_waves {
+        let direction_rad = match config.sand_wave_crest_direction_rad {
+            // The wave vector is normal to the crests, on the side that
+            // gives the default's wave vector back for the default's crests.
+            Some(crests) => crests - std::f64::consts::FRAC_PI_2,
+            None => default_wave_direction_rad(config),
+        };
         components.push(Undulation {
             amplitude_m,
             wavelength_m,
-            direction_rad: config.heading_deg.to_radians() + 0.3,
+            direction_rad,
             phase_rad: rng.random_range(0.0..std::f64::consts::TAU),
         });
+    }
+    if let Some(bank) = &config.bank {
+        let crest_direction_rad = bank
+            .crest_direction_rad
+            .unwrap_or_else(|| default_wave_direction_rad(config) + std::f64::consts::FRAC_PI_2);
+        return Seabed::Relief {
+            depth_m,
+            slope_north,
+            slope_east,
+            components,
+            banks: vec![Bank {
+                height_m: bank.height_m,
+                width_m: bank.width_m,
+                crest_direction_rad,
+                crest_north_m: middle_m.0,
+                crest_east_m: middle_m.1,
+            }],
+        };
     }
     if components.is_empty() {
         Seabed::Plane {
@@ -244,6 +338,76 @@ fn build_seabed(config: &SimConfig, depth_m: f64, rng: &mut ChaCha8Rng) -> Seabe
             slope_east,
             components,
         }
+    }
+}
+
+/// What `simulate` derives from a checked configuration before drawing
+/// the motion: the sonar, the nominal depth, the line's duration and
+/// middle, the seabed, and the generator the motion and noise come from.
+struct Setup {
+    sonar: SonarModel,
+    depth_m: f64,
+    duration_s: f64,
+    middle_m: (f64, f64),
+    seabed: Seabed,
+    rng: ChaCha8Rng,
+}
+
+fn setup(config: &SimConfig) -> Result<Setup, SimError> {
+    check(config)?;
+    let sonar = SonarModel::new(config.sonar, config.beams);
+    let depth_m = config.depth_m.unwrap_or_else(|| sonar.nominal_depth_m());
+    if let Some(bank) = &config.bank {
+        if !(bank.height_m.abs() < 0.5 * depth_m) {
+            return Err(SimError::Config(format!(
+                "the bank's height ({} m) must be under half the depth ({depth_m} m)",
+                bank.height_m
+            )));
+        }
+    }
+    let heading = config.heading_deg.to_radians();
+    let duration_s = (config.pings as f64 - 1.0) * sonar.ping_interval_s;
+    let middle_m = config.line_centre_m.unwrap_or_else(|| {
+        let half_m = 0.5 * duration_s * config.speed_ms;
+        (half_m * heading.cos(), half_m * heading.sin())
+    });
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let seabed = match config.seabed_seed {
+        None => build_seabed(config, depth_m, middle_m, &mut rng),
+        Some(seabed_seed) => build_seabed(config, depth_m, middle_m, &mut ChaCha8Rng::seed_from_u64(seabed_seed)),
+    };
+    Ok(Setup {
+        sonar,
+        depth_m,
+        duration_s,
+        middle_m,
+        seabed,
+        rng,
+    })
+}
+
+/// Seconds of attitude and navigation recorded before the first ping and
+/// after the last: 2 s plus the longest two-way travel time.
+fn record_margin_s(sonar: &SonarModel, depth_m: f64) -> f64 {
+    let max_twtt = 2.0 * 1.5 * depth_m / sonar.half_swath_rad.cos() / 1400.0;
+    2.0 + max_twtt
+}
+
+impl SimConfig {
+    /// The seabed [`simulate`] would make of this configuration, without
+    /// simulating the line.
+    pub fn seabed(&self) -> Result<Seabed, SimError> {
+        Ok(setup(self)?.seabed)
+    }
+    /// Seconds of attitude and navigation [`simulate`] records before the
+    /// first ping and after the last.
+    pub(crate) fn record_margin_s(&self) -> Result<f64, SimError> {
+        check(self)?;
+        let sonar = SonarModel::new(self.sonar, self.beams);
+        Ok(record_margin_s(
+            &sonar,
+            self.depth_m.unwrap_or_else(|| sonar.nominal_depth_m()),
+        ))
     }
 }
 
@@ -364,11 +528,14 @@ fn intersect_profile(
 
 /// Simulates one line.
 pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
-    check(config)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-    let sonar = SonarModel::new(config.sonar, config.beams);
-    let depth_m = config.depth_m.unwrap_or_else(|| sonar.nominal_depth_m());
-    let seabed = build_seabed(config, depth_m, &mut rng);
+    let Setup {
+        sonar,
+        depth_m,
+        duration_s: duration,
+        middle_m,
+        seabed,
+        mut rng,
+    } = setup(config)?;
     let heading = config.heading_deg.to_radians();
     let mut motion = VesselMotion::random(&mut rng, heading, config.speed_ms, config.motion_scale);
     let profile = if config.svp {
@@ -389,13 +556,11 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
     // True attitude and navigation, with a margin of 2 s plus the longest
     // travel time around the pings.
     let t0 = config.start_time_s;
-    let duration = (config.pings as f64 - 1.0) * sonar.ping_interval_s;
-    if let Some((north_m, east_m)) = config.line_centre_m {
+    if config.line_centre_m.is_some() {
         let half_m = 0.5 * duration * config.speed_ms;
-        motion.start_m = (north_m - half_m * heading.cos(), east_m - half_m * heading.sin());
+        motion.start_m = (middle_m.0 - half_m * heading.cos(), middle_m.1 - half_m * heading.sin());
     }
-    let max_twtt = 2.0 * 1.5 * depth_m / sonar.half_swath_rad.cos() / 1400.0;
-    let margin = 2.0 + max_twtt;
+    let margin = record_margin_s(&sonar, depth_m);
     let attitude_step = 1.0 / sonar.attitude_rate_hz;
     let n_att = ((duration + 2.0 * margin) / attitude_step).ceil() as usize + 1;
     let true_attitude = AttitudeSeries::new(
@@ -547,6 +712,9 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
     let seabed_json = serde_json::to_value(&seabed).map_err(|e| SimError::Config(e.to_string()))?;
     let mut truth = TruthDocument::new(config.errors, seabed_json);
     truth.extra.insert("seed".into(), config.seed.into());
+    if let Some(seabed_seed) = config.seabed_seed {
+        truth.extra.insert("seabed_seed".into(), seabed_seed.into());
+    }
     truth.extra.insert(
         "sonar".into(),
         serde_json::to_value(config.sonar).map_err(|e| SimError::Config(e.to_string()))?,
@@ -614,6 +782,178 @@ mod tests {
         let s = simulate(&c).expect("sim");
         assert!(s.survey.svp().is_some());
         assert!(s.survey.beam_count() > 100);
+    }
+
+    fn sand_waves(config: &SimConfig) -> Undulation {
+        match config.seabed().expect("seabed") {
+            Seabed::Undulating { components, .. } => *components.last().expect("a component"),
+            other => panic!("not undulating: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn sand_wave_crests_are_absolute_and_default_to_today() {
+        let base = SimConfig {
+            sand_waves: Some((0.3, 25.0)),
+            heading_deg: 40.0,
+            ..SimConfig::default()
+        };
+        let default = sand_waves(&base);
+        assert_eq!(default.direction_rad, 40f64.to_radians() + 0.3);
+        // The default's crests given explicitly: the same waves.
+        let explicit = sand_waves(&SimConfig {
+            sand_wave_crest_direction_rad: Some(40f64.to_radians() + 0.3 + std::f64::consts::FRAC_PI_2),
+            ..base.clone()
+        });
+        assert!((explicit.direction_rad - default.direction_rad).abs() < 1e-12);
+        assert_eq!(explicit.phase_rad, default.phase_rad);
+        // Given crests do not turn with the line.
+        let crests = Some(100f64.to_radians());
+        let a = sand_waves(&SimConfig {
+            sand_wave_crest_direction_rad: crests,
+            ..base.clone()
+        });
+        let b = sand_waves(&SimConfig {
+            sand_wave_crest_direction_rad: crests,
+            heading_deg: 220.0,
+            ..base
+        });
+        assert_eq!(a.direction_rad, b.direction_rad);
+        assert!((a.direction_rad - 10f64.to_radians()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_seabed_seed_gives_lines_of_other_seeds_one_seabed() {
+        let base = SimConfig {
+            pings: 10,
+            beams: Some(32),
+            roughness_m: 0.1,
+            sand_waves: Some((0.3, 25.0)),
+            sand_wave_crest_direction_rad: Some(1.0),
+            line_centre_m: Some((50.0, 50.0)),
+            ..SimConfig::default()
+        };
+        // Without a seabed seed every seed has its own seabed, as always.
+        let a = simulate(&base).expect("sim");
+        let b = simulate(&SimConfig {
+            seed: 2,
+            ..base.clone()
+        })
+        .expect("sim");
+        assert_ne!(a.seabed, b.seabed);
+        let shared = SimConfig {
+            seabed_seed: Some(9),
+            ..base
+        };
+        let c = simulate(&shared).expect("sim");
+        let d = simulate(&SimConfig {
+            seed: 2,
+            heading_deg: 210.0,
+            ..shared.clone()
+        })
+        .expect("sim");
+        assert_eq!(c.seabed, d.seabed);
+        assert_ne!(c.survey, d.survey);
+        assert_eq!(c.truth.extra["seabed_seed"], 9);
+        assert!(!a.truth.extra.contains_key("seabed_seed"));
+        assert_eq!(shared.seabed().expect("seabed"), c.seabed);
+    }
+
+    #[test]
+    fn a_bank_under_the_middle_of_the_line_makes_it_shallower() {
+        let config = SimConfig {
+            pings: 200,
+            beams: Some(64),
+            depth_noise_fraction: 0.0,
+            bank: Some(BankConfig {
+                height_m: 1.0,
+                width_m: 60.0,
+                crest_direction_rad: None,
+            }),
+            ..SimConfig::default()
+        };
+        let sim = simulate(&config).expect("sim");
+        let Seabed::Relief { banks, .. } = &sim.seabed else {
+            panic!("a bank makes a relief seabed: {:?}", sim.seabed);
+        };
+        // Through the middle ping's position, the crest oblique to the line.
+        let half_m = 0.5 * 199.0 * 0.125 * 4.0;
+        let heading = 30f64.to_radians();
+        assert!((banks[0].crest_north_m - half_m * heading.cos()).abs() < 1e-9);
+        assert!((banks[0].crest_east_m - half_m * heading.sin()).abs() < 1e-9);
+        assert!((banks[0].crest_direction_rad - (heading + 0.3 + std::f64::consts::FRAC_PI_2)).abs() < 1e-12);
+        let shallowest = sim.true_soundings.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
+        let deepest = sim
+            .true_soundings
+            .iter()
+            .map(|p| p[2])
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!((shallowest - 19.0).abs() < 0.02, "{shallowest}");
+        assert!((deepest - 20.0).abs() < 1e-9, "{deepest}");
+        assert_eq!(sim.truth.seabed["kind"], "relief");
+    }
+
+    #[test]
+    fn bad_seabed_options_are_typed_errors() {
+        let bad = |c: SimConfig| matches!(simulate(&c), Err(SimError::Config(_)));
+        let base = SimConfig {
+            pings: 4,
+            beams: Some(16),
+            ..SimConfig::default()
+        };
+        let bank = BankConfig {
+            height_m: 1.0,
+            width_m: 60.0,
+            crest_direction_rad: None,
+        };
+        for config in [
+            SimConfig {
+                sand_waves: Some((0.3, -25.0)),
+                ..base.clone()
+            },
+            SimConfig {
+                sand_waves: Some((f64::NAN, 25.0)),
+                ..base.clone()
+            },
+            SimConfig {
+                sand_waves: Some((0.3, 25.0)),
+                sand_wave_crest_direction_rad: Some(f64::INFINITY),
+                ..base.clone()
+            },
+            SimConfig {
+                bank: Some(BankConfig {
+                    height_m: f64::NAN,
+                    ..bank
+                }),
+                ..base.clone()
+            },
+            SimConfig {
+                bank: Some(BankConfig { width_m: 0.0, ..bank }),
+                ..base.clone()
+            },
+            SimConfig {
+                bank: Some(BankConfig {
+                    crest_direction_rad: Some(f64::NEG_INFINITY),
+                    ..bank
+                }),
+                ..base.clone()
+            },
+            SimConfig {
+                bank: Some(BankConfig { height_m: 15.0, ..bank }),
+                ..base.clone()
+            },
+            SimConfig {
+                line_centre_m: Some((f64::NAN, 0.0)),
+                ..base.clone()
+            },
+            SimConfig {
+                seabed: Some(Seabed::flat(f64::INFINITY)),
+                ..base.clone()
+            },
+        ] {
+            assert!(bad(config.clone()), "{config:?}");
+            assert!(config.seabed().is_err());
+        }
     }
 
     #[test]
