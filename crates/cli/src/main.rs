@@ -29,6 +29,8 @@ enum Command {
     Demo(commands::DemoArgs),
     /// Simulate a survey line with known wobble errors into an interchange directory.
     Simulate(commands::SimulateArgs),
+    /// Simulate a calibration site: several lines through one point over one seabed.
+    SimulateSite(commands::SimulateSiteArgs),
     /// Estimate the wobble parameters of a survey line.
     Calibrate(commands::CalibrateArgs),
     /// Apply a calibration: write corrected soundings.
@@ -47,6 +49,7 @@ fn main() {
     let result: Result<()> = match cli.command {
         Command::Demo(a) => commands::demo(a),
         Command::Simulate(a) => commands::simulate(a),
+        Command::SimulateSite(a) => commands::simulate_site(a),
         Command::Calibrate(a) => commands::calibrate(a),
         Command::Apply(a) => commands::apply(a),
         Command::Report(a) => report::report(a),

@@ -1,11 +1,12 @@
 //! `wobble simulate`: a line with known errors into an interchange directory.
+//! Its line options ([`LineArgs`]) are `wobble simulate-site`'s too.
 
 use crate::input::read_survey_head;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use wobble_motion::ErrorParameters;
-use wobble_sim::{SimConfig, SonarKind, simulate as run_simulation};
+use wobble_sim::{BankConfig, SimConfig, SonarKind, simulate as run_simulation};
 use wobble_survey::interchange;
 
 /// Sonar kinds on the command line.
@@ -17,12 +18,80 @@ pub enum SonarArg {
     Em1002,
 }
 
+/// `--sand-waves AMP_M,WAVELENGTH_M[,CRESTS_DEG]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SandWavesArg {
+    /// Amplitude, m.
+    pub amplitude_m: f64,
+    /// Wavelength, m.
+    pub wavelength_m: f64,
+    /// Crest direction, degrees clockwise from north.
+    pub crests_deg: Option<f64>,
+}
+
+/// `--bank HEIGHT_M,WIDTH_M[,CREST_DIRECTION_DEG]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BankArg {
+    /// Height of the crest above the surrounding seabed, m.
+    pub height_m: f64,
+    /// Full width at the base, m.
+    pub width_m: f64,
+    /// Crest direction, degrees clockwise from north.
+    pub crest_direction_deg: Option<f64>,
+}
+
+/// `count` to `count + optional` comma-separated finite numbers.
+fn numbers(text: &str, count: usize, optional: usize, usage: &str) -> Result<Vec<f64>, String> {
+    let values = text
+        .split(',')
+        .map(|part| match part.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(format!("`{part}` is not a finite number (expected {usage})")),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if !(count..=count + optional).contains(&values.len()) {
+        return Err(format!("expected {usage}, got {} numbers", values.len()));
+    }
+    Ok(values)
+}
+
+fn parse_sand_waves(text: &str) -> Result<SandWavesArg, String> {
+    let v = numbers(text, 2, 1, "AMP_M,WAVELENGTH_M[,CRESTS_DEG]")?;
+    Ok(SandWavesArg {
+        amplitude_m: v[0],
+        wavelength_m: v[1],
+        crests_deg: v.get(2).copied(),
+    })
+}
+
+fn parse_bank(text: &str) -> Result<BankArg, String> {
+    let v = numbers(text, 2, 1, "HEIGHT_M,WIDTH_M[,CREST_DIRECTION_DEG]")?;
+    Ok(BankArg {
+        height_m: v[0],
+        width_m: v[1],
+        crest_direction_deg: v.get(2).copied(),
+    })
+}
+
+fn parse_point(text: &str) -> Result<(f64, f64), String> {
+    let v = numbers(text, 2, 0, "NORTH_M,EAST_M")?;
+    Ok((v[0], v[1]))
+}
+
 /// Arguments of `wobble simulate`.
 #[derive(Args, Debug)]
 #[command(allow_negative_numbers = true)]
 pub struct SimulateArgs {
     /// Output interchange directory (created; existing survey files are replaced).
     pub outdir: PathBuf,
+    #[command(flatten)]
+    pub line: LineArgs,
+}
+
+/// What to simulate on a line: errors, sonar, seabed, motion, seeds.
+#[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
+pub struct LineArgs {
     /// Random seed (same seed, same survey).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -53,9 +122,26 @@ pub struct SimulateArgs {
     /// Seabed slope, degrees.
     #[arg(long, default_value_t = 0.0)]
     pub slope_deg: f64,
-    /// Random seabed roughness amplitude, metres.
+    /// Random seabed roughness amplitude, metres (12 sinusoids of 4–40 m wavelength).
     #[arg(long, default_value_t = 0.0)]
     pub roughness_m: f64,
+    /// Sand waves: amplitude and wavelength, metres, and the crests' direction, degrees clockwise
+    /// from north (default: at about 73° to the first line's track).
+    #[arg(long, value_name = "AMP_M,WAVELENGTH_M[,CRESTS_DEG]", value_parser = parse_sand_waves, allow_hyphen_values = true)]
+    pub sand_waves: Option<SandWavesArg>,
+    /// A bank (negative height: a trough) of cos² cross-section whose crest passes through the
+    /// line's centre: height and full width at the base, metres, and the crest's direction,
+    /// degrees clockwise from north (default: that of the sand waves' default crests).
+    #[arg(long, value_name = "HEIGHT_M,WIDTH_M[,CREST_DIRECTION_DEG]", value_parser = parse_bank, allow_hyphen_values = true)]
+    pub bank: Option<BankArg>,
+    /// Seed of the seabed's random parts (roughness, sand-wave phase), apart from --seed: lines
+    /// of other seeds over one seabed seed see one seabed (default: drawn from --seed).
+    #[arg(long)]
+    pub seabed_seed: Option<u64>,
+    /// The point the line passes through at its middle ping, metres north and east of the local
+    /// origin (default: the line starts at the origin).
+    #[arg(long, value_name = "NORTH_M,EAST_M", value_parser = parse_point, allow_hyphen_values = true)]
+    pub line_centre: Option<(f64, f64)>,
     /// Sonar to imitate.
     #[arg(long, value_enum, default_value_t = SonarArg::Em2040)]
     pub sonar: SonarArg,
@@ -90,8 +176,23 @@ pub struct SimulateArgs {
     pub max_steer_deg: f64,
 }
 
-impl SimulateArgs {
-    fn config(&self) -> SimConfig {
+impl LineArgs {
+    /// The configuration of the line (the installation read from
+    /// `--installation-from`, if given).
+    pub fn config(&self) -> Result<SimConfig> {
+        let mut config = self.config_without_installation();
+        if let Some(path) = &self.installation_from {
+            let survey = read_survey_head(path, self.head, &self.installation.patch()?)
+                .with_context(|| format!("taking the installation from {}", path.display()))?;
+            config.installation = Some(wobble_survey::Installation {
+                ray_origin: wobble_survey::RayOrigin::Midpoint,
+                ..survey.installation().clone()
+            });
+        }
+        Ok(config)
+    }
+
+    fn config_without_installation(&self) -> SimConfig {
         SimConfig {
             seed: self.seed,
             sonar: match self.sonar {
@@ -103,6 +204,15 @@ impl SimulateArgs {
             depth_m: self.depth_m,
             slope_deg: self.slope_deg,
             roughness_m: self.roughness_m,
+            sand_waves: self.sand_waves.map(|w| (w.amplitude_m, w.wavelength_m)),
+            sand_wave_crest_direction_rad: self.sand_waves.and_then(|w| w.crests_deg).map(f64::to_radians),
+            bank: self.bank.map(|b| BankConfig {
+                height_m: b.height_m,
+                width_m: b.width_m,
+                crest_direction_rad: b.crest_direction_deg.map(f64::to_radians),
+            }),
+            seabed_seed: self.seabed_seed,
+            line_centre_m: self.line_centre,
             svp: self.svp,
             depth_noise_fraction: self.noise_fraction,
             heading_deg: self.heading_deg,
@@ -123,15 +233,7 @@ impl SimulateArgs {
 
 /// `wobble simulate`.
 pub fn simulate(args: SimulateArgs) -> Result<()> {
-    let mut config = args.config();
-    if let Some(path) = &args.installation_from {
-        let survey = read_survey_head(path, args.head, &args.installation.patch()?)
-            .with_context(|| format!("taking the installation from {}", path.display()))?;
-        config.installation = Some(wobble_survey::Installation {
-            ray_origin: wobble_survey::RayOrigin::Midpoint,
-            ..survey.installation().clone()
-        });
-    }
+    let config = args.line.config()?;
     let sim = run_simulation(&config).context("simulating")?;
     interchange::write_survey_dir(&args.outdir, &sim.survey, Some(&sim.truth))
         .with_context(|| format!("writing {}", args.outdir.display()))?;

@@ -1,0 +1,119 @@
+//! `wobble simulate-site`: a calibration site (several lines through one
+//! centre over one seabed) into one interchange directory per line.
+
+use super::simulate::LineArgs;
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use std::path::{Path, PathBuf};
+use wobble_sim::{SiteConfig, SitePattern, line_name, simulate_site as run_site};
+use wobble_survey::interchange;
+
+/// Site patterns on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum PatternArg {
+    /// One track run both ways: h, h+180°, h, …
+    Reciprocal,
+    /// Two crossing tracks run both ways: h, h+90°, h+180°, h+270°, …
+    Cross,
+    /// N lines spread evenly over 180°.
+    Star,
+}
+
+/// Arguments of `wobble simulate-site`.
+#[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
+pub struct SimulateSiteArgs {
+    /// Output directory: OUTDIR/line1, OUTDIR/line2, … (interchange directories, each with its
+    /// own truth.json) and OUTDIR/truth.json for the whole site.
+    pub outdir: PathBuf,
+    /// How the lines are laid out (all through --line-centre, default the origin).
+    #[arg(long, value_enum, default_value_t = PatternArg::Reciprocal)]
+    pub pattern: PatternArg,
+    /// Number of lines.
+    #[arg(long, default_value_t = 2)]
+    pub lines: usize,
+    /// Seconds between one line's last attitude record and the next line's first.
+    #[arg(long, default_value_t = 60.0)]
+    pub turn_s: f64,
+    /// The lines' options: --seed is the site's (each line's seed is drawn from it), --heading-deg
+    /// the first line's, and the seabed options make one seabed for the whole site.
+    #[command(flatten)]
+    pub line: LineArgs,
+}
+
+/// Removes `line{k}` directories beyond the new site's lines that a larger
+/// earlier site left, so that OUTDIR holds exactly the new site; only the
+/// files a survey directory holds are removed, and the directory only if
+/// nothing else is in it.
+fn remove_stale_lines(outdir: &Path, lines: usize) -> Result<()> {
+    let names = [
+        interchange::INSTALLATION_FILE,
+        interchange::ATTITUDE_FILE,
+        interchange::NAVIGATION_FILE,
+        interchange::BEAMS_FILE,
+        interchange::SVP_FILE,
+        interchange::TRUTH_FILE,
+    ];
+    for index in lines.. {
+        let dir = outdir.join(line_name(index));
+        if !dir.join(interchange::INSTALLATION_FILE).is_file() {
+            return Ok(());
+        }
+        for name in names {
+            let path = dir.join(name);
+            if path.is_file() {
+                std::fs::remove_file(&path).with_context(|| format!("removing {}", path.display()))?;
+            }
+        }
+        // Left in place when it holds anything else.
+        let _ = std::fs::remove_dir(&dir);
+    }
+    Ok(())
+}
+
+/// `wobble simulate-site`.
+pub fn simulate_site(args: SimulateSiteArgs) -> Result<()> {
+    let line = args.line.config()?;
+    let config = SiteConfig {
+        pattern: match args.pattern {
+            PatternArg::Reciprocal => SitePattern::Reciprocal,
+            PatternArg::Cross => SitePattern::Cross,
+            PatternArg::Star => SitePattern::Star,
+        },
+        lines: args.lines,
+        seed: line.seed,
+        seabed_seed: line.seabed_seed,
+        centre_m: line.line_centre_m.unwrap_or((0.0, 0.0)),
+        turn_s: args.turn_s,
+        line,
+    };
+    let site = run_site(&config).context("simulating the site")?;
+    std::fs::create_dir_all(&args.outdir).with_context(|| format!("creating {}", args.outdir.display()))?;
+    // Each line directory is written atomically (as `wobble simulate`
+    // writes one), the site's truth.json last, so that it names only lines
+    // that are all there.
+    for (index, sim) in site.lines.iter().enumerate() {
+        let dir = args.outdir.join(line_name(index));
+        interchange::write_survey_dir(&dir, &sim.survey, Some(&sim.truth))
+            .with_context(|| format!("writing {}", dir.display()))?;
+    }
+    remove_stale_lines(&args.outdir, site.lines.len())?;
+    let truth_path = args.outdir.join(interchange::TRUTH_FILE);
+    let text = serde_json::to_string_pretty(&site.truth).context("serialising the site's truth")?;
+    interchange::write_atomically(&truth_path, text.as_bytes())
+        .with_context(|| format!("writing {}", truth_path.display()))?;
+    let headings: Vec<String> = site
+        .line_configs
+        .iter()
+        .map(|c| format!("{:.0}°", c.heading_deg))
+        .collect();
+    println!(
+        "wrote {}: {} {} lines (headings {}), {} soundings, one seabed; truth.json for the site",
+        args.outdir.display(),
+        site.lines.len(),
+        config.pattern.name(),
+        headings.join(", "),
+        site.lines.iter().map(|s| s.survey.beam_count()).sum::<usize>()
+    );
+    Ok(())
+}
