@@ -344,8 +344,8 @@ fn check_motion(motion: &MotionSummary, config: &CalibrationConfig) -> Result<()
 
 /// One line prepared for calibration: all selected soundings, and the
 /// random subsamples of the global search and of the first refinement.
-struct PreparedLine {
-    full: FitnessEvaluator,
+pub(crate) struct PreparedLine {
+    pub(crate) full: FitnessEvaluator,
     global: FitnessEvaluator,
     coarse: Option<FitnessEvaluator>,
 }
@@ -497,15 +497,13 @@ pub struct JointCalibration {
     pub inconsistent: Vec<(usize, Parameter, f64)>,
 }
 
-/// Calibrates several lines jointly: one parameter vector shared by all
-/// (the errors belong to the installation, not to a line), each line with
-/// its own fitted surface. Also calibrates each line alone and names the
-/// lines whose estimate differs from the joint one by more than 3 combined σ.
-pub fn calibrate_joint(
+/// The joint estimate with a surface per line, and the lines as prepared
+/// for it (the start of a site calibration).
+pub(crate) fn joint_planes(
     surveys: &[Survey],
     config: &CalibrationConfig,
     progress: &mut dyn FnMut(ProgressEvent),
-) -> Result<JointCalibration, CalibrateError> {
+) -> Result<(Vec<PreparedLine>, Calibration), CalibrateError> {
     check_config(config)?;
     if surveys.is_empty() {
         return Err(CalibrateError::Config("no line to calibrate".into()));
@@ -541,6 +539,19 @@ pub fn calibrate_joint(
             joint.warnings.push(format!("line {}: {w}", i + 1));
         }
     }
+    Ok((lines, joint))
+}
+
+/// Calibrates several lines jointly: one parameter vector shared by all
+/// (the errors belong to the installation, not to a line), each line with
+/// its own fitted surface. Also calibrates each line alone and names the
+/// lines whose estimate differs from the joint one by more than 3 combined σ.
+pub fn calibrate_joint(
+    surveys: &[Survey],
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<JointCalibration, CalibrateError> {
+    let (_, joint) = joint_planes(surveys, config, progress)?;
     let per_line: Vec<Result<Calibration, String>> = surveys
         .iter()
         .map(|s| calibrate(s, config, &mut |_| {}).map_err(|e| e.to_string()))
@@ -671,7 +682,7 @@ fn solve(
     })
 }
 
-fn warnings(
+pub(crate) fn warnings(
     set: &ParameterSet,
     best: &ErrorParameters,
     sigma: &[Option<f64>; 5],

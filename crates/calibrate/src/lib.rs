@@ -24,6 +24,7 @@ mod calibrate;
 mod feasibility;
 mod params;
 mod refine;
+mod site;
 mod split_half;
 
 pub use apply::{CorrectedSounding, apply_calibration};
@@ -34,4 +35,5 @@ pub use calibrate::{
 pub use feasibility::{MotionSummary, summarize_motion};
 pub use params::{Bounds, Parameter, ParameterSet};
 pub use refine::{Refinement, refine};
+pub use site::{LadderRung, SiteCalibration, SiteOptions, SiteSurfaceReport, calibrate_site};
 pub use split_half::{HalfComparison, SplitHalf, SupportedCalibration, calibrate_supported, split_half};

@@ -36,7 +36,7 @@ pub struct Refinement {
 /// steps are taken as differences only for soundings on the scalar path
 /// and by objectives without exact derivatives. (A latency step much below
 /// 0.1 ms would be quantised: epoch times are multiples of 2⁻²² s.)
-fn steps(set: &ParameterSet) -> Vec<f64> {
+pub(crate) fn steps(set: &ParameterSet) -> Vec<f64> {
     set.members()
         .iter()
         .map(|p| match p {
@@ -68,7 +68,7 @@ fn linearize(
 }
 
 /// Covariance `s²(JᵀJ)⁻¹` with `s² = Σr² / (N − k − surface terms)`.
-fn covariance(jtj: &Mat<f64>, sum_sq: f64, n: usize, k: usize, surface_terms: usize) -> Option<Mat<f64>> {
+pub(crate) fn covariance(jtj: &Mat<f64>, sum_sq: f64, n: usize, k: usize, surface_terms: usize) -> Option<Mat<f64>> {
     let dof = n.checked_sub(k + surface_terms)?.max(1) as f64;
     let s2 = sum_sq / dof;
     // Scale to unit diagonal before inverting, for conditioning.

@@ -20,6 +20,9 @@ use wobble_beam::{ArrayPose, RayModel, sounding_position_from_sines};
 use wobble_motion::ErrorParameters;
 use wobble_survey::Survey;
 
+mod jacobian;
+pub use jacobian::SoundingJacobian;
+
 /// Errors building an evaluator.
 #[derive(Debug, Error, Clone, PartialEq)]
 #[non_exhaustive]

@@ -34,10 +34,11 @@ mod lanes;
 mod profile_lanes;
 pub mod quality;
 pub mod reference;
+pub mod seabed;
 mod selection;
 mod surface;
 
-pub use evaluator::{FitnessError, FitnessEvaluator, Linearization, MAX_LINEARIZED, Unsolvable};
+pub use evaluator::{FitnessError, FitnessEvaluator, Linearization, MAX_LINEARIZED, SoundingJacobian, Unsolvable};
 pub use selection::{
     FlatAreaConfig, FlatAreaReport, FlatCell, SelectionConfig, SoundingIndex, SoundingRuns, select_soundings,
 };

@@ -1,0 +1,395 @@
+//! A calibration site: several lines over one seabed, calibrated with one
+//! parameter vector and one seabed surface estimated with it (see
+//! `wobble_fitness::seabed`). Over relief a plane per line turns the relief
+//! into bias; a surface shared by lines run in different directions can
+//! follow the relief without following the wobble, because the wobble moves
+//! with each line's motion and the seabed does not.
+//!
+//! The flow: the joint estimate with a plane per line (global search and
+//! refinement) is the start; Levenberg–Marquardt on the parameters and the
+//! line offsets with the surface eliminated at every step (each step solves
+//! the sparse surface system); then the smoothing length is chosen from a
+//! ladder by the noise estimate at the estimate (the largest length whose
+//! noise estimate is within a tolerance of the smallest length's: on flat
+//! ground that is the stiffest surface, over relief the one that follows
+//! it), and the refinement is repeated with it if it changed. σ is
+//! `σ̂²·(JᵀMJ)⁻¹` with `σ̂² = Σr² / (n − k − offsets − surface's effective
+//! parameters)`.
+
+use crate::calibrate::{CalibrateError, Calibration, CalibrationConfig, ProgressEvent, joint_planes, warnings};
+use crate::params::ParameterSet;
+use crate::refine::steps;
+use faer::linalg::solvers::DenseSolveCore;
+use faer::{Mat, Side};
+use wobble_fitness::FitnessEvaluator;
+use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteError, SiteSurface};
+use wobble_motion::ErrorParameters;
+use wobble_survey::Survey;
+
+/// How a site is calibrated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SiteOptions {
+    /// The grid (cell size, pad, line offsets).
+    pub surface: SeabedSurfaceConfig,
+    /// Smoothing length, m (`None`: chosen from `ladder_cells`).
+    pub smoothing_m: Option<f64>,
+    /// Candidate smoothing lengths, in cells.
+    pub ladder_cells: Vec<f64>,
+    /// A longer smoothing length is taken while its noise estimate (σ̂) is
+    /// within this fraction of the shortest length's.
+    pub ladder_tolerance: f64,
+}
+
+impl Default for SiteOptions {
+    fn default() -> Self {
+        Self {
+            surface: SeabedSurfaceConfig::default(),
+            smoothing_m: None,
+            ladder_cells: vec![2.0, 4.0, 8.0, 16.0, 32.0, 64.0],
+            ladder_tolerance: 0.002,
+        }
+    }
+}
+
+/// One rung of the smoothing-length ladder at the estimate.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LadderRung {
+    /// Smoothing length, m.
+    pub smoothing_m: f64,
+    /// Noise estimate σ̂, m.
+    pub noise_m: f64,
+    /// The surface's effective number of parameters.
+    pub effective_parameters: f64,
+}
+
+/// The shared surface a site calibration used.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SiteSurfaceReport {
+    /// Cell size, m.
+    pub cell_m: f64,
+    /// Smoothing length used, m.
+    pub smoothing_m: f64,
+    /// Active grid nodes.
+    pub nodes: usize,
+    /// Soundings per m².
+    pub density_per_m2: f64,
+    /// The ladder at the estimate.
+    pub ladder: Vec<LadderRung>,
+    /// RMS of the surface about its own best plane over the nodes, m: the
+    /// relief found.
+    pub relief_m: f64,
+    /// Vertical offset of each line against the first, m (first is 0).
+    pub line_offsets_m: Vec<f64>,
+    /// 1σ of the offsets, m (first is 0).
+    pub line_offsets_sigma_m: Vec<f64>,
+}
+
+/// A site calibration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SiteCalibration {
+    /// The estimate with the shared surface (rms before/after are about the
+    /// shared surface).
+    pub calibration: Calibration,
+    /// The joint estimate with a plane per line (the start): what a plane
+    /// would have said.
+    pub planes: Calibration,
+    /// The surface.
+    pub surface: SiteSurfaceReport,
+    /// Gauss–Newton iterations over both refinements.
+    pub iterations: usize,
+}
+
+fn site_error(e: SiteError) -> CalibrateError {
+    CalibrateError::Refinement(format!("seabed surface: {e}"))
+}
+
+/// Calibrates the lines of a site with one shared seabed surface.
+pub fn calibrate_site(
+    surveys: &[Survey],
+    config: &CalibrationConfig,
+    options: &SiteOptions,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<SiteCalibration, CalibrateError> {
+    if options.ladder_cells.is_empty() && options.smoothing_m.is_none() {
+        return Err(CalibrateError::Config("no smoothing length to try".into()));
+    }
+    if let Some(l) = options.smoothing_m {
+        if !(l.is_finite() && l > 0.0) {
+            return Err(CalibrateError::Config(
+                "the smoothing length must be a positive number of metres".into(),
+            ));
+        }
+    }
+    let (lines, planes) = joint_planes(surveys, config, progress)?;
+    let evaluators: Vec<&FitnessEvaluator> = lines.iter().map(|l| &l.full).collect();
+    let surface = SiteSurface::new(evaluators, &planes.parameters, &options.surface).map_err(site_error)?;
+    let cell_m = surface.grid().cell_m();
+    let ladder_m: Vec<f64> = options.ladder_cells.iter().map(|c| c * cell_m).collect();
+    let first_length = options.smoothing_m.unwrap_or(4.0 * cell_m);
+    let set = config.solve;
+    let mut refined = refine_site(&surface, &set, &planes.parameters, first_length, config, progress)?;
+    let mut iterations = refined.iterations;
+    let mut ladder = Vec::new();
+    let mut smoothing_m = first_length;
+    if options.smoothing_m.is_none() {
+        let estimates = surface
+            .fit_surfaces(&refined.parameters, &ladder_m)
+            .map_err(site_error)?;
+        let k = set.len() + surface.offsets();
+        ladder = estimates
+            .iter()
+            .map(|e| {
+                let dof = (e.count as f64 - k as f64 - e.effective_parameters).max(1.0);
+                LadderRung {
+                    smoothing_m: e.smoothing_m,
+                    noise_m: (e.sum_sq_m2 / dof).sqrt(),
+                    effective_parameters: e.effective_parameters,
+                }
+            })
+            .collect();
+        let floor = ladder.iter().map(|r| r.noise_m).fold(f64::INFINITY, f64::min);
+        let chosen = ladder
+            .iter()
+            .filter(|r| r.noise_m <= floor * (1.0 + options.ladder_tolerance))
+            .map(|r| r.smoothing_m)
+            .fold(first_length.min(ladder_m[0]), f64::max);
+        if chosen != first_length {
+            smoothing_m = chosen;
+            refined = refine_site(&surface, &set, &refined.parameters, smoothing_m, config, progress)?;
+            iterations += refined.iterations;
+        }
+    }
+    let final_fit = surface
+        .fit_surfaces(&refined.parameters, &[smoothing_m])
+        .map_err(site_error)?
+        .remove(0);
+    let before = surface
+        .fit_surfaces(&ErrorParameters::NONE, &[smoothing_m])
+        .map(|mut v| v.remove(0))
+        .ok();
+    let n = final_fit.count.max(1) as f64;
+    let unknowns = set.len() + surface.offsets();
+    let dof = (final_fit.count as f64 - unknowns as f64 - final_fit.effective_parameters).max(1.0);
+    let noise_variance_m2 = final_fit.sum_sq_m2 / dof;
+    let covariance = refined.covariance(noise_variance_m2);
+    let k = set.len();
+    let mut sigma = [None; 5];
+    let mut correlation = None;
+    let mut offsets_sigma = vec![0.0; surface.offsets() + 1];
+    if let Some(c) = &covariance {
+        let s: Vec<f64> = (0..unknowns).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
+        for (p, v) in set.members().iter().zip(&s) {
+            sigma[p.index()] = Some(*v);
+        }
+        for o in 0..surface.offsets() {
+            offsets_sigma[o + 1] = s[k + o];
+        }
+        correlation = Some(
+            (0..k)
+                .map(|i| {
+                    (0..k)
+                        .map(|j| c[(i, j)] / (s[i] * s[j]).max(f64::MIN_POSITIVE))
+                        .collect()
+                })
+                .collect(),
+        );
+    }
+    let mut warns = warnings(
+        &set,
+        &refined.parameters,
+        &sigma,
+        correlation.as_deref(),
+        &config.bounds,
+        &planes.motion,
+    );
+    if covariance.is_none() {
+        warns.push("the parameters are not all determined with this site's seabed surface: no uncertainty".into());
+    }
+    let relief_m = relief_of(&surface, &final_fit.surface);
+    let calibration = Calibration {
+        parameters: refined.parameters,
+        solved: set,
+        sigma,
+        correlation,
+        rms_before_m: before.map_or(f64::NAN, |b| (b.sum_sq_m2 / b.count.max(1) as f64).sqrt()),
+        rms_after_m: (final_fit.sum_sq_m2 / n).sqrt(),
+        soundings_used: final_fit.count,
+        evaluations: planes.evaluations + refined.evaluations,
+        global_best: planes.global_best,
+        motion: planes.motion.clone(),
+        warnings: warns,
+        method: planes.method,
+    };
+    Ok(SiteCalibration {
+        calibration,
+        planes,
+        surface: SiteSurfaceReport {
+            cell_m,
+            smoothing_m,
+            nodes: surface.grid().nodes(),
+            density_per_m2: surface.density_per_m2(),
+            ladder,
+            relief_m,
+            line_offsets_m: final_fit.offsets_m.clone(),
+            line_offsets_sigma_m: offsets_sigma,
+        },
+        iterations,
+    })
+}
+
+/// The RMS of the node values about their own least-squares plane, m.
+fn relief_of(surface: &SiteSurface<'_>, nodes: &[f64]) -> f64 {
+    let points: Vec<glam::DVec3> = (0..nodes.len())
+        .map(|i| {
+            let (n, e) = surface.grid().node_location(i);
+            glam::DVec3::new(n, e, nodes[i])
+        })
+        .collect();
+    wobble_fitness::fit_surface(&points, wobble_fitness::SurfaceKind::Plane).rms_m
+}
+
+/// The refinement's end point and its reduced normal matrix.
+struct SiteRefinement {
+    parameters: ErrorParameters,
+    /// `JᵀMJ` over the parameters and offsets at the end point.
+    reduced_jtj: Vec<f64>,
+    unknowns: usize,
+    iterations: usize,
+    evaluations: usize,
+}
+
+impl SiteRefinement {
+    /// `σ̂²·(JᵀMJ)⁻¹`, scaled to unit diagonal for the inversion; `None` if
+    /// singular.
+    fn covariance(&self, noise_variance_m2: f64) -> Option<Mat<f64>> {
+        let u = self.unknowns;
+        let a = &self.reduced_jtj;
+        let d: Vec<f64> = (0..u).map(|i| a[i * u + i].sqrt()).collect();
+        if d.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+            return None;
+        }
+        let scaled = Mat::<f64>::from_fn(u, u, |i, j| a[i * u + j] / (d[i] * d[j]));
+        let inv = scaled.llt(Side::Lower).ok()?.inverse();
+        Some(Mat::<f64>::from_fn(u, u, |i, j| {
+            noise_variance_m2 * inv[(i, j)] / (d[i] * d[j])
+        }))
+    }
+}
+
+/// Levenberg–Marquardt on the solved parameters and the line offsets with
+/// the surface eliminated, from `start`, at one smoothing length.
+fn refine_site(
+    surface: &SiteSurface<'_>,
+    set: &ParameterSet,
+    start: &ErrorParameters,
+    smoothing_m: f64,
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<SiteRefinement, CalibrateError> {
+    let members = set.members();
+    let k = members.len();
+    let limits = config.bounds.for_set(set);
+    let h = steps(set);
+    let mut x = set.project(start);
+    let fitted = surface
+        .fit_surfaces(&set.expand(&x, start), &[smoothing_m])
+        .map_err(site_error)?
+        .remove(0);
+    let mut nodes = fitted.surface;
+    let mut offsets = fitted.offsets_m;
+    let n = surface.soundings().max(1) as f64;
+    let mut lambda = 1e-6;
+    let mut evaluations = 1;
+    let mut iterations = 0;
+    let mut last = None;
+    for iteration in 0..30 {
+        iterations = iteration + 1;
+        let base = set.expand(&x, start);
+        let perturbed: Vec<ErrorParameters> = (0..k)
+            .map(|j| {
+                let mut xp = x.clone();
+                xp[j] += h[j];
+                set.expand(&xp, start)
+            })
+            .collect();
+        let lin = surface
+            .linearize(&base, &perturbed, &h, &nodes, &offsets, smoothing_m)
+            .map_err(site_error)?;
+        evaluations += 1;
+        let u = lin.unknowns;
+        let mut accepted = false;
+        let mut converged = false;
+        for _ in 0..12 {
+            let a = Mat::<f64>::from_fn(u, u, |i, j| {
+                let v = lin.reduced_jtj[i * u + j];
+                if i == j { v * (1.0 + lambda) } else { v }
+            });
+            let Ok(llt) = a.llt(Side::Lower) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let inv = llt.inverse();
+            let mut delta: Vec<f64> = (0..u).map(|i| (0..u).map(|j| inv[(i, j)] * lin.rhs[j]).sum()).collect();
+            // Keep the parameters within their bounds.
+            for i in 0..k {
+                delta[i] = (x[i] + delta[i]).clamp(limits[i].0, limits[i].1) - x[i];
+            }
+            let trial_x: Vec<f64> = (0..k).map(|i| x[i] + delta[i]).collect();
+            let trial_nodes = lin.surface_after(&nodes, &delta);
+            let mut trial_offsets = offsets.clone();
+            for o in 0..u - k {
+                trial_offsets[o + 1] += delta[k + o];
+            }
+            evaluations += 1;
+            let cost = match surface.cost(&set.expand(&trial_x, start), &trial_nodes, &trial_offsets, smoothing_m) {
+                Ok(c) => c,
+                Err(SiteError::OffGrid | SiteError::Unsolvable) => f64::INFINITY,
+                Err(e) => return Err(site_error(e)),
+            };
+            if cost <= lin.cost {
+                let small = (0..k).all(|i| delta[i].abs() < 1e-7 * members[i].typical_step());
+                let flat = lin.cost - cost <= 1e-12 * lin.cost;
+                x = trial_x;
+                nodes = trial_nodes;
+                offsets = trial_offsets;
+                lambda = (lambda / 10.0).max(1e-12);
+                accepted = true;
+                converged = small || flat;
+                progress(ProgressEvent::Refine {
+                    iteration: iterations,
+                    rms_m: (cost / n).sqrt(),
+                });
+                break;
+            }
+            lambda *= 10.0;
+        }
+        last = Some(lin);
+        if !accepted || converged {
+            break;
+        }
+    }
+    // The covariance at the end point: one more linearisation there (the
+    // last one was about the point before the final step).
+    let base = set.expand(&x, start);
+    let perturbed: Vec<ErrorParameters> = (0..k)
+        .map(|j| {
+            let mut xp = x.clone();
+            xp[j] += h[j];
+            set.expand(&xp, start)
+        })
+        .collect();
+    let lin = match surface.linearize(&base, &perturbed, &h, &nodes, &offsets, smoothing_m) {
+        Ok(l) => l,
+        Err(e) => match last {
+            Some(l) => l,
+            None => return Err(site_error(e)),
+        },
+    };
+    Ok(SiteRefinement {
+        parameters: base,
+        reduced_jtj: lin.reduced_jtj,
+        unknowns: lin.unknowns,
+        iterations,
+        evaluations: evaluations + 1,
+    })
+}

@@ -1,0 +1,132 @@
+//! A calibration site: lines over one seabed with relief, calibrated with a
+//! shared seabed surface, recover the errors that a plane per line gets
+//! wrong; on flat ground the shared surface costs little.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use wobble_calibrate::{CalibrationConfig, SiteCalibration, SiteOptions, calibrate_site};
+use wobble_motion::ErrorParameters;
+use wobble_sim::{Seabed, SimConfig, Undulation, simulate};
+use wobble_survey::Survey;
+
+/// Sand waves (amplitude, wavelength, crest direction from north in
+/// degrees) plus random roughness of `roughness_m` over 4–40 m
+/// wavelengths, around 20 m.
+fn relief(seed: u64, sand: Option<(f64, f64, f64)>, roughness_m: f64) -> Seabed {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut components = Vec::new();
+    if roughness_m > 0.0 {
+        for _ in 0..12 {
+            components.push(Undulation {
+                amplitude_m: roughness_m * rng.random_range(0.3..1.0) / 12f64.sqrt(),
+                wavelength_m: rng.random_range(4.0..40.0),
+                direction_rad: rng.random_range(0.0..std::f64::consts::TAU),
+                phase_rad: rng.random_range(0.0..std::f64::consts::TAU),
+            });
+        }
+    }
+    if let Some((amplitude_m, wavelength_m, crests_deg)) = sand {
+        components.push(Undulation {
+            amplitude_m,
+            wavelength_m,
+            direction_rad: (crests_deg + 90.0).to_radians(),
+            phase_rad: rng.random_range(0.0..std::f64::consts::TAU),
+        });
+    }
+    Seabed::Undulating {
+        depth_m: 20.0,
+        slope_north: 0.0,
+        slope_east: 0.0,
+        components,
+    }
+}
+
+/// `headings.len()` lines of `pings` pings through the origin over `seabed`.
+fn site(seabed: &Seabed, headings: &[f64], pings: usize, seed: u64, errors: ErrorParameters) -> Vec<Survey> {
+    headings
+        .iter()
+        .enumerate()
+        .map(|(i, &heading_deg)| {
+            simulate(&SimConfig {
+                seed: seed + i as u64,
+                pings,
+                heading_deg,
+                line_centre_m: Some((0.0, 0.0)),
+                seabed: Some(seabed.clone()),
+                errors,
+                start_time_s: 1_700_000_000.0 + 1000.0 * i as f64,
+                ..SimConfig::default()
+            })
+            .expect("simulates")
+            .survey
+        })
+        .collect()
+}
+
+fn report(name: &str, truth: &ErrorParameters, r: &SiteCalibration) {
+    let t = truth.to_array();
+    let s = r.calibration.parameters.to_array();
+    let p = r.planes.parameters.to_array();
+    println!(
+        "{name}: cell {} m, L {} m, nodes {}, relief {:.3} m, offsets {:?}",
+        r.surface.cell_m, r.surface.smoothing_m, r.surface.nodes, r.surface.relief_m, r.surface.line_offsets_m
+    );
+    for rung in &r.surface.ladder {
+        println!(
+            "  L {:5.1} m noise {:.5} m edf {:.0}",
+            rung.smoothing_m, rung.noise_m, rung.effective_parameters
+        );
+    }
+    for k in 0..5 {
+        println!(
+            "  {k}: truth {:+.6} site {:+.6} ± {:.6} (z {:+.2}) planes {:+.6} ± {:.6} (z {:+.2})",
+            t[k],
+            s[k],
+            r.calibration.sigma[k].unwrap_or(f64::NAN),
+            (s[k] - t[k]) / r.calibration.sigma[k].unwrap_or(f64::NAN),
+            p[k],
+            r.planes.sigma[k].unwrap_or(f64::NAN),
+            (p[k] - t[k]) / r.planes.sigma[k].unwrap_or(f64::NAN),
+        );
+    }
+    println!("  warnings {:?}", r.calibration.warnings);
+}
+
+/// The acceptance tolerances of the seabed-site work: latency 0.3 ms, roll
+/// scale 3·10⁻⁴, yaw 0.03°, lever arms 1 cm, and each within 3σ.
+fn assert_recovered(truth: &ErrorParameters, r: &SiteCalibration) {
+    let t = truth.to_array();
+    let s = r.calibration.parameters.to_array();
+    // In the order of `ErrorParameters::to_array`.
+    let tolerance = [3e-4, 3e-4, 0.03f64.to_radians(), 0.01, 0.01];
+    for k in 0..5 {
+        let error = (s[k] - t[k]).abs();
+        let sigma = r.calibration.sigma[k].expect("σ");
+        assert!(
+            error <= tolerance[k],
+            "parameter {k}: error {error} above {}",
+            tolerance[k]
+        );
+        assert!(
+            error <= 3.0 * sigma,
+            "parameter {k}: error {error} beyond 3σ = {}",
+            3.0 * sigma
+        );
+    }
+}
+
+#[test]
+fn reciprocal_pair_over_sand_waves() {
+    let truth = ErrorParameters::PAPER_COMBINED;
+    let seabed = relief(11, Some((0.3, 25.0, 30.0 + 70.0)), 0.05);
+    let lines = site(&seabed, &[30.0, 210.0], 800, 40, truth);
+    let r = calibrate_site(
+        &lines,
+        &CalibrationConfig::default(),
+        &SiteOptions::default(),
+        &mut |_| {},
+    )
+    .expect("site");
+    report("sand waves, crests 70° to the track", &truth, &r);
+    assert_recovered(&truth, &r);
+}

@@ -1,0 +1,14 @@
+//! A seabed surface for relief: a regularised bilinear grid (nodes only near
+//! data) solved by sparse least squares, shared by the lines of a
+//! calibration site. `grid` is the geometry, `system` the sparse normal
+//! equations with the curvature penalty (faer's sparse Cholesky, symbolic
+//! factorisation reused), `site` the soundings of several lines against
+//! one surface: what a Gauss–Newton step with the surface eliminated needs.
+
+mod grid;
+mod site;
+mod system;
+
+pub use grid::{GridPoint, MAX_GRID_NODES, SeabedGrid};
+pub use site::{SeabedSurfaceConfig, SiteError, SiteLinearization, SiteSurface, SurfaceEstimate};
+pub use system::SystemError;

@@ -1,0 +1,532 @@
+//! One seabed surface shared by the lines of a calibration site: the
+//! soundings of every line, re-georeferenced under one candidate, against
+//! one regularised grid surface (and one vertical offset per line after the
+//! first, for tide and draft differences between lines). Gives what a
+//! Gauss–Newton step on the parameters with the surface eliminated needs
+//! (the reduced normal equations `JᵀMJ` and the matching surface update),
+//! the cost of a trial, and the surface alone at fixed parameters with its
+//! noise estimate for any smoothing length.
+//!
+//! Residual of sounding i of line l: `r = z − S(n, e) − d_l`, S the
+//! bilinear surface. Its derivative in a parameter q is
+//! `∂z/∂q − S_n·∂n/∂q − S_e·∂e/∂q` (the sounding also slides across the
+//! surface's slope: yaw and lever-arm errors move soundings by metres), and
+//! in the surface nodes `−w` (the bilinear weights). The cost is
+//! `Φ = Σr² + μ·sᵀPs`.
+
+use super::grid::{GridPoint, SeabedGrid};
+use super::system::{Factored, SurfaceSystem, SystemError};
+use crate::evaluator::{FitnessEvaluator, MAX_LINEARIZED, SoundingJacobian};
+use faer::Mat;
+use glam::DVec3;
+use wobble_motion::ErrorParameters;
+
+/// How the shared surface is set up.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SeabedSurfaceConfig {
+    /// Cell size, m (`None`: twice the mean sounding spacing, rounded up to
+    /// a quarter metre, at least 0.25 m).
+    pub cell_m: Option<f64>,
+    /// Pad around the data, m: soundings moved by a trial correction must
+    /// stay on the grid.
+    pub pad_m: f64,
+    /// Fit one vertical offset per line after the first.
+    pub line_offsets: bool,
+}
+
+impl Default for SeabedSurfaceConfig {
+    fn default() -> Self {
+        Self {
+            cell_m: None,
+            pad_m: 4.0,
+            line_offsets: true,
+        }
+    }
+}
+
+/// Why the site surface cannot be built or evaluated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SiteError {
+    /// No line, or a line without soundings.
+    #[error("a site needs at least one line with soundings")]
+    NoSoundings,
+    /// A sounding has no geometric solution under the candidate.
+    #[error("a sounding has no solution under the candidate")]
+    Unsolvable,
+    /// A sounding left the grid under the candidate.
+    #[error("a sounding left the seabed grid under the candidate")]
+    OffGrid,
+    /// The area is too large for the grid at this cell size.
+    #[error("the site's area needs more than {max} grid nodes at {cell_m} m cells")]
+    TooLarge {
+        /// Cell size, m.
+        cell_m: f64,
+        /// Largest number of nodes.
+        max: usize,
+    },
+    /// More parameters than the evaluator linearises at once.
+    #[error("at most {MAX_LINEARIZED} parameters can be solved with a seabed surface")]
+    TooManyParameters,
+    /// Sparse algebra failure.
+    #[error(transparent)]
+    System(#[from] SystemError),
+}
+
+/// The lines of a site on one grid.
+pub struct SiteSurface<'a> {
+    lines: Vec<&'a FitnessEvaluator>,
+    grid: SeabedGrid,
+    system: SurfaceSystem,
+    density_per_m2: f64,
+    soundings: usize,
+    line_offsets: bool,
+}
+
+/// The reduced Gauss–Newton system at (parameters, surface, offsets).
+#[derive(Debug, Clone)]
+pub struct SiteLinearization {
+    /// Parameters in the system: the `k` perturbed ones, then one offset per
+    /// line after the first (when fitted).
+    pub unknowns: usize,
+    /// `JᵀMJ`, row-major (M removes what the surface absorbs).
+    pub reduced_jtj: Vec<f64>,
+    /// Right-hand side: the Gauss–Newton step `δ` solves `JᵀMJ·δ = rhs`.
+    pub rhs: Vec<f64>,
+    /// Surface update for δ = 0 (the surface's own Gauss–Newton step).
+    surface_shift: Vec<f64>,
+    /// Surface update per unit of each unknown (nodes × unknowns).
+    surface_gain: Mat<f64>,
+    /// Φ = Σr² + μ·sᵀPs at the linearisation point.
+    pub cost: f64,
+    /// Σr², m².
+    pub sum_sq_m2: f64,
+    /// Soundings.
+    pub count: usize,
+}
+
+impl SiteLinearization {
+    /// The surface after a step `delta` of the unknowns (`surface` the one
+    /// linearised about): the surface's least-squares response.
+    pub fn surface_after(&self, surface: &[f64], delta: &[f64]) -> Vec<f64> {
+        (0..surface.len())
+            .map(|i| {
+                let mut s = surface[i] + self.surface_shift[i];
+                for (j, d) in delta.iter().enumerate() {
+                    s += self.surface_gain[(i, j)] * d;
+                }
+                s
+            })
+            .collect()
+    }
+}
+
+/// The surface fitted at fixed parameters, for one smoothing length.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurfaceEstimate {
+    /// Smoothing length, m.
+    pub smoothing_m: f64,
+    /// Node values, m.
+    pub surface: Vec<f64>,
+    /// Line offsets (first line 0), m.
+    pub offsets_m: Vec<f64>,
+    /// Σr², m².
+    pub sum_sq_m2: f64,
+    /// Soundings.
+    pub count: usize,
+    /// The surface's effective number of parameters (trace of its hat
+    /// matrix, estimated).
+    pub effective_parameters: f64,
+}
+
+impl SurfaceEstimate {
+    /// Noise estimate `Σr² / (n − effective parameters − offsets)`, m².
+    pub fn noise_variance_m2(&self) -> f64 {
+        let dof = self.count as f64 - self.effective_parameters - self.offsets_m.len().saturating_sub(1) as f64;
+        self.sum_sq_m2 / dof.max(1.0)
+    }
+}
+
+/// Sums of one batch of soundings for the linearisation.
+struct Record {
+    point: GridPoint,
+    residual: f64,
+    jacobian: [f64; MAX_LINEARIZED],
+}
+
+/// Chunks processed together before their records are merged in order.
+const BATCH_CHUNKS: usize = 16;
+
+/// Hutchinson probes for the effective number of parameters.
+const PROBES: usize = 8;
+
+impl<'a> SiteSurface<'a> {
+    /// The lines' soundings under `params` define the grid (with the pad).
+    pub fn new(
+        lines: Vec<&'a FitnessEvaluator>,
+        params: &ErrorParameters,
+        config: &SeabedSurfaceConfig,
+    ) -> Result<Self, SiteError> {
+        if lines.is_empty() || lines.iter().any(|l| l.is_empty()) {
+            return Err(SiteError::NoSoundings);
+        }
+        let mut points: Vec<(f64, f64)> = Vec::new();
+        for line in &lines {
+            for p in line.positions_all(params).ok_or(SiteError::Unsolvable)? {
+                points.push((p.x, p.y));
+            }
+        }
+        let soundings = points.len();
+        // Density over the area the soundings cover at 4 m resolution.
+        let coarse = SeabedGrid::covering(points.iter().copied(), 4.0, 0.0).ok_or(SiteError::TooLarge {
+            cell_m: 4.0,
+            max: super::grid::MAX_GRID_NODES,
+        })?;
+        let occupied_m2 = count_occupied(&coarse, &points) as f64 * 16.0;
+        let density_per_m2 = soundings as f64 / occupied_m2.max(1.0);
+        let cell_m = config.cell_m.unwrap_or_else(|| {
+            let spacing_m = density_per_m2.powf(-0.5);
+            ((2.0 * spacing_m) * 4.0).ceil().max(1.0) / 4.0
+        });
+        let grid = SeabedGrid::covering(points.iter().copied(), cell_m, config.pad_m.max(cell_m)).ok_or(
+            SiteError::TooLarge {
+                cell_m,
+                max: super::grid::MAX_GRID_NODES,
+            },
+        )?;
+        drop(points);
+        let system = SurfaceSystem::new(&grid)?;
+        Ok(Self {
+            line_offsets: config.line_offsets && lines.len() > 1,
+            lines,
+            grid,
+            system,
+            density_per_m2,
+            soundings,
+        })
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &SeabedGrid {
+        &self.grid
+    }
+    /// Soundings over all lines.
+    pub fn soundings(&self) -> usize {
+        self.soundings
+    }
+    /// Soundings per m² over the area covered.
+    pub fn density_per_m2(&self) -> f64 {
+        self.density_per_m2
+    }
+    /// Number of line offsets fitted (lines after the first, or none).
+    pub fn offsets(&self) -> usize {
+        if self.line_offsets { self.lines.len() - 1 } else { 0 }
+    }
+    /// The penalty weight of a smoothing length: `μ = ρ·(L/2π)⁴`.
+    pub fn weight_of(&self, smoothing_m: f64) -> f64 {
+        self.density_per_m2 * (smoothing_m / std::f64::consts::TAU).powi(4)
+    }
+
+    fn offset_index(&self, line: usize) -> Option<usize> {
+        (self.line_offsets && line > 0).then(|| line - 1)
+    }
+
+    /// The surface (and line offsets) fitted at fixed `params` for each
+    /// smoothing length: one pass over the soundings, then one
+    /// factorisation per length.
+    pub fn fit_surfaces(
+        &self,
+        params: &ErrorParameters,
+        smoothing_m: &[f64],
+    ) -> Result<Vec<SurfaceEstimate>, SiteError> {
+        let nodes = self.grid.nodes();
+        let offsets = self.offsets();
+        let mut gram = vec![0.0; self.system.entries()];
+        let mut b_z = vec![0.0; nodes];
+        // Offsets: G_od (nodes per offset: Σw of that line), counts, Σz.
+        let mut line_weights = Mat::<f64>::zeros(nodes, offsets);
+        let mut line_counts = vec![0.0; offsets];
+        let mut line_z = vec![0.0; offsets];
+        let mut zz = 0.0;
+        let mut count = 0;
+        for (l, line) in self.lines.iter().enumerate() {
+            let offset = self.offset_index(l);
+            for start in (0..line.chunks()).step_by(BATCH_CHUNKS) {
+                let batch = line
+                    .sounding_positions(params, start..start + BATCH_CHUNKS, |_, rows| {
+                        rows.iter()
+                            .map(|p| self.grid.locate(p.x, p.y).map(|g| (g, p.z)))
+                            .collect::<Option<Vec<_>>>()
+                    })
+                    .ok_or(SiteError::Unsolvable)?;
+                for chunk in batch {
+                    for (g, z) in chunk.ok_or(SiteError::OffGrid)? {
+                        self.system.add_weights(&g.nodes, &g.weights, 1.0, &mut gram);
+                        for k in 0..4 {
+                            b_z[g.nodes[k] as usize] += g.weights[k] * z;
+                            if let Some(o) = offset {
+                                line_weights[(g.nodes[k] as usize, o)] += g.weights[k];
+                            }
+                        }
+                        if let Some(o) = offset {
+                            line_counts[o] += 1.0;
+                            line_z[o] += z;
+                        }
+                        zz += z * z;
+                        count += 1;
+                    }
+                }
+            }
+        }
+        smoothing_m
+            .iter()
+            .map(|&length| {
+                let factored = self.system.factor(&gram, self.weight_of(length))?;
+                let (surface, offsets_m) =
+                    self.solve_with_offsets(&factored, &b_z, &line_weights, &line_counts, &line_z);
+                // Σr² = Σ(z − wᵀs − d)², expanded.
+                let gs = self.system.multiply(&gram, &surface);
+                let mut sum_sq = zz - 2.0 * dot(&surface, &b_z) + dot(&surface, &gs);
+                for o in 0..offsets {
+                    let d = offsets_m[o + 1];
+                    let ws: f64 = (0..nodes).map(|i| line_weights[(i, o)] * surface[i]).sum();
+                    sum_sq += -2.0 * d * line_z[o] + 2.0 * d * ws + d * d * line_counts[o];
+                }
+                let effective_parameters = self.system.effective_parameters(&factored, &gram, PROBES);
+                Ok(SurfaceEstimate {
+                    smoothing_m: length,
+                    surface,
+                    offsets_m,
+                    sum_sq_m2: sum_sq.max(0.0),
+                    count,
+                    effective_parameters,
+                })
+            })
+            .collect()
+    }
+
+    /// Solves `[[H, W], [Wᵀ, diag(n)]]·[s; d] = [b; Σz]` by eliminating s
+    /// (`W` the lines' summed weights per node). Returns the surface and the
+    /// offsets with the first line's 0 prepended.
+    fn solve_with_offsets(
+        &self,
+        factored: &Factored,
+        b: &[f64],
+        line_weights: &Mat<f64>,
+        line_counts: &[f64],
+        line_z: &[f64],
+    ) -> (Vec<f64>, Vec<f64>) {
+        let nodes = b.len();
+        let m = line_counts.len();
+        let mut rhs = Mat::<f64>::zeros(nodes, m + 1);
+        for i in 0..nodes {
+            rhs[(i, 0)] = b[i];
+            for o in 0..m {
+                rhs[(i, o + 1)] = line_weights[(i, o)];
+            }
+        }
+        factored.solve_in_place(&mut rhs);
+        // Schur on the offsets: (diag(n) − WᵀH⁻¹W)·d = Σz − WᵀH⁻¹b.
+        let mut offsets = vec![0.0; m + 1];
+        if m > 0 {
+            let schur = Mat::<f64>::from_fn(m, m, |a, c| {
+                let wt: f64 = (0..nodes).map(|i| line_weights[(i, a)] * rhs[(i, c + 1)]).sum();
+                (if a == c { line_counts[a] } else { 0.0 }) - wt
+            });
+            let mut r = Mat::<f64>::from_fn(m, 1, |a, _| {
+                line_z[a] - (0..nodes).map(|i| line_weights[(i, a)] * rhs[(i, 0)]).sum::<f64>()
+            });
+            if let Ok(llt) = schur.llt(faer::Side::Lower) {
+                faer::linalg::solvers::Solve::solve_in_place(&llt, r.as_mut());
+                for a in 0..m {
+                    offsets[a + 1] = r[(a, 0)];
+                }
+            }
+        }
+        let surface = (0..nodes)
+            .map(|i| rhs[(i, 0)] - (0..m).map(|o| rhs[(i, o + 1)] * offsets[o + 1]).sum::<f64>())
+            .collect();
+        (surface, offsets)
+    }
+
+    /// Φ = Σr² + μ·sᵀPs at (params, surface, offsets); `Err(OffGrid)` if a
+    /// sounding is off the grid.
+    pub fn cost(
+        &self,
+        params: &ErrorParameters,
+        surface: &[f64],
+        offsets_m: &[f64],
+        smoothing_m: f64,
+    ) -> Result<f64, SiteError> {
+        let mut sum_sq = 0.0;
+        for (l, line) in self.lines.iter().enumerate() {
+            let d = self.offset_index(l).map_or(0.0, |o| offsets_m[o + 1]);
+            let parts = line
+                .sounding_positions(params, 0..line.chunks(), |_, rows| {
+                    let mut s = 0.0;
+                    for p in rows {
+                        let g = self.grid.locate(p.x, p.y)?;
+                        let r = p.z - g.evaluate(surface).0 - d;
+                        s += r * r;
+                    }
+                    Some(s)
+                })
+                .ok_or(SiteError::Unsolvable)?;
+            for part in parts {
+                sum_sq += part.ok_or(SiteError::OffGrid)?;
+            }
+        }
+        Ok(sum_sq + self.weight_of(smoothing_m) * self.system.penalty_of(surface))
+    }
+
+    /// The reduced Gauss–Newton system about (base, surface, offsets) for
+    /// the `perturbed` parameters (steps as in
+    /// [`FitnessEvaluator::sounding_jacobians`]) and the line offsets.
+    pub fn linearize(
+        &self,
+        base: &ErrorParameters,
+        perturbed: &[ErrorParameters],
+        steps: &[f64],
+        surface: &[f64],
+        offsets_m: &[f64],
+        smoothing_m: f64,
+    ) -> Result<SiteLinearization, SiteError> {
+        let k = perturbed.len();
+        if k > MAX_LINEARIZED {
+            return Err(SiteError::TooManyParameters);
+        }
+        let m = self.offsets();
+        let unknowns = k + m;
+        let nodes = self.grid.nodes();
+        let mu = self.weight_of(smoothing_m);
+        let mut gram = vec![0.0; self.system.entries()];
+        // b_q = Σ w·J_q (nodes × unknowns), b_r = Σ w·r.
+        let mut b_q = Mat::<f64>::zeros(nodes, unknowns);
+        let mut b_r = vec![0.0; nodes];
+        let mut jtj = vec![0.0; unknowns * unknowns];
+        let mut jtr = vec![0.0; unknowns];
+        let mut sum_sq = 0.0;
+        let mut count = 0;
+        for (l, line) in self.lines.iter().enumerate() {
+            let d = self.offset_index(l).map_or(0.0, |o| offsets_m[o + 1]);
+            let offset_column = self.offset_index(l).map(|o| k + o);
+            for start in (0..line.chunks()).step_by(BATCH_CHUNKS) {
+                let batch = line
+                    .sounding_jacobians(base, perturbed, steps, start..start + BATCH_CHUNKS, |_, rows| {
+                        rows.iter()
+                            .map(|row| record(&self.grid, row, surface, d, k))
+                            .collect::<Option<Vec<Record>>>()
+                    })
+                    .ok_or(SiteError::Unsolvable)?;
+                for chunk in batch {
+                    for rec in chunk.ok_or(SiteError::OffGrid)? {
+                        let g = &rec.point;
+                        self.system.add_weights(&g.nodes, &g.weights, 1.0, &mut gram);
+                        let mut j_full = [0.0; 64];
+                        j_full[..k].copy_from_slice(&rec.jacobian[..k]);
+                        if let Some(c) = offset_column {
+                            j_full[c] = -1.0;
+                        }
+                        for a in 0..4 {
+                            let node = g.nodes[a] as usize;
+                            let w = g.weights[a];
+                            b_r[node] += w * rec.residual;
+                            for (c, &jc) in j_full[..unknowns].iter().enumerate() {
+                                if jc != 0.0 {
+                                    b_q[(node, c)] += w * jc;
+                                }
+                            }
+                        }
+                        for a in 0..unknowns {
+                            if j_full[a] == 0.0 {
+                                continue;
+                            }
+                            jtr[a] += j_full[a] * rec.residual;
+                            for c in 0..unknowns {
+                                jtj[a * unknowns + c] += j_full[a] * j_full[c];
+                            }
+                        }
+                        sum_sq += rec.residual * rec.residual;
+                        count += 1;
+                    }
+                }
+            }
+        }
+        let factored = self.system.factor(&gram, mu)?;
+        // Linearised residual r + J·δ − wᵀ·δs; stationarity in δs gives
+        // (G + μP)·δs = b_r − μ·P·s + b_q·δ, so δs = a + C·δ.
+        let ps = self.system.penalty_times(surface);
+        let mut rhs_mat = Mat::<f64>::zeros(nodes, unknowns + 1);
+        for i in 0..nodes {
+            rhs_mat[(i, 0)] = b_r[i] - mu * ps[i];
+            for c in 0..unknowns {
+                rhs_mat[(i, c + 1)] = b_q[(i, c)];
+            }
+        }
+        factored.solve_in_place(&mut rhs_mat);
+        let surface_shift: Vec<f64> = (0..nodes).map(|i| rhs_mat[(i, 0)]).collect();
+        let surface_gain = Mat::<f64>::from_fn(nodes, unknowns, |i, c| rhs_mat[(i, c + 1)]);
+        // Stationarity in δ: Jᵀr + JᵀJ·δ − b_qᵀ·δs = 0, so
+        // (JᵀJ − b_qᵀC)·δ = −Jᵀr + b_qᵀa.
+        let mut reduced_jtj = vec![0.0; unknowns * unknowns];
+        let mut rhs = vec![0.0; unknowns];
+        for a in 0..unknowns {
+            for c in 0..unknowns {
+                let bc: f64 = (0..nodes).map(|i| b_q[(i, a)] * surface_gain[(i, c)]).sum();
+                reduced_jtj[a * unknowns + c] = jtj[a * unknowns + c] - bc;
+            }
+            let ba: f64 = (0..nodes).map(|i| b_q[(i, a)] * surface_shift[i]).sum();
+            rhs[a] = -jtr[a] + ba;
+        }
+        // Symmetrise (the two products differ by rounding only).
+        for a in 0..unknowns {
+            for c in 0..a {
+                let v = 0.5 * (reduced_jtj[a * unknowns + c] + reduced_jtj[c * unknowns + a]);
+                reduced_jtj[a * unknowns + c] = v;
+                reduced_jtj[c * unknowns + a] = v;
+            }
+        }
+        Ok(SiteLinearization {
+            unknowns,
+            reduced_jtj,
+            rhs,
+            surface_shift,
+            surface_gain,
+            cost: sum_sq + mu * dot(surface, &ps),
+            sum_sq_m2: sum_sq,
+            count,
+        })
+    }
+}
+
+/// A sounding's grid point, residual and parameter derivatives.
+#[inline]
+fn record(grid: &SeabedGrid, row: &SoundingJacobian, surface: &[f64], offset_m: f64, k: usize) -> Option<Record> {
+    let p: DVec3 = row.position;
+    let point = grid.locate(p.x, p.y)?;
+    let (value, slope_north, slope_east) = point.evaluate(surface);
+    let mut jacobian = [0.0; MAX_LINEARIZED];
+    for j in 0..k {
+        let d = row.d_position[j];
+        jacobian[j] = d.z - slope_north * d.x - slope_east * d.y;
+    }
+    Some(Record {
+        point,
+        residual: p.z - value - offset_m,
+        jacobian,
+    })
+}
+
+fn count_occupied(grid: &SeabedGrid, points: &[(f64, f64)]) -> usize {
+    let mut seen = std::collections::HashSet::new();
+    for &(n, e) in points {
+        if let Some(g) = grid.locate(n, e) {
+            seen.insert(g.nodes[0]);
+        }
+    }
+    seen.len()
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}

@@ -1,0 +1,242 @@
+//! The surface's normal equations `(G + μ·P)·s = b`: `G = Σ w·wᵀ` from the
+//! soundings' bilinear weights, `P = RᵀR` the curvature penalty, both on one
+//! fixed sparsity pattern (a node couples to its 3×3 neighbours and to the
+//! nodes two away along north and east), so the symbolic Cholesky
+//! factorisation is computed once per grid and reused for every numeric one.
+//!
+//! The penalty approximates `∫ (s_nn² + 2·s_ne² + s_ee²) dA` (the thin-plate
+//! energy; a plane costs nothing) by second differences: for a sinusoid of
+//! wavenumber k it is `k⁴·∫s²`, so against a data term of `ρ·∫(s − z)²`
+//! (ρ soundings per m²) the fit passes a wavelength λ with the gain
+//! `1 / (1 + (μ/ρ)·(2π/λ)⁴)`: half strength at `λ = L = 2π·(μ/ρ)^¼`, i.e.
+//! `μ = ρ·(L/2π)⁴`, which is how a smoothing length is turned into a weight.
+
+use super::grid::SeabedGrid;
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Mat, Side};
+use rand::{RngExt as _, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The sparsity pattern (lower triangle, compressed columns), the penalty
+/// on it and the reusable symbolic factorisation.
+#[derive(Debug, Clone)]
+pub struct SurfaceSystem {
+    symbolic_pattern: SymbolicSparseColMat<u32>,
+    symbolic: SymbolicLlt<u32>,
+    col_ptr: Vec<u32>,
+    row_idx: Vec<u32>,
+    /// `P = RᵀR` on the pattern.
+    penalty: Vec<f64>,
+}
+
+/// A numeric factorisation of `G + μ·P`.
+pub struct Factored {
+    llt: Llt<u32, f64>,
+}
+
+/// Errors of the sparse algebra (out of memory, or a matrix that is not
+/// positive definite: a grid part with too few soundings to fix a plane).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SystemError {
+    /// The factorisation failed.
+    #[error("the seabed surface's normal equations could not be factorised ({0})")]
+    Factorisation(String),
+}
+
+impl SurfaceSystem {
+    /// The pattern and penalty of `grid` (penalty rows only where every node
+    /// of a stencil is active).
+    pub fn new(grid: &SeabedGrid) -> Result<Self, SystemError> {
+        let n = grid.nodes();
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::with_capacity(7 * n);
+        col_ptr.push(0u32);
+        const OFFSETS: [(i64, i64); 13] = [
+            (0, 0),
+            (1, 0),
+            (2, 0),
+            (-1, 1),
+            (0, 1),
+            (1, 1),
+            (0, 2),
+            (-1, -1),
+            (0, -1),
+            (1, -1),
+            (-1, 0),
+            (-2, 0),
+            (0, -2),
+        ];
+        let mut rows = Vec::with_capacity(13);
+        for j in 0..n {
+            let (r, c) = grid.node_rc(j);
+            rows.clear();
+            for (dr, dc) in OFFSETS {
+                if let Some(i) = grid.node_at(r + dr, c + dc) {
+                    if i as usize >= j {
+                        rows.push(i);
+                    }
+                }
+            }
+            rows.sort_unstable();
+            rows.dedup();
+            row_idx.extend_from_slice(&rows);
+            col_ptr.push(row_idx.len() as u32);
+        }
+        let symbolic_pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr.clone(), None, row_idx.clone());
+        let symbolic = SymbolicLlt::try_new(symbolic_pattern.as_ref(), Side::Lower)
+            .map_err(|e| SystemError::Factorisation(format!("{e:?}")))?;
+        let mut system = Self {
+            symbolic_pattern,
+            symbolic,
+            col_ptr,
+            row_idx,
+            penalty: Vec::new(),
+        };
+        system.penalty = vec![0.0; system.row_idx.len()];
+        let h = grid.cell_m();
+        // The stencils, scaled so that the sum of squares approximates the
+        // integral: a second difference is Δ²s/h², over an area h².
+        let second = [1.0 / h, -2.0 / h, 1.0 / h];
+        let cross = std::f64::consts::SQRT_2 / h;
+        let twist = [cross, -cross, -cross, cross];
+        let mut penalty = std::mem::take(&mut system.penalty);
+        for j in 0..n {
+            let (r, c) = grid.node_rc(j);
+            let along_north = [grid.node_at(r - 1, c), Some(j as u32), grid.node_at(r + 1, c)];
+            let along_east = [grid.node_at(r, c - 1), Some(j as u32), grid.node_at(r, c + 1)];
+            let cell = [
+                Some(j as u32),
+                grid.node_at(r + 1, c),
+                grid.node_at(r, c + 1),
+                grid.node_at(r + 1, c + 1),
+            ];
+            system.add_outer(&along_north, &second, &mut penalty);
+            system.add_outer(&along_east, &second, &mut penalty);
+            system.add_outer(&cell, &twist, &mut penalty);
+        }
+        system.penalty = penalty;
+        Ok(system)
+    }
+
+    /// Adds `c·cᵀ` over `nodes` (if all are active) to `values`.
+    fn add_outer(&self, nodes: &[Option<u32>], coefficients: &[f64], values: &mut [f64]) {
+        if nodes.iter().any(Option::is_none) {
+            return;
+        }
+        for (a, na) in nodes.iter().enumerate() {
+            for (b, nb) in nodes.iter().enumerate() {
+                let (na, nb) = (na.unwrap_or(0), nb.unwrap_or(0));
+                if na >= nb {
+                    if let Some(slot) = self.slot(na, nb) {
+                        values[slot] += coefficients[a] * coefficients[b];
+                    }
+                }
+            }
+        }
+    }
+
+    fn slot_in(col_ptr: &[u32], row_idx: &[u32], row: u32, col: u32) -> Option<usize> {
+        let (start, end) = (col_ptr[col as usize] as usize, col_ptr[col as usize + 1] as usize);
+        row_idx[start..end].binary_search(&row).ok().map(|k| start + k)
+    }
+
+    /// Position of entry (row ≥ col) in the values, if on the pattern.
+    #[inline]
+    pub fn slot(&self, row: u32, col: u32) -> Option<usize> {
+        Self::slot_in(&self.col_ptr, &self.row_idx, row, col)
+    }
+
+    /// Number of stored entries (lower triangle).
+    pub fn entries(&self) -> usize {
+        self.row_idx.len()
+    }
+
+    /// Number of unknowns.
+    pub fn nodes(&self) -> usize {
+        self.col_ptr.len() - 1
+    }
+
+    /// Adds the 4×4 outer product of a sounding's weights to `values`.
+    #[inline]
+    pub fn add_weights(&self, nodes: &[u32; 4], weights: &[f64; 4], scale: f64, values: &mut [f64]) {
+        for a in 0..4 {
+            for b in 0..4 {
+                if nodes[a] >= nodes[b] {
+                    if let Some(slot) = self.slot(nodes[a], nodes[b]) {
+                        values[slot] += scale * weights[a] * weights[b];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Factorises `G + μ·P` (`gram` the values of G on the pattern).
+    pub fn factor(&self, gram: &[f64], mu: f64) -> Result<Factored, SystemError> {
+        let values: Vec<f64> = gram.iter().zip(&self.penalty).map(|(g, p)| g + mu * p).collect();
+        let matrix = SparseColMatRef::new(self.symbolic_pattern.as_ref(), &values);
+        let llt = Llt::try_new_with_symbolic(self.symbolic.clone(), matrix, Side::Lower)
+            .map_err(|e| SystemError::Factorisation(format!("{e:?}")))?;
+        Ok(Factored { llt })
+    }
+
+    /// `y = A·x` for the symmetric matrix whose lower triangle is `values`.
+    pub fn multiply(&self, values: &[f64], x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; self.nodes()];
+        for col in 0..self.nodes() {
+            for slot in self.col_ptr[col] as usize..self.col_ptr[col + 1] as usize {
+                let row = self.row_idx[slot] as usize;
+                y[row] += values[slot] * x[col];
+                if row != col {
+                    y[col] += values[slot] * x[row];
+                }
+            }
+        }
+        y
+    }
+
+    /// `sᵀ·P·s`.
+    pub fn penalty_of(&self, s: &[f64]) -> f64 {
+        let ps = self.multiply(&self.penalty, s);
+        ps.iter().zip(s).map(|(a, b)| a * b).sum()
+    }
+
+    /// `P·s`.
+    pub fn penalty_times(&self, s: &[f64]) -> Vec<f64> {
+        self.multiply(&self.penalty, s)
+    }
+
+    /// Estimate of `trace((G + μP)⁻¹·G)`, the surface's effective number of
+    /// parameters (what it absorbs of the data), by Hutchinson's estimator
+    /// with `probes` Rademacher vectors from a fixed seed (deterministic;
+    /// relative error about `sqrt(2 / (probes · trace))`).
+    pub fn effective_parameters(&self, factored: &Factored, gram: &[f64], probes: usize) -> f64 {
+        let n = self.nodes();
+        let mut rng = ChaCha8Rng::seed_from_u64(0x5eab_ed);
+        let probes = probes.max(1);
+        let z: Vec<Vec<f64>> = (0..probes)
+            .map(|_| (0..n).map(|_| if rng.random::<bool>() { 1.0 } else { -1.0 }).collect())
+            .collect();
+        let mut rhs = Mat::<f64>::zeros(n, probes);
+        for (p, zp) in z.iter().enumerate() {
+            let gz = self.multiply(gram, zp);
+            for i in 0..n {
+                rhs[(i, p)] = gz[i];
+            }
+        }
+        factored.llt.solve_in_place(rhs.as_mut());
+        let mut total = 0.0;
+        for (p, zp) in z.iter().enumerate() {
+            total += (0..n).map(|i| zp[i] * rhs[(i, p)]).sum::<f64>();
+        }
+        total / probes as f64
+    }
+}
+
+impl Factored {
+    /// Solves for every column of `rhs` in place.
+    pub fn solve_in_place(&self, rhs: &mut Mat<f64>) {
+        self.llt.solve_in_place(rhs.as_mut());
+    }
+}
