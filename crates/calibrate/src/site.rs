@@ -13,8 +13,8 @@
 //! noise estimate is within a tolerance of the smallest length's: on flat
 //! ground that is the stiffest surface, over relief the one that follows
 //! it), and the refinement is repeated with it if it changed. σ is
-//! `σ̂²·(JᵀMJ)⁻¹` with `σ̂² = Σr² / (n − k − offsets − surface's effective
-//! parameters)`.
+//! `σ̂²·(JᵀMJ)⁻¹` with `σ̂² = Σr² / (n − k − offsets − (2·tr S − tr SᵀS))`,
+//! S the surface fit's hat matrix.
 
 use crate::calibrate::{CalibrateError, Calibration, CalibrationConfig, ProgressEvent, joint_planes, warnings};
 use crate::params::ParameterSet;
@@ -132,27 +132,31 @@ pub fn calibrate_site(
     let mut ladder = Vec::new();
     let mut smoothing_m = first_length;
     if options.smoothing_m.is_none() {
-        let estimates = surface
-            .fit_surfaces(&refined.parameters, &ladder_m)
-            .map_err(site_error)?;
-        let k = set.len() + surface.offsets();
-        ladder = estimates
-            .iter()
-            .map(|e| {
-                let dof = (e.count as f64 - k as f64 - e.effective_parameters).max(1.0);
-                LadderRung {
-                    smoothing_m: e.smoothing_m,
-                    noise_m: (e.sum_sq_m2 / dof).sqrt(),
-                    effective_parameters: e.effective_parameters,
-                }
-            })
-            .collect();
-        let floor = ladder.iter().map(|r| r.noise_m).fold(f64::INFINITY, f64::min);
+        // Rungs from the shortest length up; the noise estimate grows with
+        // the length, so the walk stops at the first rung beyond the
+        // tolerance.
+        let mut sorted = ladder_m.clone();
+        sorted.sort_by(f64::total_cmp);
+        let equations = surface.surface_equations(&refined.parameters).map_err(site_error)?;
+        let mut floor = f64::INFINITY;
+        for &length in &sorted {
+            let e = surface.estimate(&equations, length).map_err(site_error)?;
+            let rung = LadderRung {
+                smoothing_m: e.smoothing_m,
+                noise_m: e.noise_variance_m2(set.len()).sqrt(),
+                effective_parameters: e.hat.trace,
+            };
+            floor = floor.min(rung.noise_m);
+            ladder.push(rung);
+            if rung.noise_m > floor * (1.0 + options.ladder_tolerance) {
+                break;
+            }
+        }
         let chosen = ladder
             .iter()
             .filter(|r| r.noise_m <= floor * (1.0 + options.ladder_tolerance))
             .map(|r| r.smoothing_m)
-            .fold(first_length.min(ladder_m[0]), f64::max);
+            .fold(sorted[0], f64::max);
         if chosen != first_length {
             smoothing_m = chosen;
             refined = refine_site(&surface, &set, &refined.parameters, smoothing_m, config, progress)?;
@@ -169,8 +173,7 @@ pub fn calibrate_site(
         .ok();
     let n = final_fit.count.max(1) as f64;
     let unknowns = set.len() + surface.offsets();
-    let dof = (final_fit.count as f64 - unknowns as f64 - final_fit.effective_parameters).max(1.0);
-    let noise_variance_m2 = final_fit.sum_sq_m2 / dof;
+    let noise_variance_m2 = final_fit.noise_variance_m2(set.len());
     let covariance = refined.covariance(noise_variance_m2);
     let k = set.len();
     let mut sigma = [None; 5];
@@ -262,18 +265,22 @@ impl SiteRefinement {
     /// `σ̂²·(JᵀMJ)⁻¹`, scaled to unit diagonal for the inversion; `None` if
     /// singular.
     fn covariance(&self, noise_variance_m2: f64) -> Option<Mat<f64>> {
-        let u = self.unknowns;
-        let a = &self.reduced_jtj;
-        let d: Vec<f64> = (0..u).map(|i| a[i * u + i].sqrt()).collect();
-        if d.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-            return None;
-        }
-        let scaled = Mat::<f64>::from_fn(u, u, |i, j| a[i * u + j] / (d[i] * d[j]));
-        let inv = scaled.llt(Side::Lower).ok()?.inverse();
-        Some(Mat::<f64>::from_fn(u, u, |i, j| {
-            noise_variance_m2 * inv[(i, j)] / (d[i] * d[j])
-        }))
+        covariance_of(&self.reduced_jtj, self.unknowns, noise_variance_m2)
     }
+}
+
+/// `σ̂²·A⁻¹` for the u×u row-major `a`, scaled to unit diagonal for the
+/// inversion; `None` if singular.
+fn covariance_of(a: &[f64], u: usize, noise_variance_m2: f64) -> Option<Mat<f64>> {
+    let d: Vec<f64> = (0..u).map(|i| a[i * u + i].sqrt()).collect();
+    if d.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        return None;
+    }
+    let scaled = Mat::<f64>::from_fn(u, u, |i, j| a[i * u + j] / (d[i] * d[j]));
+    let inv = scaled.llt(Side::Lower).ok()?.inverse();
+    Some(Mat::<f64>::from_fn(u, u, |i, j| {
+        noise_variance_m2 * inv[(i, j)] / (d[i] * d[j])
+    }))
 }
 
 /// Levenberg–Marquardt on the solved parameters and the line offsets with
@@ -317,6 +324,10 @@ fn refine_site(
             .map_err(site_error)?;
         evaluations += 1;
         let u = lin.unknowns;
+        // A step below a twentieth of every parameter's 1σ (from the noise
+        // of this linearisation) changes nothing measurable: the minimum.
+        let sigma: Option<Vec<f64>> = covariance_of(&lin.reduced_jtj, u, lin.sum_sq_m2 / n)
+            .map(|c| (0..u).map(|i| c[(i, i)].max(0.0).sqrt()).collect());
         let mut accepted = false;
         let mut converged = false;
         for _ in 0..12 {
@@ -335,6 +346,14 @@ fn refine_site(
                 delta[i] = (x[i] + delta[i]).clamp(limits[i].0, limits[i].1) - x[i];
             }
             let trial_x: Vec<f64> = (0..k).map(|i| x[i] + delta[i]).collect();
+            let negligible = sigma
+                .as_ref()
+                .is_some_and(|s| (0..k).all(|i| delta[i].abs() <= 0.05 * s[i]));
+            if lambda <= 1e-6 && negligible {
+                accepted = true;
+                converged = true;
+                break;
+            }
             let trial_nodes = lin.surface_after(&nodes, &delta);
             let mut trial_offsets = offsets.clone();
             for o in 0..u - k {
@@ -348,7 +367,7 @@ fn refine_site(
             };
             if cost <= lin.cost {
                 let small = (0..k).all(|i| delta[i].abs() < 1e-7 * members[i].typical_step());
-                let flat = lin.cost - cost <= 1e-12 * lin.cost;
+                let flat = lin.cost - cost <= 1e-12 * lin.cost || negligible;
                 x = trial_x;
                 nodes = trial_nodes;
                 offsets = trial_offsets;

@@ -6,7 +6,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use wobble_calibrate::{CalibrationConfig, SiteCalibration, SiteOptions, calibrate_site};
 use wobble_motion::ErrorParameters;
-use wobble_sim::{Seabed, SimConfig, Undulation, simulate};
+use wobble_sim::{Bank, Seabed, SimConfig, Undulation, simulate};
 use wobble_survey::Survey;
 
 /// Sand waves (amplitude, wavelength, crest direction from north in
@@ -129,4 +129,86 @@ fn reciprocal_pair_over_sand_waves() {
     .expect("site");
     report("sand waves, crests 70° to the track", &truth, &r);
     assert_recovered(&truth, &r);
+}
+
+#[test]
+fn reciprocal_pair_over_sand_waves_crests_30_degrees_to_the_track() {
+    let truth = ErrorParameters::PAPER_COMBINED;
+    let seabed = relief(12, Some((0.3, 25.0, 30.0 + 30.0)), 0.05);
+    let lines = site(&seabed, &[30.0, 210.0], 800, 50, truth);
+    let r = calibrate_site(
+        &lines,
+        &CalibrationConfig::default(),
+        &SiteOptions::default(),
+        &mut |_| {},
+    )
+    .expect("site");
+    report("sand waves, crests 30° to the track", &truth, &r);
+    assert_recovered(&truth, &r);
+}
+
+#[test]
+fn reciprocal_pair_over_rough_seabed() {
+    let truth = ErrorParameters::PAPER_COMBINED;
+    let seabed = relief(13, None, 0.1);
+    let lines = site(&seabed, &[30.0, 210.0], 800, 60, truth);
+    let r = calibrate_site(
+        &lines,
+        &CalibrationConfig::default(),
+        &SiteOptions::default(),
+        &mut |_| {},
+    )
+    .expect("site");
+    report("roughness 0.1 m", &truth, &r);
+    assert_recovered(&truth, &r);
+}
+
+#[test]
+fn reciprocal_pair_over_a_bank() {
+    let truth = ErrorParameters::PAPER_COMBINED;
+    let seabed = Seabed::Relief {
+        depth_m: 20.0,
+        slope_north: 0.0,
+        slope_east: 0.0,
+        components: Vec::new(),
+        banks: vec![Bank {
+            height_m: 1.0,
+            width_m: 60.0,
+            crest_direction_rad: 100f64.to_radians(),
+            crest_north_m: 0.0,
+            crest_east_m: 0.0,
+        }],
+    };
+    let lines = site(&seabed, &[30.0, 210.0], 800, 70, truth);
+    let r = calibrate_site(
+        &lines,
+        &CalibrationConfig::default(),
+        &SiteOptions::default(),
+        &mut |_| {},
+    )
+    .expect("site");
+    report("bank 1 m × 60 m", &truth, &r);
+    assert_recovered(&truth, &r);
+}
+
+#[test]
+fn flat_seabed_costs_little_against_a_plane_per_line() {
+    let truth = ErrorParameters::PAPER_COMBINED;
+    let lines = site(&Seabed::flat(20.0), &[30.0, 210.0], 800, 80, truth);
+    let r = calibrate_site(
+        &lines,
+        &CalibrationConfig::default(),
+        &SiteOptions::default(),
+        &mut |_| {},
+    )
+    .expect("site");
+    report("flat", &truth, &r);
+    assert_recovered(&truth, &r);
+    for k in 0..5 {
+        let (site, plane) = (r.calibration.sigma[k].expect("σ"), r.planes.sigma[k].expect("σ"));
+        assert!(
+            site <= 1.3 * plane,
+            "parameter {k}: σ {site} against the planes' {plane}"
+        );
+    }
 }

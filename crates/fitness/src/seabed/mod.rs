@@ -10,5 +10,5 @@ mod site;
 mod system;
 
 pub use grid::{GridPoint, MAX_GRID_NODES, SeabedGrid};
-pub use site::{SeabedSurfaceConfig, SiteError, SiteLinearization, SiteSurface, SurfaceEstimate};
-pub use system::SystemError;
+pub use site::{SeabedSurfaceConfig, SiteError, SiteLinearization, SiteSurface, SurfaceEquations, SurfaceEstimate};
+pub use system::{HatTraces, SystemError};

@@ -15,7 +15,7 @@
 //! `Φ = Σr² + μ·sᵀPs`.
 
 use super::grid::{GridPoint, SeabedGrid};
-use super::system::{Factored, SurfaceSystem, SystemError};
+use super::system::{Factored, HatTraces, SurfaceSystem, SystemError};
 use crate::evaluator::{FitnessEvaluator, MAX_LINEARIZED, SoundingJacobian};
 use faer::Mat;
 use glam::DVec3;
@@ -134,20 +134,39 @@ pub struct SurfaceEstimate {
     pub sum_sq_m2: f64,
     /// Soundings.
     pub count: usize,
-    /// The surface's effective number of parameters (trace of its hat
-    /// matrix, estimated).
-    pub effective_parameters: f64,
+    /// Traces of the fit's hat matrix (estimated): its effective number of
+    /// parameters and what it absorbs of the residual degrees of freedom.
+    pub hat: HatTraces,
 }
 
 impl SurfaceEstimate {
-    /// Noise estimate `Σr² / (n − effective parameters − offsets)`, m².
-    pub fn noise_variance_m2(&self) -> f64 {
-        let dof = self.count as f64 - self.effective_parameters - self.offsets_m.len().saturating_sub(1) as f64;
-        self.sum_sq_m2 / dof.max(1.0)
+    /// Residual degrees of freedom with `other` further parameters fitted
+    /// (the calibration's): `n − (2·tr S − tr SᵀS) − offsets − other`.
+    pub fn residual_dof(&self, other: usize) -> f64 {
+        let fitted = self.hat.absorbed() + self.offsets_m.len().saturating_sub(1) as f64 + other as f64;
+        (self.count as f64 - fitted).max(1.0)
+    }
+    /// Noise estimate `Σr² / residual_dof(other)`, m².
+    pub fn noise_variance_m2(&self, other: usize) -> f64 {
+        self.sum_sq_m2 / self.residual_dof(other)
     }
 }
 
-/// Sums of one batch of soundings for the linearisation.
+/// The surface's normal equations at fixed parameters (see
+/// [`SiteSurface::surface_equations`]).
+#[derive(Debug, Clone)]
+pub struct SurfaceEquations {
+    gram: Vec<f64>,
+    b_z: Vec<f64>,
+    /// Per node and offset: Σw of that line's soundings.
+    line_weights: Mat<f64>,
+    line_counts: Vec<f64>,
+    line_z: Vec<f64>,
+    zz: f64,
+    count: usize,
+}
+
+/// One sounding's part of the linearisation.
 struct Record {
     point: GridPoint,
     residual: f64,
@@ -239,16 +258,24 @@ impl<'a> SiteSurface<'a> {
         params: &ErrorParameters,
         smoothing_m: &[f64],
     ) -> Result<Vec<SurfaceEstimate>, SiteError> {
+        let equations = self.surface_equations(params)?;
+        smoothing_m.iter().map(|&l| self.estimate(&equations, l)).collect()
+    }
+
+    /// The surface's normal equations at fixed `params` (one pass over the
+    /// soundings), for [`Self::estimate`] at any smoothing length.
+    pub fn surface_equations(&self, params: &ErrorParameters) -> Result<SurfaceEquations, SiteError> {
         let nodes = self.grid.nodes();
         let offsets = self.offsets();
-        let mut gram = vec![0.0; self.system.entries()];
-        let mut b_z = vec![0.0; nodes];
-        // Offsets: G_od (nodes per offset: Σw of that line), counts, Σz.
-        let mut line_weights = Mat::<f64>::zeros(nodes, offsets);
-        let mut line_counts = vec![0.0; offsets];
-        let mut line_z = vec![0.0; offsets];
-        let mut zz = 0.0;
-        let mut count = 0;
+        let mut e = SurfaceEquations {
+            gram: vec![0.0; self.system.entries()],
+            b_z: vec![0.0; nodes],
+            line_weights: Mat::<f64>::zeros(nodes, offsets),
+            line_counts: vec![0.0; offsets],
+            line_z: vec![0.0; offsets],
+            zz: 0.0,
+            count: 0,
+        };
         for (l, line) in self.lines.iter().enumerate() {
             let offset = self.offset_index(l);
             for start in (0..line.chunks()).step_by(BATCH_CHUNKS) {
@@ -261,48 +288,51 @@ impl<'a> SiteSurface<'a> {
                     .ok_or(SiteError::Unsolvable)?;
                 for chunk in batch {
                     for (g, z) in chunk.ok_or(SiteError::OffGrid)? {
-                        self.system.add_weights(&g.nodes, &g.weights, 1.0, &mut gram);
+                        self.system.add_weights(&g.nodes, &g.weights, 1.0, &mut e.gram);
                         for k in 0..4 {
-                            b_z[g.nodes[k] as usize] += g.weights[k] * z;
+                            e.b_z[g.nodes[k] as usize] += g.weights[k] * z;
                             if let Some(o) = offset {
-                                line_weights[(g.nodes[k] as usize, o)] += g.weights[k];
+                                e.line_weights[(g.nodes[k] as usize, o)] += g.weights[k];
                             }
                         }
                         if let Some(o) = offset {
-                            line_counts[o] += 1.0;
-                            line_z[o] += z;
+                            e.line_counts[o] += 1.0;
+                            e.line_z[o] += z;
                         }
-                        zz += z * z;
-                        count += 1;
+                        e.zz += z * z;
+                        e.count += 1;
                     }
                 }
             }
         }
-        smoothing_m
-            .iter()
-            .map(|&length| {
-                let factored = self.system.factor(&gram, self.weight_of(length))?;
-                let (surface, offsets_m) =
-                    self.solve_with_offsets(&factored, &b_z, &line_weights, &line_counts, &line_z);
-                // Σr² = Σ(z − wᵀs − d)², expanded.
-                let gs = self.system.multiply(&gram, &surface);
-                let mut sum_sq = zz - 2.0 * dot(&surface, &b_z) + dot(&surface, &gs);
-                for o in 0..offsets {
-                    let d = offsets_m[o + 1];
-                    let ws: f64 = (0..nodes).map(|i| line_weights[(i, o)] * surface[i]).sum();
-                    sum_sq += -2.0 * d * line_z[o] + 2.0 * d * ws + d * d * line_counts[o];
-                }
-                let effective_parameters = self.system.effective_parameters(&factored, &gram, PROBES);
-                Ok(SurfaceEstimate {
-                    smoothing_m: length,
-                    surface,
-                    offsets_m,
-                    sum_sq_m2: sum_sq.max(0.0),
-                    count,
-                    effective_parameters,
-                })
-            })
-            .collect()
+        Ok(e)
+    }
+
+    /// The surface fitted to `equations` at one smoothing length, with its
+    /// residual sum of squares and effective number of parameters.
+    pub fn estimate(&self, equations: &SurfaceEquations, smoothing_m: f64) -> Result<SurfaceEstimate, SiteError> {
+        let e = equations;
+        let nodes = self.grid.nodes();
+        let factored = self.system.factor(&e.gram, self.weight_of(smoothing_m))?;
+        let (surface, offsets_m) =
+            self.solve_with_offsets(&factored, &e.b_z, &e.line_weights, &e.line_counts, &e.line_z);
+        // Σr² = Σ(z − wᵀs − d)², expanded.
+        let gs = self.system.multiply(&e.gram, &surface);
+        let mut sum_sq = e.zz - 2.0 * dot(&surface, &e.b_z) + dot(&surface, &gs);
+        for o in 0..e.line_counts.len() {
+            let d = offsets_m[o + 1];
+            let ws: f64 = (0..nodes).map(|i| e.line_weights[(i, o)] * surface[i]).sum();
+            sum_sq += -2.0 * d * e.line_z[o] + 2.0 * d * ws + d * d * e.line_counts[o];
+        }
+        let hat = self.system.hat_traces(&factored, &e.gram, PROBES);
+        Ok(SurfaceEstimate {
+            smoothing_m,
+            surface,
+            offsets_m,
+            sum_sq_m2: sum_sq.max(0.0),
+            count: e.count,
+            hat,
+        })
     }
 
     /// Solves `[[H, W], [Wᵀ, diag(n)]]·[s; d] = [b; Σz]` by eliminating s

@@ -207,30 +207,58 @@ impl SurfaceSystem {
         self.multiply(&self.penalty, s)
     }
 
-    /// Estimate of `trace((G + μP)⁻¹·G)`, the surface's effective number of
-    /// parameters (what it absorbs of the data), by Hutchinson's estimator
+    /// Estimates of the traces that set the residual degrees of freedom of
+    /// the surface fit: with the hat matrix `S = B·H⁻¹·Bᵀ` (H = G + μP),
+    /// `E[Σr²] = σ²·(n − 2·tr S + tr SᵀS)`, and by the cyclic property
+    /// `tr S = tr(H⁻¹G)`, `tr SᵀS = tr(H⁻¹G·H⁻¹G)`. Hutchinson's estimator
     /// with `probes` Rademacher vectors from a fixed seed (deterministic;
     /// relative error about `sqrt(2 / (probes · trace))`).
-    pub fn effective_parameters(&self, factored: &Factored, gram: &[f64], probes: usize) -> f64 {
+    pub fn hat_traces(&self, factored: &Factored, gram: &[f64], probes: usize) -> HatTraces {
         let n = self.nodes();
         let mut rng = ChaCha8Rng::seed_from_u64(0x5eab_ed);
         let probes = probes.max(1);
         let z: Vec<Vec<f64>> = (0..probes)
             .map(|_| (0..n).map(|_| if rng.random::<bool>() { 1.0 } else { -1.0 }).collect())
             .collect();
-        let mut rhs = Mat::<f64>::zeros(n, probes);
+        // Columns: H⁻¹·G·z for each probe, then H⁻¹·z.
+        let mut rhs = Mat::<f64>::zeros(n, 2 * probes);
         for (p, zp) in z.iter().enumerate() {
             let gz = self.multiply(gram, zp);
             for i in 0..n {
                 rhs[(i, p)] = gz[i];
+                rhs[(i, probes + p)] = zp[i];
             }
         }
         factored.llt.solve_in_place(rhs.as_mut());
-        let mut total = 0.0;
+        let (mut trace, mut trace_squared) = (0.0, 0.0);
         for (p, zp) in z.iter().enumerate() {
-            total += (0..n).map(|i| zp[i] * rhs[(i, p)]).sum::<f64>();
+            trace += (0..n).map(|i| zp[i] * rhs[(i, p)]).sum::<f64>();
+            let x: Vec<f64> = (0..n).map(|i| rhs[(i, p)]).collect();
+            let gx = self.multiply(gram, &x);
+            trace_squared += (0..n).map(|i| rhs[(i, probes + p)] * gx[i]).sum::<f64>();
         }
-        total / probes as f64
+        HatTraces {
+            trace: trace / probes as f64,
+            trace_squared: trace_squared / probes as f64,
+        }
+    }
+}
+
+/// The traces of a surface fit's hat matrix S (see
+/// [`SurfaceSystem::hat_traces`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct HatTraces {
+    /// `tr S`: the surface's effective number of parameters.
+    pub trace: f64,
+    /// `tr SᵀS`.
+    pub trace_squared: f64,
+}
+
+impl HatTraces {
+    /// What the fit takes from `n` residual degrees of freedom:
+    /// `2·tr S − tr SᵀS` (for a projection this is its rank).
+    pub fn absorbed(&self) -> f64 {
+        2.0 * self.trace - self.trace_squared
     }
 }
 
