@@ -37,9 +37,15 @@ pub struct VesselMotion {
     pub heading_wander: Sinusoid,
     /// Speed over ground, m/s.
     pub speed_ms: f64,
-    /// (north, east) of the reference point at t = 0, m.
-    #[serde(default)]
+    /// (north, east) of the reference point at t = 0, m. Left out of the
+    /// JSON form at the origin, where every line started before lines could
+    /// be placed, so that their `truth.json` is unchanged.
+    #[serde(default, skip_serializing_if = "at_origin")]
     pub start_m: (f64, f64),
+}
+
+fn at_origin(point: &(f64, f64)) -> bool {
+    *point == (0.0, 0.0)
 }
 
 impl VesselMotion {

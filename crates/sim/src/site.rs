@@ -143,11 +143,13 @@ fn check(config: &SiteConfig) -> Result<(), SimError> {
 pub fn simulate_site(config: &SiteConfig) -> Result<Site, SimError> {
     check(config)?;
     // Seeds drawn in a fixed order (seabed first, whether used or not), so a
-    // line's seed depends only on the site seed and its place in the site.
+    // line's seed depends only on the site seed and its place in the site;
+    // 53 bits, so that every JSON reader holds them exactly in truth.json.
     let mut seeds = ChaCha8Rng::seed_from_u64(config.seed);
-    let drawn_seabed_seed = seeds.next_u64();
+    let mut draw = || seeds.next_u64() >> 11;
+    let drawn_seabed_seed = draw();
     let seabed_seed = config.seabed_seed.unwrap_or(drawn_seabed_seed);
-    let line_seeds: Vec<u64> = (0..config.lines).map(|_| seeds.next_u64()).collect();
+    let line_seeds: Vec<u64> = (0..config.lines).map(|_| draw()).collect();
 
     let template = SimConfig {
         seed: line_seeds[0],

@@ -1,6 +1,8 @@
 //! Simulations without a seabed seed are what they always were: hashes of
 //! their bytes (binary survey, truth.json, true soundings) recorded from the
-//! simulator before seabed seeds, crest directions and banks existed.
+//! simulator before lines could be placed and before seabed seeds, crest
+//! directions and banks existed (the centred line: when lines could first
+//! be placed).
 
 use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, SonarKind, simulate};
@@ -75,10 +77,10 @@ fn cases() -> Vec<(&'static str, SimConfig)> {
 #[test]
 fn simulations_without_a_seabed_seed_are_unchanged() {
     let expected: [u64; 4] = [
-        0xbef3_b861_3d09_a87c,
-        0xaef7_bc46_dbb8_2ad6,
+        0x9b9e_f00b_f620_9950,
+        0x533c_05f3_ab75_7b4a,
         0x68a8_2a6f_2ced_62de,
-        0x247e_ae98_18c0_3f3a,
+        0x38d5_d7db_686e_3466,
     ];
     for ((name, config), e) in cases().iter().zip(expected) {
         let got = fingerprint(config);
