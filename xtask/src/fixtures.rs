@@ -1,10 +1,11 @@
-//! The simulated-error fixtures of `fixtures/`: the paper's §4.1 cases,
-//! regenerated deterministically from fixed seeds.
+//! The simulated-error fixtures of `fixtures/`: the paper's §4.1 cases and
+//! a calibration site over relief, regenerated deterministically from fixed
+//! seeds.
 
 use anyhow::{Context, Result, bail};
 use std::path::Path;
 use wobble_motion::ErrorParameters;
-use wobble_sim::{SimConfig, SonarKind, simulate};
+use wobble_sim::{SimConfig, SiteConfig, SitePattern, SonarKind, line_name, simulate, simulate_site};
 use wobble_survey::{binary, interchange};
 
 /// One fixture: a name and its simulation settings.
@@ -119,6 +120,46 @@ pub fn fixtures() -> Vec<Fixture> {
     ]
 }
 
+/// A site fixture: several lines over one seabed, written as
+/// `NAME/line1.wbs`, `NAME/line1.truth.json`, … and `NAME/truth.json` (the
+/// site's), as `wobble simulate-site` lays out a site.
+pub struct SiteFixture {
+    /// Directory in `fixtures/`.
+    pub name: &'static str,
+    /// What it is.
+    pub description: &'static str,
+    /// Settings.
+    pub config: SiteConfig,
+}
+
+/// Pings of each line of a site fixture (a 100 m line at 4 m/s, four sand
+/// wavelengths; about 2 MB a line).
+pub const SITE_PINGS: usize = 200;
+
+/// All site fixtures, in a fixed order.
+pub fn sites() -> Vec<SiteFixture> {
+    vec![SiteFixture {
+        name: "relief_site",
+        description: "reciprocal pair of EM2040-like lines, combined errors, over 0.3 m sand waves (25 m, crests at \
+                      100° from north: 70° to the first line's 30° track) and 5 cm roughness",
+        config: SiteConfig {
+            pattern: SitePattern::Reciprocal,
+            lines: 2,
+            seed: 201,
+            seabed_seed: Some(202),
+            line: SimConfig {
+                pings: SITE_PINGS,
+                errors: combined_errors(),
+                sand_waves: Some((0.3, 25.0)),
+                sand_wave_crest_direction_rad: Some(100f64.to_radians()),
+                roughness_m: 0.05,
+                ..SimConfig::default()
+            },
+            ..SiteConfig::default()
+        },
+    }]
+}
+
 /// The fixture also written as an interchange directory.
 pub const INTERCHANGE_FIXTURE: &str = "combined";
 /// Pings of the interchange copy.
@@ -151,6 +192,19 @@ pub fn generate() -> Result<Vec<(String, Vec<u8>)>> {
             }
             let _ = std::fs::remove_dir_all(&tmp);
         }
+    }
+    for f in sites() {
+        let site = simulate_site(&f.config).with_context(|| format!("simulating {}", f.name))?;
+        for (index, sim) in site.lines.iter().enumerate() {
+            let line = format!("{}/{}", f.name, line_name(index));
+            files.push((format!("{line}.wbs"), binary::encode(&sim.survey)?));
+            let mut truth = sim.truth.clone();
+            truth.extra.insert("description".into(), f.description.into());
+            files.push((format!("{line}.truth.json"), serde_json::to_vec_pretty(&truth)?));
+        }
+        let mut truth = site.truth.clone();
+        truth.extra.insert("description".into(), f.description.into());
+        files.push((format!("{}/truth.json", f.name), serde_json::to_vec_pretty(&truth)?));
     }
     Ok(files)
 }
