@@ -84,6 +84,7 @@ fn parse_point(text: &str) -> Result<(f64, f64), String> {
 pub struct SimulateArgs {
     /// Output interchange directory (created; existing survey files are replaced).
     pub outdir: PathBuf,
+    /// What to simulate.
     #[command(flatten)]
     pub line: LineArgs,
 }
@@ -130,8 +131,8 @@ pub struct LineArgs {
     #[arg(long, value_name = "AMP_M,WAVELENGTH_M[,CRESTS_DEG]", value_parser = parse_sand_waves, allow_hyphen_values = true)]
     pub sand_waves: Option<SandWavesArg>,
     /// A bank (negative height: a trough) of cos² cross-section whose crest passes through the
-    /// line's centre: height and full width at the base, metres, and the crest's direction,
-    /// degrees clockwise from north (default: that of the sand waves' default crests).
+    /// line's middle (--line-centre): height and full width at the base, metres, and the crest's
+    /// direction, degrees clockwise from north (default: that of the sand waves' default crests).
     #[arg(long, value_name = "HEIGHT_M,WIDTH_M[,CREST_DIRECTION_DEG]", value_parser = parse_bank, allow_hyphen_values = true)]
     pub bank: Option<BankArg>,
     /// Seed of the seabed's random parts (roughness, sand-wave phase), apart from --seed: lines

@@ -21,7 +21,12 @@ pub enum PatternArg {
 
 /// Arguments of `wobble simulate-site`.
 #[derive(Args, Debug)]
-#[command(allow_negative_numbers = true)]
+#[command(
+    allow_negative_numbers = true,
+    after_help = "On a site --seed is the site's (each line's seed is drawn from it), --heading-deg the \
+                  first line's, --line-centre the point every line passes at its middle ping (default: \
+                  the origin), and the seabed options make one seabed for every line."
+)]
 pub struct SimulateSiteArgs {
     /// Output directory: OUTDIR/line1, OUTDIR/line2, … (interchange directories, each with its
     /// own truth.json) and OUTDIR/truth.json for the whole site.
@@ -35,8 +40,7 @@ pub struct SimulateSiteArgs {
     /// Seconds between one line's last attitude record and the next line's first.
     #[arg(long, default_value_t = 60.0)]
     pub turn_s: f64,
-    /// The lines' options: --seed is the site's (each line's seed is drawn from it), --heading-deg
-    /// the first line's, and the seabed options make one seabed for the whole site.
+    /// The lines' options (see the note after the options).
     #[command(flatten)]
     pub line: LineArgs,
 }
