@@ -186,6 +186,9 @@ fn check(config: &SimConfig) -> Result<(), SimError> {
     if !(config.slope_deg.is_finite() && config.slope_deg.abs() < 30.0) {
         return bad("slope must be within ±30°");
     }
+    if !(config.heading_deg.is_finite() && config.slope_direction_deg.is_finite()) {
+        return bad("the heading and the slope's direction must be finite");
+    }
     if !(config.roughness_m.is_finite() && config.roughness_m >= 0.0) {
         return bad("roughness must be a non-negative number of metres");
     }
@@ -948,6 +951,10 @@ mod tests {
             },
             SimConfig {
                 seabed: Some(Seabed::flat(f64::INFINITY)),
+                ..base.clone()
+            },
+            SimConfig {
+                heading_deg: f64::NAN,
                 ..base.clone()
             },
         ] {

@@ -131,9 +131,6 @@ fn check(config: &SiteConfig) -> Result<(), SimError> {
             "the time between lines must be between 0 and 10^6 s".into(),
         ));
     }
-    if !config.line.heading_deg.is_finite() {
-        return Err(SimError::Config("the first line's heading must be finite".into()));
-    }
     Ok(())
 }
 
