@@ -94,6 +94,10 @@ pub struct CalibrationConfig {
     pub min_duration_s: f64,
     /// Smallest roll standard deviation accepted, degrees.
     pub min_roll_std_deg: f64,
+    /// After a single-line calibration, compare the residuals about the
+    /// fitted surface with the noise about a flexible seabed surface, and
+    /// warn when the seabed has relief (see [`crate::Relief`]).
+    pub relief_check: bool,
 }
 
 impl Default for CalibrationConfig {
@@ -114,6 +118,7 @@ impl Default for CalibrationConfig {
             min_pings: 50,
             min_duration_s: 15.0,
             min_roll_std_deg: 0.5,
+            relief_check: true,
         }
     }
 }
@@ -164,6 +169,8 @@ pub struct Calibration {
     pub motion: MotionSummary,
     /// Warnings for the user.
     pub warnings: Vec<String>,
+    /// The relief check of a single line (`None` when not made).
+    pub relief: Option<crate::site::Relief>,
     /// Method used.
     pub method: GlobalMethod,
 }
@@ -471,6 +478,12 @@ fn finish_single(
     let coarse = line.coarse.as_ref().map(|c| c as &dyn Objective);
     let mut cal = solve(&line.full, &line.global, coarse, motion, config, progress)?;
     cal.warnings.extend(warning);
+    if config.relief_check {
+        cal.relief = crate::site::relief_on_one_line(&line.full, &cal);
+        if let Some(relief) = cal.relief.filter(|r| r.found()) {
+            cal.warnings.push(relief.warning());
+        }
+    }
     Ok(cal)
 }
 
@@ -552,6 +565,25 @@ pub fn calibrate_joint(
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<JointCalibration, CalibrateError> {
     let (_, joint) = joint_planes(surveys, config, progress)?;
+    let (per_line, inconsistent) = per_line_checks(surveys, config, &joint);
+    Ok(JointCalibration {
+        joint,
+        per_line,
+        inconsistent,
+    })
+}
+
+/// Each line's own calibration, or why it has none.
+pub type PerLine = Vec<Result<Calibration, String>>;
+
+/// Each line calibrated alone (with its own plane or quadric), and the lines
+/// whose estimate differs from `joint` by more than 3 combined σ: (line
+/// index, parameter, difference in combined σ).
+pub fn per_line_checks(
+    surveys: &[Survey],
+    config: &CalibrationConfig,
+    joint: &Calibration,
+) -> (PerLine, Vec<(usize, Parameter, f64)>) {
     let per_line: Vec<Result<Calibration, String>> = surveys
         .iter()
         .map(|s| calibrate(s, config, &mut |_| {}).map_err(|e| e.to_string()))
@@ -571,11 +603,7 @@ pub fn calibrate_joint(
             }
         }
     }
-    Ok(JointCalibration {
-        joint,
-        per_line,
-        inconsistent,
-    })
+    (per_line, inconsistent)
 }
 
 fn combine_motion(m: &[MotionSummary]) -> MotionSummary {
@@ -678,6 +706,7 @@ fn solve(
         global_best,
         motion,
         warnings,
+        relief: None,
         method: config.method,
     })
 }
@@ -779,6 +808,9 @@ impl Calibration {
         extra.insert("warnings".into(), self.warnings.clone().into());
         extra.insert("method".into(), serde_json::to_value(self.method).unwrap_or_default());
         extra.insert("motion".into(), serde_json::to_value(self.motion).unwrap_or_default());
+        if let Some(relief) = &self.relief {
+            extra.insert("relief".into(), serde_json::to_value(relief).unwrap_or_default());
+        }
         CalibrationDocument {
             format: "wobble-calibration/1".into(),
             parameters: ParameterValues::from(self.parameters),

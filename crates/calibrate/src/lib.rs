@@ -30,10 +30,10 @@ mod split_half;
 pub use apply::{CorrectedSounding, apply_calibration};
 pub use calibrate::{
     CalibrateError, Calibration, CalibrationConfig, GlobalMethod, Joint, JointCalibration, Objective, ProgressEvent,
-    calibrate, calibrate_joint, calibrate_owned,
+    calibrate, calibrate_joint, calibrate_owned, per_line_checks,
 };
 pub use feasibility::{MotionSummary, summarize_motion};
 pub use params::{Bounds, Parameter, ParameterSet};
 pub use refine::{Refinement, refine};
-pub use site::{LadderRung, SiteCalibration, SiteOptions, SiteSurfaceReport, calibrate_site};
+pub use site::{LadderRung, RELIEF_RATIO, Relief, SiteCalibration, SiteOptions, SiteSurfaceReport, calibrate_site};
 pub use split_half::{HalfComparison, SplitHalf, SupportedCalibration, calibrate_supported, split_half};

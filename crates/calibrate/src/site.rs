@@ -38,6 +38,9 @@ pub struct SiteOptions {
     /// A longer smoothing length is taken while its noise estimate (σ̂) is
     /// within this fraction of the shortest length's.
     pub ladder_tolerance: f64,
+    /// Every line must share at least this fraction of its area with the
+    /// others.
+    pub min_overlap: f64,
 }
 
 impl Default for SiteOptions {
@@ -47,6 +50,7 @@ impl Default for SiteOptions {
             smoothing_m: None,
             ladder_cells: vec![2.0, 4.0, 8.0, 16.0, 32.0, 64.0],
             ladder_tolerance: 0.002,
+            min_overlap: 0.1,
         }
     }
 }
@@ -78,6 +82,8 @@ pub struct SiteSurfaceReport {
     /// RMS of the surface about its own best plane over the nodes, m: the
     /// relief found.
     pub relief_m: f64,
+    /// For each line, the fraction of its area another line covers too.
+    pub line_overlap: Vec<f64>,
     /// Vertical offset of each line against the first, m (first is 0).
     pub line_offsets_m: Vec<f64>,
     /// 1σ of the offsets, m (first is 0).
@@ -120,9 +126,27 @@ pub fn calibrate_site(
             ));
         }
     }
+    if surveys.len() < 2 {
+        return Err(CalibrateError::InsufficientData(
+            "a seabed surface needs at least two lines over the same seabed: on one straight line the wobble \
+             is itself a smooth field along the track, and a surface free enough to follow relief follows it too"
+                .into(),
+        ));
+    }
     let (lines, planes) = joint_planes(surveys, config, progress)?;
     let evaluators: Vec<&FitnessEvaluator> = lines.iter().map(|l| &l.full).collect();
     let surface = SiteSurface::new(evaluators, &planes.parameters, &options.surface).map_err(site_error)?;
+    for (l, &fraction) in surface.line_overlap().iter().enumerate() {
+        if fraction < options.min_overlap {
+            return Err(CalibrateError::InsufficientData(format!(
+                "line {} shares only {:.0} % of its area with the other lines (at least {:.0} % is needed): a \
+                 shared seabed surface needs lines over the same seabed",
+                l + 1,
+                100.0 * fraction,
+                100.0 * options.min_overlap
+            )));
+        }
+    }
     let cell_m = surface.grid().cell_m();
     let ladder_m: Vec<f64> = options.ladder_cells.iter().map(|c| c * cell_m).collect();
     let first_length = options.smoothing_m.unwrap_or(4.0 * cell_m);
@@ -184,9 +208,7 @@ pub fn calibrate_site(
         for (p, v) in set.members().iter().zip(&s) {
             sigma[p.index()] = Some(*v);
         }
-        for o in 0..surface.offsets() {
-            offsets_sigma[o + 1] = s[k + o];
-        }
+        offsets_sigma[1..].copy_from_slice(&s[k..k + surface.offsets()]);
         correlation = Some(
             (0..k)
                 .map(|i| {
@@ -219,8 +241,9 @@ pub fn calibrate_site(
         soundings_used: final_fit.count,
         evaluations: planes.evaluations + refined.evaluations,
         global_best: planes.global_best,
-        motion: planes.motion.clone(),
+        motion: planes.motion,
         warnings: warns,
+        relief: None,
         method: planes.method,
     };
     Ok(SiteCalibration {
@@ -233,6 +256,7 @@ pub fn calibrate_site(
             density_per_m2: surface.density_per_m2(),
             ladder,
             relief_m,
+            line_overlap: surface.line_overlap().to_vec(),
             line_offsets_m: final_fit.offsets_m.clone(),
             line_offsets_sigma_m: offsets_sigma,
         },
@@ -410,5 +434,90 @@ fn refine_site(
         unknowns: lin.unknowns,
         iterations,
         evaluations: evaluations + 1,
+    })
+}
+
+impl SiteCalibration {
+    /// The `calibration.json` document: the site estimate, with
+    /// `seabed_surface` (the surface used: kind, cell size, smoothing
+    /// length, the ladder, the relief found, the line offsets and overlaps)
+    /// and `planes_estimate` (what a plane per line gives on the same
+    /// lines).
+    pub fn to_document(&self) -> wobble_survey::CalibrationDocument {
+        let mut doc = self.calibration.to_document();
+        let mut surface = serde_json::to_value(&self.surface).unwrap_or_default();
+        if let Some(map) = surface.as_object_mut() {
+            map.insert("kind".into(), "shared_grid".into());
+        }
+        doc.extra.insert("seabed_surface".into(), surface);
+        let planes = self.planes.to_document();
+        doc.extra.insert(
+            "planes_estimate".into(),
+            serde_json::json!({
+                "parameters": planes.parameters,
+                "uncertainty_1sigma": planes.uncertainty_1sigma,
+            }),
+        );
+        doc
+    }
+}
+
+/// Whether one line's seabed has relief a plane cannot follow: the noise
+/// about the calibration's own surface (plane or quadric) against the noise
+/// about a flexible seabed surface of a few cells' smoothing length, both
+/// at the estimate. On flat ground they agree; over relief (or with errors
+/// the model does not hold) the plane's is larger, and the estimate's σ do
+/// not include the bias the relief causes.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Relief {
+    /// Noise estimate about the calibration's surface, m.
+    pub plane_noise_m: f64,
+    /// Noise estimate about the seabed surface, m.
+    pub surface_noise_m: f64,
+    /// Its smoothing length, m.
+    pub smoothing_m: f64,
+    /// RMS of that surface about its own best plane, m: the relief's size.
+    pub relief_m: f64,
+}
+
+/// `plane_noise / surface_noise` above this is relief.
+pub const RELIEF_RATIO: f64 = 1.2;
+
+impl Relief {
+    /// Whether relief was found.
+    pub fn found(&self) -> bool {
+        self.plane_noise_m > RELIEF_RATIO * self.surface_noise_m
+    }
+    /// The warning a user reads.
+    pub fn warning(&self) -> String {
+        format!(
+            "relief: the residuals about the fitted surface (σ {:.4} m) are {:.1}× the noise about a {:.1} m \
+             seabed surface ({:.4} m; relief {:.3} m RMS): over relief a plane turns the seabed into bias in \
+             the estimates, which their σ do not include. Run a reciprocal or crossing line over the same \
+             seabed and calibrate the lines together with --joint (one shared seabed surface)",
+            self.plane_noise_m,
+            self.plane_noise_m / self.surface_noise_m,
+            self.smoothing_m,
+            self.surface_noise_m,
+            self.relief_m
+        )
+    }
+}
+
+/// The relief check of a single line at its estimate (`None` if the
+/// surface cannot be built, e.g. too few soundings).
+pub(crate) fn relief_on_one_line(full: &FitnessEvaluator, cal: &Calibration) -> Option<Relief> {
+    let surface = SiteSurface::new(vec![full], &cal.parameters, &SeabedSurfaceConfig::default()).ok()?;
+    let smoothing_m = 4.0 * surface.grid().cell_m();
+    let estimate = surface.fit_surfaces(&cal.parameters, &[smoothing_m]).ok()?.remove(0);
+    let n = cal.soundings_used as f64;
+    let fitted = (cal.solved.len() + full.surface().terms()) as f64;
+    let plane_noise_m = cal.rms_after_m * (n / (n - fitted).max(1.0)).sqrt();
+    let surface_noise_m = estimate.noise_variance_m2(cal.solved.len()).sqrt();
+    Some(Relief {
+        plane_noise_m,
+        surface_noise_m,
+        smoothing_m,
+        relief_m: relief_of(&surface, &estimate.surface),
     })
 }

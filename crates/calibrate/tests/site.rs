@@ -4,7 +4,7 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use wobble_calibrate::{CalibrationConfig, SiteCalibration, SiteOptions, calibrate_site};
+use wobble_calibrate::{CalibrationConfig, SiteCalibration, SiteOptions, calibrate, calibrate_site};
 use wobble_motion::ErrorParameters;
 use wobble_sim::{Bank, Seabed, SimConfig, Undulation, simulate};
 use wobble_survey::Survey;
@@ -209,6 +209,39 @@ fn flat_seabed_costs_little_against_a_plane_per_line() {
         assert!(
             site <= 1.3 * plane,
             "parameter {k}: σ {site} against the planes' {plane}"
+        );
+    }
+}
+
+/// One line over relief: every estimate outside its 3σ comes with a
+/// warning that names the relief; a flat line gets no such warning.
+#[test]
+fn one_line_over_relief_is_named() {
+    let truth = ErrorParameters::PAPER_COMBINED;
+    for (roughness_m, seed) in [(0.1, 8), (0.0, 9)] {
+        let sim = simulate(&SimConfig {
+            seed,
+            pings: 800,
+            roughness_m,
+            errors: truth,
+            ..SimConfig::default()
+        })
+        .expect("simulates");
+        let cal = calibrate(&sim.survey, &CalibrationConfig::default(), &mut |_| {}).expect("calibrates");
+        let relief = cal.relief.expect("checked");
+        let named = cal.warnings.iter().any(|w| w.starts_with("relief:"));
+        let t = truth.to_array();
+        let e = cal.parameters.to_array();
+        let outside = (0..5).any(|k| (e[k] - t[k]).abs() > 3.0 * cal.sigma[k].expect("σ"));
+        println!(
+            "roughness {roughness_m}: {relief:?}, outside 3σ: {outside}, warnings {:?}",
+            cal.warnings
+        );
+        assert!(!outside || named, "an estimate outside 3σ without a relief warning");
+        assert_eq!(
+            named,
+            roughness_m > 0.0,
+            "relief named over {roughness_m} m roughness: {named}"
         );
     }
 }

@@ -81,6 +81,7 @@ pub struct SiteSurface<'a> {
     density_per_m2: f64,
     soundings: usize,
     line_offsets: bool,
+    line_overlap: Vec<f64>,
 }
 
 /// The reduced Gauss–Newton system at (parameters, surface, offsets).
@@ -190,10 +191,12 @@ impl<'a> SiteSurface<'a> {
             return Err(SiteError::NoSoundings);
         }
         let mut points: Vec<(f64, f64)> = Vec::new();
+        let mut line_ends = Vec::with_capacity(lines.len());
         for line in &lines {
             for p in line.positions_all(params).ok_or(SiteError::Unsolvable)? {
                 points.push((p.x, p.y));
             }
+            line_ends.push(points.len());
         }
         let soundings = points.len();
         // Density over the area the soundings cover at 4 m resolution.
@@ -202,6 +205,7 @@ impl<'a> SiteSurface<'a> {
             max: super::grid::MAX_GRID_NODES,
         })?;
         let occupied_m2 = count_occupied(&coarse, &points) as f64 * 16.0;
+        let line_overlap = overlap(&coarse, &points, &line_ends);
         let density_per_m2 = soundings as f64 / occupied_m2.max(1.0);
         let cell_m = config.cell_m.unwrap_or_else(|| {
             let spacing_m = density_per_m2.powf(-0.5);
@@ -222,7 +226,14 @@ impl<'a> SiteSurface<'a> {
             system,
             density_per_m2,
             soundings,
+            line_overlap,
         })
+    }
+
+    /// For each line, the fraction of its area (4 m cells) that another
+    /// line also covers.
+    pub fn line_overlap(&self) -> &[f64] {
+        &self.line_overlap
     }
 
     /// The grid.
@@ -555,6 +566,31 @@ fn count_occupied(grid: &SeabedGrid, points: &[(f64, f64)]) -> usize {
         }
     }
     seen.len()
+}
+
+/// Per line (soundings `line_ends[l-1]..line_ends[l]`), the fraction of its
+/// occupied cells of `grid` that another line occupies too.
+fn overlap(grid: &SeabedGrid, points: &[(f64, f64)], line_ends: &[usize]) -> Vec<f64> {
+    let mut cells: Vec<std::collections::HashSet<u32>> = Vec::with_capacity(line_ends.len());
+    let mut start = 0;
+    for &end in line_ends {
+        cells.push(
+            points[start..end]
+                .iter()
+                .filter_map(|&(n, e)| grid.locate(n, e).map(|g| g.nodes[0]))
+                .collect(),
+        );
+        start = end;
+    }
+    (0..cells.len())
+        .map(|l| {
+            let shared = cells[l]
+                .iter()
+                .filter(|c| cells.iter().enumerate().any(|(m, other)| m != l && other.contains(c)))
+                .count();
+            shared as f64 / cells[l].len().max(1) as f64
+        })
+        .collect()
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {

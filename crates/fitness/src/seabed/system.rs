@@ -215,7 +215,7 @@ impl SurfaceSystem {
     /// relative error about `sqrt(2 / (probes · trace))`).
     pub fn hat_traces(&self, factored: &Factored, gram: &[f64], probes: usize) -> HatTraces {
         let n = self.nodes();
-        let mut rng = ChaCha8Rng::seed_from_u64(0x5eab_ed);
+        let mut rng = ChaCha8Rng::seed_from_u64(0x005e_abed);
         let probes = probes.max(1);
         let z: Vec<Vec<f64>> = (0..probes)
             .map(|_| (0..n).map(|_| if rng.random::<bool>() { 1.0 } else { -1.0 }).collect())
