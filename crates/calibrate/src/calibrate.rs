@@ -34,6 +34,20 @@ pub enum CalibrateError {
     /// The refinement failed.
     #[error("least-squares refinement failed: {0}")]
     Refinement(String),
+    /// A line of a site does not share enough seabed with the others.
+    #[error(
+        "line {line} shares only {:.0} % of its area with the other lines (at least {:.0} % is needed): a shared seabed surface needs lines over the same seabed",
+        100.0 * fraction,
+        100.0 * needed
+    )]
+    NoOverlap {
+        /// The line (1-based).
+        line: usize,
+        /// Fraction of its area another line covers too.
+        fraction: f64,
+        /// Fraction needed.
+        needed: f64,
+    },
 }
 
 /// Which global search to run before the refinement.

@@ -29,8 +29,8 @@ mod split_half;
 
 pub use apply::{CorrectedSounding, apply_calibration};
 pub use calibrate::{
-    CalibrateError, Calibration, CalibrationConfig, GlobalMethod, Joint, JointCalibration, Objective, ProgressEvent,
-    calibrate, calibrate_joint, calibrate_owned, per_line_checks,
+    CalibrateError, Calibration, CalibrationConfig, GlobalMethod, Joint, JointCalibration, Objective, PerLine,
+    ProgressEvent, calibrate, calibrate_joint, calibrate_owned, per_line_checks,
 };
 pub use feasibility::{MotionSummary, summarize_motion};
 pub use params::{Bounds, Parameter, ParameterSet};

@@ -138,13 +138,11 @@ pub fn calibrate_site(
     let surface = SiteSurface::new(evaluators, &planes.parameters, &options.surface).map_err(site_error)?;
     for (l, &fraction) in surface.line_overlap().iter().enumerate() {
         if fraction < options.min_overlap {
-            return Err(CalibrateError::InsufficientData(format!(
-                "line {} shares only {:.0} % of its area with the other lines (at least {:.0} % is needed): a \
-                 shared seabed surface needs lines over the same seabed",
-                l + 1,
-                100.0 * fraction,
-                100.0 * options.min_overlap
-            )));
+            return Err(CalibrateError::NoOverlap {
+                line: l + 1,
+                fraction,
+                needed: options.min_overlap,
+            });
         }
     }
     let cell_m = surface.grid().cell_m();

@@ -113,10 +113,29 @@ fn joint_and_batch() {
         "--out",
         joint.to_str().expect("utf8"),
     ]);
-    assert!(out.contains("joint estimate over 2 lines"), "{out}");
+    // The two lines run over the same seabed: one shared seabed surface.
+    assert!(out.contains("site estimate over 2 lines"), "{out}");
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&joint).expect("written")).expect("json");
     assert_eq!(doc["per_line"].as_array().map(|v| v.len()), Some(2));
+    assert_eq!(doc["seabed_surface"]["kind"], "shared_grid");
+    assert!(doc["seabed_surface"]["smoothing_m"].as_f64().is_some_and(|l| l > 0.0));
+    assert!(doc["planes_estimate"]["parameters"].is_object());
+    let planes = ok(&[
+        "calibrate",
+        a.to_str().expect("utf8"),
+        b.to_str().expect("utf8"),
+        "--joint",
+        "--surface",
+        "plane",
+        "--quiet",
+        "--out",
+        joint.to_str().expect("utf8"),
+    ]);
+    assert!(planes.contains("joint estimate over 2 lines"), "{planes}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&joint).expect("written")).expect("json");
+    assert!(doc.get("seabed_surface").is_none());
     // A broken line in the batch is reported without stopping the others.
     let bad = tmp.path().join("lines/c");
     std::fs::create_dir_all(&bad).expect("dir");

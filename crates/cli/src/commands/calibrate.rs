@@ -6,7 +6,8 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use std::time::Instant;
-use wobble_calibrate::{CalibrationConfig, GlobalMethod, ParameterSet, ProgressEvent};
+use wobble_calibrate::{CalibrateError, CalibrationConfig, GlobalMethod, ParameterSet, ProgressEvent, SiteOptions};
+use wobble_fitness::seabed::SeabedSurfaceConfig;
 use wobble_fitness::{SelectionConfig, SurfaceKind};
 use wobble_survey::interchange;
 
@@ -17,6 +18,8 @@ pub enum SurfaceArg {
     Plane,
     /// A bi-quadratic surface (paper §5.3).
     Quadric,
+    /// One seabed surface shared by the lines of a site (--joint, lines over the same seabed).
+    Seabed,
 }
 
 /// Arguments of `wobble calibrate`.
@@ -49,9 +52,17 @@ pub struct CalibrateArgs {
     /// Pings to use, as A:B (positions, B exclusive).
     #[arg(long, value_parser = parse_range)]
     pub pings: Option<(usize, usize)>,
-    /// Surface fitted to the soundings.
-    #[arg(long, value_enum, default_value_t = SurfaceArg::Plane)]
-    pub surface: SurfaceArg,
+    /// Surface fitted to the soundings [default: with --joint, `seabed` when the lines overlap
+    /// (a plane per line otherwise); one line: `plane`].
+    #[arg(long, value_enum)]
+    pub surface: Option<SurfaceArg>,
+    /// Seabed surface: cell size, metres [default: from the sounding density].
+    #[arg(long, requires = "joint")]
+    pub cell_m: Option<f64>,
+    /// Seabed surface: smoothing length (the wavelength passed at half strength), metres
+    /// [default: chosen from a ladder by the noise estimate].
+    #[arg(long, requires = "joint")]
+    pub smoothing_m: Option<f64>,
     /// Keep only beams with |across-track distance| at most this, metres.
     #[arg(long)]
     pub max_across_m: Option<f64>,
@@ -131,8 +142,8 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         method: args.method,
         seed: args.seed,
         surface: match args.surface {
-            SurfaceArg::Plane => SurfaceKind::Plane,
-            SurfaceArg::Quadric => SurfaceKind::Quadric,
+            Some(SurfaceArg::Quadric) => SurfaceKind::Quadric,
+            _ => SurfaceKind::Plane,
         },
         selection: SelectionConfig {
             ping_range: args.pings,
@@ -162,7 +173,16 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
             );
         }
     }
+    if matches!(args.surface, Some(SurfaceArg::Seabed)) && !args.joint {
+        bail!(
+            "--surface seabed needs several lines over the same seabed and --joint: on one straight line the \
+             wobble is itself a smooth field along the track, and a surface free enough to follow relief follows it too"
+        );
+    }
     if args.joint {
+        if lines.len() > 1 && matches!(args.surface, None | Some(SurfaceArg::Seabed)) {
+            return calibrate_site_lines(&args, lines, &config, start);
+        }
         return calibrate_joint_lines(&args, lines, &config, start);
     }
     let (name, survey) = lines.pop().context("no line read")?;
@@ -234,6 +254,161 @@ fn print_split_half(h: &wobble_calibrate::SplitHalf) {
     }
 }
 
+/// The lines of a site on one shared seabed surface; without `--surface
+/// seabed`, lines that do not overlap fall back to a plane per line.
+fn calibrate_site_lines(
+    args: &CalibrateArgs,
+    lines: Vec<(String, wobble_survey::Survey)>,
+    config: &CalibrationConfig,
+    start: Instant,
+) -> Result<()> {
+    let (names, surveys): (Vec<String>, Vec<wobble_survey::Survey>) = lines.into_iter().unzip();
+    let options = SiteOptions {
+        surface: SeabedSurfaceConfig {
+            cell_m: args.cell_m,
+            ..SeabedSurfaceConfig::default()
+        },
+        smoothing_m: args.smoothing_m,
+        ..SiteOptions::default()
+    };
+    if let Some(c) = args.cell_m {
+        if !(c.is_finite() && c > 0.0) {
+            bail!("--cell-m must be a positive number of metres");
+        }
+    }
+    let bar = progress_bar(args.quiet);
+    bar.set_message("site calibration: a plane per line first");
+    let result = wobble_calibrate::calibrate_site(&surveys, config, &options, &mut |e| match e {
+        ProgressEvent::Global { generation, of, .. } => {
+            bar.set_length(of as u64);
+            bar.set_position(generation as u64);
+        }
+        ProgressEvent::Refine { iteration, rms_m } => {
+            bar.set_message(format!("refining (iteration {iteration}), RMS {rms_m:.5} m"));
+        }
+    });
+    bar.finish_and_clear();
+    let site = match result {
+        Ok(site) => site,
+        Err(e @ CalibrateError::NoOverlap { .. }) if args.surface.is_none() => {
+            println!("note: {e}; calibrating with a plane per line instead");
+            let lines = names.into_iter().zip(surveys).collect();
+            return calibrate_joint_lines(args, lines, config, start);
+        }
+        Err(e) => return Err(e).context("site calibration"),
+    };
+    let s = &site.surface;
+    println!(
+        "site estimate over {} lines with one shared seabed surface ({} nodes, cell {} m, smoothing length {} m, relief {:.3} m RMS):",
+        surveys.len(),
+        s.nodes,
+        s.cell_m,
+        s.smoothing_m,
+        s.relief_m
+    );
+    print_summary(&site.calibration, None, start.elapsed().as_secs_f64());
+    println!("\na plane per line (what the seabed's relief does to it):");
+    println!(
+        "{:<18} {:>14} {:>12} {:>16} {:>5}",
+        "parameter", "planes", "± 1σ", "minus site (σ)", "unit"
+    );
+    let (site_values, plane_values) = (
+        site.calibration.parameters.to_array(),
+        site.planes.parameters.to_array(),
+    );
+    for p in config.solve.members() {
+        let k = p.index();
+        let z = match (site.planes.sigma[k], site.calibration.sigma[k]) {
+            (Some(a), Some(b)) => format!("{:+.1}", (plane_values[k] - site_values[k]) / (a * a + b * b).sqrt()),
+            _ => "n/a".into(),
+        };
+        println!(
+            "{:<18} {:>14.6} {:>12} {:>16} {:>5}",
+            p.cli_name(),
+            p.to_display(plane_values[k]),
+            site.planes.sigma[k].map_or("n/a".into(), |v| format!("{:.6}", p.to_display(v))),
+            z,
+            p.display_unit()
+        );
+    }
+    println!("\nlines:");
+    println!("{:<40} {:>10} {:>14} {:>10}", "line", "overlap", "offset m", "± 1σ m");
+    for (l, name) in names.iter().enumerate() {
+        println!(
+            "{:<40} {:>9.0}% {:>14.4} {:>10.4}",
+            name,
+            100.0 * s.line_overlap[l],
+            s.line_offsets_m[l],
+            s.line_offsets_sigma_m[l]
+        );
+    }
+    println!("(offsets: each line's vertical offset against the first, for tide and draft differences)");
+    let (per_line, inconsistent) = wobble_calibrate::per_line_checks(&surveys, config, &site.calibration);
+    let mut doc = site.to_document();
+    add_per_line(&mut doc, &names, &per_line, &inconsistent, true);
+    doc.write(&args.out)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// Prints each line's own calibration and the inconsistencies, and records
+/// them in `doc` (`lines`, `per_line`, `inconsistent`).
+fn add_per_line(
+    doc: &mut wobble_survey::CalibrationDocument,
+    names: &[String],
+    per_line: &wobble_calibrate::PerLine,
+    found: &[(usize, wobble_calibrate::Parameter, f64)],
+    site: bool,
+) {
+    println!(
+        "\nper line (alone{}):",
+        if site {
+            ", each with its own plane: over relief these carry the relief's bias"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "{:<40} {:>11} {:>11} {:>10} {:>9} {:>9}",
+        "line", "latency ms", "roll scale", "yaw deg", "x m", "y m"
+    );
+    let mut lines_json = Vec::new();
+    for (name, r) in names.iter().zip(per_line) {
+        match r {
+            Ok(c) => {
+                let p = c.parameters;
+                println!(
+                    "{:<40} {:>11.4} {:>11.6} {:>10.4} {:>9.4} {:>9.4}",
+                    name,
+                    p.latency_s * 1e3,
+                    p.roll_scale,
+                    p.yaw_misalignment_rad.to_degrees(),
+                    p.lever_arm_error_x_m,
+                    p.lever_arm_error_y_m
+                );
+                lines_json.push(serde_json::json!({"line": name.clone(), "calibration": c.to_document()}));
+            }
+            Err(e) => {
+                println!("{name:<40} cannot be calibrated alone: {e}");
+                lines_json.push(serde_json::json!({"line": name.clone(), "error": e}));
+            }
+        }
+    }
+    let mut inconsistent = Vec::new();
+    for (line, p, z) in found {
+        let name = &names[*line];
+        println!(
+            "warning: {name}: {} differs from the joint estimate by {z:+.1} σ",
+            p.cli_name()
+        );
+        inconsistent.push(serde_json::json!({"line": name, "parameter": p.file_key(), "sigma": z}));
+    }
+    doc.extra.insert("lines".into(), names.to_vec().into());
+    doc.extra.insert("per_line".into(), lines_json.into());
+    doc.extra.insert("inconsistent".into(), inconsistent.into());
+}
+
 fn calibrate_joint_lines(
     args: &CalibrateArgs,
     lines: Vec<(String, wobble_survey::Survey)>,
@@ -253,46 +428,8 @@ fn calibrate_joint_lines(
     bar.finish_and_clear();
     println!("joint estimate over {} lines:", surveys.len());
     print_summary(&joint.joint, None, start.elapsed().as_secs_f64());
-    println!("\nper line (alone):");
-    println!(
-        "{:<40} {:>11} {:>11} {:>10} {:>9} {:>9}",
-        "line", "latency ms", "roll scale", "yaw deg", "x m", "y m"
-    );
-    let mut per_line = Vec::new();
-    for (name, r) in names.iter().zip(&joint.per_line) {
-        match r {
-            Ok(c) => {
-                let p = c.parameters;
-                println!(
-                    "{:<40} {:>11.4} {:>11.6} {:>10.4} {:>9.4} {:>9.4}",
-                    name,
-                    p.latency_s * 1e3,
-                    p.roll_scale,
-                    p.yaw_misalignment_rad.to_degrees(),
-                    p.lever_arm_error_x_m,
-                    p.lever_arm_error_y_m
-                );
-                per_line.push(serde_json::json!({"line": name.clone(), "calibration": c.to_document()}));
-            }
-            Err(e) => {
-                println!("{name:<40} cannot be calibrated alone: {e}");
-                per_line.push(serde_json::json!({"line": name.clone(), "error": e}));
-            }
-        }
-    }
-    let mut inconsistent = Vec::new();
-    for (line, p, z) in &joint.inconsistent {
-        let name = &names[*line];
-        println!(
-            "warning: {name}: {} differs from the joint estimate by {z:+.1} σ",
-            p.cli_name()
-        );
-        inconsistent.push(serde_json::json!({"line": name, "parameter": p.file_key(), "sigma": z}));
-    }
     let mut doc = joint.joint.to_document();
-    doc.extra.insert("lines".into(), names.clone().into());
-    doc.extra.insert("per_line".into(), per_line.into());
-    doc.extra.insert("inconsistent".into(), inconsistent.into());
+    add_per_line(&mut doc, &names, &joint.per_line, &joint.inconsistent, false);
     doc.write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     println!("wrote {}", args.out.display());
