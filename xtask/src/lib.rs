@@ -1,11 +1,12 @@
 //! Project automation for wobble, one module per subcommand:
 //! [`fixtures`] (`cargo xtask simulate [--check]`) and [`paper`]
-//! (`cargo xtask paper-tables`).
+//! (`cargo xtask paper-tables`, with the relief sections of [`relief`]).
 //!
 //! May use: sim, survey, calibrate, fitness, motion.
 
 pub mod fixtures;
 pub mod paper;
+pub mod relief;
 
 use std::path::PathBuf;
 

@@ -26,6 +26,15 @@ enum Command {
         /// Pings per simulated line (8 Hz: 800 pings ≈ 100 s, ≈ 2·10^5 soundings).
         #[arg(long, default_value_t = 800)]
         pings: usize,
+        /// Realisations per case of the relief table.
+        #[arg(long, default_value_t = 4)]
+        relief_seeds: u64,
+        /// Random relief sites of the coverage table.
+        #[arg(long, default_value_t = 40)]
+        coverage_sites: usize,
+        /// Pings per line of the coverage sites.
+        #[arg(long, default_value_t = 400)]
+        coverage_pings: usize,
     },
 }
 
@@ -40,8 +49,14 @@ fn main() -> Result<()> {
             let bytes = xtask::fixtures::write(&root.join("fixtures"))?;
             println!("wrote fixtures/ ({:.1} MB)", bytes as f64 / 1e6);
         }
-        Command::PaperTables { seeds, pings } => {
-            let text = xtask::paper::run(seeds, pings)?;
+        Command::PaperTables {
+            seeds,
+            pings,
+            relief_seeds,
+            coverage_sites,
+            coverage_pings,
+        } => {
+            let text = xtask::paper::run(seeds, pings, relief_seeds, coverage_sites, coverage_pings)?;
             let path = root.join("docs/results.md");
             std::fs::write(&path, text)?;
             println!("wrote {}", path.display());
