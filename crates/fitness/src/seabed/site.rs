@@ -390,6 +390,38 @@ impl<'a> SiteSurface<'a> {
         (surface, offsets)
     }
 
+    /// Every sounding's (north, east, residual) about `estimate` under
+    /// `params`, line by line in sounding order (residual
+    /// `z − S(n, e) − d_line`, m); for pictures of what the surface leaves.
+    pub fn residuals(
+        &self,
+        params: &ErrorParameters,
+        estimate: &SurfaceEstimate,
+    ) -> Result<Vec<Vec<[f64; 3]>>, SiteError> {
+        self.lines
+            .iter()
+            .enumerate()
+            .map(|(l, line)| {
+                let d = self.offset_index(l).map_or(0.0, |o| estimate.offsets_m[o + 1]);
+                let parts = line
+                    .sounding_positions(params, 0..line.chunks(), |_, rows| {
+                        rows.iter()
+                            .map(|p| {
+                                let g = self.grid.locate(p.x, p.y)?;
+                                Some([p.x, p.y, p.z - g.evaluate(&estimate.surface).0 - d])
+                            })
+                            .collect::<Option<Vec<_>>>()
+                    })
+                    .ok_or(SiteError::Unsolvable)?;
+                let mut out = Vec::with_capacity(line.len());
+                for part in parts {
+                    out.extend(part.ok_or(SiteError::OffGrid)?);
+                }
+                Ok(out)
+            })
+            .collect()
+    }
+
     /// Φ = Σr² + μ·sᵀPs at (params, surface, offsets); `Err(OffGrid)` if a
     /// sounding is off the grid.
     pub fn cost(
