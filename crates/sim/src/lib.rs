@@ -14,7 +14,8 @@
 //! frame, one after another in time.
 //!
 //! May depend on: `wobble-frames`, `wobble-beam`, `wobble-motion`,
-//! `wobble-survey`, `rand` (+ `rand_chacha`, `rand_distr`), `serde`.
+//! `wobble-survey`, `rand` (+ `rand_chacha`, `rand_distr`), `serde`, `rayon`
+//! (pings and lines in parallel, the random numbers drawn serially first).
 //!
 //! ```
 //! use wobble_sim::{SimConfig, simulate};

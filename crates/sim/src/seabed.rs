@@ -35,9 +35,39 @@ impl Undulation {
         Ok(())
     }
     fn depth(&self, north_m: f64, east_m: f64) -> f64 {
-        let k = std::f64::consts::TAU / self.wavelength_m;
-        let along = north_m * self.direction_rad.cos() + east_m * self.direction_rad.sin();
-        self.amplitude_m * (k * along + self.phase_rad).sin()
+        PreparedUndulation::new(self).depth(north_m, east_m)
+    }
+}
+
+/// An [`Undulation`] with the parts of its depth that do not depend on the
+/// point worked out once: the wavenumber and the wave vector's cosine and
+/// sine. The simulator evaluates the seabed some fifty times per beam, and
+/// these were half of each evaluation's cost. [`Undulation`]'s own depth is
+/// this same code, so the two give the same bits.
+#[derive(Debug, Clone, Copy)]
+struct PreparedUndulation {
+    amplitude_m: f64,
+    wavenumber_per_m: f64,
+    cos_direction: f64,
+    sin_direction: f64,
+    phase_rad: f64,
+}
+
+impl PreparedUndulation {
+    #[inline]
+    fn new(u: &Undulation) -> Self {
+        Self {
+            amplitude_m: u.amplitude_m,
+            wavenumber_per_m: std::f64::consts::TAU / u.wavelength_m,
+            cos_direction: u.direction_rad.cos(),
+            sin_direction: u.direction_rad.sin(),
+            phase_rad: u.phase_rad,
+        }
+    }
+    #[inline]
+    fn depth(&self, north_m: f64, east_m: f64) -> f64 {
+        let along = north_m * self.cos_direction + east_m * self.sin_direction;
+        self.amplitude_m * (self.wavenumber_per_m * along + self.phase_rad).sin()
     }
 }
 
@@ -70,14 +100,7 @@ pub struct Bank {
 impl Bank {
     /// How much shallower the seabed is at (north, east), m.
     pub fn rise_m(&self, north_m: f64, east_m: f64) -> f64 {
-        let (s, c) = self.crest_direction_rad.sin_cos();
-        // Distance across the crest: along the crest's normal (-sin, cos).
-        let d = -(north_m - self.crest_north_m) * s + (east_m - self.crest_east_m) * c;
-        if d.abs() >= 0.5 * self.width_m {
-            return 0.0;
-        }
-        let profile = (PI * d / self.width_m).cos();
-        self.height_m * profile * profile
+        PreparedBank::new(self).rise_m(north_m, east_m)
     }
     /// Refuses a bank with a non-finite value or a width that is not
     /// positive.
@@ -98,6 +121,103 @@ impl Bank {
             return Err(SimError::Config("the bank's width must be positive".into()));
         }
         Ok(())
+    }
+}
+
+/// A [`Bank`] with its crest direction's sine and cosine worked out once
+/// (see [`PreparedUndulation`]); [`Bank::rise_m`] is this same code.
+#[derive(Debug, Clone, Copy)]
+struct PreparedBank {
+    height_m: f64,
+    width_m: f64,
+    sin_crest: f64,
+    cos_crest: f64,
+    crest_north_m: f64,
+    crest_east_m: f64,
+}
+
+impl PreparedBank {
+    #[inline]
+    fn new(b: &Bank) -> Self {
+        let (sin_crest, cos_crest) = b.crest_direction_rad.sin_cos();
+        Self {
+            height_m: b.height_m,
+            width_m: b.width_m,
+            sin_crest,
+            cos_crest,
+            crest_north_m: b.crest_north_m,
+            crest_east_m: b.crest_east_m,
+        }
+    }
+    #[inline]
+    fn rise_m(&self, north_m: f64, east_m: f64) -> f64 {
+        let (s, c) = (self.sin_crest, self.cos_crest);
+        // Distance across the crest: along the crest's normal (-sin, cos).
+        let d = -(north_m - self.crest_north_m) * s + (east_m - self.crest_east_m) * c;
+        if d.abs() >= 0.5 * self.width_m {
+            return 0.0;
+        }
+        let profile = (PI * d / self.width_m).cos();
+        self.height_m * profile * profile
+    }
+}
+
+/// A seabed prepared for many depth evaluations (the simulator's root
+/// finding): its sinusoids and banks as [`PreparedUndulation`] and
+/// [`PreparedBank`]. [`SeabedDepth::depth_at`] gives the same bits as
+/// [`Seabed::depth_at`]: the same terms, summed in the same order (a test
+/// checks every kind).
+#[derive(Debug, Clone)]
+pub(crate) struct SeabedDepth<'a> {
+    seabed: &'a Seabed,
+    components: Vec<PreparedUndulation>,
+    banks: Vec<PreparedBank>,
+}
+
+impl<'a> SeabedDepth<'a> {
+    pub(crate) fn new(seabed: &'a Seabed) -> Self {
+        let (components, banks): (&[Undulation], &[Bank]) = match seabed {
+            Seabed::Plane { .. } | Seabed::BiQuadratic { .. } => (&[], &[]),
+            Seabed::Undulating { components, .. } => (components, &[]),
+            Seabed::Relief { components, banks, .. } => (components, banks),
+        };
+        Self {
+            seabed,
+            components: components.iter().map(PreparedUndulation::new).collect(),
+            banks: banks.iter().map(PreparedBank::new).collect(),
+        }
+    }
+    /// Depth at (north, east), m: [`Seabed::depth_at`], bit for bit.
+    #[inline]
+    pub(crate) fn depth_at(&self, north_m: f64, east_m: f64) -> f64 {
+        // Each arm is the expression of `Seabed::depth_at` with the
+        // prepared terms in place of the raw ones.
+        match self.seabed {
+            Seabed::Undulating {
+                depth_m,
+                slope_north,
+                slope_east,
+                ..
+            } => {
+                depth_m
+                    + slope_north * north_m
+                    + slope_east * east_m
+                    + self.components.iter().map(|u| u.depth(north_m, east_m)).sum::<f64>()
+            }
+            Seabed::Relief {
+                depth_m,
+                slope_north,
+                slope_east,
+                ..
+            } => {
+                depth_m
+                    + slope_north * north_m
+                    + slope_east * east_m
+                    + self.components.iter().map(|u| u.depth(north_m, east_m)).sum::<f64>()
+                    - self.banks.iter().map(|b| b.rise_m(north_m, east_m)).sum::<f64>()
+            }
+            plain => plain.depth_at(north_m, east_m),
+        }
     }
 }
 
@@ -239,6 +359,69 @@ impl Seabed {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn prepared_depths_are_the_seabeds_bit_for_bit() {
+        let waves = vec![
+            Undulation {
+                amplitude_m: 0.3,
+                wavelength_m: 25.0,
+                direction_rad: 0.83,
+                phase_rad: 2.1,
+            },
+            Undulation {
+                amplitude_m: 0.017,
+                wavelength_m: 4.3,
+                direction_rad: -2.9,
+                phase_rad: 5.5,
+            },
+        ];
+        let bank = Bank {
+            height_m: 1.5,
+            width_m: 60.0,
+            crest_direction_rad: 1.9,
+            crest_north_m: 40.0,
+            crest_east_m: -12.0,
+        };
+        let seabeds = [
+            Seabed::Plane {
+                depth_m: 20.0,
+                slope_north: 0.031,
+                slope_east: -0.017,
+            },
+            Seabed::BiQuadratic {
+                coefficients: [20.0, 0.01, -0.02, 1e-4, -2e-4, 3e-4],
+            },
+            Seabed::Undulating {
+                depth_m: 20.0,
+                slope_north: 0.02,
+                slope_east: 0.0,
+                components: waves.clone(),
+            },
+            Seabed::Relief {
+                depth_m: 20.0,
+                slope_north: 0.0,
+                slope_east: 0.01,
+                components: waves,
+                banks: vec![bank, Bank { height_m: -0.7, ..bank }],
+            },
+        ];
+        for seabed in &seabeds {
+            let prepared = SeabedDepth::new(seabed);
+            for i in 0..2000 {
+                let t = i as f64;
+                let (north_m, east_m) = (t * 0.731 - 600.0 + (t * 0.37).sin(), 5e3 * (t * 0.013).cos());
+                for scale in [1.0, 1e-3, 1e4] {
+                    let (n, e) = (north_m * scale, east_m * scale);
+                    assert_eq!(
+                        prepared.depth_at(n, e).to_bits(),
+                        seabed.depth_at(n, e).to_bits(),
+                        "{seabed:?} at {n}, {e}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn plane_and_quadric_depths() {

@@ -2,12 +2,13 @@
 //! (§3).
 
 use crate::motion::VesselMotion;
-use crate::seabed::{Bank, Seabed, Undulation};
+use crate::seabed::{Bank, Seabed, SeabedDepth, Undulation};
 use crate::sonar::{SonarKind, SonarModel};
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use rayon::prelude::*;
 use thiserror::Error;
 use wobble_beam::{SoundSpeedProfile, acoustic_centre_m, trace_constant_gradient};
 use wobble_motion::{AttitudeSample, AttitudeSeries, ErrorParameters};
@@ -414,8 +415,35 @@ impl SimConfig {
     }
 }
 
-/// The pose of the vessel at `t`: attitude, navigation and the acoustic
-/// centre and axis of one array.
+/// One array as the poses need it: its lever arm, and its steering axis and
+/// face normal in the vessel frame. They are fixed for the line, so they are
+/// worked out once instead of rotating through the mount in every pose
+/// (the same vectors, so every pose keeps its bits).
+#[derive(Debug, Clone, Copy)]
+struct ArrayFrame {
+    lever_arm_m: DVec3,
+    axis_vessel: DVec3,
+    normal_vessel: DVec3,
+}
+
+impl ArrayFrame {
+    fn new(installation: &Installation, tx: bool) -> Self {
+        let (lever_arm_m, mount, axis) = if tx {
+            (installation.lever_arm_tx_m, installation.mount_tx, DVec3::X)
+        } else {
+            (installation.lever_arm_rx_m, installation.mount_rx, DVec3::Y)
+        };
+        let r_mount = mount.r_vessel_from_array();
+        Self {
+            lever_arm_m,
+            axis_vessel: r_mount.apply(axis),
+            normal_vessel: r_mount.apply(DVec3::Z),
+        }
+    }
+}
+
+/// The pose of one array at a time: its acoustic centre and axis.
+#[derive(Debug, Clone, Copy)]
 struct Pose {
     centre: DVec3,
     axis: DVec3,
@@ -424,32 +452,216 @@ struct Pose {
     normal: DVec3,
 }
 
-fn pose_at(
-    attitude: &AttitudeSeries,
-    navigation: &Navigation,
-    installation: &Installation,
-    t: f64,
-    tx: bool,
-) -> Result<(Pose, f64), SimError> {
-    let s = attitude.sample_at(t)?;
-    let (north, east) = navigation
-        .position_at(t)
-        .ok_or_else(|| SimError::Config(format!("time {t} outside the navigation")))?;
-    let r = s.attitude().r_level_from_vessel();
-    let (lever, mount, axis) = if tx {
-        (installation.lever_arm_tx_m, installation.mount_tx, DVec3::X)
-    } else {
-        (installation.lever_arm_rx_m, installation.mount_rx, DVec3::Y)
-    };
-    let centre = acoustic_centre_m(north, east, installation.ref_below_waterline_m, s.heave_m, &r, lever);
-    let r_mount = mount.r_vessel_from_array();
-    let normal = r.apply(r_mount.apply(DVec3::Z));
-    let axis = r.apply(r_mount.apply(axis));
-    Ok((Pose { centre, axis, normal }, s.heading_rad))
+/// What a beam's solution records: the true sounding, the two-way travel
+/// time and the sines of the transmit and receive steering.
+type Solved = (DVec3, f64, f64, f64);
+
+/// Pings per block: the noise and dropouts of a block are drawn serially
+/// (the generator's order is the fixtures'), then its pings' geometry runs
+/// in parallel. A block bounds the memory the draws take; 64 pings are
+/// tens of milliseconds of geometry against well under one of drawing.
+const PINGS_PER_BLOCK: usize = 64;
+
+/// What the forward geometry of every beam of a line reads: fixed for the
+/// line and shared by the threads that work on its pings. A ping's result
+/// depends only on this, its index and its draws, so the survey does not
+/// depend on how many threads there are.
+struct LineGeometry<'a> {
+    attitude: &'a AttitudeSeries,
+    navigation: &'a Navigation,
+    ref_below_waterline_m: f64,
+    tx_array: ArrayFrame,
+    rx_array: ArrayFrame,
+    seabed: SeabedDepth<'a>,
+    profile: Option<&'a SoundSpeedProfile>,
+    sonar: &'a SonarModel,
+    /// Each beam's direction in the frame turned by the heading: roll- and
+    /// pitch-stabilised, across track, with its sector's along-track tilt.
+    /// It depends only on the beam's number.
+    beam_local: Vec<DVec3>,
+    depth_m: f64,
+    c: f64,
+    max_sin_steer: f64,
+    t0: f64,
+}
+
+impl LineGeometry<'_> {
+    /// The pose of `array` at `t`, and the vessel's heading then.
+    fn pose_at(&self, t: f64, array: &ArrayFrame) -> Result<(Pose, f64), SimError> {
+        let s = self.attitude.sample_at(t)?;
+        let (north, east) = self
+            .navigation
+            .position_at(t)
+            .ok_or_else(|| SimError::Config(format!("time {t} outside the navigation")))?;
+        let r = s.attitude().r_level_from_vessel();
+        let centre = acoustic_centre_m(
+            north,
+            east,
+            self.ref_below_waterline_m,
+            s.heave_m,
+            &r,
+            array.lever_arm_m,
+        );
+        let normal = r.apply(array.normal_vessel);
+        let axis = r.apply(array.axis_vessel);
+        Ok((Pose { centre, axis, normal }, s.heading_rad))
+    }
+
+    /// Ping `ping_index` and its true soundings; `draws` holds each beam's
+    /// depth noise, `None` for a dropped beam.
+    fn ping(&self, ping_index: usize, draws: &[Option<f64>]) -> Result<(Ping, Vec<[f64; 3]>), SimError> {
+        let sonar = self.sonar;
+        let ping_time = self.t0 + ping_index as f64 * sonar.ping_interval_s;
+        let mut beams = Vec::with_capacity(draws.len());
+        let mut soundings = Vec::with_capacity(draws.len());
+        // Every beam of a sector has the sector's transmit time, so one pose
+        // and one heading serve them all. Each is worked out at its sector's
+        // first beam that is not dropped, as it always was: a sector whose
+        // beams all drop never asks for it (nor fails on it).
+        let mut tx_poses: Vec<Option<(Pose, f64, f64)>> = vec![None; sonar.sectors.max(1)];
+        for (beam_index, draw) in draws.iter().enumerate() {
+            let Some(epsilon) = *draw else {
+                continue;
+            };
+            let sector = sonar.sector_of(beam_index);
+            let tx_time_s = ping_time + sector as f64 * sonar.sector_delay_s;
+            let (tx, sh, ch) = match tx_poses.get(sector).copied().flatten() {
+                Some(cached) => cached,
+                None => {
+                    let (tx, heading_tx) = self.pose_at(tx_time_s, &self.tx_array)?;
+                    let (sh, ch) = heading_tx.sin_cos();
+                    if let Some(slot) = tx_poses.get_mut(sector) {
+                        *slot = Some((tx, sh, ch));
+                    }
+                    (tx, sh, ch)
+                }
+            };
+            let local = self.beam_local[beam_index];
+            let dir = DVec3::new(ch * local.x - sh * local.y, sh * local.x + ch * local.y, local.z);
+            let solved = match self.profile {
+                None => self.solve_straight(epsilon, &tx, tx_time_s, dir)?,
+                Some(prof) => self.solve_profile(epsilon, &tx, tx_time_s, dir, prof)?,
+            };
+            let Some((point, twtt_s, sin_tx, sin_rx)) = solved else {
+                continue;
+            };
+            if sin_tx.abs() > self.max_sin_steer || sin_rx.abs() > self.max_sin_steer {
+                // Beyond what the arrays steer: not formed.
+                continue;
+            }
+            beams.push(BeamRecord {
+                beam: beam_index as u32,
+                tx_time_s,
+                twtt_s,
+                // Snapped to values that survive the degree files bit for bit.
+                tx_steer_rad: representable_radians(sin_tx.clamp(-1.0, 1.0).asin()),
+                rx_steer_rad: representable_radians(sin_rx.clamp(-1.0, 1.0).asin()),
+                sector: sector as u16,
+            });
+            soundings.push(point.to_array());
+        }
+        Ok((Ping::from_records(ping_index as u64, beams)?, soundings))
+    }
+
+    /// A straight-ray beam: the seabed hit, then the receive time iterated
+    /// (six times at most) with the receive array's pose at it.
+    ///
+    /// The iteration reads the two-way time only through the receive time
+    /// `tx_time_s + twtt`, an f64 whose step at an epoch of 1.7e9 s is
+    /// 2.4e-7 s. Once a new receive time has the bits of the one before, the
+    /// pose, and so the next two-way time, repeats itself: the remaining
+    /// iterations could change nothing, and stopping there gives the bits
+    /// the six iterations give, with fewer poses.
+    fn solve_straight(&self, epsilon: f64, tx: &Pose, tx_time_s: f64, dir: DVec3) -> Result<Option<Solved>, SimError> {
+        let c = self.c;
+        let Some(point) = intersect_straight(&self.seabed, epsilon, tx.centre, dir) else {
+            return Ok(None);
+        };
+        let mut twtt = 2.0 * (point - tx.centre).length() / c;
+        let mut rx_time_s = tx_time_s + twtt;
+        let mut rx = self.pose_at(rx_time_s, &self.rx_array)?.0;
+        for _ in 0..6 {
+            twtt = ((point - tx.centre).length() + (point - rx.centre).length()) / c;
+            let t = tx_time_s + twtt;
+            if t.to_bits() == rx_time_s.to_bits() {
+                break;
+            }
+            rx_time_s = t;
+            rx = self.pose_at(t, &self.rx_array)?.0;
+        }
+        let dt = point - tx.centre;
+        let dr = point - rx.centre;
+        if dt.dot(tx.normal) <= 0.0 || dr.dot(rx.normal) <= 0.0 {
+            // Behind an array's face: no beam is formed there.
+            return Ok(None);
+        }
+        let sin_tx = dt.dot(tx.axis) / dt.length();
+        let sin_rx = dr.dot(rx.axis) / dr.length();
+        Ok(Some((point, twtt, sin_tx, sin_rx)))
+    }
+
+    /// A beam traced through the profile from the arrays' midpoint: the
+    /// receive time iterated (five times at most), then once more to check
+    /// that it has converged.
+    ///
+    /// Each step, `hit`, reads the two-way time only through the receive
+    /// time `tx_time_s + twtt`, so, as in [`Self::solve_straight`], a
+    /// receive time with the bits of the one before is a fixed point: the
+    /// iteration stops there and the check reuses that step's result, the
+    /// bits the full iteration gives. A step that misses the seabed leaves
+    /// the two-way time as it was, so the check would miss it too: the beam
+    /// is not formed.
+    fn solve_profile(
+        &self,
+        epsilon: f64,
+        tx: &Pose,
+        tx_time_s: f64,
+        dir: DVec3,
+        profile: &SoundSpeedProfile,
+    ) -> Result<Option<Solved>, SimError> {
+        let c = self.c;
+        let hit = |rx_time_s: f64| -> Result<Option<(f64, DVec3, Pose)>, SimError> {
+            let rx = self.pose_at(rx_time_s, &self.rx_array)?.0;
+            let mid = 0.5 * (tx.centre + rx.centre);
+            Ok(intersect_profile(&self.seabed, epsilon, mid, dir, profile, c)?.map(|(tau, point)| (tau, point, rx)))
+        };
+        let mut twtt = 2.0 * self.depth_m / c;
+        let mut last: Option<(u64, (f64, DVec3, Pose))> = None;
+        for _ in 0..5 {
+            let rx_time_s = tx_time_s + twtt;
+            if last.as_ref().is_some_and(|(bits, _)| *bits == rx_time_s.to_bits()) {
+                break;
+            }
+            let Some(step) = hit(rx_time_s)? else {
+                return Ok(None);
+            };
+            twtt = 2.0 * step.0;
+            last = Some((rx_time_s.to_bits(), step));
+        }
+        // Converge the receive time once more for this launch.
+        let rx_time_s = tx_time_s + twtt;
+        let (tau, point, rx) = match last {
+            Some((bits, step)) if bits == rx_time_s.to_bits() => step,
+            _ => match hit(rx_time_s)? {
+                Some(step) => step,
+                None => return Ok(None),
+            },
+        };
+        let twtt_final = 2.0 * tau;
+        if (twtt_final - twtt).abs() > 1e-9 {
+            // Not converged: skip the beam rather than record an inconsistent one.
+            return Ok(None);
+        }
+        if dir.dot(tx.normal) <= 0.0 || dir.dot(rx.normal) <= 0.0 {
+            // Behind an array's face: no beam is formed there.
+            return Ok(None);
+        }
+        Ok(Some((point, twtt_final, dir.dot(tx.axis), dir.dot(rx.axis))))
+    }
 }
 
 /// Intersects the straight ray `origin + s·dir` with `depth = seabed + offset`.
-fn intersect_straight(seabed: &Seabed, offset_m: f64, origin: DVec3, dir: DVec3) -> Option<DVec3> {
+fn intersect_straight(seabed: &SeabedDepth<'_>, offset_m: f64, origin: DVec3, dir: DVec3) -> Option<DVec3> {
     let f = |s: f64| {
         let p = origin + s * dir;
         p.z - seabed.depth_at(p.x, p.y) - offset_m
@@ -481,7 +693,7 @@ fn intersect_straight(seabed: &Seabed, offset_m: f64, origin: DVec3, dir: DVec3)
 
 /// Finds the one-way time at which the ray from `start` along `dir` meets the seabed.
 fn intersect_profile(
-    seabed: &Seabed,
+    seabed: &SeabedDepth<'_>,
     offset_m: f64,
     start: DVec3,
     dir: DVec3,
@@ -529,8 +741,30 @@ fn intersect_profile(
     Ok(Some((tau, point(tau)?)))
 }
 
-/// Simulates one line.
-pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
+/// A line up to its pings: everything [`simulate`] makes before the forward
+/// geometry. That is all a site needs of a line to place the next one in
+/// time, so a site prepares its lines one after another and then finishes
+/// them side by side.
+pub(crate) struct PreparedLine {
+    config: SimConfig,
+    sonar: SonarModel,
+    depth_m: f64,
+    seabed: Seabed,
+    rng: ChaCha8Rng,
+    motion: VesselMotion,
+    profile: Option<SoundSpeedProfile>,
+    installation: Installation,
+    true_attitude: AttitudeSeries,
+    navigation: Navigation,
+    noise: Normal<f64>,
+    /// The recorded attitude, or why the errors could not be injected:
+    /// reported only after the pings, as it always was (an error of a ping
+    /// comes first).
+    recorded_attitude: Result<AttitudeSeries, wobble_motion::MotionError>,
+}
+
+/// Prepares one line (see [`PreparedLine`]).
+pub(crate) fn prepare(config: &SimConfig) -> Result<PreparedLine, SimError> {
     let Setup {
         sonar,
         depth_m,
@@ -550,11 +784,9 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
         .installation
         .clone()
         .unwrap_or_else(|| sonar.installation.clone());
-    let max_sin_steer = config.max_steer_deg.to_radians().sin();
     if let Some(p) = &profile {
         installation.sound_speed_ms = p.speed_at(installation.ref_below_waterline_m + installation.lever_arm_tx_m.z);
     }
-    let c = installation.sound_speed_ms;
 
     // True attitude and navigation, with a margin of 2 s plus the longest
     // travel time around the pings.
@@ -598,146 +830,166 @@ pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
 
     let noise = Normal::new(0.0, (config.depth_noise_fraction * depth_m).max(0.0))
         .map_err(|e| SimError::Config(e.to_string()))?;
-    let sector_tilts_rad: Vec<f64> = (0..sonar.sectors)
-        .map(|s| {
-            if sonar.sectors == 1 {
-                0.0
-            } else {
-                (-0.5 + s as f64 / (sonar.sectors - 1) as f64) * 1f64.to_radians()
-            }
-        })
-        .collect();
-
-    let mut pings = Vec::with_capacity(config.pings);
-    let mut true_soundings = Vec::new();
-    for ping_index in 0..config.pings {
-        let ping_time = t0 + ping_index as f64 * sonar.ping_interval_s;
-        let mut beams = Vec::with_capacity(sonar.beams);
-        for beam_index in 0..sonar.beams {
-            // Draw every random number for every beam, so that dropouts do
-            // not shift the noise of the others.
-            let epsilon = noise.sample(&mut rng);
-            let dropped = rng.random_range(0.0..1.0) < config.dropout_fraction;
-            if dropped {
-                continue;
-            }
-            let sector = sonar.sector_of(beam_index);
-            let tx_time_s = ping_time + sector as f64 * sonar.sector_delay_s;
-            let (tx, heading_tx) = pose_at(&true_attitude, &navigation, &installation, tx_time_s, true)?;
-            // The beam the sonar forms: roll- and pitch-stabilised, across
-            // track, with the sector's along-track tilt.
-            let across = sonar.beam_angle_rad(beam_index);
-            let tilt = sector_tilts_rad[sector];
-            let (sh, ch) = heading_tx.sin_cos();
-            let local = DVec3::new(tilt.sin(), tilt.cos() * across.sin(), tilt.cos() * across.cos());
-            let dir = DVec3::new(ch * local.x - sh * local.y, sh * local.x + ch * local.y, local.z);
-            let solved = match &profile {
-                None => {
-                    let Some(point) = intersect_straight(&seabed, epsilon, tx.centre, dir) else {
-                        continue;
-                    };
-                    let mut twtt = 2.0 * (point - tx.centre).length() / c;
-                    let mut rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
-                    for _ in 0..6 {
-                        twtt = ((point - tx.centre).length() + (point - rx.centre).length()) / c;
-                        rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
-                    }
-                    let dt = point - tx.centre;
-                    let dr = point - rx.centre;
-                    if dt.dot(tx.normal) <= 0.0 || dr.dot(rx.normal) <= 0.0 {
-                        // Behind an array's face: no beam is formed there.
-                        continue;
-                    }
-                    let sin_tx = dt.dot(tx.axis) / dt.length();
-                    let sin_rx = dr.dot(rx.axis) / dr.length();
-                    (point, twtt, sin_tx, sin_rx)
-                }
-                Some(prof) => {
-                    let mut twtt = 2.0 * depth_m / c;
-                    let mut found = None;
-                    for _ in 0..5 {
-                        let rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
-                        let mid = 0.5 * (tx.centre + rx.centre);
-                        let Some((tau, point)) = intersect_profile(&seabed, epsilon, mid, dir, prof, c)? else {
-                            break;
-                        };
-                        twtt = 2.0 * tau;
-                        found = Some(point);
-                    }
-                    let Some(point) = found else {
-                        continue;
-                    };
-                    let rx = pose_at(&true_attitude, &navigation, &installation, tx_time_s + twtt, false)?.0;
-                    // Converge the receive time once more for this launch.
-                    let mid = 0.5 * (tx.centre + rx.centre);
-                    let Some((tau, point_final)) = intersect_profile(&seabed, epsilon, mid, dir, prof, c)? else {
-                        continue;
-                    };
-                    let _ = point;
-                    let twtt_final = 2.0 * tau;
-                    if (twtt_final - twtt).abs() > 1e-9 {
-                        // Not converged: skip the beam rather than record an inconsistent one.
-                        continue;
-                    }
-                    if dir.dot(tx.normal) <= 0.0 || dir.dot(rx.normal) <= 0.0 {
-                        // Behind an array's face: no beam is formed there.
-                        continue;
-                    }
-                    (point_final, twtt_final, dir.dot(tx.axis), dir.dot(rx.axis))
-                }
-            };
-            let (point, twtt_s, sin_tx, sin_rx) = solved;
-            if sin_tx.abs() > max_sin_steer || sin_rx.abs() > max_sin_steer {
-                // Beyond what the arrays steer: not formed.
-                continue;
-            }
-            beams.push(BeamRecord {
-                beam: beam_index as u32,
-                tx_time_s,
-                twtt_s,
-                // Snapped to values that survive the degree files bit for bit.
-                tx_steer_rad: representable_radians(sin_tx.clamp(-1.0, 1.0).asin()),
-                rx_steer_rad: representable_radians(sin_rx.clamp(-1.0, 1.0).asin()),
-                sector: sector as u16,
-            });
-            true_soundings.push(point.to_array());
-        }
-        pings.push(Ping::from_records(ping_index as u64, beams)?);
-    }
-
-    // Inject the errors (§3): attitude, then lever arms.
-    let recorded_attitude = config.errors.inject_series(&true_attitude)?;
-    let mut recorded_installation = installation.clone();
-    recorded_installation.lever_arm_tx_m = config.errors.record_lever_arm(installation.lever_arm_tx_m);
-    recorded_installation.lever_arm_rx_m = config.errors.record_lever_arm(installation.lever_arm_rx_m);
-    let survey = Survey::new(recorded_installation, recorded_attitude, navigation, pings, profile)?;
-
-    let seabed_json = serde_json::to_value(&seabed).map_err(|e| SimError::Config(e.to_string()))?;
-    let mut truth = TruthDocument::new(config.errors, seabed_json);
-    truth.extra.insert("seed".into(), config.seed.into());
-    if let Some(seabed_seed) = config.seabed_seed {
-        truth.extra.insert("seabed_seed".into(), seabed_seed.into());
-    }
-    truth.extra.insert(
-        "sonar".into(),
-        serde_json::to_value(config.sonar).map_err(|e| SimError::Config(e.to_string()))?,
-    );
-    truth
-        .extra
-        .insert("depth_noise_fraction".into(), config.depth_noise_fraction.into());
-    truth.extra.insert(
-        "motion".into(),
-        serde_json::to_value(&motion).map_err(|e| SimError::Config(e.to_string()))?,
-    );
-    Ok(Simulation {
-        survey,
-        truth,
-        true_attitude,
-        true_installation: installation,
-        true_soundings,
+    // The errors (§3) are injected into the attitude here, where a site can
+    // see when the recorded attitude ends; the lever arms follow in
+    // `finish`.
+    let recorded_attitude = config.errors.inject_series(&true_attitude);
+    Ok(PreparedLine {
+        config: config.clone(),
+        sonar,
+        depth_m,
         seabed,
+        rng,
         motion,
+        profile,
+        installation,
+        true_attitude,
+        navigation,
+        noise,
+        recorded_attitude,
     })
+}
+
+impl PreparedLine {
+    /// The end of the line's last record, s: the latest of its true and
+    /// recorded attitude and its navigation. When the errors could not be
+    /// injected the line fails in [`Self::finish`], and this is the end of
+    /// the others.
+    pub(crate) fn records_end_s(&self) -> f64 {
+        [
+            Some(self.true_attitude.span_s().1),
+            self.recorded_attitude.as_ref().ok().map(|a| a.span_s().1),
+            Some(self.navigation.span_s().1),
+        ]
+        .into_iter()
+        .flatten()
+        .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The pings (forward geometry of §4), then the lever-arm errors, the
+    /// survey and its truth.
+    pub(crate) fn finish(self) -> Result<Simulation, SimError> {
+        let PreparedLine {
+            config,
+            sonar,
+            depth_m,
+            seabed,
+            mut rng,
+            motion,
+            profile,
+            installation,
+            true_attitude,
+            navigation,
+            noise,
+            recorded_attitude,
+        } = self;
+        let sector_tilts_rad: Vec<f64> = (0..sonar.sectors)
+            .map(|s| {
+                if sonar.sectors == 1 {
+                    0.0
+                } else {
+                    (-0.5 + s as f64 / (sonar.sectors - 1) as f64) * 1f64.to_radians()
+                }
+            })
+            .collect();
+        let beam_local = (0..sonar.beams)
+            .map(|beam_index| {
+                let across = sonar.beam_angle_rad(beam_index);
+                let tilt = sector_tilts_rad
+                    .get(sonar.sector_of(beam_index))
+                    .copied()
+                    .unwrap_or(0.0);
+                DVec3::new(tilt.sin(), tilt.cos() * across.sin(), tilt.cos() * across.cos())
+            })
+            .collect();
+        let geometry = LineGeometry {
+            attitude: &true_attitude,
+            navigation: &navigation,
+            ref_below_waterline_m: installation.ref_below_waterline_m,
+            tx_array: ArrayFrame::new(&installation, true),
+            rx_array: ArrayFrame::new(&installation, false),
+            seabed: SeabedDepth::new(&seabed),
+            profile: profile.as_ref(),
+            sonar: &sonar,
+            beam_local,
+            depth_m,
+            c: installation.sound_speed_ms,
+            max_sin_steer: config.max_steer_deg.to_radians().sin(),
+            t0: config.start_time_s,
+        };
+
+        // `check` makes every sonar form at least two beams.
+        let beams_per_ping = sonar.beams.max(1);
+        let mut pings = Vec::with_capacity(config.pings);
+        let mut true_soundings = Vec::new();
+        let mut draws = Vec::with_capacity(PINGS_PER_BLOCK.min(config.pings) * beams_per_ping);
+        for first in (0..config.pings).step_by(PINGS_PER_BLOCK) {
+            let block = first..(first + PINGS_PER_BLOCK).min(config.pings);
+            // Every random number for every beam, in the order they have
+            // always been drawn (noise, then dropout, beam after beam, ping
+            // after ping), so that dropouts do not shift the noise of the
+            // others and a seed keeps its survey.
+            draws.clear();
+            for _ in 0..block.len() * beams_per_ping {
+                let epsilon = noise.sample(&mut rng);
+                let dropped = rng.random_range(0.0..1.0) < config.dropout_fraction;
+                draws.push((!dropped).then_some(epsilon));
+            }
+            let block_pings: Vec<_> = block
+                .into_par_iter()
+                .zip(draws.par_chunks(beams_per_ping))
+                .map(|(ping_index, ping_draws)| geometry.ping(ping_index, ping_draws))
+                .collect();
+            // In ping order, so the first error is the one a serial loop
+            // would have stopped at.
+            for ping in block_pings {
+                let (ping, soundings) = ping?;
+                pings.push(ping);
+                true_soundings.extend(soundings);
+            }
+        }
+        drop(geometry);
+
+        // The errors (§3): attitude (injected in `prepare`), then lever arms.
+        let recorded_attitude = recorded_attitude?;
+        let mut recorded_installation = installation.clone();
+        recorded_installation.lever_arm_tx_m = config.errors.record_lever_arm(installation.lever_arm_tx_m);
+        recorded_installation.lever_arm_rx_m = config.errors.record_lever_arm(installation.lever_arm_rx_m);
+        let survey = Survey::new(recorded_installation, recorded_attitude, navigation, pings, profile)?;
+
+        let seabed_json = serde_json::to_value(&seabed).map_err(|e| SimError::Config(e.to_string()))?;
+        let mut truth = TruthDocument::new(config.errors, seabed_json);
+        truth.extra.insert("seed".into(), config.seed.into());
+        if let Some(seabed_seed) = config.seabed_seed {
+            truth.extra.insert("seabed_seed".into(), seabed_seed.into());
+        }
+        truth.extra.insert(
+            "sonar".into(),
+            serde_json::to_value(config.sonar).map_err(|e| SimError::Config(e.to_string()))?,
+        );
+        truth
+            .extra
+            .insert("depth_noise_fraction".into(), config.depth_noise_fraction.into());
+        truth.extra.insert(
+            "motion".into(),
+            serde_json::to_value(&motion).map_err(|e| SimError::Config(e.to_string()))?,
+        );
+        Ok(Simulation {
+            survey,
+            truth,
+            true_attitude,
+            true_installation: installation,
+            true_soundings,
+            seabed,
+            motion,
+        })
+    }
+}
+
+/// Simulates one line. The pings' geometry runs in parallel (rayon); the
+/// survey is the same, bit for bit, whatever the number of threads.
+pub fn simulate(config: &SimConfig) -> Result<Simulation, SimError> {
+    prepare(config)?.finish()
 }
 
 #[cfg(test)]

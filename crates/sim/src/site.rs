@@ -3,9 +3,10 @@
 //! can share one seabed surface between them.
 
 use crate::seabed::Seabed;
-use crate::simulate::{SimConfig, SimError, Simulation, simulate};
+use crate::simulate::{PreparedLine, SimConfig, SimError, Simulation, prepare};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use wobble_survey::TruthDocument;
@@ -157,7 +158,11 @@ pub fn simulate_site(config: &SiteConfig) -> Result<Site, SimError> {
     let seabed = template.seabed()?;
     let margin_s = template.record_margin_s()?;
 
-    let mut lines = Vec::with_capacity(config.lines);
+    // A line's start time depends on when the line before it ends, which
+    // its preparation (motion, attitude, navigation) already knows: the
+    // lines are prepared one after another, then their pings, nearly all
+    // of the work, run side by side.
+    let mut prepared = Vec::with_capacity(config.lines);
     let mut line_configs = Vec::with_capacity(config.lines);
     let mut start_time_s = config.line.start_time_s;
     for (index, &seed) in line_seeds.iter().enumerate() {
@@ -170,19 +175,29 @@ pub fn simulate_site(config: &SiteConfig) -> Result<Site, SimError> {
             seabed: Some(seabed.clone()),
             ..template.clone()
         };
-        let simulation = simulate(&line)?;
-        let end_s = [
-            simulation.true_attitude.span_s().1,
-            simulation.survey.attitude().span_s().1,
-            simulation.survey.navigation().span_s().1,
-        ]
-        .into_iter()
-        .fold(f64::NEG_INFINITY, f64::max);
-        // The next line's first record comes `turn_s` after this line's last.
-        start_time_s = end_s + config.turn_s + margin_s;
-        lines.push(simulation);
+        let line_prepared = prepare(&line);
         line_configs.push(line);
+        match line_prepared {
+            Ok(p) => {
+                // The next line's first record comes `turn_s` after this
+                // line's last.
+                start_time_s = p.records_end_s() + config.turn_s + margin_s;
+                prepared.push(Ok(p));
+            }
+            Err(e) => {
+                // The lines after it are never simulated: the site fails
+                // here, or at an earlier line's error.
+                prepared.push(Err(e));
+                break;
+            }
+        }
     }
+    let finished: Vec<Result<Simulation, SimError>> = prepared
+        .into_par_iter()
+        .map(|p| p.and_then(PreparedLine::finish))
+        .collect();
+    // The first error in line order, the one a serial loop would stop at.
+    let lines = finished.into_iter().collect::<Result<Vec<_>, _>>()?;
 
     let seabed_json = serde_json::to_value(&seabed).map_err(|e| SimError::Config(e.to_string()))?;
     let mut truth = TruthDocument::new(config.line.errors, seabed_json);

@@ -87,3 +87,56 @@ fn simulations_without_a_seabed_seed_are_unchanged() {
         assert_eq!(got, e, "{name}: {got:#018x} instead of {e:#018x}");
     }
 }
+
+/// The pings of a line, and the lines of a site, are simulated in parallel:
+/// the bytes must not depend on how many threads there are.
+#[test]
+fn simulations_do_not_depend_on_the_thread_count() {
+    let site = wobble_sim::SiteConfig {
+        lines: 3,
+        pattern: wobble_sim::SitePattern::Star,
+        line: SimConfig {
+            pings: 70,
+            beams: Some(64),
+            roughness_m: 0.05,
+            sand_waves: Some((0.3, 25.0)),
+            errors: ErrorParameters::PAPER_COMBINED,
+            ..SimConfig::default()
+        },
+        ..wobble_sim::SiteConfig::default()
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        pool.install(|| {
+            // More pings than one block of the simulator, so that blocks
+            // follow one another.
+            let mut prints: Vec<u64> = cases()
+                .iter()
+                .map(|(_, config)| {
+                    fingerprint(&SimConfig {
+                        pings: 150,
+                        ..config.clone()
+                    })
+                })
+                .collect();
+            let site = wobble_sim::simulate_site(&site).expect("site");
+            let mut h = fnv1a(&serde_json::to_vec(&site.truth).expect("truth"), 0xcbf2_9ce4_8422_2325);
+            for line in &site.lines {
+                h = fnv1a(&binary::encode(&line.survey).expect("encodes"), h);
+                for p in &line.true_soundings {
+                    for v in p {
+                        h = fnv1a(&v.to_le_bytes(), h);
+                    }
+                }
+            }
+            prints.push(h);
+            prints
+        })
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+    assert_eq!(one, run(3));
+}
