@@ -35,9 +35,12 @@ pub struct SiteOptions {
     pub smoothing_m: Option<f64>,
     /// Candidate smoothing lengths, in cells.
     pub ladder_cells: Vec<f64>,
-    /// A longer smoothing length is taken while its noise estimate (σ̂) is
-    /// within this fraction of the shortest length's.
-    pub ladder_tolerance: f64,
+    /// A longer smoothing length is taken while the residual sum of squares
+    /// it adds over the shortest length's, beyond what its fewer absorbed
+    /// degrees of freedom explain, stays within this many standard
+    /// deviations of that excess under pure noise (see
+    /// [`LadderRung::excess_sigmas`]).
+    pub ladder_sigmas: f64,
     /// Every line must share at least this fraction of its area with the
     /// others.
     pub min_overlap: f64,
@@ -49,7 +52,7 @@ impl Default for SiteOptions {
             surface: SeabedSurfaceConfig::default(),
             smoothing_m: None,
             ladder_cells: vec![2.0, 4.0, 8.0, 16.0, 32.0, 64.0],
-            ladder_tolerance: 0.002,
+            ladder_sigmas: 3.0,
             min_overlap: 0.1,
         }
     }
@@ -64,6 +67,13 @@ pub struct LadderRung {
     pub noise_m: f64,
     /// The surface's effective number of parameters.
     pub effective_parameters: f64,
+    /// The test of this length against the shortest: with `RSS` the
+    /// residual sum of squares, `A = 2·tr S − tr SᵀS` what the fit absorbs
+    /// and σ̂₀² the shortest length's noise estimate, the excess
+    /// `(RSS − RSS₀)/σ̂₀² − (A₀ − A)` has mean 0 and variance about
+    /// `2·(A₀ − A)` when the longer length misses nothing but noise; this is
+    /// the excess in units of that standard deviation.
+    pub excess_sigmas: f64,
 }
 
 /// The shared surface a site calibration used.
@@ -149,53 +159,84 @@ pub fn calibrate_site(
     let ladder_m: Vec<f64> = options.ladder_cells.iter().map(|c| c * cell_m).collect();
     let first_length = options.smoothing_m.unwrap_or(4.0 * cell_m);
     let set = config.solve;
-    let mut refined = refine_site(&surface, &set, &planes.parameters, first_length, config, progress)?;
+    let mut refined = refine_site(&surface, &set, &planes.parameters, first_length, None, config, progress)?;
     let mut iterations = refined.iterations;
     let mut ladder = Vec::new();
     let mut smoothing_m = first_length;
+    // The hat matrix's traces at the smoothing length used (they depend on
+    // where the soundings fall, which the last refinement steps hardly
+    // change).
+    let mut hat = None;
     if options.smoothing_m.is_none() {
-        // Rungs from the shortest length up; the noise estimate grows with
-        // the length, so the walk stops at the first rung beyond the
-        // tolerance.
+        // Rungs from the shortest length up; the walk stops at the first
+        // length whose fit misses more than noise.
         let mut sorted = ladder_m.clone();
         sorted.sort_by(f64::total_cmp);
         let equations = surface.surface_equations(&refined.parameters).map_err(site_error)?;
-        let mut floor = f64::INFINITY;
+        let mut estimates: Vec<wobble_fitness::seabed::SurfaceEstimate> = Vec::new();
+        let mut chosen = 0;
         for &length in &sorted {
-            let e = surface.estimate(&equations, length).map_err(site_error)?;
+            let e = surface.estimate(&equations, length, true).map_err(site_error)?;
+            let absorbed = e.hat.map_or(f64::NAN, |h| h.absorbed());
+            let excess_sigmas = match estimates.first() {
+                None => 0.0,
+                Some(shortest) => {
+                    let noise0 = shortest.noise_variance_m2(set.len()).unwrap_or(f64::NAN);
+                    let absorbed0 = shortest.hat.map_or(f64::NAN, |h| h.absorbed());
+                    let freed = (absorbed0 - absorbed).max(1.0);
+                    ((e.sum_sq_m2 - shortest.sum_sq_m2) / noise0 - freed) / (2.0 * freed).sqrt()
+                }
+            };
             let rung = LadderRung {
                 smoothing_m: e.smoothing_m,
-                noise_m: e.noise_variance_m2(set.len()).sqrt(),
-                effective_parameters: e.hat.trace,
+                noise_m: e.noise_variance_m2(set.len()).unwrap_or(f64::NAN).sqrt(),
+                effective_parameters: e.hat.map_or(f64::NAN, |h| h.trace),
+                excess_sigmas,
             };
-            floor = floor.min(rung.noise_m);
             ladder.push(rung);
-            if rung.noise_m > floor * (1.0 + options.ladder_tolerance) {
+            estimates.push(e);
+            // NaN (no traces) fails the test too.
+            if !(excess_sigmas <= options.ladder_sigmas) {
                 break;
             }
+            chosen = estimates.len() - 1;
         }
-        let chosen = ladder
-            .iter()
-            .filter(|r| r.noise_m <= floor * (1.0 + options.ladder_tolerance))
-            .map(|r| r.smoothing_m)
-            .fold(sorted[0], f64::max);
-        if chosen != first_length {
-            smoothing_m = chosen;
-            refined = refine_site(&surface, &set, &refined.parameters, smoothing_m, config, progress)?;
-            iterations += refined.iterations;
+        let chosen = estimates.get(chosen);
+        if let Some(e) = chosen {
+            hat = e.hat;
+            if e.smoothing_m != first_length {
+                smoothing_m = e.smoothing_m;
+                let initial = (e.surface.clone(), e.offsets_m.clone());
+                refined = refine_site(
+                    &surface,
+                    &set,
+                    &refined.parameters,
+                    smoothing_m,
+                    Some(initial),
+                    config,
+                    progress,
+                )?;
+                iterations += refined.iterations;
+            }
         }
     }
-    let final_fit = surface
-        .fit_surfaces(&refined.parameters, &[smoothing_m])
-        .map_err(site_error)?
-        .remove(0);
+    let hat = match hat {
+        Some(h) => h,
+        None => surface
+            .fit_surfaces(&refined.parameters, &[smoothing_m])
+            .map_err(site_error)?
+            .remove(0)
+            .hat
+            .ok_or_else(|| CalibrateError::Refinement("seabed surface: no hat matrix traces".into()))?,
+    };
     let before = surface
-        .fit_surfaces(&ErrorParameters::NONE, &[smoothing_m])
-        .map(|mut v| v.remove(0))
+        .surface_equations(&ErrorParameters::NONE)
+        .and_then(|e| surface.estimate(&e, smoothing_m, false))
         .ok();
-    let n = final_fit.count.max(1) as f64;
+    let n = refined.count.max(1) as f64;
     let unknowns = set.len() + surface.offsets();
-    let noise_variance_m2 = final_fit.noise_variance_m2(set.len());
+    let dof = (n - hat.absorbed() - unknowns as f64).max(1.0);
+    let noise_variance_m2 = refined.sum_sq_m2 / dof;
     let covariance = refined.covariance(noise_variance_m2);
     let k = set.len();
     let mut sigma = [None; 5];
@@ -228,15 +269,15 @@ pub fn calibrate_site(
     if covariance.is_none() {
         warns.push("the parameters are not all determined with this site's seabed surface: no uncertainty".into());
     }
-    let relief_m = relief_of(&surface, &final_fit.surface);
+    let relief_m = relief_of(&surface, &refined.nodes);
     let calibration = Calibration {
         parameters: refined.parameters,
         solved: set,
         sigma,
         correlation,
         rms_before_m: before.map_or(f64::NAN, |b| (b.sum_sq_m2 / b.count.max(1) as f64).sqrt()),
-        rms_after_m: (final_fit.sum_sq_m2 / n).sqrt(),
-        soundings_used: final_fit.count,
+        rms_after_m: (refined.sum_sq_m2 / n).sqrt(),
+        soundings_used: refined.count,
         evaluations: planes.evaluations + refined.evaluations,
         global_best: planes.global_best,
         motion: planes.motion,
@@ -255,7 +296,7 @@ pub fn calibrate_site(
             ladder,
             relief_m,
             line_overlap: surface.line_overlap().to_vec(),
-            line_offsets_m: final_fit.offsets_m.clone(),
+            line_offsets_m: refined.offsets.clone(),
             line_offsets_sigma_m: offsets_sigma,
         },
         iterations,
@@ -281,6 +322,12 @@ struct SiteRefinement {
     unknowns: usize,
     iterations: usize,
     evaluations: usize,
+    /// The surface and the line offsets at the end point.
+    nodes: Vec<f64>,
+    offsets: Vec<f64>,
+    /// Σr² there, m², and the soundings.
+    sum_sq_m2: f64,
+    count: usize,
 }
 
 impl SiteRefinement {
@@ -312,6 +359,7 @@ fn refine_site(
     set: &ParameterSet,
     start: &ErrorParameters,
     smoothing_m: f64,
+    initial: Option<(Vec<f64>, Vec<f64>)>,
     config: &CalibrationConfig,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<SiteRefinement, CalibrateError> {
@@ -320,12 +368,20 @@ fn refine_site(
     let limits = config.bounds.for_set(set);
     let h = steps(set);
     let mut x = set.project(start);
-    let fitted = surface
-        .fit_surfaces(&set.expand(&x, start), &[smoothing_m])
-        .map_err(site_error)?
-        .remove(0);
-    let mut nodes = fitted.surface;
-    let mut offsets = fitted.offsets_m;
+    let (mut nodes, mut offsets) = match initial {
+        Some(surface_and_offsets) => surface_and_offsets,
+        None => {
+            let fitted = surface
+                .surface_equations(&set.expand(&x, start))
+                .and_then(|e| surface.estimate(&e, smoothing_m, false))
+                .map_err(site_error)?;
+            (fitted.surface, fitted.offsets_m)
+        }
+    };
+    // Σr² at `x` (from the linearisation there, or from an accepted trial's
+    // cost less its penalty).
+    let mut sum_sq_at_x = f64::NAN;
+    let mut count = 0;
     let n = surface.soundings().max(1) as f64;
     let mut lambda = 1e-6;
     let mut evaluations = 1;
@@ -345,6 +401,8 @@ fn refine_site(
             .linearize(&base, &perturbed, &h, &nodes, &offsets, smoothing_m)
             .map_err(site_error)?;
         evaluations += 1;
+        sum_sq_at_x = lin.sum_sq_m2;
+        count = lin.count;
         let u = lin.unknowns;
         // A step below a twentieth of every parameter's 1σ (from the noise
         // of this linearisation) changes nothing measurable: the minimum.
@@ -391,6 +449,7 @@ fn refine_site(
                 let small = (0..k).all(|i| delta[i].abs() < 1e-7 * members[i].typical_step());
                 let flat = lin.cost - cost <= 1e-12 * lin.cost || negligible;
                 x = trial_x;
+                sum_sq_at_x = cost - surface.penalty_cost(&trial_nodes, smoothing_m);
                 nodes = trial_nodes;
                 offsets = trial_offsets;
                 lambda = (lambda / 10.0).max(1e-12);
@@ -404,14 +463,29 @@ fn refine_site(
             }
             lambda *= 10.0;
         }
-        last = Some(lin);
-        if !accepted || converged {
+        let stop = !accepted || converged;
+        last = Some((lin, stop));
+        if stop {
             break;
         }
     }
-    // The covariance at the end point: one more linearisation there (the
-    // last one was about the point before the final step).
     let base = set.expand(&x, start);
+    // The covariance at the end point: the last linearisation when the
+    // iteration stopped there (no step, or a step too small to change the
+    // Jacobian measurably), otherwise one more linearisation.
+    if let Some((lin, true)) = last {
+        return Ok(SiteRefinement {
+            parameters: base,
+            reduced_jtj: lin.reduced_jtj,
+            unknowns: lin.unknowns,
+            iterations,
+            evaluations,
+            nodes,
+            offsets,
+            sum_sq_m2: sum_sq_at_x,
+            count,
+        });
+    }
     let perturbed: Vec<ErrorParameters> = (0..k)
         .map(|j| {
             let mut xp = x.clone();
@@ -422,16 +496,20 @@ fn refine_site(
     let lin = match surface.linearize(&base, &perturbed, &h, &nodes, &offsets, smoothing_m) {
         Ok(l) => l,
         Err(e) => match last {
-            Some(l) => l,
+            Some((l, _)) => l,
             None => return Err(site_error(e)),
         },
     };
     Ok(SiteRefinement {
         parameters: base,
+        sum_sq_m2: lin.sum_sq_m2,
+        count: lin.count,
         reduced_jtj: lin.reduced_jtj,
         unknowns: lin.unknowns,
         iterations,
         evaluations: evaluations + 1,
+        nodes,
+        offsets,
     })
 }
 
@@ -511,7 +589,7 @@ pub(crate) fn relief_on_one_line(full: &FitnessEvaluator, cal: &Calibration) -> 
     let n = cal.soundings_used as f64;
     let fitted = (cal.solved.len() + full.surface().terms()) as f64;
     let plane_noise_m = cal.rms_after_m * (n / (n - fitted).max(1.0)).sqrt();
-    let surface_noise_m = estimate.noise_variance_m2(cal.solved.len()).sqrt();
+    let surface_noise_m = estimate.noise_variance_m2(cal.solved.len())?.sqrt();
     Some(Relief {
         plane_noise_m,
         surface_noise_m,

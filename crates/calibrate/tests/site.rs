@@ -73,8 +73,8 @@ fn report(name: &str, truth: &ErrorParameters, r: &SiteCalibration) {
     );
     for rung in &r.surface.ladder {
         println!(
-            "  L {:5.1} m noise {:.5} m edf {:.0}",
-            rung.smoothing_m, rung.noise_m, rung.effective_parameters
+            "  L {:5.1} m noise {:.5} m edf {:.0} excess {:+.1} σ",
+            rung.smoothing_m, rung.noise_m, rung.effective_parameters, rung.excess_sigmas
         );
     }
     for k in 0..5 {

@@ -26,6 +26,9 @@ pub struct SeabedGrid {
 /// bilinear weights, with their derivatives along north and east (per m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridPoint {
+    /// The cell, as an index over the grid's whole rectangle of cells
+    /// (row-major).
+    pub cell: u32,
     /// Active node indices.
     pub nodes: [u32; 4],
     /// Interpolation weights (sum 1).
@@ -144,6 +147,26 @@ impl SeabedGrid {
     pub fn nodes(&self) -> usize {
         self.node_position.len()
     }
+    /// Number of cells of the grid's rectangle, active or not.
+    pub fn cells(&self) -> usize {
+        self.cell_active.len()
+    }
+    /// The corner nodes of cell `cell` (rectangle index) in the order of
+    /// [`GridPoint::nodes`], if the cell is active.
+    pub fn cell_nodes(&self, cell: usize) -> Option<[u32; 4]> {
+        if !*self.cell_active.get(cell)? {
+            return None;
+        }
+        let (r, c) = (cell / self.cells_east, cell % self.cells_east);
+        let cols = self.cells_east + 1;
+        let base = r * cols + c;
+        Some([
+            self.node_index[base],
+            self.node_index[base + cols],
+            self.node_index[base + 1],
+            self.node_index[base + cols + 1],
+        ])
+    }
     /// Number of active cells.
     pub fn active_cells(&self) -> usize {
         self.cell_active.iter().filter(|a| **a).count()
@@ -193,6 +216,7 @@ impl SeabedGrid {
         ];
         let h = 1.0 / self.cell_m;
         Some(GridPoint {
+            cell: (r * self.cells_east + c) as u32,
             nodes,
             weights: [(1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy],
             d_north: [-(1.0 - fy) * h, (1.0 - fy) * h, -fy * h, fy * h],

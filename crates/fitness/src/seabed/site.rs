@@ -24,8 +24,8 @@ use wobble_motion::ErrorParameters;
 /// How the shared surface is set up.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SeabedSurfaceConfig {
-    /// Cell size, m (`None`: twice the mean sounding spacing, rounded up to
-    /// a quarter metre, at least 0.25 m).
+    /// Cell size, m (`None`: three times the mean sounding spacing, rounded
+    /// up to a quarter metre, at least 0.25 m).
     pub cell_m: Option<f64>,
     /// Pad around the data, m: soundings moved by a trial correction must
     /// stay on the grid.
@@ -136,20 +136,23 @@ pub struct SurfaceEstimate {
     /// Soundings.
     pub count: usize,
     /// Traces of the fit's hat matrix (estimated): its effective number of
-    /// parameters and what it absorbs of the residual degrees of freedom.
-    pub hat: HatTraces,
+    /// parameters and what it absorbs of the residual degrees of freedom
+    /// (`None` when not asked for).
+    pub hat: Option<HatTraces>,
 }
 
 impl SurfaceEstimate {
     /// Residual degrees of freedom with `other` further parameters fitted
     /// (the calibration's): `n − (2·tr S − tr SᵀS) − offsets − other`.
-    pub fn residual_dof(&self, other: usize) -> f64 {
-        let fitted = self.hat.absorbed() + self.offsets_m.len().saturating_sub(1) as f64 + other as f64;
-        (self.count as f64 - fitted).max(1.0)
+    /// (`None` without the traces).
+    pub fn residual_dof(&self, other: usize) -> Option<f64> {
+        let fitted = self.hat?.absorbed() + self.offsets_m.len().saturating_sub(1) as f64 + other as f64;
+        Some((self.count as f64 - fitted).max(1.0))
     }
-    /// Noise estimate `Σr² / residual_dof(other)`, m².
-    pub fn noise_variance_m2(&self, other: usize) -> f64 {
-        self.sum_sq_m2 / self.residual_dof(other)
+    /// Noise estimate `Σr² / residual_dof(other)`, m² (`None` without the
+    /// traces).
+    pub fn noise_variance_m2(&self, other: usize) -> Option<f64> {
+        Some(self.sum_sq_m2 / self.residual_dof(other)?)
     }
 }
 
@@ -174,11 +177,44 @@ struct Record {
     jacobian: [f64; MAX_LINEARIZED],
 }
 
+/// One chunk's sums over the parameters: the first `k` unknowns are the
+/// parameters, the next (when the line has an offset) its offset, whose
+/// derivative is −1.
+#[derive(Default)]
+struct ChunkSums {
+    jtj: [[f64; MAX_LINEARIZED + 1]; MAX_LINEARIZED + 1],
+    jtr: [f64; MAX_LINEARIZED + 1],
+    sum_sq: f64,
+}
+
+impl ChunkSums {
+    #[inline]
+    fn add(&mut self, rec: &Record, k: usize, offset: bool) {
+        let mut j = [0.0; MAX_LINEARIZED + 1];
+        j[..k].copy_from_slice(&rec.jacobian[..k]);
+        let n = if offset {
+            j[k] = -1.0;
+            k + 1
+        } else {
+            k
+        };
+        for a in 0..n {
+            self.jtr[a] += j[a] * rec.residual;
+            for c in 0..n {
+                self.jtj[a][c] += j[a] * j[c];
+            }
+        }
+        self.sum_sq += rec.residual * rec.residual;
+    }
+}
+
 /// Chunks processed together before their records are merged in order.
 const BATCH_CHUNKS: usize = 16;
 
-/// Hutchinson probes for the effective number of parameters.
-const PROBES: usize = 8;
+/// Hutchinson probes for the hat matrix's traces: the relative error of
+/// the residual degrees of freedom is about `sqrt(2·tr S / probes) / n`,
+/// below 10⁻³ for any site with more than a few thousand soundings.
+const PROBES: usize = 4;
 
 impl<'a> SiteSurface<'a> {
     /// The lines' soundings under `params` define the grid (with the pad).
@@ -209,7 +245,7 @@ impl<'a> SiteSurface<'a> {
         let density_per_m2 = soundings as f64 / occupied_m2.max(1.0);
         let cell_m = config.cell_m.unwrap_or_else(|| {
             let spacing_m = density_per_m2.powf(-0.5);
-            ((2.0 * spacing_m) * 4.0).ceil().max(1.0) / 4.0
+            ((3.0 * spacing_m) * 4.0).ceil().max(1.0) / 4.0
         });
         let grid = SeabedGrid::covering(points.iter().copied(), cell_m, config.pad_m.max(cell_m)).ok_or(
             SiteError::TooLarge {
@@ -270,7 +306,10 @@ impl<'a> SiteSurface<'a> {
         smoothing_m: &[f64],
     ) -> Result<Vec<SurfaceEstimate>, SiteError> {
         let equations = self.surface_equations(params)?;
-        smoothing_m.iter().map(|&l| self.estimate(&equations, l)).collect()
+        smoothing_m
+            .iter()
+            .map(|&l| self.estimate(&equations, l, true))
+            .collect()
     }
 
     /// The surface's normal equations at fixed `params` (one pass over the
@@ -299,7 +338,7 @@ impl<'a> SiteSurface<'a> {
                     .ok_or(SiteError::Unsolvable)?;
                 for chunk in batch {
                     for (g, z) in chunk.ok_or(SiteError::OffGrid)? {
-                        self.system.add_weights(&g.nodes, &g.weights, 1.0, &mut e.gram);
+                        self.system.add_weights(g.cell, &g.weights, &mut e.gram);
                         for k in 0..4 {
                             e.b_z[g.nodes[k] as usize] += g.weights[k] * z;
                             if let Some(o) = offset {
@@ -320,8 +359,14 @@ impl<'a> SiteSurface<'a> {
     }
 
     /// The surface fitted to `equations` at one smoothing length, with its
-    /// residual sum of squares and effective number of parameters.
-    pub fn estimate(&self, equations: &SurfaceEquations, smoothing_m: f64) -> Result<SurfaceEstimate, SiteError> {
+    /// residual sum of squares and, if `traces`, its hat matrix's traces
+    /// (one more solve with 16 right-hand sides).
+    pub fn estimate(
+        &self,
+        equations: &SurfaceEquations,
+        smoothing_m: f64,
+        traces: bool,
+    ) -> Result<SurfaceEstimate, SiteError> {
         let e = equations;
         let nodes = self.grid.nodes();
         let factored = self.system.factor(&e.gram, self.weight_of(smoothing_m))?;
@@ -335,7 +380,7 @@ impl<'a> SiteSurface<'a> {
             let ws: f64 = (0..nodes).map(|i| e.line_weights[(i, o)] * surface[i]).sum();
             sum_sq += -2.0 * d * e.line_z[o] + 2.0 * d * ws + d * d * e.line_counts[o];
         }
-        let hat = self.system.hat_traces(&factored, &e.gram, PROBES);
+        let hat = traces.then(|| self.system.hat_traces(&factored, &e.gram, PROBES));
         Ok(SurfaceEstimate {
             smoothing_m,
             surface,
@@ -422,6 +467,11 @@ impl<'a> SiteSurface<'a> {
             .collect()
     }
 
+    /// The penalty part of Φ, `μ·sᵀPs`, for a smoothing length.
+    pub fn penalty_cost(&self, surface: &[f64], smoothing_m: f64) -> f64 {
+        self.weight_of(smoothing_m) * self.system.penalty_of(surface)
+    }
+
     /// Φ = Σr² + μ·sᵀPs at (params, surface, offsets); `Err(OffGrid)` if a
     /// sounding is off the grid.
     pub fn cost(
@@ -474,7 +524,7 @@ impl<'a> SiteSurface<'a> {
         let mu = self.weight_of(smoothing_m);
         let mut gram = vec![0.0; self.system.entries()];
         // b_q = Σ w·J_q (nodes × unknowns), b_r = Σ w·r.
-        let mut b_q = Mat::<f64>::zeros(nodes, unknowns);
+        let mut b_q = vec![0.0; nodes * unknowns];
         let mut b_r = vec![0.0; nodes];
         let mut jtj = vec![0.0; unknowns * unknowns];
         let mut jtr = vec![0.0; unknowns];
@@ -484,43 +534,50 @@ impl<'a> SiteSurface<'a> {
             let d = self.offset_index(l).map_or(0.0, |o| offsets_m[o + 1]);
             let offset_column = self.offset_index(l).map(|o| k + o);
             for start in (0..line.chunks()).step_by(BATCH_CHUNKS) {
+                // Per chunk, in parallel: the records and the sums over
+                // the parameters (k of them, plus this line's offset with
+                // derivative −1, as the last of `k + 1`).
                 let batch = line
                     .sounding_jacobians(base, perturbed, steps, start..start + BATCH_CHUNKS, |_, rows| {
-                        rows.iter()
-                            .map(|row| record(&self.grid, row, surface, d, k))
-                            .collect::<Option<Vec<Record>>>()
+                        let mut part = ChunkSums::default();
+                        let records = rows
+                            .iter()
+                            .map(|row| {
+                                let rec = record(&self.grid, row, surface, d, k)?;
+                                part.add(&rec, k, offset_column.is_some());
+                                Some(rec)
+                            })
+                            .collect::<Option<Vec<Record>>>()?;
+                        Some((records, part))
                     })
                     .ok_or(SiteError::Unsolvable)?;
                 for chunk in batch {
-                    for rec in chunk.ok_or(SiteError::OffGrid)? {
+                    let (records, part) = chunk.ok_or(SiteError::OffGrid)?;
+                    // Map the chunk's k (+ 1) unknowns to the site's.
+                    let local = k + usize::from(offset_column.is_some());
+                    let global = |a: usize| if a < k { a } else { offset_column.unwrap_or(a) };
+                    for a in 0..local {
+                        jtr[global(a)] += part.jtr[a];
+                        for c in 0..local {
+                            jtj[global(a) * unknowns + global(c)] += part.jtj[a][c];
+                        }
+                    }
+                    sum_sq += part.sum_sq;
+                    count += records.len();
+                    for rec in &records {
                         let g = &rec.point;
-                        self.system.add_weights(&g.nodes, &g.weights, 1.0, &mut gram);
-                        let mut j_full = [0.0; 64];
-                        j_full[..k].copy_from_slice(&rec.jacobian[..k]);
-                        if let Some(c) = offset_column {
-                            j_full[c] = -1.0;
-                        }
-                        for a in 0..4 {
-                            let node = g.nodes[a] as usize;
-                            let w = g.weights[a];
+                        self.system.add_weights(g.cell, &g.weights, &mut gram);
+                        for (&node, &w) in g.nodes.iter().zip(&g.weights) {
+                            let node = node as usize;
                             b_r[node] += w * rec.residual;
-                            for (c, &jc) in j_full[..unknowns].iter().enumerate() {
-                                if jc != 0.0 {
-                                    b_q[(node, c)] += w * jc;
-                                }
+                            let row = &mut b_q[node * unknowns..(node + 1) * unknowns];
+                            for (b, &jc) in row[..k].iter_mut().zip(&rec.jacobian[..k]) {
+                                *b += w * jc;
+                            }
+                            if let Some(c) = offset_column {
+                                row[c] -= w;
                             }
                         }
-                        for a in 0..unknowns {
-                            if j_full[a] == 0.0 {
-                                continue;
-                            }
-                            jtr[a] += j_full[a] * rec.residual;
-                            for c in 0..unknowns {
-                                jtj[a * unknowns + c] += j_full[a] * j_full[c];
-                            }
-                        }
-                        sum_sq += rec.residual * rec.residual;
-                        count += 1;
                     }
                 }
             }
@@ -533,7 +590,7 @@ impl<'a> SiteSurface<'a> {
         for i in 0..nodes {
             rhs_mat[(i, 0)] = b_r[i] - mu * ps[i];
             for c in 0..unknowns {
-                rhs_mat[(i, c + 1)] = b_q[(i, c)];
+                rhs_mat[(i, c + 1)] = b_q[i * unknowns + c];
             }
         }
         factored.solve_in_place(&mut rhs_mat);
@@ -545,10 +602,10 @@ impl<'a> SiteSurface<'a> {
         let mut rhs = vec![0.0; unknowns];
         for a in 0..unknowns {
             for c in 0..unknowns {
-                let bc: f64 = (0..nodes).map(|i| b_q[(i, a)] * surface_gain[(i, c)]).sum();
+                let bc: f64 = (0..nodes).map(|i| b_q[i * unknowns + a] * surface_gain[(i, c)]).sum();
                 reduced_jtj[a * unknowns + c] = jtj[a * unknowns + c] - bc;
             }
-            let ba: f64 = (0..nodes).map(|i| b_q[(i, a)] * surface_shift[i]).sum();
+            let ba: f64 = (0..nodes).map(|i| b_q[i * unknowns + a] * surface_shift[i]).sum();
             rhs[a] = -jtr[a] + ba;
         }
         // Symmetrise (the two products differ by rounding only).
@@ -591,36 +648,41 @@ fn record(grid: &SeabedGrid, row: &SoundingJacobian, surface: &[f64], offset_m: 
 }
 
 fn count_occupied(grid: &SeabedGrid, points: &[(f64, f64)]) -> usize {
-    let mut seen = std::collections::HashSet::new();
+    let mut seen = vec![false; grid.cells()];
     for &(n, e) in points {
         if let Some(g) = grid.locate(n, e) {
-            seen.insert(g.nodes[0]);
+            seen[g.cell as usize] = true;
         }
     }
-    seen.len()
+    seen.iter().filter(|s| **s).count()
 }
 
 /// Per line (soundings `line_ends[l-1]..line_ends[l]`), the fraction of its
 /// occupied cells of `grid` that another line occupies too.
 fn overlap(grid: &SeabedGrid, points: &[(f64, f64)], line_ends: &[usize]) -> Vec<f64> {
-    let mut cells: Vec<std::collections::HashSet<u32>> = Vec::with_capacity(line_ends.len());
+    // Per cell, the lines that occupy it (a bit each; lines past 64 share
+    // the last bit, which only makes their overlap look larger).
+    let mut lines_in = vec![0u64; grid.cells()];
     let mut start = 0;
-    for &end in line_ends {
-        cells.push(
-            points[start..end]
-                .iter()
-                .filter_map(|&(n, e)| grid.locate(n, e).map(|g| g.nodes[0]))
-                .collect(),
-        );
+    for (l, &end) in line_ends.iter().enumerate() {
+        for &(n, e) in &points[start..end] {
+            if let Some(g) = grid.locate(n, e) {
+                lines_in[g.cell as usize] |= 1 << l.min(63);
+            }
+        }
         start = end;
     }
-    (0..cells.len())
+    (0..line_ends.len())
         .map(|l| {
-            let shared = cells[l]
-                .iter()
-                .filter(|c| cells.iter().enumerate().any(|(m, other)| m != l && other.contains(c)))
-                .count();
-            shared as f64 / cells[l].len().max(1) as f64
+            let bit = 1u64 << l.min(63);
+            let (mut own, mut shared) = (0usize, 0usize);
+            for &mask in &lines_in {
+                if mask & bit != 0 {
+                    own += 1;
+                    shared += usize::from(mask & !bit != 0);
+                }
+            }
+            shared as f64 / own.max(1) as f64
         })
         .collect()
 }

@@ -29,7 +29,26 @@ pub struct SurfaceSystem {
     row_idx: Vec<u32>,
     /// `P = RᵀR` on the pattern.
     penalty: Vec<f64>,
+    /// Per cell of the grid's rectangle, the slots of the ten entries
+    /// (a ≥ b in node order) a sounding in it adds to, in the order of
+    /// [`CELL_PAIRS`]; zeros for inactive cells.
+    cell_slots: Vec<[u32; 10]>,
 }
+
+/// The ten (a, b) corner pairs of a cell's 4×4 outer product that reach
+/// the lower triangle (each unordered pair once, diagonals included).
+const CELL_PAIRS: [(usize, usize); 10] = [
+    (0, 0),
+    (1, 1),
+    (2, 2),
+    (3, 3),
+    (0, 1),
+    (0, 2),
+    (0, 3),
+    (1, 2),
+    (1, 3),
+    (2, 3),
+];
 
 /// A numeric factorisation of `G + μ·P`.
 pub struct Factored {
@@ -93,7 +112,18 @@ impl SurfaceSystem {
             col_ptr,
             row_idx,
             penalty: Vec::new(),
+            cell_slots: Vec::new(),
         };
+        let mut cell_slots = vec![[0u32; 10]; grid.cells()];
+        for (cell, slots) in cell_slots.iter_mut().enumerate() {
+            let Some(nodes) = grid.cell_nodes(cell) else { continue };
+            for (k, &(a, b)) in CELL_PAIRS.iter().enumerate() {
+                let (hi, lo) = (nodes[a].max(nodes[b]), nodes[a].min(nodes[b]));
+                // The pattern holds every pair of one cell's corners.
+                slots[k] = system.slot(hi, lo).map_or(u32::MAX, |s| s as u32);
+            }
+        }
+        system.cell_slots = cell_slots;
         system.penalty = vec![0.0; system.row_idx.len()];
         let h = grid.cell_m();
         // The stencils, scaled so that the sum of squares approximates the
@@ -158,16 +188,15 @@ impl SurfaceSystem {
         self.col_ptr.len() - 1
     }
 
-    /// Adds the 4×4 outer product of a sounding's weights to `values`.
+    /// Adds the outer product of a sounding's weights (in cell `cell` of
+    /// the grid's rectangle, an active one) to `values`: `w·wᵀ` on the
+    /// lower triangle, each unordered pair of corners once.
     #[inline]
-    pub fn add_weights(&self, nodes: &[u32; 4], weights: &[f64; 4], scale: f64, values: &mut [f64]) {
-        for a in 0..4 {
-            for b in 0..4 {
-                if nodes[a] >= nodes[b] {
-                    if let Some(slot) = self.slot(nodes[a], nodes[b]) {
-                        values[slot] += scale * weights[a] * weights[b];
-                    }
-                }
+    pub fn add_weights(&self, cell: u32, weights: &[f64; 4], values: &mut [f64]) {
+        let slots = &self.cell_slots[cell as usize];
+        for (k, &(a, b)) in CELL_PAIRS.iter().enumerate() {
+            if let Some(v) = values.get_mut(slots[k] as usize) {
+                *v += weights[a] * weights[b];
             }
         }
     }
