@@ -690,3 +690,242 @@ fn overlap(grid: &SeabedGrid, points: &[(f64, f64)], line_ends: &[usize]) -> Vec
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
+
+#[cfg(test)]
+mod tests_support {
+    use super::*;
+    use crate::{SelectionConfig, SurfaceKind};
+    use wobble_sim::{Seabed, SimConfig, simulate};
+
+    /// Two short crossing lines over a rough seabed on coarse cells: a
+    /// problem small enough to write every matrix out densely.
+    pub(super) fn small_site() -> Vec<FitnessEvaluator> {
+        (0..2)
+            .map(|i| {
+                let sim = simulate(&SimConfig {
+                    seed: 70 + i,
+                    pings: 24,
+                    beams: Some(24),
+                    heading_deg: 30.0 + 90.0 * i as f64,
+                    line_centre_m: Some((0.0, 0.0)),
+                    seabed: Some(Seabed::Undulating {
+                        depth_m: 20.0,
+                        slope_north: 0.01,
+                        slope_east: 0.0,
+                        components: vec![wobble_sim::Undulation {
+                            amplitude_m: 0.3,
+                            wavelength_m: 20.0,
+                            direction_rad: 1.0,
+                            phase_rad: 0.3,
+                        }],
+                    }),
+                    errors: ErrorParameters::PAPER_COMBINED,
+                    start_time_s: 1_700_000_000.0 + 500.0 * i as f64,
+                    ..SimConfig::default()
+                })
+                .expect("simulates");
+                FitnessEvaluator::new(&sim.survey, &SelectionConfig::default(), SurfaceKind::Plane).expect("prepares")
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tests_support::*;
+    use super::*;
+    use faer::Side;
+    use faer::linalg::solvers::DenseSolveCore;
+
+    /// The reduced system and the surface update equal the Schur complement
+    /// of the full Gauss–Newton normal equations over (parameters, offset,
+    /// nodes), written out densely: `[[JᵀJ, Jᵀ(−W)], [(−W)ᵀJ, WᵀW + μP]]`.
+    #[test]
+    fn reduced_system_is_the_schur_complement_of_the_dense_one() {
+        let lines = small_site();
+        let refs: Vec<&FitnessEvaluator> = lines.iter().collect();
+        let base = ErrorParameters {
+            latency_s: 0.008,
+            roll_scale: 1.015,
+            yaw_misalignment_rad: 0.03,
+            lever_arm_error_x_m: 0.4,
+            lever_arm_error_y_m: 0.45,
+        };
+        let site = SiteSurface::new(
+            refs,
+            &base,
+            &SeabedSurfaceConfig {
+                cell_m: Some(6.0),
+                ..SeabedSurfaceConfig::default()
+            },
+        )
+        .expect("site");
+        let smoothing_m = 20.0;
+        let mu = site.weight_of(smoothing_m);
+        // A surface and offset away from the optimum, so every term counts.
+        let fit = site.fit_surfaces(&base, &[smoothing_m]).expect("fits").remove(0);
+        let surface: Vec<f64> = fit
+            .surface
+            .iter()
+            .enumerate()
+            .map(|(i, s)| s + 0.01 * (i % 3) as f64)
+            .collect();
+        let offsets = vec![0.0, 0.02];
+        let steps = [1e-3, 1e-5];
+        let perturbed = [
+            ErrorParameters {
+                lever_arm_error_x_m: base.lever_arm_error_x_m + steps[0],
+                ..base
+            },
+            ErrorParameters {
+                roll_scale: base.roll_scale + steps[1],
+                ..base
+            },
+        ];
+        let lin = site
+            .linearize(&base, &perturbed, &steps, &surface, &offsets, smoothing_m)
+            .expect("linearises");
+        // Dense: rows per sounding; columns k = 2 parameters, 1 offset, nodes.
+        let (k, m, nodes) = (2, 1, site.grid.nodes());
+        let u = k + m;
+        let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+        for (l, line) in lines.iter().enumerate() {
+            let jac = line
+                .sounding_jacobians(&base, &perturbed, &steps, 0..line.chunks(), |_, r| r.to_vec())
+                .expect("solvable")
+                .concat();
+            for row in jac {
+                let rec = record(&site.grid, &row, &surface, offsets[l], k).expect("on grid");
+                let mut dense = vec![0.0; u + nodes];
+                dense[..k].copy_from_slice(&rec.jacobian[..k]);
+                if l == 1 {
+                    dense[k] = -1.0;
+                }
+                for (&n, &w) in rec.point.nodes.iter().zip(&rec.point.weights) {
+                    dense[u + n as usize] -= w;
+                }
+                rows.push((dense, rec.residual));
+            }
+        }
+        let size = u + nodes;
+        let mut normal = Mat::<f64>::zeros(size, size);
+        let mut gradient = vec![0.0; size];
+        for (row, r) in &rows {
+            for a in 0..size {
+                gradient[a] += row[a] * r;
+                for b in 0..size {
+                    normal[(a, b)] += row[a] * row[b];
+                }
+            }
+        }
+        // Penalty on the node block, and its gradient μ·P·s.
+        let unit = |i: usize| (0..nodes).map(|j| f64::from(u8::from(i == j))).collect::<Vec<f64>>();
+        for i in 0..nodes {
+            let column = site.system.penalty_times(&unit(i));
+            for j in 0..nodes {
+                normal[(u + j, u + i)] += mu * column[j];
+            }
+        }
+        let ps = site.system.penalty_times(&surface);
+        for i in 0..nodes {
+            gradient[u + i] += mu * ps[i];
+        }
+        // Schur complement on the first u unknowns; step −N⁻¹g.
+        let inv = normal.llt(Side::Lower).expect("positive definite").inverse();
+        let step: Vec<f64> = (0..size)
+            .map(|a| -(0..size).map(|b| inv[(a, b)] * gradient[b]).sum::<f64>())
+            .collect();
+        let small = Mat::<f64>::from_fn(u, u, |a, b| inv[(a, b)]);
+        let schur = small.llt(Side::Lower).expect("positive definite").inverse();
+        for a in 0..u {
+            for b in 0..u {
+                let (x, y) = (lin.reduced_jtj[a * u + b], schur[(a, b)]);
+                assert!(
+                    (x - y).abs() <= 1e-6 * (y.abs() + schur[(a, a)].abs()),
+                    "JᵀMJ[{a}][{b}] {x} vs {y}"
+                );
+            }
+        }
+        // The reduced step and the surface's response to it.
+        let reduced = Mat::<f64>::from_fn(u, u, |a, b| lin.reduced_jtj[a * u + b]);
+        let reduced_inv = reduced.llt(Side::Lower).expect("positive definite").inverse();
+        let delta: Vec<f64> = (0..u)
+            .map(|a| (0..u).map(|b| reduced_inv[(a, b)] * lin.rhs[b]).sum())
+            .collect();
+        for a in 0..u {
+            assert!(
+                (delta[a] - step[a]).abs() <= 1e-6 * step[a].abs().max(1e-9),
+                "δ[{a}] {} vs {}",
+                delta[a],
+                step[a]
+            );
+        }
+        let after = lin.surface_after(&surface, &delta);
+        for i in 0..nodes {
+            assert!((after[i] - surface[i] - step[u + i]).abs() < 1e-7, "node {i}");
+        }
+        // The cost at the linearisation point.
+        let cost = site.cost(&base, &surface, &offsets, smoothing_m).expect("on grid");
+        assert!((cost - lin.cost).abs() <= 1e-9 * cost);
+    }
+}
+
+#[cfg(test)]
+mod slope_tests {
+    use super::tests_support::*;
+    use super::*;
+
+    /// Each residual's derivative (including the slide across the surface's
+    /// slope) predicts its change under a small parameter step with the
+    /// surface held; soundings that cross a cell edge (a kink of the
+    /// bilinear slope) are allowed to disagree.
+    #[test]
+    fn residual_derivatives_predict_the_change_with_the_surface_held() {
+        let lines = small_site();
+        let base = ErrorParameters::PAPER_COMBINED;
+        let site = SiteSurface::new(
+            lines.iter().collect(),
+            &base,
+            &SeabedSurfaceConfig {
+                cell_m: Some(6.0),
+                ..SeabedSurfaceConfig::default()
+            },
+        )
+        .expect("site");
+        let surface = site.fit_surfaces(&base, &[10.0]).expect("fits").remove(0).surface;
+        // Yaw moves soundings sideways by up to ~1 mm per 1e-5 rad here:
+        // without the slope term the prediction misses the slope × motion.
+        let h = 1e-5;
+        let moved = ErrorParameters {
+            yaw_misalignment_rad: base.yaw_misalignment_rad + h,
+            ..base
+        };
+        let (mut checked, mut disagree, mut slope_matters) = (0, 0, 0);
+        for line in &lines {
+            let rows = line
+                .sounding_jacobians(&base, &[moved], &[h], 0..line.chunks(), |_, r| r.to_vec())
+                .expect("solvable")
+                .concat();
+            let after = line.positions_all(&moved).expect("solvable");
+            for (row, p) in rows.iter().zip(&after) {
+                let rec = record(&site.grid, row, &surface, 0.0, 1).expect("on grid");
+                let g = site.grid.locate(p.x, p.y).expect("on grid");
+                let r_after = p.z - g.evaluate(&surface).0;
+                let change = (r_after - rec.residual) / h;
+                let scale = change.abs().max(1e-3);
+                checked += 1;
+                if (change - rec.jacobian[0]).abs() > 1e-3 * scale {
+                    disagree += 1;
+                }
+                if (change - row.d_position[0].z).abs() > 1e-2 * scale {
+                    slope_matters += 1;
+                }
+            }
+        }
+        assert!(disagree * 100 <= checked, "{disagree} of {checked} disagree");
+        assert!(
+            slope_matters * 2 > checked,
+            "the slope term matters for only {slope_matters} of {checked}"
+        );
+    }
+}
