@@ -1,6 +1,6 @@
 //! The self-contained HTML page.
 
-use crate::input::{ReportInput, ReportOptions, ReportSummary};
+use crate::input::{Correlation, ReportInput, ReportOptions, ReportSummary};
 use base64::Engine as _;
 use std::fmt::Write as _;
 
@@ -27,7 +27,7 @@ pub(crate) fn escape(s: &str) -> String {
     out
 }
 
-fn num(v: f64, decimals: usize) -> String {
+pub(crate) fn num(v: f64, decimals: usize) -> String {
     if v.is_finite() {
         format!("{v:.decimals$}").replace('-', "\u{2212}")
     } else {
@@ -35,7 +35,7 @@ fn num(v: f64, decimals: usize) -> String {
     }
 }
 
-fn pct(v: f64) -> String {
+pub(crate) fn pct(v: f64) -> String {
     if v.is_finite() {
         format!("{v:+.1} %").replace('-', "\u{2212}")
     } else {
@@ -44,7 +44,7 @@ fn pct(v: f64) -> String {
 }
 
 /// Decimals that show `sigma` to two significant digits (estimate alike).
-fn decimals_for(sigma: Option<f64>, estimate: f64) -> usize {
+pub(crate) fn decimals_for(sigma: Option<f64>, estimate: f64) -> usize {
     let s = sigma.filter(|s| *s > 0.0 && s.is_finite()).unwrap_or_else(|| {
         let e = estimate.abs();
         if e > 0.0 { e * 1e-3 } else { 1e-3 }
@@ -52,12 +52,83 @@ fn decimals_for(sigma: Option<f64>, estimate: f64) -> usize {
     ((1.0 - s.log10().floor()).max(0.0) as usize).min(8)
 }
 
-fn img(bytes: &[u8], alt: &str) -> String {
+pub(crate) fn img(bytes: &[u8], alt: &str) -> String {
     format!(
         "<img alt=\"{}\" src=\"data:image/png;base64,{}\">",
         escape(alt),
         base64::engine::general_purpose::STANDARD.encode(bytes)
     )
+}
+
+/// The page's head (title, style sheet) and its `<h1>`, up to the body's
+/// first paragraph.
+pub(crate) fn page_head(title: &str) -> String {
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\n\
+body{{font-family:system-ui,sans-serif;margin:2em auto;max-width:1500px;padding:0 1em;color:#222}}\n\
+table{{border-collapse:collapse;margin:0.5em 0 1.5em}}\n\
+th,td{{border:1px solid #bbb;padding:0.25em 0.7em;text-align:right}}\n\
+th{{background:#eee}} td.l,th.l{{text-align:left}}\n\
+img{{max-width:100%;border:1px solid #ddd;margin:0.3em 0}}\n\
+figure{{margin:1em 0 2em}} figcaption{{color:#555;font-size:0.95em;max-width:75em}}\n\
+pre{{background:#f4f4f4;padding:0.6em;white-space:pre-wrap;word-break:break-all}}\n\
+.warn{{color:#8a4b00}} .good{{color:#116611}} .bad{{color:#aa2222}}\n\
+</style>\n</head>\n<body>\n<h1>{}</h1>\n",
+        escape(title),
+        escape(title)
+    );
+    h
+}
+
+/// An estimate with its 1σ (`e ± s`, σ to two significant digits), or the
+/// estimate alone to at least three decimals.
+pub(crate) fn estimate_text(estimate: f64, sigma: Option<f64>) -> String {
+    let d = decimals_for(sigma, estimate);
+    match sigma {
+        Some(s) => format!("{} ± {}", num(estimate, d), num(s, d)),
+        None => num(estimate, d.max(3)),
+    }
+}
+
+/// The correlation matrix as a table shaded by |r| (nothing without one).
+pub(crate) fn correlation_table(h: &mut String, correlation: Option<&Correlation>) {
+    if let Some(c) = correlation {
+        h.push_str("<h3>Correlation</h3>\n<table>\n<tr><th></th>");
+        for n in &c.names {
+            let _ = write!(h, "<th>{}</th>", escape(n));
+        }
+        h.push_str("</tr>\n");
+        for (n, r) in c.names.iter().zip(&c.matrix) {
+            let _ = write!(h, "<tr><th class=\"l\">{}</th>", escape(n));
+            for v in r {
+                let a = if v.is_finite() { v.abs().min(1.0) } else { 0.0 };
+                let shade = (255.0 - 120.0 * a) as u8;
+                let _ = write!(
+                    h,
+                    "<td style=\"background:rgb(255,{shade},{shade})\">{}</td>",
+                    num(*v, 3)
+                );
+            }
+            h.push_str("</tr>\n");
+        }
+        h.push_str("</table>\n");
+    }
+}
+
+/// The `Warnings` section: a list, or `None.`
+pub(crate) fn warnings_list(h: &mut String, warnings: &[String]) {
+    h.push_str("<h2>Warnings</h2>\n");
+    if warnings.is_empty() {
+        h.push_str("<p>None.</p>\n");
+    } else {
+        h.push_str("<ul>\n");
+        for w in warnings {
+            let _ = writeln!(h, "<li class=\"warn\">{}</li>", escape(w));
+        }
+        h.push_str("</ul>\n");
+    }
 }
 
 /// The page. `images` are (file name, PNG bytes, caption).
@@ -73,21 +144,7 @@ pub(crate) fn page(
     } else {
         format!("wobble calibration report \u{2014} {}", input.title)
     };
-    let _ = write!(
-        h,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\n\
-body{{font-family:system-ui,sans-serif;margin:2em auto;max-width:1500px;padding:0 1em;color:#222}}\n\
-table{{border-collapse:collapse;margin:0.5em 0 1.5em}}\n\
-th,td{{border:1px solid #bbb;padding:0.25em 0.7em;text-align:right}}\n\
-th{{background:#eee}} td.l,th.l{{text-align:left}}\n\
-img{{max-width:100%;border:1px solid #ddd;margin:0.3em 0}}\n\
-figure{{margin:1em 0 2em}} figcaption{{color:#555;font-size:0.95em;max-width:75em}}\n\
-pre{{background:#f4f4f4;padding:0.6em;white-space:pre-wrap;word-break:break-all}}\n\
-.warn{{color:#8a4b00}} .good{{color:#116611}} .bad{{color:#aa2222}}\n\
-</style>\n</head>\n<body>\n<h1>{}</h1>\n",
-        escape(&title),
-        escape(&title)
-    );
+    h.push_str(&page_head(&title));
     let _ = writeln!(
         h,
         "<p>{} soundings; grid {} × {} cells of {} m (east × north); line direction {:.1}°.</p>",
@@ -222,11 +279,7 @@ pre{{background:#f4f4f4;padding:0.6em;white-space:pre-wrap;word-break:break-all}
     } else {
         h.push_str("<table>\n<tr><th class=\"l\">parameter</th><th>estimate ± 1σ</th><th class=\"l\">unit</th></tr>\n");
         for p in &input.parameters {
-            let d = decimals_for(p.sigma, p.estimate);
-            let value = match p.sigma {
-                Some(s) => format!("{} ± {}", num(p.estimate, d), num(s, d)),
-                None => num(p.estimate, d.max(3)),
-            };
+            let value = estimate_text(p.estimate, p.sigma);
             let _ = writeln!(
                 h,
                 "<tr><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
@@ -237,39 +290,10 @@ pre{{background:#f4f4f4;padding:0.6em;white-space:pre-wrap;word-break:break-all}
         }
         h.push_str("</table>\n");
     }
-    if let Some(c) = &input.correlation {
-        h.push_str("<h3>Correlation</h3>\n<table>\n<tr><th></th>");
-        for n in &c.names {
-            let _ = write!(h, "<th>{}</th>", escape(n));
-        }
-        h.push_str("</tr>\n");
-        for (n, r) in c.names.iter().zip(&c.matrix) {
-            let _ = write!(h, "<tr><th class=\"l\">{}</th>", escape(n));
-            for v in r {
-                let a = if v.is_finite() { v.abs().min(1.0) } else { 0.0 };
-                let shade = (255.0 - 120.0 * a) as u8;
-                let _ = write!(
-                    h,
-                    "<td style=\"background:rgb(255,{shade},{shade})\">{}</td>",
-                    num(*v, 3)
-                );
-            }
-            h.push_str("</tr>\n");
-        }
-        h.push_str("</table>\n");
-    }
+    correlation_table(&mut h, input.correlation.as_ref());
 
     // Warnings.
-    h.push_str("<h2>Warnings</h2>\n");
-    if input.warnings.is_empty() {
-        h.push_str("<p>None.</p>\n");
-    } else {
-        h.push_str("<ul>\n");
-        for w in &input.warnings {
-            let _ = writeln!(h, "<li class=\"warn\">{}</li>", escape(w));
-        }
-        h.push_str("</ul>\n");
-    }
+    warnings_list(&mut h, &input.warnings);
 
     // Figures.
     h.push_str("<h2>Figures</h2>\n");

@@ -183,7 +183,7 @@ impl ReportInput {
     }
 }
 
-fn display_name(file_key: &str) -> String {
+pub(crate) fn display_name(file_key: &str) -> String {
     match file_key {
         "latency_s" => "latency",
         "roll_scale" => "roll_scale",

@@ -12,6 +12,15 @@
 //! soundings for GIS tools, and one self-contained HTML page with every
 //! image embedded.
 //!
+//! A calibration site (several lines over one seabed, calibrated with one
+//! shared seabed surface) has its own report, [`write_site_report`]: the
+//! surface rebuilt with the cell size and smoothing length the
+//! `calibration.json` records, as a shaded relief; the residuals about it
+//! before (the surface refitted at no correction) and after as maps of the
+//! RMS residual per cell on one colour scale and as a histogram; the RMS
+//! of each line; the parameters; and each line's own relief before and
+//! after.
+//!
 //! Its inputs are plain data ([`ReportInput`]: before and after soundings
 //! in one order, beam angles, roll rates, the parameter table), so the
 //! command line or a test can fill them; [`ReportInput::from_survey`] and
@@ -64,9 +73,12 @@ mod font;
 mod grid;
 mod html;
 mod input;
+mod maps;
 mod plots;
 pub mod relief;
 mod report;
+mod site;
+mod site_html;
 mod survey;
 mod write;
 
@@ -81,5 +93,9 @@ pub use input::{
 };
 pub use relief::{ReliefStyle, render_relief_compare_png, render_relief_png};
 pub use report::{REPORT_FILES, build_report, write_report};
+pub use site::{
+    ResidualMapSummary, SITE_REPORT_FILES, SiteLine, SiteLineSummary, SiteReportInput, SiteReportOptions,
+    SiteReportSummary, SiteSurfaceSettings, build_site_report, site_line_relief_file, write_site_report,
+};
 pub use survey::{KeyedSounding, ROLL_RATE_HALF_WINDOW_S, line_heading_rad, roll_rate_deg_s};
 pub use write::{ReportFile, TEMP_PREFIX};

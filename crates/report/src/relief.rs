@@ -120,7 +120,7 @@ pub(crate) fn format_exaggeration(v: f64) -> String {
 }
 
 /// Bearing of the grid's y axis, rad from north.
-fn frame_bearing(frame: &GridFrame) -> f64 {
+pub(crate) fn frame_bearing(frame: &GridFrame) -> f64 {
     match *frame {
         GridFrame::EastNorth => 0.0,
         GridFrame::Track { heading_rad } => heading_rad,
@@ -347,7 +347,7 @@ fn map_canvas(grid: &Grid, style: &ReliefStyle) -> Canvas {
 const MARGIN: usize = 12;
 const TITLE_H: usize = 30;
 /// Largest block of pixels drawn for one grid cell.
-const MAX_PIXELS_PER_CELL: usize = 40;
+pub(crate) const MAX_PIXELS_PER_CELL: usize = 40;
 /// Narrowest column a map is laid out in (room for its title and the
 /// scale bar's labels), pixels.
 const MIN_MAP_SLOT: usize = 240;
@@ -404,6 +404,35 @@ fn format_depth_label(v: f64) -> String {
     }
 }
 
+/// A north arrow centred on (ax, ay) for a grid whose y axis points to
+/// `bearing` (rad from north), labelled N at its tip.
+pub(crate) fn north_arrow(c: &mut Canvas, ax: f64, ay: f64, bearing: f64) {
+    // North in grid coordinates (x right, y up), then image (y down).
+    let (dx, dy) = (-bearing.sin(), -bearing.cos());
+    let len = 20.0;
+    let tip = (ax + dx * len, ay + dy * len);
+    let tail = (ax - dx * len, ay - dy * len);
+    c.line(tail, tip, BLACK, 2.0, None, 0.0);
+    let (px, py) = (-dy, dx);
+    for side in [1.0, -1.0] {
+        c.line(
+            tip,
+            (tip.0 - dx * 9.0 + side * px * 6.0, tip.1 - dy * 9.0 + side * py * 6.0),
+            BLACK,
+            2.0,
+            None,
+            0.0,
+        );
+    }
+    c.text_centred(
+        (tip.0 + dx * 13.0) as i64,
+        (tip.1 + dy * 13.0) as i64 - 7,
+        "N",
+        2,
+        BLACK,
+    );
+}
+
 /// Colour legend, north arrow and sun note in a column at (x, y) of
 /// height `h`.
 fn legend(c: &mut Canvas, x: i64, y: i64, h: i64, frame: &GridFrame, style: &ReliefStyle) {
@@ -433,30 +462,7 @@ fn legend(c: &mut Canvas, x: i64, y: i64, h: i64, frame: &GridFrame, style: &Rel
     let ax = x as f64 + 30.0;
     let ay = (bar_top + bar_h + 60) as f64;
     let bearing = frame_bearing(frame);
-    // North in grid coordinates (x right, y up), then image (y down).
-    let (dx, dy) = (-bearing.sin(), -bearing.cos());
-    let len = 20.0;
-    let tip = (ax + dx * len, ay + dy * len);
-    let tail = (ax - dx * len, ay - dy * len);
-    c.line(tail, tip, BLACK, 2.0, None, 0.0);
-    let (px, py) = (-dy, dx);
-    for side in [1.0, -1.0] {
-        c.line(
-            tip,
-            (tip.0 - dx * 9.0 + side * px * 6.0, tip.1 - dy * 9.0 + side * py * 6.0),
-            BLACK,
-            2.0,
-            None,
-            0.0,
-        );
-    }
-    c.text_centred(
-        (tip.0 + dx * 13.0) as i64,
-        (tip.1 + dy * 13.0) as i64 - 7,
-        "N",
-        2,
-        BLACK,
-    );
+    north_arrow(c, ax, ay, bearing);
     // Sun: a disc on the side the light comes from, a ray to the centre.
     let sc = (x as f64 + 30.0, ay + 70.0);
     let sa = style.sun_azimuth_deg.to_radians() - bearing;
@@ -501,8 +507,30 @@ fn render_maps(grids: &[(&Grid, &str)], style: &ReliefStyle) -> Result<Canvas, R
         return Err(ReportError::Input("no grid to draw".into()));
     };
     let maps: Vec<Canvas> = grids.iter().map(|(g, _)| map_canvas(g, style)).collect();
+    let titles: Vec<&str> = grids.iter().map(|(_, t)| *t).collect();
+    let frame = first.geometry.frame;
+    Ok(layout_maps(
+        &maps,
+        &titles,
+        first.geometry.cell_m,
+        style.pixels_per_cell,
+        &mut |c, x, y, h| legend(c, x, y, h, &frame, style),
+    ))
+}
+
+/// Lays maps out side by side, each under its title, with one scale bar
+/// (for `cell_m` cells of `pixels_per_cell` pixels) below and a legend
+/// column on the right, drawn by `legend(canvas, x, y, height)`.
+pub(crate) fn layout_maps(
+    maps: &[Canvas],
+    titles: &[&str],
+    cell_m: f64,
+    pixels_per_cell: usize,
+    legend: &mut dyn FnMut(&mut Canvas, i64, i64, i64),
+) -> Canvas {
+    let count = maps.len().max(1);
     // Each map sits in a column at least as wide as its title.
-    let title_w = grids.iter().map(|(_, t)| text_px(t, 2) + 16).max().unwrap_or(0);
+    let title_w = titles.iter().map(|t| text_px(t, 2) + 16).max().unwrap_or(0);
     let map_w = maps
         .iter()
         .map(|m| m.width)
@@ -512,17 +540,17 @@ fn render_maps(grids: &[(&Grid, &str)], style: &ReliefStyle) -> Result<Canvas, R
         .max(MIN_MAP_SLOT);
     let map_h = maps.iter().map(|m| m.height).max().unwrap_or(1);
     let gap = 24;
-    let width = MARGIN * 2 + maps.len() * map_w + (maps.len() - 1) * gap + LEGEND_W;
+    let width = MARGIN * 2 + count * map_w + (count - 1) * gap + LEGEND_W;
     let height = (MARGIN + TITLE_H + map_h + FOOT_H).max(MARGIN + TITLE_H + 420);
     let mut c = Canvas::new(width, height, WHITE);
-    for (k, (m, (_, title))) in maps.iter().zip(grids).enumerate() {
+    for (k, (m, title)) in maps.iter().zip(titles).enumerate() {
         let x = (MARGIN + k * (map_w + gap)) as i64;
         let y = (MARGIN + TITLE_H) as i64;
         c.text(x, MARGIN as i64 + 4, title, 2, BLACK);
         c.blit(m, x, y);
         c.rect(x - 1, y - 1, m.width as i64 + 2, m.height as i64 + 2, GREY);
     }
-    let px_per_m = style.pixels_per_cell.max(1) as f64 / first.geometry.cell_m;
+    let px_per_m = pixels_per_cell.max(1) as f64 / cell_m;
     let bar_y = (MARGIN + TITLE_H + map_h + 18) as i64;
     scale_bar(
         &mut c,
@@ -531,8 +559,8 @@ fn render_maps(grids: &[(&Grid, &str)], style: &ReliefStyle) -> Result<Canvas, R
         (map_w as f64 * 0.4).max(40.0),
         px_per_m,
     );
-    let note = format!("CELL {} m", format_depth_label(first.geometry.cell_m));
-    let right = (MARGIN + maps.len() * map_w + (maps.len() - 1) * gap) as i64;
+    let note = format!("CELL {} m", format_depth_label(cell_m));
+    let right = (MARGIN + count * map_w + (count - 1) * gap) as i64;
     if (text_px(&note, 2) as i64) < right / 2 {
         c.text_right(right, bar_y + 15, &note, 2, GREY);
     }
@@ -542,10 +570,8 @@ fn render_maps(grids: &[(&Grid, &str)], style: &ReliefStyle) -> Result<Canvas, R
         lx,
         (MARGIN + TITLE_H) as i64,
         (map_h.max(420) - text_height(2)) as i64,
-        &first.geometry.frame,
-        style,
     );
-    Ok(c)
+    c
 }
 
 #[cfg(test)]

@@ -91,7 +91,7 @@ fn profile_png(
     c.to_png()
 }
 
-fn histogram_png(
+pub(crate) fn histogram_png(
     title: &str,
     x_label: &str,
     y_label: &str,
@@ -149,7 +149,7 @@ fn rms(v: &[f64]) -> f64 {
     (f.iter().map(|x| x * x).sum::<f64>() / f.len().max(1) as f64).sqrt()
 }
 
-fn fmt_m(v: f64) -> String {
+pub(crate) fn fmt_m(v: f64) -> String {
     if v.abs() >= 1.0 {
         format!("{v:.2}")
     } else if v.abs() >= 0.01 {
@@ -170,27 +170,57 @@ fn well_filled(bins: Vec<BinStat>, floor: usize) -> Vec<BinStat> {
     bins.into_iter().filter(|b| b.count >= min).collect()
 }
 
-/// Builds every file of the report in memory, with its numbers.
-pub fn build_report(
-    input: &ReportInput,
+/// The map grids of a line before and after correction (one east/north
+/// geometry) and the one relief style both are drawn with.
+pub(crate) struct ReliefMaps {
+    /// The resolution asked for (the geometry's cells may be larger, see
+    /// [`GridGeometry::covering`]), m.
+    pub(crate) resolution_m: f64,
+    /// The geometry of both grids.
+    pub(crate) geometry: GridGeometry,
+    /// Mean depth per cell before correction.
+    pub(crate) before: Grid,
+    /// The same after correction.
+    pub(crate) after: Grid,
+    /// Sun, exaggeration and colour limits shared by both.
+    pub(crate) style: ReliefStyle,
+}
+
+/// Grids `before` and `after` (north, east, depth) at the options'
+/// resolution (or the default from the sounding spacing, `ping` the ping
+/// of each sounding) and chooses their shared relief style.
+pub(crate) fn relief_maps(
+    before: &[[f64; 3]],
+    after: &[[f64; 3]],
+    ping: &[u64],
+    heading: f64,
     options: &ReportOptions,
-) -> Result<(ReportSummary, Vec<ReportFile>), ReportError> {
-    input.validate()?;
+) -> Result<ReliefMaps, ReportError> {
     let resolution = match options.resolution_m {
         Some(r) if r.is_finite() && r > 0.0 => r,
         Some(r) => {
             return Err(ReportError::Input(format!("resolution {r} m is not a positive size")));
         }
-        None => default_resolution_m(&input.after, &input.ping),
+        None => default_resolution_m(after, ping),
     };
-    let heading = input.heading_rad;
-    let (before, after) = (&input.before, &input.after);
-
     // Map grids (east/north), one geometry for both.
     let geometry = GridGeometry::covering(&[before, after], GridFrame::EastNorth, resolution);
     let grid_before = Grid::from_points(before, geometry);
     let grid_after = Grid::from_points(after, geometry);
-    let mut style = ReliefStyle::for_grids(&[&grid_before, &grid_after], heading);
+    let style = relief_style(&[&grid_before, &grid_after], heading, options);
+    Ok(ReliefMaps {
+        resolution_m: resolution,
+        geometry,
+        before: grid_before,
+        after: grid_after,
+        style,
+    })
+}
+
+/// The relief style of `grids` for a line of direction `heading` (rad),
+/// with the options' sun, smoothing and exaggeration.
+pub(crate) fn relief_style(grids: &[&Grid], heading: f64, options: &ReportOptions) -> ReliefStyle {
+    let mut style = ReliefStyle::for_grids(grids, heading);
     if let Some(a) = options.sun_azimuth_deg {
         style.sun_azimuth_deg = a;
     }
@@ -198,12 +228,26 @@ pub fn build_report(
     style.shade_smoothing_cells = options.shade_smoothing_cells;
     style.vertical_exaggeration = match options.vertical_exaggeration {
         Some(v) if v.is_finite() && v > 0.0 => v,
-        _ => crate::relief::auto_vertical_exaggeration(
-            &[&grid_before, &grid_after],
-            style.sun_azimuth_deg,
-            style.shade_smoothing_cells,
-        ),
+        _ => crate::relief::auto_vertical_exaggeration(grids, style.sun_azimuth_deg, style.shade_smoothing_cells),
     };
+    style
+}
+
+/// Builds every file of the report in memory, with its numbers.
+pub fn build_report(
+    input: &ReportInput,
+    options: &ReportOptions,
+) -> Result<(ReportSummary, Vec<ReportFile>), ReportError> {
+    input.validate()?;
+    let heading = input.heading_rad;
+    let (before, after) = (&input.before, &input.after);
+    let ReliefMaps {
+        resolution_m: resolution,
+        geometry,
+        before: grid_before,
+        after: grid_after,
+        style,
+    } = relief_maps(before, after, &input.ping, heading, options)?;
     let relief_before = render_relief_png(&grid_before, &style, "BEFORE CORRECTION")?;
     let relief_after = render_relief_png(&grid_after, &style, "AFTER CORRECTION")?;
     let relief_compare = render_relief_compare_png(
