@@ -240,6 +240,40 @@ pub fn calibrate(survey: &Survey, label: &str, options: &CalibrateOptions) -> Re
     serde_json::to_string(&doc).context("encoding the calibration")
 }
 
+/// Calibrates the lines of a site as `wobble calibrate L1 L2 … --joint`
+/// does with the shared seabed surface (`cell_m`, `smoothing_m` as
+/// `--cell-m`, `--smoothing-m`) and returns the document as JSON text,
+/// with the lines' labels in `lines` (without the CLI's per-line checks).
+pub fn calibrate_site(
+    surveys: &[Survey],
+    labels: &[String],
+    options: &CalibrateOptions,
+    cell_m: Option<f64>,
+    smoothing_m: Option<f64>,
+) -> Result<String> {
+    let config = options.config()?;
+    for (name, v) in [("cell_m", cell_m), ("smoothing_m", smoothing_m)] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v > 0.0) {
+                bail!("invalid {name} `{v}`: expected a positive number of metres");
+            }
+        }
+    }
+    let site = wobble_calibrate::SiteOptions {
+        surface: wobble_fitness::seabed::SeabedSurfaceConfig {
+            cell_m,
+            ..Default::default()
+        },
+        smoothing_m,
+        ..Default::default()
+    };
+    let result = wobble_calibrate::calibrate_site(surveys, &config, &site, &mut |_| {})
+        .with_context(|| format!("calibrating the site {}", labels.join(", ")))?;
+    let mut doc = result.to_document();
+    doc.extra.insert("lines".into(), labels.to_vec().into());
+    serde_json::to_string(&doc).context("encoding the calibration")
+}
+
 /// Corrected soundings as columns.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Columns {

@@ -327,6 +327,51 @@ fn calibrate<'py>(
     py.import("json")?.call_method1("loads", (json,))
 }
 
+/// Calibrates the lines of a calibration site with one shared seabed
+/// surface, as `wobble calibrate L1 L2 … --joint` does for lines over one
+/// seabed: `surveys` is a list of `wobble.Survey`s or paths (two or more,
+/// overlapping); `cell_m` and `smoothing_m` as `--cell-m` and
+/// `--smoothing-m` (default: chosen from the data). Returns the
+/// calibration.json document with `seabed_surface` (cell size, smoothing
+/// length, relief, line overlaps and offsets) and `planes_estimate` (what a
+/// plane per line says). Raises `WobbleError` for one line or lines that do
+/// not overlap. Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (
+    surveys, *, method="de", seed=1, solve=engine::DEFAULT_SOLVE, cell_m=None, smoothing_m=None
+))]
+fn calibrate_site<'py>(
+    py: Python<'py>,
+    surveys: Vec<Bound<'py, PyAny>>,
+    method: &str,
+    seed: u64,
+    solve: &str,
+    cell_m: Option<f64>,
+    smoothing_m: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let options = engine::CalibrateOptions {
+        method: method.to_owned(),
+        seed,
+        solve: solve.to_owned(),
+        ..engine::CalibrateOptions::default()
+    };
+    options.config().map_err(wobble_err)?;
+    let mut lines = Vec::with_capacity(surveys.len());
+    let mut labels = Vec::with_capacity(surveys.len());
+    for s in &surveys {
+        let (survey, label) = survey_arg(py, s)?;
+        lines.push(survey);
+        labels.push(label);
+    }
+    let json = py
+        .detach(|| {
+            let owned: Vec<wobble_survey::Survey> = lines.iter().map(|s| (**s).clone()).collect();
+            engine::calibrate_site(&owned, &labels, &options, cell_m, smoothing_m)
+        })
+        .map_err(wobble_err)?;
+    py.import("json")?.call_method1("loads", (json,))
+}
+
 /// The parameters of a calibration: a dict as `calibrate` returns (or
 /// `json.load` of a calibration.json gives), or a path to calibration.json.
 fn calibration_arg(obj: &Bound<'_, PyAny>) -> PyResult<ErrorParameters> {
@@ -407,7 +452,7 @@ fn apply<'py>(
 #[pymodule(name = "_wobble")]
 mod wobble_module {
     #[pymodule_export]
-    use super::{PySurvey, WobbleError, apply, calibrate, read_survey, simulate};
+    use super::{PySurvey, WobbleError, apply, calibrate, calibrate_site, read_survey, simulate};
 
     #[pymodule_export]
     #[allow(non_upper_case_globals, reason = "Python's name for a package version")]

@@ -276,6 +276,26 @@ def test_calibrate_split_half_matches_the_cli():
     assert len(got["split_half"]["checks"]) >= 1
 
 
+def test_calibrate_site_matches_the_cli():
+    site = workdir("site")
+    cli("simulate-site", site, "--lines", "2", "--pings", "200", "--sand-waves", "0.3,25,100", "--roughness-m", "0.05")
+    lines = [site / "line1", site / "line2"]
+    out = site / "cli.json"
+    cli("calibrate", *lines, "--joint", "--out", out, "--quiet")
+    want = json.loads(Path(out).read_text())
+    got = wobble.calibrate_site([str(lines[0]), wobble.read_survey(lines[1])])
+    for key, w in want["parameters"].items():
+        assert rel_close(got["parameters"][key], w), f"site: {key} = {got['parameters'][key]!r}, the CLI says {w!r}"
+    for key in ("kind", "cell_m", "smoothing_m", "nodes"):
+        assert got["seabed_surface"][key] == want["seabed_surface"][key], key
+    assert abs(got["parameters"]["latency_s"] - 0.010) < 3e-4, got["parameters"]["latency_s"]
+    try:
+        wobble.calibrate_site([str(lines[0])])
+        raise AssertionError("one line accepted")
+    except wobble.WobbleError as e:
+        assert "at least two lines" in str(e), str(e)
+
+
 TESTS = [v for k, v in list(globals().items()) if k.startswith("test_") and callable(v)]
 
 

@@ -20,6 +20,7 @@ from ._wobble import (
     __version__,
     apply,
     calibrate,
+    calibrate_site,
     read_survey,
     simulate,
 )
@@ -30,6 +31,7 @@ __all__ = [
     "__version__",
     "apply",
     "calibrate",
+    "calibrate_site",
     "read_survey",
     "simulate",
 ]

@@ -63,6 +63,15 @@ def calibrate(
     symmetric: bool = False,
     flat_area: bool = False,
 ) -> Dict[str, Any]: ...
+def calibrate_site(
+    surveys: List[Union[Survey, _Path]],
+    *,
+    method: str = "de",
+    seed: int = 1,
+    solve: str = "latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y",
+    cell_m: Optional[float] = None,
+    smoothing_m: Optional[float] = None,
+) -> Dict[str, Any]: ...
 def apply(
     survey_or_path: Union[Survey, _Path],
     calibration: Union[Dict[str, Any], _Path],
