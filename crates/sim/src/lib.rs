@@ -24,6 +24,7 @@
 //! assert_eq!(sim.survey.pings().len(), 5);
 //! ```
 
+mod intersect;
 mod motion;
 mod seabed;
 mod simulate;

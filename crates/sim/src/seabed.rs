@@ -219,7 +219,136 @@ impl<'a> SeabedDepth<'a> {
             plain => plain.depth_at(north_m, east_m),
         }
     }
+
+    /// The plane's depth and slopes, `None` for a quadric.
+    fn plane(&self) -> Option<(f64, f64, f64)> {
+        match *self.seabed {
+            Seabed::Plane {
+                depth_m,
+                slope_north,
+                slope_east,
+            }
+            | Seabed::Undulating {
+                depth_m,
+                slope_north,
+                slope_east,
+                ..
+            }
+            | Seabed::Relief {
+                depth_m,
+                slope_north,
+                slope_east,
+                ..
+            } => Some((depth_m, slope_north, slope_east)),
+            Seabed::BiQuadratic { .. } => None,
+        }
+    }
+
+    /// A bound on the seabed's slope, |∇depth|, everywhere: the plane's, a
+    /// sinusoid's `|amplitude|·k` and a bank's `π·|height|/width` (the
+    /// steepest point of cos²). The depth these hold for is that of the
+    /// prepared terms taken as exact numbers. `None` for a quadric, whose
+    /// slope grows without bound.
+    pub(crate) fn slope_bound(&self) -> Option<f64> {
+        let (_, slope_north, slope_east) = self.plane()?;
+        let waves: f64 = self
+            .components
+            .iter()
+            .map(|u| u.amplitude_m.abs() * u.wavenumber_per_m.abs())
+            .sum();
+        let banks: f64 = self.banks.iter().map(|b| PI * b.height_m.abs() / b.width_m.abs()).sum();
+        // The stored cosines and sines are each within an ulp of a unit
+        // vector's, so the vector's length is within 4u of 1.
+        Some(slope_north.hypot(slope_east) + (waves + banks) * (1.0 + 4.0 * UNIT_ROUNDOFF))
+    }
+
+    /// The largest |depth| anywhere with |north|, |east| ≤ `r_m`.
+    pub(crate) fn depth_bound_m(&self, r_m: f64) -> f64 {
+        let Some((depth_m, slope_north, slope_east)) = self.plane() else {
+            return f64::INFINITY;
+        };
+        depth_m.abs()
+            + (slope_north.abs() + slope_east.abs()) * r_m
+            + self.components.iter().map(|u| u.amplitude_m.abs()).sum::<f64>()
+            + self.banks.iter().map(|b| b.height_m.abs()).sum::<f64>()
+    }
+
+    /// A bound, to first order in the unit roundoff u, on how far
+    /// [`Self::depth_at`] (rounded, with the libm's sine and cosine) is
+    /// from the same formula in exact arithmetic, anywhere with |north|,
+    /// |east| ≤ `r_m`; infinite for a quadric. Every term is generous
+    /// (an error of at most one ulp is taken as two); callers multiply it
+    /// by a safety factor besides.
+    ///
+    /// - The sums: at most `n` additions, each off by u of the sum of the
+    ///   terms' magnitudes, and a rounded product per slope.
+    /// - A sinusoid: the argument `k·(n cos + e sin) + φ` is off by at most
+    ///   u·(8·k·r + |φ|); the sine by one ulp (≤ u for |sin| ≤ 1) more, the
+    ///   product with the amplitude by u: |A|·u·(3 + 8·k·r + |φ|).
+    /// - A bank: the distance to the crest is off by at most
+    ///   6u·(2r + |crest north| + |crest east|), the cosine's argument by
+    ///   π/w times that plus 3u (π itself is rounded), the cos² profile by
+    ///   twice the cosine's error, times |h| plus a rounding: |h|·u·(12π·
+    ///   (2r + |crest|)/w + 17). Where the computed and the exact distance
+    ///   fall on either side of the bank's edge, both rises are smaller
+    ///   than that (cos² is flat there).
+    pub(crate) fn rounding_bound_m(&self, r_m: f64) -> f64 {
+        if self.plane().is_none() {
+            return f64::INFINITY;
+        }
+        let terms = (self.components.len() + self.banks.len() + 5) as f64;
+        let waves: f64 = self
+            .components
+            .iter()
+            .map(|u| u.amplitude_m.abs() * (3.0 + 8.0 * u.wavenumber_per_m.abs() * r_m + u.phase_rad.abs()))
+            .sum();
+        let banks: f64 = self
+            .banks
+            .iter()
+            .map(|b| {
+                let crest_m = 2.0 * r_m + b.crest_north_m.abs() + b.crest_east_m.abs();
+                b.height_m.abs() * (12.0 * PI * crest_m / b.width_m.abs() + 17.0)
+            })
+            .sum();
+        UNIT_ROUNDOFF * (terms * self.depth_bound_m(r_m) + waves + banks)
+    }
+
+    /// The seabed's gradient (d depth / d north, d depth / d east) at
+    /// (north, east). Only a root finder's guide: nothing recorded depends
+    /// on its bits.
+    pub(crate) fn gradient_at(&self, north_m: f64, east_m: f64) -> (f64, f64) {
+        let Some((_, slope_north, slope_east)) = self.plane() else {
+            let Seabed::BiQuadratic { coefficients: c } = self.seabed else {
+                return (0.0, 0.0);
+            };
+            return (
+                c[1] + 2.0 * c[3] * north_m + c[4] * east_m,
+                c[2] + c[4] * north_m + 2.0 * c[5] * east_m,
+            );
+        };
+        let (mut north, mut east) = (slope_north, slope_east);
+        for u in &self.components {
+            let along = north_m * u.cos_direction + east_m * u.sin_direction;
+            let rate = u.amplitude_m * u.wavenumber_per_m * (u.wavenumber_per_m * along + u.phase_rad).cos();
+            north += rate * u.cos_direction;
+            east += rate * u.sin_direction;
+        }
+        for b in &self.banks {
+            let d = -(north_m - b.crest_north_m) * b.sin_crest + (east_m - b.crest_east_m) * b.cos_crest;
+            if d.abs() < 0.5 * b.width_m {
+                // rise = h·cos²(πd/w): d rise / d d = -h·(π/w)·sin(2πd/w),
+                // and the depth falls by the rise.
+                let rate = -b.height_m * (PI / b.width_m) * (2.0 * PI * d / b.width_m).sin();
+                north -= rate * -b.sin_crest;
+                east -= rate * b.cos_crest;
+            }
+        }
+        (north, east)
+    }
 }
+
+/// Half an ulp of 1: the largest relative error of one rounded operation.
+pub(crate) const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;
 
 /// A seabed model; its JSON form goes into `truth.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,6 +1,7 @@
 //! The simulator: forward geometry of interchange §4, then error injection
 //! (§3).
 
+use crate::intersect::intersect_straight;
 use crate::motion::VesselMotion;
 use crate::seabed::{Bank, Seabed, SeabedDepth, Undulation};
 use crate::sonar::{SonarKind, SonarModel};
@@ -658,37 +659,6 @@ impl LineGeometry<'_> {
         }
         Ok(Some((point, twtt_final, dir.dot(tx.axis), dir.dot(rx.axis))))
     }
-}
-
-/// Intersects the straight ray `origin + s·dir` with `depth = seabed + offset`.
-fn intersect_straight(seabed: &SeabedDepth<'_>, offset_m: f64, origin: DVec3, dir: DVec3) -> Option<DVec3> {
-    let f = |s: f64| {
-        let p = origin + s * dir;
-        p.z - seabed.depth_at(p.x, p.y) - offset_m
-    };
-    // Bracket then Newton-bisection.
-    let (mut lo, mut hi) = (0.0, 1.0);
-    if f(lo) >= 0.0 {
-        return None;
-    }
-    while f(hi) < 0.0 {
-        hi *= 2.0;
-        if hi > 1e6 {
-            return None;
-        }
-    }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid) < 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo < 1e-12 * hi {
-            break;
-        }
-    }
-    Some(origin + 0.5 * (lo + hi) * dir)
 }
 
 /// Finds the one-way time at which the ray from `start` along `dir` meets the seabed.
