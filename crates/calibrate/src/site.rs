@@ -583,7 +583,15 @@ impl Relief {
 /// The relief check of a single line at its estimate (`None` if the
 /// surface cannot be built, e.g. too few soundings).
 pub(crate) fn relief_on_one_line(full: &FitnessEvaluator, cal: &Calibration) -> Option<Relief> {
-    let surface = SiteSurface::new(vec![full], &cal.parameters, &SeabedSurfaceConfig::default()).ok()?;
+    // Cells of at least 4 m (a 16 m smoothing length): relief of 20 m and
+    // more is what biases a plane most, and finer cells would cost the
+    // line's calibration tens of bytes per sounding in the factorisation
+    // (2 m cells: +40 B; 4 m: +12 B on a 5·10⁵-sounding line).
+    let config = SeabedSurfaceConfig {
+        min_cell_m: 4.0,
+        ..SeabedSurfaceConfig::default()
+    };
+    let surface = SiteSurface::new(vec![full], &cal.parameters, &config).ok()?;
     let smoothing_m = 4.0 * surface.grid().cell_m();
     let estimate = surface.fit_surfaces(&cal.parameters, &[smoothing_m]).ok()?.remove(0);
     let n = cal.soundings_used as f64;

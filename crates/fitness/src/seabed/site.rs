@@ -32,6 +32,9 @@ pub struct SeabedSurfaceConfig {
     pub pad_m: f64,
     /// Fit one vertical offset per line after the first.
     pub line_offsets: bool,
+    /// Smallest automatic cell size, m (a floor on the memory the surface
+    /// takes: its factorisation grows with the number of nodes).
+    pub min_cell_m: f64,
 }
 
 impl Default for SeabedSurfaceConfig {
@@ -40,6 +43,7 @@ impl Default for SeabedSurfaceConfig {
             cell_m: None,
             pad_m: 4.0,
             line_offsets: true,
+            min_cell_m: 0.25,
         }
     }
 }
@@ -226,34 +230,35 @@ impl<'a> SiteSurface<'a> {
         if lines.is_empty() || lines.iter().any(|l| l.is_empty()) {
             return Err(SiteError::NoSoundings);
         }
-        let mut points: Vec<(f64, f64)> = Vec::new();
-        let mut line_ends = Vec::with_capacity(lines.len());
+        // The soundings' horizontal positions are streamed (recomputed in
+        // batches) rather than stored: a site's surface must not cost a
+        // position per sounding on top of the lines it is built from.
         for line in &lines {
-            for p in line.positions_all(params).ok_or(SiteError::Unsolvable)? {
-                points.push((p.x, p.y));
+            let solvable = line.sounding_positions(params, 0..line.chunks(), |_, _| ());
+            if solvable.is_none() {
+                return Err(SiteError::Unsolvable);
             }
-            line_ends.push(points.len());
         }
-        let soundings = points.len();
+        let points = Horizontal::new(&lines, params);
+        let soundings: usize = lines.iter().map(|l| l.len()).sum();
         // Density over the area the soundings cover at 4 m resolution.
-        let coarse = SeabedGrid::covering(points.iter().copied(), 4.0, 0.0).ok_or(SiteError::TooLarge {
-            cell_m: 4.0,
-            max: super::grid::MAX_GRID_NODES,
-        })?;
-        let occupied_m2 = count_occupied(&coarse, &points) as f64 * 16.0;
-        let line_overlap = overlap(&coarse, &points, &line_ends);
-        let density_per_m2 = soundings as f64 / occupied_m2.max(1.0);
+        let coarse =
+            SeabedGrid::covering(points.clone().map(|(_, n, e)| (n, e)), 4.0, 0.0).ok_or(SiteError::TooLarge {
+                cell_m: 4.0,
+                max: super::grid::MAX_GRID_NODES,
+            })?;
+        let (occupied_cells, line_overlap) = occupancy(&coarse, points.clone(), lines.len());
+        let density_per_m2 = soundings as f64 / (occupied_cells as f64 * 16.0).max(1.0);
         let cell_m = config.cell_m.unwrap_or_else(|| {
             let spacing_m = density_per_m2.powf(-0.5);
-            ((3.0 * spacing_m) * 4.0).ceil().max(1.0) / 4.0
+            (((3.0 * spacing_m) * 4.0).ceil().max(1.0) / 4.0).max(config.min_cell_m)
         });
-        let grid = SeabedGrid::covering(points.iter().copied(), cell_m, config.pad_m.max(cell_m)).ok_or(
+        let grid = SeabedGrid::covering(points.map(|(_, n, e)| (n, e)), cell_m, config.pad_m.max(cell_m)).ok_or(
             SiteError::TooLarge {
                 cell_m,
                 max: super::grid::MAX_GRID_NODES,
             },
         )?;
-        drop(points);
         let system = SurfaceSystem::new(&grid)?;
         Ok(Self {
             line_offsets: config.line_offsets && lines.len() > 1,
@@ -647,32 +652,73 @@ fn record(grid: &SeabedGrid, row: &SoundingJacobian, surface: &[f64], offset_m: 
     })
 }
 
-fn count_occupied(grid: &SeabedGrid, points: &[(f64, f64)]) -> usize {
-    let mut seen = vec![false; grid.cells()];
-    for &(n, e) in points {
-        if let Some(g) = grid.locate(n, e) {
-            seen[g.cell as usize] = true;
-        }
-    }
-    seen.iter().filter(|s| **s).count()
+/// The soundings' (line, north, east) under fixed parameters, line after
+/// line, recomputed in batches of chunks (in parallel) as they are walked.
+/// The parameters must have been checked solvable: an unsolvable chunk is
+/// skipped.
+#[derive(Clone)]
+struct Horizontal<'s, 'a> {
+    lines: &'s [&'a FitnessEvaluator],
+    params: ErrorParameters,
+    line: usize,
+    next_chunk: usize,
+    buffer: Vec<(f64, f64)>,
+    at: usize,
 }
 
-/// Per line (soundings `line_ends[l-1]..line_ends[l]`), the fraction of its
-/// occupied cells of `grid` that another line occupies too.
-fn overlap(grid: &SeabedGrid, points: &[(f64, f64)], line_ends: &[usize]) -> Vec<f64> {
+impl<'s, 'a> Horizontal<'s, 'a> {
+    fn new(lines: &'s [&'a FitnessEvaluator], params: &ErrorParameters) -> Self {
+        Self {
+            lines,
+            params: *params,
+            line: 0,
+            next_chunk: 0,
+            buffer: Vec::new(),
+            at: 0,
+        }
+    }
+}
+
+impl Iterator for Horizontal<'_, '_> {
+    type Item = (usize, f64, f64);
+    fn next(&mut self) -> Option<Self::Item> {
+        while self.at >= self.buffer.len() {
+            let line = self.lines.get(self.line)?;
+            if self.next_chunk >= line.chunks() {
+                self.line += 1;
+                self.next_chunk = 0;
+                continue;
+            }
+            // A few chunks at a time: enough for both cores, little memory.
+            let end = (self.next_chunk + 4).min(line.chunks());
+            let parts = line
+                .sounding_positions(&self.params, self.next_chunk..end, |_, rows| {
+                    rows.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>()
+                })
+                .unwrap_or_default();
+            self.buffer = parts.concat();
+            self.at = 0;
+            self.next_chunk = end;
+        }
+        let (n, e) = self.buffer[self.at];
+        self.at += 1;
+        Some((self.line, n, e))
+    }
+}
+
+/// The number of cells of `grid` with soundings, and per line the fraction
+/// of its occupied cells that another line occupies too.
+fn occupancy(grid: &SeabedGrid, points: Horizontal<'_, '_>, lines: usize) -> (usize, Vec<f64>) {
     // Per cell, the lines that occupy it (a bit each; lines past 64 share
     // the last bit, which only makes their overlap look larger).
     let mut lines_in = vec![0u64; grid.cells()];
-    let mut start = 0;
-    for (l, &end) in line_ends.iter().enumerate() {
-        for &(n, e) in &points[start..end] {
-            if let Some(g) = grid.locate(n, e) {
-                lines_in[g.cell as usize] |= 1 << l.min(63);
-            }
+    for (l, n, e) in points {
+        if let Some(g) = grid.locate(n, e) {
+            lines_in[g.cell as usize] |= 1 << l.min(63);
         }
-        start = end;
     }
-    (0..line_ends.len())
+    let occupied = lines_in.iter().filter(|m| **m != 0).count();
+    let overlap = (0..lines)
         .map(|l| {
             let bit = 1u64 << l.min(63);
             let (mut own, mut shared) = (0usize, 0usize);
@@ -684,7 +730,8 @@ fn overlap(grid: &SeabedGrid, points: &[(f64, f64)], line_ends: &[usize]) -> Vec
             }
             shared as f64 / own.max(1) as f64
         })
-        .collect()
+        .collect();
+    (occupied, overlap)
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
