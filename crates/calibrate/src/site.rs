@@ -144,7 +144,10 @@ pub fn calibrate_site(
         ));
     }
     let (lines, planes) = joint_planes(surveys, config, progress)?;
-    let evaluators: Vec<&FitnessEvaluator> = lines.iter().map(|l| &l.full).collect();
+    // Only the evaluators of all soundings from here on (the subsamples of
+    // the global search and the coarse refinement are released).
+    let lines: Vec<FitnessEvaluator> = lines.into_iter().map(|l| l.full).collect();
+    let evaluators: Vec<&FitnessEvaluator> = lines.iter().collect();
     let surface = SiteSurface::new(evaluators, &planes.parameters, &options.surface).map_err(site_error)?;
     for (l, &fraction) in surface.line_overlap().iter().enumerate() {
         if fraction < options.min_overlap {
