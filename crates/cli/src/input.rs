@@ -60,7 +60,24 @@ pub fn read_heads(
     heads: wobble_formats::Heads,
     installation: &InstallationPatch,
 ) -> Result<Vec<(String, Survey)>> {
-    let reads = wobble_formats::read_any_heads_with(path, heads, installation)?;
+    read_heads_in(path, heads, installation, &mut None)
+}
+
+/// [`read_heads`] in a shared local frame: a vendor file is read with the
+/// origin in `origin_deg` (latitude, longitude) when it holds one, and sets
+/// it from its own first fix when it does not, so every vendor file of one
+/// command lands in the frame of the first (the lines of a site must
+/// overlap in one frame).
+pub fn read_heads_in(
+    path: &Path,
+    heads: wobble_formats::Heads,
+    installation: &InstallationPatch,
+    origin_deg: &mut Option<(f64, f64)>,
+) -> Result<Vec<(String, Survey)>> {
+    let reads = wobble_formats::read_any_heads_in(path, heads, installation, *origin_deg)?;
+    if origin_deg.is_none() {
+        *origin_deg = reads.iter().find_map(|r| r.origin_deg);
+    }
     let several = reads.len() > 1 || heads != wobble_formats::Heads::One(1);
     Ok(reads
         .into_iter()

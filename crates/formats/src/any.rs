@@ -83,6 +83,10 @@ pub struct HeadRead {
     pub warnings: Vec<String>,
     /// The RX head (1-based).
     pub rx_head: u8,
+    /// The origin (latitude, longitude, degrees) of the survey's local
+    /// frame, for a vendor file (`None` for interchange and `.wbs` surveys,
+    /// which are in their own local frame).
+    pub origin_deg: Option<(f64, f64)>,
 }
 
 /// [`read_any`] for the chosen RX heads: `Heads::One(n)` gives head `n` (an
@@ -99,6 +103,20 @@ pub fn read_any_heads_with(
     path: &Path,
     heads: Heads,
     installation: &InstallationPatch,
+) -> Result<Vec<HeadRead>, InputError> {
+    read_any_heads_in(path, heads, installation, None)
+}
+
+/// [`read_any_heads_with`] with the origin (latitude, longitude, degrees) of
+/// a vendor file's local frame (`None`: its first fix; see
+/// [`crate::survey::ReadOptions::origin_deg`]): vendor files read with the
+/// origin of the first share its frame, as the lines of a calibration site
+/// must. Interchange and `.wbs` surveys keep their own frame.
+pub fn read_any_heads_in(
+    path: &Path,
+    heads: Heads,
+    installation: &InstallationPatch,
+    origin_deg: Option<(f64, f64)>,
 ) -> Result<Vec<HeadRead>, InputError> {
     let Some(format) = vendor_format(path) else {
         // Interchange and binary surveys: one head.
@@ -129,6 +147,7 @@ pub fn read_any_heads_with(
             survey,
             warnings,
             rx_head: 1,
+            origin_deg: None,
         }]);
     };
     let vendor_error = |cause| InputError::Vendor {
@@ -142,20 +161,23 @@ pub fn read_any_heads_with(
             let options = crate::survey::ReadOptions {
                 rx_head: head,
                 installation: installation.clone(),
+                origin_deg,
                 ..crate::survey::ReadOptions::default()
             };
             // (A file without this head is the reader's error: "no RX head n".)
-            let (survey, warnings) = crate::survey::read_survey_with(path, &options).map_err(vendor_error)?;
+            let read = crate::survey::read_survey_head(path, &options).map_err(vendor_error)?;
             Ok(vec![HeadRead {
-                survey,
-                warnings: prefixed(warnings),
+                survey: read.survey,
+                warnings: prefixed(read.warnings),
                 rx_head: head,
+                origin_deg: Some(read.origin_deg),
             }])
         }
         Heads::All => Ok(crate::survey::read_surveys(
             path,
             &crate::survey::ReadOptions {
                 installation: installation.clone(),
+                origin_deg,
                 ..crate::survey::ReadOptions::default()
             },
         )
@@ -165,6 +187,7 @@ pub fn read_any_heads_with(
             warnings: prefixed(r.warnings),
             survey: r.survey,
             rx_head: r.rx_head,
+            origin_deg: Some(r.origin_deg),
         })
         .collect()),
     }

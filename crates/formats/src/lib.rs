@@ -65,12 +65,12 @@ pub mod kmall;
 pub mod survey;
 pub mod xtf;
 
-pub use any::{HeadRead, Heads, InputError, read_any, read_any_heads, read_any_heads_with};
+pub use any::{HeadRead, Heads, InputError, read_any, read_any_heads, read_any_heads_in, read_any_heads_with};
 pub use error::{FormatError, Warning};
 pub use inspect::{AttitudeStream, Format, Inspection, Range, detect_format, inspect};
 pub use survey::{
     AllSurveyReader, ArraySoundSpeed, GsfSurveyReader, KmallSurveyReader, RayOrigin, ReadOptions, SurveyRead,
-    XtfSurveyReader, read_survey, read_survey_with, read_surveys,
+    XtfSurveyReader, read_survey, read_survey_head, read_survey_with, read_surveys,
 };
 
 /// [`Inspection`] as pretty-printed JSON (for `--json` output).

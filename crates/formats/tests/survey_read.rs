@@ -446,3 +446,49 @@ fn xtf_survey_needs_the_waterline_and_takes_the_rest_from_the_file() {
     };
     assert!(read_survey_with(&p, &two).is_err());
 }
+
+/// Files read with one origin share one local frame: the same file read in
+/// the frame of a point one minute of latitude north and one of longitude
+/// east of its first fix lands exactly where that frame puts it, for every
+/// format; and the origin the reader used is reported.
+#[test]
+fn a_given_origin_puts_files_in_one_local_frame() {
+    for rel in [
+        "all/em2040_0077_20221109_123655_Belgica.all",
+        "gsf/em302_GSF3_08_test_file.gsf",
+        "kmall/em2040p_eg_-7360358516350552537.kmall",
+    ] {
+        let Some(p) = file(rel) else {
+            continue;
+        };
+        let own = wobble_formats::read_survey_head(&p, &ReadOptions::default()).expect("reads");
+        let (lat0, lon0) = own.origin_deg;
+        let origin = (lat0 + 1.0 / 60.0, lon0 + 1.0 / 60.0);
+        let moved = wobble_formats::read_survey_head(
+            &p,
+            &ReadOptions {
+                origin_deg: Some(origin),
+                ..ReadOptions::default()
+            },
+        )
+        .expect("reads with an origin");
+        assert_eq!(moved.origin_deg, origin, "{rel}");
+        // Where the first file's origin lies in the new frame.
+        let (dn, de) = LocalFrame::new(origin.0, origin.1).to_local(lat0, lon0);
+        assert!((dn + 1853.0).abs() < 20.0 && de < -1000.0, "{rel}: ({dn}, {de})");
+        let (a, b) = (own.survey.navigation().samples(), moved.survey.navigation().samples());
+        assert_eq!(a.len(), b.len(), "{rel}");
+        for (x, y) in a.iter().zip(b) {
+            // Within the file's few km the two equirectangular frames differ
+            // by a shift (and metres-scale terms of second order): compare
+            // the shift at every fix against the one at the origin.
+            let (lat, lon) = LocalFrame::new(lat0, lon0).to_geographic(x.north_m, x.east_m);
+            let (n, e) = LocalFrame::new(origin.0, origin.1).to_local(lat, lon);
+            assert!(
+                (y.north_m - n).abs() < 0.01 && (y.east_m - e).abs() < 0.01,
+                "{rel}: {:?} vs ({n}, {e})",
+                y
+            );
+        }
+    }
+}

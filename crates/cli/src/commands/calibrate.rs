@@ -1,7 +1,7 @@
 //! `wobble calibrate`: one line, several lines jointly, or with the split-half check.
 
 use super::summary::{print_summary, progress_bar, run_with_progress};
-use crate::input::read_heads;
+use crate::input::read_heads_in;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
@@ -127,8 +127,11 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     }
     let installation = args.installation.patch()?;
     let mut lines = Vec::new();
+    // Vendor files in the local frame of the first, so that lines over one
+    // seabed overlap.
+    let mut origin_deg = None;
     for path in &args.inputs {
-        lines.extend(read_heads(path, args.head, &installation)?);
+        lines.extend(read_heads_in(path, args.head, &installation, &mut origin_deg)?);
     }
     if lines.len() > 1 && !args.joint {
         bail!(

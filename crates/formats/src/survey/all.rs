@@ -85,13 +85,14 @@ pub(crate) fn surveys(file: &AllFile, options: &ReadOptions, head: Option<u8>) -
                 heads.len()
             ));
         }
-        let (survey, description) = convert(file, options, number, serial, &mut warnings)?;
+        let (survey, description, origin_deg) = convert(file, options, number, serial, &mut warnings)?;
         out.push(SurveyRead {
             survey,
             warnings,
             rx_head: number,
             rx_serial: Some(u32::from(serial)),
             description,
+            origin_deg,
         });
     }
     Ok(out)
@@ -103,7 +104,7 @@ fn convert(
     head: u8,
     serial: u16,
     warnings: &mut Vec<String>,
-) -> Result<(Survey, String), String> {
+) -> Result<(Survey, String, (f64, f64)), String> {
     let inst = file
         .installation_parameters()
         .ok_or("no installation parameters (I datagram)")?;
@@ -182,12 +183,13 @@ fn convert(
     // With P{n}M=1 the sonar motion-corrected the positions (roll and pitch)
     // to the antenna's footprint: only the heading turns the offset.
     let motion_corrected = inst.get_u32(&format!("P{system}M")) == Some(1);
-    let (nav, _frame) = navigation(
+    let (nav, frame) = navigation(
         &fixes,
         antenna - ms.position_m,
         &attitude,
         motion_corrected,
         options.nav_extrapolation_s,
+        options.origin_deg,
         "position (P)",
         warnings,
     )?;
@@ -311,5 +313,5 @@ fn convert(
     let model = raws.first().map(|n| n.header.model).unwrap_or(0);
     let description = format!("EM{model} .all, RX head {head} (serial {serial}, TX S{tx_n}, RX S{rx_used})");
     let survey = Survey::new(installation, attitude, nav, pings, svp).map_err(|e| e.to_string())?;
-    Ok((survey, description))
+    Ok((survey, description, frame.origin_deg()))
 }

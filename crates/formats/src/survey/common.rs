@@ -47,6 +47,11 @@ impl LocalFrame {
         }
     }
 
+    /// The origin (latitude, longitude), degrees.
+    pub fn origin_deg(&self) -> (f64, f64) {
+        (self.lat0_rad.to_degrees(), self.lon0_rad.to_degrees())
+    }
+
     /// (north, east) in metres of (`lat_deg`, `lon_deg`).
     pub fn to_local(&self, lat_deg: f64, lon_deg: f64) -> (f64, f64) {
         let dlat = lat_deg.to_radians() - self.lat0_rad;
@@ -155,6 +160,7 @@ pub(crate) fn navigation(
     attitude: &AttitudeSeries,
     heading_only: bool,
     extrapolate_s: f64,
+    origin_deg: Option<(f64, f64)>,
     what: &str,
     warnings: &mut Vec<String>,
 ) -> Result<(Navigation, LocalFrame), String> {
@@ -169,7 +175,8 @@ pub(crate) fn navigation(
     let Some(first) = fixes.first().copied() else {
         return Err(format!("{what}: no valid position fix"));
     };
-    let frame = LocalFrame::new(first.lat_deg, first.lon_deg);
+    let (lat0_deg, lon0_deg) = origin_deg.unwrap_or((first.lat_deg, first.lon_deg));
+    let frame = LocalFrame::new(lat0_deg, lon0_deg);
     let mut samples: Vec<NavigationSample> = fixes
         .iter()
         .map(|f| {

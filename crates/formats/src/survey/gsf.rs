@@ -85,12 +85,13 @@ pub(crate) fn convert(file: &GsfFile, options: &ReadOptions) -> Result<SurveyRea
         })
         .collect();
     let extension = options.nav_extrapolation_s.max(max_twtt + 0.5);
-    let (nav, _frame) = navigation(
+    let (nav, frame) = navigation(
         &fixes,
         DVec3::ZERO,
         &attitude,
         false,
         extension,
+        options.origin_deg,
         "ping positions",
         &mut warnings,
     )?;
@@ -153,5 +154,6 @@ pub(crate) fn convert(file: &GsfFile, options: &ReadOptions) -> Result<SurveyRea
         rx_head: 1,
         rx_serial: None,
         description: format!("GSF {}", file.version.as_deref().unwrap_or("")),
+        origin_deg: frame.origin_deg(),
     })
 }

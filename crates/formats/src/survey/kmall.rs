@@ -113,13 +113,14 @@ pub(crate) fn surveys(file: &KmallFile, options: &ReadOptions, head: Option<u8>)
                 rx_ind + 1
             ));
         }
-        let (survey, description, serial) = convert(file, options, rx_ind, &mut warnings)?;
+        let (survey, description, serial, origin_deg) = convert(file, options, rx_ind, &mut warnings)?;
         out.push(SurveyRead {
             survey,
             warnings,
             rx_head: rx_ind + 1,
             rx_serial: serial,
             description,
+            origin_deg,
         });
     }
     Ok(out)
@@ -130,7 +131,7 @@ fn convert(
     options: &ReadOptions,
     rx_ind: u8,
     warnings: &mut Vec<String>,
-) -> Result<(Survey, String, Option<u32>), String> {
+) -> Result<(Survey, String, Option<u32>, (f64, f64)), String> {
     let iip = file.iip.first().ok_or("no installation parameters (#IIP)")?;
     let mrz: Vec<_> = {
         let mut v: Vec<_> = file
@@ -212,12 +213,13 @@ fn convert(
             }
         })
         .collect();
-    let (nav, _frame) = navigation(
+    let (nav, frame) = navigation(
         &fixes,
         -ms,
         &attitude,
         false,
         options.nav_extrapolation_s,
+        options.origin_deg,
         "position (#SPO)",
         warnings,
     )?;
@@ -317,5 +319,5 @@ fn convert(
         tx.name
     );
     let survey = Survey::new(installation, attitude, nav, pings, svp).map_err(|e| e.to_string())?;
-    Ok((survey, description, rx.serial))
+    Ok((survey, description, rx.serial, frame.origin_deg()))
 }

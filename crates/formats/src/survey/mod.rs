@@ -112,6 +112,11 @@ pub struct ReadOptions {
     /// needs, and gets none here, is refused naming the field. Empty by
     /// default.
     pub installation: InstallationPatch,
+    /// The origin (latitude, longitude, degrees) of the local (north, east)
+    /// frame the positions are given in (`None`: the file's first valid
+    /// fix). Files read with one origin share one frame, so lines of a
+    /// calibration site over one seabed overlap in it.
+    pub origin_deg: Option<(f64, f64)>,
 }
 
 /// Which sound speed the arrays saw, for [`ReadOptions::array_sound_speed`].
@@ -155,6 +160,7 @@ impl Default for ReadOptions {
             ray_origin: RayOrigin::BistaticOffset,
             array_sound_speed: ArraySoundSpeed::Recorded,
             installation: InstallationPatch::default(),
+            origin_deg: None,
         }
     }
 }
@@ -172,6 +178,9 @@ pub struct SurveyRead {
     pub rx_serial: Option<u32>,
     /// A one-line description ("EM2040 .all, RX head 2 (serial 2031, array S3)").
     pub description: String,
+    /// The origin (latitude, longitude, degrees) of the survey's local
+    /// frame ([`ReadOptions::origin_deg`], or the file's first fix).
+    pub origin_deg: (f64, f64),
 }
 
 /// Reads any supported file into one survey with the default options
@@ -182,6 +191,13 @@ pub fn read_survey(path: impl AsRef<Path>) -> Result<(Survey, Vec<String>), Form
 
 /// Reads any supported file into one survey (RX head `options.rx_head`).
 pub fn read_survey_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<(Survey, Vec<String>), FormatError> {
+    let one = read_survey_head(path, options)?;
+    Ok((one.survey, one.warnings))
+}
+
+/// [`read_survey_with`], with the origin of the survey's local frame and the
+/// head's description ([`SurveyRead`]).
+pub fn read_survey_head(path: impl AsRef<Path>, options: &ReadOptions) -> Result<SurveyRead, FormatError> {
     let path = path.as_ref();
     let format = detect_format(path)?;
     if matches!(format, Format::Gsf | Format::Xtf) && options.rx_head != 1 {
@@ -195,7 +211,7 @@ pub fn read_survey_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result
         ));
     }
     match convert(path, options, Some(options.rx_head))?.into_iter().next() {
-        Some(one) => Ok((one.survey, one.warnings)),
+        Some(one) => Ok(one),
         None => Err(survey_error(path, format!("no RX head {}", options.rx_head))),
     }
 }

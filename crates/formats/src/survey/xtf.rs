@@ -161,12 +161,13 @@ pub(crate) fn convert(file: &XtfFile, options: &ReadOptions) -> Result<SurveyRea
         vessel_from_xtf(h.nav_offset_x_m, h.nav_offset_y_m, h.nav_offset_z_m)
             - vessel_from_xtf(h.mru_offset_x_m, h.mru_offset_y_m, h.mru_offset_z_m)
     });
-    let (nav, _frame) = navigation(
+    let (nav, frame) = navigation(
         &fixes,
         antenna,
         &attitude,
         false,
         options.nav_extrapolation_s,
+        options.origin_deg,
         what,
         &mut warnings,
     )?;
@@ -237,6 +238,7 @@ pub(crate) fn convert(file: &XtfFile, options: &ReadOptions) -> Result<SurveyRea
         rx_head: 1,
         rx_serial: serial.split('-').next().and_then(|s| s.parse().ok()),
         description: format!("R2Sonic {model} XTF{program}, serial {serial}"),
+        origin_deg: frame.origin_deg(),
     })
 }
 
