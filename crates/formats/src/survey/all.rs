@@ -25,8 +25,8 @@ use wobble_frames::Mount;
 use wobble_survey::{BeamRecord, Installation, Ping, Survey};
 
 use super::common::{
-    CounterUnwrap, Fix, RawAttitude, attitude_series, keep_covered_pings, median, navigation, profile_and_array_speed,
-    sound_speed_profile,
+    CounterUnwrap, Fix, NavigationOptions, RawAttitude, attitude_series, keep_covered_pings, median, navigation,
+    profile_and_array_speed, sound_speed_profile,
 };
 use super::{ReadOptions, SurveyRead, survey_error};
 use crate::FormatError;
@@ -188,8 +188,10 @@ fn convert(
         antenna - ms.position_m,
         &attitude,
         motion_corrected,
-        options.nav_extrapolation_s,
-        options.origin_deg,
+        NavigationOptions {
+            extrapolate_s: options.nav_extrapolation_s,
+            origin_deg: options.origin_deg,
+        },
         "position (P)",
         warnings,
     )?;

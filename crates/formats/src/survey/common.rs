@@ -154,16 +154,28 @@ pub(crate) struct Fix {
 /// only the heading turns the offset: `ref = fix − R_z(h)·offset`. With `extrapolate_s > 0`
 /// the series is extended at both ends by dead reckoning: the velocity of
 /// the two end fixes, or the speed and course over ground of a single fix.
+/// How [`navigation`] extends the fixes and where its frame is.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct NavigationOptions {
+    /// Dead reckoning at both ends, s.
+    pub(crate) extrapolate_s: f64,
+    /// The local frame's origin (latitude, longitude), or the first fix.
+    pub(crate) origin_deg: Option<(f64, f64)>,
+}
+
 pub(crate) fn navigation(
     fixes: &[Fix],
     offset_vessel_m: DVec3,
     attitude: &AttitudeSeries,
     heading_only: bool,
-    extrapolate_s: f64,
-    origin_deg: Option<(f64, f64)>,
+    frame_options: NavigationOptions,
     what: &str,
     warnings: &mut Vec<String>,
 ) -> Result<(Navigation, LocalFrame), String> {
+    let NavigationOptions {
+        extrapolate_s,
+        origin_deg,
+    } = frame_options;
     let mut fixes: Vec<Fix> = fixes
         .iter()
         .copied()

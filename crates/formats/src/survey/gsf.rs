@@ -27,7 +27,9 @@ use std::path::Path;
 use glam::DVec3;
 use wobble_survey::{BeamRecord, Installation, Ping, Survey};
 
-use super::common::{Fix, RawAttitude, attitude_series, keep_covered_pings, navigation, sound_speed_profile};
+use super::common::{
+    Fix, NavigationOptions, RawAttitude, attitude_series, keep_covered_pings, navigation, sound_speed_profile,
+};
 use super::{ReadOptions, SurveyRead, survey_error};
 use crate::FormatError;
 use crate::gsf::GsfFile;
@@ -90,8 +92,10 @@ pub(crate) fn convert(file: &GsfFile, options: &ReadOptions) -> Result<SurveyRea
         DVec3::ZERO,
         &attitude,
         false,
-        extension,
-        options.origin_deg,
+        NavigationOptions {
+            extrapolate_s: extension,
+            origin_deg: options.origin_deg,
+        },
         "ping positions",
         &mut warnings,
     )?;

@@ -26,8 +26,8 @@ use wobble_frames::Mount;
 use wobble_survey::{BeamRecord, Installation, Ping, Survey};
 
 use super::common::{
-    CounterUnwrap, Fix, RawAttitude, attitude_series, keep_covered_pings, median, navigation, profile_and_array_speed,
-    sound_speed_profile,
+    CounterUnwrap, Fix, NavigationOptions, RawAttitude, attitude_series, keep_covered_pings, median, navigation,
+    profile_and_array_speed, sound_speed_profile,
 };
 use super::{ReadOptions, SurveyRead, survey_error};
 use crate::FormatError;
@@ -113,17 +113,25 @@ pub(crate) fn surveys(file: &KmallFile, options: &ReadOptions, head: Option<u8>)
                 rx_ind + 1
             ));
         }
-        let (survey, description, serial, origin_deg) = convert(file, options, rx_ind, &mut warnings)?;
+        let one = convert(file, options, rx_ind, &mut warnings)?;
         out.push(SurveyRead {
-            survey,
+            survey: one.survey,
             warnings,
             rx_head: rx_ind + 1,
-            rx_serial: serial,
-            description,
-            origin_deg,
+            rx_serial: one.serial,
+            description: one.description,
+            origin_deg: one.origin_deg,
         });
     }
     Ok(out)
+}
+
+/// One RX transducer's survey and what [`SurveyRead`] says of it.
+struct Converted {
+    survey: Survey,
+    description: String,
+    serial: Option<u32>,
+    origin_deg: (f64, f64),
 }
 
 fn convert(
@@ -131,7 +139,7 @@ fn convert(
     options: &ReadOptions,
     rx_ind: u8,
     warnings: &mut Vec<String>,
-) -> Result<(Survey, String, Option<u32>, (f64, f64)), String> {
+) -> Result<Converted, String> {
     let iip = file.iip.first().ok_or("no installation parameters (#IIP)")?;
     let mrz: Vec<_> = {
         let mut v: Vec<_> = file
@@ -218,8 +226,10 @@ fn convert(
         -ms,
         &attitude,
         false,
-        options.nav_extrapolation_s,
-        options.origin_deg,
+        NavigationOptions {
+            extrapolate_s: options.nav_extrapolation_s,
+            origin_deg: options.origin_deg,
+        },
         "position (#SPO)",
         warnings,
     )?;
@@ -319,5 +329,10 @@ fn convert(
         tx.name
     );
     let survey = Survey::new(installation, attitude, nav, pings, svp).map_err(|e| e.to_string())?;
-    Ok((survey, description, rx.serial, frame.origin_deg()))
+    Ok(Converted {
+        survey,
+        description,
+        serial: rx.serial,
+        origin_deg: frame.origin_deg(),
+    })
 }

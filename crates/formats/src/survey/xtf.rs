@@ -42,7 +42,7 @@ use glam::DVec3;
 use wobble_frames::Mount;
 use wobble_survey::{BeamRecord, InstallationPatch, Ping, Survey};
 
-use super::common::{Fix, RawAttitude, attitude_series, keep_covered_pings, median, navigation};
+use super::common::{Fix, NavigationOptions, RawAttitude, attitude_series, keep_covered_pings, median, navigation};
 use super::{ReadOptions, SurveyRead, survey_error};
 use crate::FormatError;
 use crate::xtf::{FileHeader, XtfFile};
@@ -166,8 +166,10 @@ pub(crate) fn convert(file: &XtfFile, options: &ReadOptions) -> Result<SurveyRea
         antenna,
         &attitude,
         false,
-        options.nav_extrapolation_s,
-        options.origin_deg,
+        NavigationOptions {
+            extrapolate_s: options.nav_extrapolation_s,
+            origin_deg: options.origin_deg,
+        },
         what,
         &mut warnings,
     )?;
