@@ -92,6 +92,15 @@ pub struct SiteSurfaceReport {
     /// RMS of the surface about its own best plane over the nodes, m: the
     /// relief found.
     pub relief_m: f64,
+    /// The grid's pad around the data, m.
+    pub pad_m: f64,
+    /// Whether a vertical offset was fitted per line after the first.
+    pub line_offsets: bool,
+    /// The latency margin the soundings were prepared for, s (a sounding
+    /// whose attitude at ± this much is not recorded is left out).
+    pub latency_margin_s: f64,
+    /// The sounding selection.
+    pub selection: wobble_fitness::SelectionConfig,
     /// For each line, the fraction of its area another line covers too.
     pub line_overlap: Vec<f64>,
     /// Vertical offset of each line against the first, m (first is 0).
@@ -298,6 +307,10 @@ pub fn calibrate_site(
             density_per_m2: surface.density_per_m2(),
             ladder,
             relief_m,
+            pad_m: options.surface.pad_m.max(cell_m),
+            line_offsets: surface.offsets() > 0,
+            latency_margin_s: lines.iter().map(|l| l.latency_margin_s()).fold(0.0, f64::max),
+            selection: config.selection.clone(),
             line_overlap: surface.line_overlap().to_vec(),
             line_offsets_m: refined.offsets.clone(),
             line_offsets_sigma_m: offsets_sigma,

@@ -51,7 +51,7 @@ fn is_line_relief_file(name: &str) -> bool {
 }
 
 /// How the shared seabed surface is rebuilt.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SiteSurfaceSettings {
     /// Cell size, m (`None`: chosen from the sounding density, as
     /// `wobble calibrate` does).
@@ -65,6 +65,25 @@ pub struct SiteSurfaceSettings {
     /// Whether the cell size and smoothing length come from the
     /// calibration's `seabed_surface`.
     pub from_calibration: bool,
+    /// The grid's pad, the line offsets, the latency margin and the
+    /// sounding selection the calibration used (`seabed_surface.pad_m`,
+    /// `line_offsets`, `latency_margin_s`, `selection`), where it records
+    /// them (`None`: `wobble calibrate`'s defaults).
+    pub recorded: RecordedSettings,
+}
+
+/// What a site calibration records of how its surface was set up, beyond
+/// the cell size and smoothing length (each `None` where not recorded).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RecordedSettings {
+    /// Pad around the data, m.
+    pub pad_m: Option<f64>,
+    /// Whether line offsets were fitted.
+    pub line_offsets: Option<bool>,
+    /// Latency margin of the prepared soundings, s.
+    pub latency_margin_s: Option<f64>,
+    /// The sounding selection.
+    pub selection: Option<SelectionConfig>,
 }
 
 impl SiteSurfaceSettings {
@@ -87,6 +106,7 @@ impl SiteSurfaceSettings {
                 smoothing_m: None,
                 layout_parameters,
                 from_calibration: false,
+                recorded: RecordedSettings::default(),
             });
         };
         let bad = |m: String| ReportError::Input(format!("calibration seabed_surface: {m}"));
@@ -105,11 +125,36 @@ impl SiteSurfaceSettings {
                 },
             }
         };
+        let optional_positive = |key: &str| -> Result<Option<f64>, ReportError> {
+            if fields.get(key).is_none() {
+                return Ok(None);
+            }
+            positive(key).map(Some)
+        };
+        let line_offsets = match fields.get("line_offsets") {
+            None => None,
+            Some(v) => Some(
+                v.as_bool()
+                    .ok_or_else(|| bad(format!("line_offsets = {v} is not true or false")))?,
+            ),
+        };
+        let selection = match fields.get("selection") {
+            None => None,
+            Some(v) => {
+                Some(serde_json::from_value::<SelectionConfig>(v.clone()).map_err(|e| bad(format!("selection: {e}")))?)
+            }
+        };
         Ok(Self {
             cell_m: Some(positive("cell_m")?),
             smoothing_m: Some(positive("smoothing_m")?),
             layout_parameters,
             from_calibration: true,
+            recorded: RecordedSettings {
+                pad_m: optional_positive("pad_m")?,
+                line_offsets,
+                latency_margin_s: optional_positive("latency_margin_s")?,
+                selection,
+            },
         })
     }
 }
@@ -260,13 +305,17 @@ fn fit(
     params: &ErrorParameters,
     cell_m: Option<f64>,
     smoothing_m: Option<f64>,
+    recorded: &RecordedSettings,
     what: &str,
 ) -> Result<Fit, ReportError> {
     let mut last = SiteError::NoSoundings;
     for layout in layouts {
+        let defaults = SeabedSurfaceConfig::default();
         let config = SeabedSurfaceConfig {
             cell_m,
-            ..SeabedSurfaceConfig::default()
+            pad_m: recorded.pad_m.unwrap_or(defaults.pad_m),
+            line_offsets: recorded.line_offsets.unwrap_or(defaults.line_offsets),
+            ..defaults
         };
         let surface = match SiteSurface::new(evaluators.to_vec(), layout, &config) {
             Ok(s) => s,
@@ -408,13 +457,23 @@ fn map_summary(grid: &Grid) -> ResidualMapSummary {
 /// The latency bound of `wobble calibrate`'s defaults, s.
 const CALIBRATE_LATENCY_BOUND_S: f64 = 0.05;
 
-fn prepare(line: &SiteLine<'_>, index: usize, params: &ErrorParameters) -> Result<FitnessEvaluator, ReportError> {
-    // The soundings `wobble calibrate` uses with its default bounds: the
-    // default selection, less those whose transmit or receive time within
-    // the latency bound (±50 ms, or the calibrated latency if larger) plus
-    // 1 ms leaves the attitude record; so the surface is the calibration's.
-    let margin = params.latency_s.abs().max(CALIBRATE_LATENCY_BOUND_S) + 1e-3;
-    let (soundings, _) = select_soundings(line.survey, &SelectionConfig::default());
+fn prepare(
+    line: &SiteLine<'_>,
+    index: usize,
+    params: &ErrorParameters,
+    recorded: &RecordedSettings,
+) -> Result<FitnessEvaluator, ReportError> {
+    // The soundings the calibration used: its recorded selection and
+    // latency margin, or `wobble calibrate`'s defaults (the default
+    // selection, less those whose transmit or receive time within the
+    // latency bound, ±50 ms or the calibrated latency if larger, plus 1 ms
+    // leaves the attitude record); so the surface is the calibration's.
+    let margin = recorded
+        .latency_margin_s
+        .unwrap_or_else(|| params.latency_s.abs().max(CALIBRATE_LATENCY_BOUND_S) + 1e-3);
+    let default_selection = SelectionConfig::default();
+    let selection = recorded.selection.as_ref().unwrap_or(&default_selection);
+    let (soundings, _) = select_soundings(line.survey, selection);
     FitnessEvaluator::from_selection(line.survey, soundings, SurfaceKind::Plane, margin)
         .map_err(|e| ReportError::Input(format!("line {} ({}): {e}", index + 1, line.name)))
 }
@@ -467,7 +526,7 @@ pub fn build_site_report(
         .lines
         .iter()
         .enumerate()
-        .map(|(k, line)| prepare(line, k, &params))
+        .map(|(k, line)| prepare(line, k, &params, &settings.recorded))
         .collect::<Result<_, _>>()?;
     let refs: Vec<&FitnessEvaluator> = evaluators.iter().collect();
 
@@ -482,6 +541,7 @@ pub fn build_site_report(
         &params,
         settings.cell_m,
         settings.smoothing_m,
+        &settings.recorded,
         "at the calibrated parameters",
     )?;
     layouts.push(ErrorParameters::NONE);
@@ -491,6 +551,7 @@ pub fn build_site_report(
         &ErrorParameters::NONE,
         Some(after.cell_m),
         Some(after.smoothing_m),
+        &settings.recorded,
         "at no correction",
     )?;
 
@@ -760,6 +821,64 @@ mod tests {
         ] {
             let e = SiteSurfaceSettings::from_calibration(&doc(bad.clone())).expect_err("refused");
             assert!(e.to_string().contains("seabed_surface"), "{bad}: {e}");
+        }
+    }
+}
+
+#[cfg(test)]
+mod recorded_tests {
+    use super::*;
+
+    fn doc(surface: serde_json::Value) -> CalibrationDocument {
+        serde_json::from_value(serde_json::json!({
+            "format": "wobble-calibration/1",
+            "parameters": {"latency_s": 0.0, "roll_scale": 1.0, "yaw_misalignment_deg": 0.0,
+                           "lever_arm_error_x_m": 0.0, "lever_arm_error_y_m": 0.0},
+            "seabed_surface": surface,
+        }))
+        .expect("document")
+    }
+
+    /// The pad, line offsets, latency margin and selection a calibration
+    /// records are read back; absent, they are the defaults; malformed, an
+    /// error that names the field.
+    #[test]
+    fn recorded_settings_are_read_back() {
+        let selection = serde_json::to_value(SelectionConfig {
+            max_across_track_m: Some(40.0),
+            ..SelectionConfig::default()
+        })
+        .expect("serialises");
+        let s = SiteSurfaceSettings::from_calibration(&doc(serde_json::json!({
+            "kind": "shared_grid", "cell_m": 1.0, "smoothing_m": 2.0, "pad_m": 5.0,
+            "line_offsets": false, "latency_margin_s": 0.2, "selection": selection,
+        })))
+        .expect("settings");
+        assert_eq!(s.recorded.pad_m, Some(5.0));
+        assert_eq!(s.recorded.line_offsets, Some(false));
+        assert_eq!(s.recorded.latency_margin_s, Some(0.2));
+        assert_eq!(s.recorded.selection.and_then(|c| c.max_across_track_m), Some(40.0));
+        let plain = SiteSurfaceSettings::from_calibration(&doc(serde_json::json!({
+            "kind": "shared_grid", "cell_m": 1.0, "smoothing_m": 2.0,
+        })))
+        .expect("settings");
+        assert_eq!(plain.recorded, RecordedSettings::default());
+        for (bad, field) in [
+            (
+                serde_json::json!({"cell_m": 1.0, "smoothing_m": 2.0, "pad_m": -1.0}),
+                "pad_m",
+            ),
+            (
+                serde_json::json!({"cell_m": 1.0, "smoothing_m": 2.0, "line_offsets": 3}),
+                "line_offsets",
+            ),
+            (
+                serde_json::json!({"cell_m": 1.0, "smoothing_m": 2.0, "selection": 7}),
+                "selection",
+            ),
+        ] {
+            let e = SiteSurfaceSettings::from_calibration(&doc(bad)).expect_err("refused");
+            assert!(e.to_string().contains(field), "{e}");
         }
     }
 }
