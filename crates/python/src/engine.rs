@@ -148,6 +148,43 @@ pub fn simulate(outdir: &Path, options: &SimulateOptions) -> Result<(usize, usiz
     Ok((sim.survey.pings().len(), sim.survey.beam_count()))
 }
 
+/// `wobble simulate-site`: a calibration site of `lines` lines over one
+/// seabed (`pattern` "reciprocal", "cross" or "star"), with the line
+/// options of `options` and, when `sand_waves` is given, sand waves of
+/// (amplitude m, wavelength m, crest direction degrees from north); written
+/// as `wobble simulate-site` writes it. Returns the line directories.
+pub fn simulate_site(
+    outdir: &Path,
+    options: &SimulateOptions,
+    pattern: &str,
+    lines: usize,
+    sand_waves: Option<(f64, f64, f64)>,
+) -> Result<Vec<std::path::PathBuf>> {
+    let pattern = match pattern {
+        "reciprocal" => wobble_sim::SitePattern::Reciprocal,
+        "cross" => wobble_sim::SitePattern::Cross,
+        "star" => wobble_sim::SitePattern::Star,
+        other => bail!("unknown pattern `{other}` (expected reciprocal, cross or star)"),
+    };
+    let mut line = options.config()?;
+    if let Some((amplitude_m, wavelength_m, crests_deg)) = sand_waves {
+        line.sand_waves = Some((amplitude_m, wavelength_m));
+        line.sand_wave_crest_direction_rad = Some(crests_deg.to_radians());
+    }
+    let site = wobble_sim::simulate_site(&wobble_sim::SiteConfig {
+        pattern,
+        lines,
+        seed: options.seed,
+        line,
+        ..wobble_sim::SiteConfig::default()
+    })
+    .context("simulating the site")?;
+    wobble_sim::write_site(outdir, &site)?;
+    Ok((0..site.lines.len())
+        .map(|i| outdir.join(wobble_sim::line_name(i)))
+        .collect())
+}
+
 /// The options of `wobble calibrate` (one line), with the CLI's defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CalibrateOptions {

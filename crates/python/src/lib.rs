@@ -275,6 +275,54 @@ fn simulate(
     Ok(outdir.display().to_string())
 }
 
+/// Simulates a calibration site, as `wobble simulate-site OUTDIR` does:
+/// `lines` lines through one centre over one seabed (`pattern`
+/// "reciprocal", "cross" or "star"), each an interchange directory
+/// `OUTDIR/lineK` with its own truth.json, and the site's truth.json in
+/// OUTDIR. `sand_waves` is an optional (amplitude m, wavelength m, crest
+/// direction degrees clockwise from north); the other options are those of
+/// `simulate`. Returns the line directories, ready for `calibrate_site`.
+#[pyfunction]
+#[pyo3(signature = (
+    outdir, *, pattern="reciprocal", lines=2, seed=1, pings=400, latency_ms=10.0, roll_scale=1.02, yaw_deg=2.0,
+    lever_dx=0.5, lever_dy=0.5, roughness_m=0.0, sand_waves=None
+))]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one keyword argument per `wobble simulate-site` option"
+)]
+fn simulate_site(
+    py: Python<'_>,
+    outdir: PathBuf,
+    pattern: &str,
+    lines: usize,
+    seed: u64,
+    pings: usize,
+    latency_ms: f64,
+    roll_scale: f64,
+    yaw_deg: f64,
+    lever_dx: f64,
+    lever_dy: f64,
+    roughness_m: f64,
+    sand_waves: Option<(f64, f64, f64)>,
+) -> PyResult<Vec<String>> {
+    let options = engine::SimulateOptions {
+        seed,
+        pings,
+        latency_ms,
+        roll_scale,
+        yaw_deg,
+        lever_dx,
+        lever_dy,
+        roughness_m,
+        ..engine::SimulateOptions::default()
+    };
+    let dirs = py
+        .detach(|| engine::simulate_site(&outdir, &options, pattern, lines, sand_waves))
+        .map_err(wobble_err)?;
+    Ok(dirs.iter().map(|d| d.display().to_string()).collect())
+}
+
 /// Estimates the wobble parameters of one line, as `wobble calibrate LINE`
 /// does, and returns the `calibration.json` document as a dict
 /// (`parameters`, `uncertainty_1sigma`, `rms_before_m`, `rms_after_m`,
@@ -452,7 +500,7 @@ fn apply<'py>(
 #[pymodule(name = "_wobble")]
 mod wobble_module {
     #[pymodule_export]
-    use super::{PySurvey, WobbleError, apply, calibrate, calibrate_site, read_survey, simulate};
+    use super::{PySurvey, WobbleError, apply, calibrate, calibrate_site, read_survey, simulate, simulate_site};
 
     #[pymodule_export]
     #[allow(non_upper_case_globals, reason = "Python's name for a package version")]

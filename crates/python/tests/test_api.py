@@ -289,6 +289,12 @@ def test_calibrate_site_matches_the_cli():
     for key in ("kind", "cell_m", "smoothing_m", "nodes"):
         assert got["seabed_surface"][key] == want["seabed_surface"][key], key
     assert abs(got["parameters"]["latency_s"] - 0.010) < 3e-4, got["parameters"]["latency_s"]
+    # The same site simulated from Python: the same files as the CLI's.
+    from_python = workdir("site_py")
+    dirs = wobble.simulate_site(from_python, pings=200, roughness_m=0.05, sand_waves=(0.3, 25.0, 100.0))
+    assert [Path(d).name for d in dirs] == ["line1", "line2"], dirs
+    for name in ("line1/beams.csv", "line2/attitude.csv", "truth.json"):
+        assert (from_python / name).read_bytes() == (site / name).read_bytes(), name
     try:
         wobble.calibrate_site([str(lines[0])])
         raise AssertionError("one line accepted")

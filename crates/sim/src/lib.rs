@@ -29,10 +29,12 @@ mod motion;
 mod seabed;
 mod simulate;
 mod site;
+mod site_files;
 mod sonar;
 
 pub use motion::VesselMotion;
 pub use seabed::{Bank, Seabed, Undulation};
 pub use simulate::{BankConfig, SimConfig, SimError, Simulation, simulate};
 pub use site::{Site, SiteConfig, SitePattern, line_name, simulate_site};
+pub use site_files::{SiteWriteError, write_site};
 pub use sonar::{SonarKind, SonarModel};

@@ -13,7 +13,6 @@ use wobble_calibrate::{CalibrationConfig, Parameter, ProgressEvent, SiteOptions,
 use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, SiteConfig, line_name, simulate_site};
 use wobble_survey::InstallationPatch;
-use wobble_survey::interchange;
 
 /// Arguments of `wobble demo`.
 #[derive(Args, Debug)]
@@ -61,12 +60,11 @@ pub fn demo(args: DemoArgs) -> Result<()> {
             tmp.path().join("site")
         }
     };
-    let mut surveys = Vec::new();
-    for (index, sim) in site.lines.iter().enumerate() {
-        let line_dir = dir.join(line_name(index));
-        interchange::write_survey_dir(&line_dir, &sim.survey, Some(&sim.truth))?;
-        surveys.push(read_survey(&line_dir, &InstallationPatch::default())?);
-    }
+    wobble_sim::write_site(&dir, &site)?;
+    // Read back, as a user's lines would be.
+    let surveys = (0..site.lines.len())
+        .map(|index| read_survey(&dir.join(line_name(index)), &InstallationPatch::default()))
+        .collect::<Result<Vec<_>>>()?;
     println!(
         "simulated a calibration site: a reciprocal pair of {} pings each ({} soundings), EM2040-like at 20 m, \
          over {} m sand waves of {} m wavelength and 5 cm roughness, the paper's combined errors, in {}",

@@ -4,9 +4,8 @@
 use super::simulate::LineArgs;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
-use std::path::{Path, PathBuf};
-use wobble_sim::{SiteConfig, SitePattern, line_name, simulate_site as run_site};
-use wobble_survey::interchange;
+use std::path::PathBuf;
+use wobble_sim::{SiteConfig, SitePattern, simulate_site as run_site};
 
 /// Site patterns on the command line.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -45,36 +44,6 @@ pub struct SimulateSiteArgs {
     pub line: LineArgs,
 }
 
-/// Removes `line{k}` directories beyond the new site's lines that a larger
-/// earlier site left, so that OUTDIR holds exactly the new site; only the
-/// files a survey directory holds are removed, and the directory only if
-/// nothing else is in it.
-fn remove_stale_lines(outdir: &Path, lines: usize) -> Result<()> {
-    let names = [
-        interchange::INSTALLATION_FILE,
-        interchange::ATTITUDE_FILE,
-        interchange::NAVIGATION_FILE,
-        interchange::BEAMS_FILE,
-        interchange::SVP_FILE,
-        interchange::TRUTH_FILE,
-    ];
-    for index in lines.. {
-        let dir = outdir.join(line_name(index));
-        if !dir.join(interchange::INSTALLATION_FILE).is_file() {
-            return Ok(());
-        }
-        for name in names {
-            let path = dir.join(name);
-            if path.is_file() {
-                std::fs::remove_file(&path).with_context(|| format!("removing {}", path.display()))?;
-            }
-        }
-        // Left in place when it holds anything else.
-        let _ = std::fs::remove_dir(&dir);
-    }
-    Ok(())
-}
-
 /// `wobble simulate-site`.
 pub fn simulate_site(args: SimulateSiteArgs) -> Result<()> {
     let line = args.line.config()?;
@@ -92,20 +61,7 @@ pub fn simulate_site(args: SimulateSiteArgs) -> Result<()> {
         line,
     };
     let site = run_site(&config).context("simulating the site")?;
-    std::fs::create_dir_all(&args.outdir).with_context(|| format!("creating {}", args.outdir.display()))?;
-    // Each line directory is written atomically (as `wobble simulate`
-    // writes one), the site's truth.json last, so that it names only lines
-    // that are all there.
-    for (index, sim) in site.lines.iter().enumerate() {
-        let dir = args.outdir.join(line_name(index));
-        interchange::write_survey_dir(&dir, &sim.survey, Some(&sim.truth))
-            .with_context(|| format!("writing {}", dir.display()))?;
-    }
-    remove_stale_lines(&args.outdir, site.lines.len())?;
-    let truth_path = args.outdir.join(interchange::TRUTH_FILE);
-    let text = serde_json::to_string_pretty(&site.truth).context("serialising the site's truth")?;
-    interchange::write_atomically(&truth_path, text.as_bytes())
-        .with_context(|| format!("writing {}", truth_path.display()))?;
+    wobble_sim::write_site(&args.outdir, &site)?;
     let headings: Vec<String> = site
         .line_configs
         .iter()

@@ -23,6 +23,7 @@ from ._wobble import (
     calibrate_site,
     read_survey,
     simulate,
+    simulate_site,
 )
 
 __all__ = [
@@ -34,4 +35,5 @@ __all__ = [
     "calibrate_site",
     "read_survey",
     "simulate",
+    "simulate_site",
 ]

@@ -52,6 +52,21 @@ def simulate(
     svp: bool = False,
     noise_fraction: float = 0.0003,
 ) -> str: ...
+def simulate_site(
+    outdir: _Path,
+    *,
+    pattern: str = "reciprocal",
+    lines: int = 2,
+    seed: int = 1,
+    pings: int = 400,
+    latency_ms: float = 10.0,
+    roll_scale: float = 1.02,
+    yaw_deg: float = 2.0,
+    lever_dx: float = 0.5,
+    lever_dy: float = 0.5,
+    roughness_m: float = 0.0,
+    sand_waves: Optional[Tuple[float, float, float]] = None,
+) -> List[str]: ...
 def calibrate(
     survey_or_path: Union[Survey, _Path],
     *,
