@@ -26,35 +26,95 @@ proptest! {
         dy in -3.0f64..3.0,
         injected_latency in -0.03f64..0.03,
     ) {
-        let sim = simulate(&SimConfig {
-            seed,
-            pings: if deep { 6 } else { 12 },
-            beams: Some(48),
-            sonar: if deep { SonarKind::Em1002 } else { SonarKind::Em2040 },
-            svp,
-            slope_deg,
-            errors: ErrorParameters { latency_s: injected_latency, roll_scale: 1.01, ..ErrorParameters::NONE },
-            ..SimConfig::default()
-        }).expect("simulates");
-        let surface = if quadric { SurfaceKind::Quadric } else { SurfaceKind::Plane };
-        let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
-        let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.06).expect("prepares");
-        let params = ErrorParameters {
-            latency_s,
-            roll_scale,
-            yaw_misalignment_rad: yaw_deg.to_radians(),
-            lever_arm_error_x_m: dx,
-            lever_arm_error_y_m: dy,
-        };
-        let fast = eval.rms_m(&params);
-        let reference = reference::residuals(&sim.survey, &params, &eval.soundings().to_vec(), surface).expect("solves");
-        prop_assert!((fast - reference.rms_m).abs() <= 1e-9 * reference.rms_m, "{} vs {}", fast, reference.rms_m);
-        let residuals = eval.residuals(&params).expect("solves");
-        prop_assert_eq!(residuals.len(), reference.residuals.len());
-        for (a, b) in residuals.iter().zip(&reference.residuals) {
-            prop_assert!((a - b).abs() <= 1e-9 * reference.rms_m, "{} vs {}", a, b);
-        }
+        check_case(seed, deep, svp, slope_deg, quadric, latency_s, roll_scale, yaw_deg, dx, dy, injected_latency)?;
     }
+}
+
+/// One case of [`prepared_equals_reference`].
+#[allow(clippy::too_many_arguments, reason = "the property's inputs, one by one")]
+fn check_case(
+    seed: u64,
+    deep: bool,
+    svp: bool,
+    slope_deg: f64,
+    quadric: bool,
+    latency_s: f64,
+    roll_scale: f64,
+    yaw_deg: f64,
+    dx: f64,
+    dy: f64,
+    injected_latency: f64,
+) -> Result<(), TestCaseError> {
+    let sim = simulate(&SimConfig {
+        seed,
+        pings: if deep { 6 } else { 12 },
+        beams: Some(48),
+        sonar: if deep { SonarKind::Em1002 } else { SonarKind::Em2040 },
+        svp,
+        slope_deg,
+        errors: ErrorParameters {
+            latency_s: injected_latency,
+            roll_scale: 1.01,
+            ..ErrorParameters::NONE
+        },
+        ..SimConfig::default()
+    })
+    .expect("simulates");
+    let surface = if quadric {
+        SurfaceKind::Quadric
+    } else {
+        SurfaceKind::Plane
+    };
+    let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
+    let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.06).expect("prepares");
+    let params = ErrorParameters {
+        latency_s,
+        roll_scale,
+        yaw_misalignment_rad: yaw_deg.to_radians(),
+        lever_arm_error_x_m: dx,
+        lever_arm_error_y_m: dy,
+    };
+    let fast = eval.rms_m(&params);
+    let reference = reference::residuals(&sim.survey, &params, &eval.soundings().to_vec(), surface).expect("solves");
+    // A residual is a difference of depths: besides 1e-9 of the RMS, the
+    // two paths' roundings of the depths themselves (polynomial series
+    // and a layered trace against libm, ~1e-12 of a 180 m depth) are
+    // allowed.
+    let depth_m = sim.seabed.nominal_depth_m().abs();
+    let tolerance_m = 1e-9 * reference.rms_m + 1e-12 * depth_m;
+    prop_assert!(
+        (fast - reference.rms_m).abs() <= tolerance_m,
+        "{} vs {}",
+        fast,
+        reference.rms_m
+    );
+    let residuals = eval.residuals(&params).expect("solves");
+    prop_assert_eq!(residuals.len(), reference.residuals.len());
+    for (a, b) in residuals.iter().zip(&reference.residuals) {
+        prop_assert!((a - b).abs() <= tolerance_m, "{} vs {}", a, b);
+    }
+    Ok(())
+}
+
+/// A case the property once found: deep water through a profile, a quadric
+/// and large errors, where the residuals' absolute rounding (1.2·10⁻¹⁰ m
+/// of a 180 m depth) exceeded 10⁻⁹ of a small RMS.
+#[test]
+fn deep_profile_quadric_case() {
+    check_case(
+        653,
+        true,
+        true,
+        2.987231654735314,
+        true,
+        -0.03327073296598259,
+        0.95,
+        4.959506296533767,
+        -1.691425950495527,
+        2.113871772519763,
+        -0.004354451997767695,
+    )
+    .expect("prepared equals reference");
 }
 
 /// A simulated line with a sound-speed profile, read as a vendor file
