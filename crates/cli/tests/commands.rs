@@ -2,24 +2,9 @@
 //! and joint), apply, report and batch.
 
 use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn wobble(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wobble"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = wobble(args);
-    assert!(
-        out.status.success(),
-        "wobble {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
+use common::{ok, wobble};
 
 fn simulate(dir: &Path, seed: &str) {
     ok(&[

@@ -1,37 +1,10 @@
 //! `wobble simulate-site` and the seabed options of `wobble simulate`
 //! through the binary.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
+
+use common::{json, ok, refused};
 use wobble_survey::interchange::read_survey_dir;
-
-fn wobble(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wobble"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = wobble(args);
-    assert!(
-        out.status.success(),
-        "wobble {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn refused(args: &[&str], needle: &str) {
-    let out = wobble(args);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "wobble {args:?} succeeded");
-    assert!(stderr.contains(needle), "wobble {args:?}: {stderr}");
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).expect("reads")).expect("json")
-}
 
 #[test]
 fn a_reciprocal_site_over_sand_waves() {

@@ -2,36 +2,9 @@
 //! simulated reciprocal pair over sand waves, calibrated with the shared
 //! seabed surface, reported as a site.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn wobble(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_wobble"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = wobble(args);
-    assert!(
-        out.status.success(),
-        "wobble {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn refused(args: &[&str], needle: &str) {
-    let out = wobble(args);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "wobble {args:?} succeeded");
-    assert!(stderr.contains(needle), "wobble {args:?}: {stderr}");
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).expect("reads")).expect("json")
-}
+use common::{json, ok, refused};
 
 #[test]
 fn a_site_report_shows_the_residuals_about_the_shared_surface_fall() {
