@@ -194,6 +194,7 @@ fn coverage(md: &mut String, sites: usize, pings: usize) -> Result<()> {
             yaw_misalignment_rad: rng.random_range(-3f64..3.0).to_radians(),
             lever_arm_error_x_m: rng.random_range(-1.0..1.0),
             lever_arm_error_y_m: rng.random_range(-1.0..1.0),
+            ..ErrorParameters::NONE
         };
         let mut line = SimConfig {
             pings,

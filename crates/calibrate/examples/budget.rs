@@ -13,6 +13,7 @@ fn main() {
         yaw_misalignment_rad: -3f64.to_radians(),
         lever_arm_error_x_m: -2.0,
         lever_arm_error_y_m: 1.5,
+        ..Default::default()
     };
     let sim = simulate(&SimConfig {
         pings: 200,

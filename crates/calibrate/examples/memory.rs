@@ -34,6 +34,7 @@ fn main() {
         yaw_misalignment_rad: 0.035,
         lever_arm_error_x_m: 0.5,
         lever_arm_error_y_m: 0.5,
+        ..Default::default()
     };
     // An interchange directory as the second argument is read instead of
     // simulating (to compare a read survey with a simulated one).

@@ -12,7 +12,7 @@ use wobble_evolve::{
     DifferentialEvolution, GenerationReport, GeneticAlgorithm, Observer, Problem, SearchResult, Strategy, Termination,
 };
 use wobble_fitness::{FitnessError, FitnessEvaluator, Linearization, SelectionConfig, SurfaceKind, select_soundings};
-use wobble_motion::ErrorParameters;
+use wobble_motion::{ErrorParameters, PARAMETER_COUNT};
 use wobble_survey::{CalibrationDocument, ParameterUncertainties, ParameterValues, Survey};
 
 /// Errors of a calibration.
@@ -117,7 +117,7 @@ pub struct CalibrationConfig {
 impl Default for CalibrationConfig {
     fn default() -> Self {
         Self {
-            solve: ParameterSet::all(),
+            solve: ParameterSet::wobble(),
             bounds: Bounds::default(),
             method: GlobalMethod::De,
             seed: 1,
@@ -166,7 +166,7 @@ pub struct Calibration {
     /// Which parameters were solved.
     pub solved: ParameterSet,
     /// 1σ per parameter (SI; `None` if not solved or not available).
-    pub sigma: [Option<f64>; 5],
+    pub sigma: [Option<f64>; PARAMETER_COUNT],
     /// Correlation matrix of the solved parameters (set order).
     pub correlation: Option<Vec<Vec<f64>>>,
     /// RMS about the surface before correction (at `start`), m.
@@ -598,15 +598,25 @@ pub fn per_line_checks(
     config: &CalibrationConfig,
     joint: &Calibration,
 ) -> (PerLine, Vec<(usize, Parameter, f64)>) {
+    // One line alone determines only the wobble errors.
+    let config = &CalibrationConfig {
+        solve: config.solve.wobble_part(),
+        ..config.clone()
+    };
     let per_line: Vec<Result<Calibration, String>> = surveys
         .iter()
-        .map(|s| calibrate(s, config, &mut |_| {}).map_err(|e| e.to_string()))
+        .map(|s| {
+            if config.solve.is_empty() {
+                return Err("no wobble error to solve on one line".to_string());
+            }
+            calibrate(s, config, &mut |_| {}).map_err(|e| e.to_string())
+        })
         .collect();
     let mut inconsistent = Vec::new();
-    let joint_values = joint.parameters.to_array();
+    let joint_values = joint.parameters.to_all_array();
     for (i, line) in per_line.iter().enumerate() {
         let Ok(line) = line else { continue };
-        let values = line.parameters.to_array();
+        let values = line.parameters.to_all_array();
         for p in config.solve.members() {
             let k = p.index();
             if let (Some(a), Some(b)) = (line.sigma[k], joint.sigma[k]) {
@@ -684,7 +694,7 @@ fn solve(
         best = set.expand(&result.best_x, &config.start);
         global_best = Some(best);
     }
-    let mut sigma = [None; 5];
+    let mut sigma = [None; PARAMETER_COUNT];
     let mut correlation = None;
     let mut rms_after_m = if config.refine { f64::NAN } else { full.rms_m(&best) };
     if config.refine {
@@ -728,13 +738,13 @@ fn solve(
 pub(crate) fn warnings(
     set: &ParameterSet,
     best: &ErrorParameters,
-    sigma: &[Option<f64>; 5],
+    sigma: &[Option<f64>; PARAMETER_COUNT],
     correlation: Option<&[Vec<f64>]>,
     bounds: &Bounds,
     motion: &MotionSummary,
 ) -> Vec<String> {
     let mut out = Vec::new();
-    let values = best.to_array();
+    let values = best.to_all_array();
     for p in set.members() {
         let (lo, hi) = bounds.of(p);
         let v = values[p.index()];
@@ -798,14 +808,27 @@ pub(crate) fn warnings(
 }
 
 impl Calibration {
+    /// The parameters as written in files: the five always, a §3b site
+    /// error when it was solved or is not zero (interchange §5: a missing
+    /// one is zero, not solved).
+    pub fn parameter_values(&self) -> ParameterValues {
+        let site = |p: Parameter| {
+            let value = self.parameters.to_all_array()[p.index()];
+            (self.solved.contains(p) || value != 0.0).then(|| p.to_file(value))
+        };
+        ParameterValues {
+            boresight_roll_deg: site(Parameter::BoresightRoll),
+            boresight_pitch_deg: site(Parameter::BoresightPitch),
+            boresight_heading_deg: site(Parameter::BoresightHeading),
+            surface_sound_speed_error_m_per_s: site(Parameter::SurfaceSoundSpeed),
+            ..ParameterValues::from(self.parameters)
+        }
+    }
+
     /// The `calibration.json` document (interchange §5) with wobble's extra
     /// fields (solved set, correlation, warnings, method, motion).
     pub fn to_document(&self) -> CalibrationDocument {
-        let to_file = |p: Parameter, v: Option<f64>| match p {
-            Parameter::YawMisalignment => v.map(f64::to_degrees),
-            _ => v,
-        };
-        let s = &self.sigma;
+        let s = |p: Parameter| self.sigma[p.index()].map(|v| p.to_file(v));
         let mut extra = serde_json::Map::new();
         extra.insert(
             "solved".into(),
@@ -827,13 +850,17 @@ impl Calibration {
         }
         CalibrationDocument {
             format: "wobble-calibration/1".into(),
-            parameters: ParameterValues::from(self.parameters),
+            parameters: self.parameter_values(),
             uncertainty_1sigma: ParameterUncertainties {
-                latency_s: to_file(Parameter::Latency, s[0]),
-                roll_scale: to_file(Parameter::RollScale, s[1]),
-                yaw_misalignment_deg: to_file(Parameter::YawMisalignment, s[2]),
-                lever_arm_error_x_m: to_file(Parameter::LeverArmX, s[3]),
-                lever_arm_error_y_m: to_file(Parameter::LeverArmY, s[4]),
+                latency_s: s(Parameter::Latency),
+                roll_scale: s(Parameter::RollScale),
+                yaw_misalignment_deg: s(Parameter::YawMisalignment),
+                lever_arm_error_x_m: s(Parameter::LeverArmX),
+                lever_arm_error_y_m: s(Parameter::LeverArmY),
+                boresight_roll_deg: s(Parameter::BoresightRoll),
+                boresight_pitch_deg: s(Parameter::BoresightPitch),
+                boresight_heading_deg: s(Parameter::BoresightHeading),
+                surface_sound_speed_error_m_per_s: s(Parameter::SurfaceSoundSpeed),
             },
             rms_before_m: Some(self.rms_before_m),
             rms_after_m: Some(self.rms_after_m),

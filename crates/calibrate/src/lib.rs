@@ -22,6 +22,7 @@
 mod apply;
 mod calibrate;
 mod feasibility;
+mod observability;
 mod params;
 mod refine;
 mod site;
@@ -33,6 +34,7 @@ pub use calibrate::{
     ProgressEvent, calibrate, calibrate_joint, calibrate_owned, per_line_checks,
 };
 pub use feasibility::{MotionSummary, summarize_motion};
+pub use observability::{Correlated, LeftOut, LeftOutReason, Observability, WeakDirection, advice, reportable_sigma};
 pub use params::{Bounds, Parameter, ParameterSet};
 pub use refine::{Refinement, refine};
 pub use site::{LadderRung, RELIEF_RATIO, Relief, SiteCalibration, SiteOptions, SiteSurfaceReport, calibrate_site};

@@ -17,12 +17,13 @@
 //! S the surface fit's hat matrix.
 
 use crate::calibrate::{CalibrateError, Calibration, CalibrationConfig, ProgressEvent, joint_planes, warnings};
+use crate::observability::{self, Observability};
 use crate::params::ParameterSet;
 use crate::refine::steps;
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, Side};
 use wobble_fitness::FitnessEvaluator;
-use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteError, SiteSurface};
+use wobble_fitness::seabed::{HatTraces, SeabedSurfaceConfig, SiteError, SiteSurface};
 use wobble_motion::ErrorParameters;
 use wobble_survey::Survey;
 
@@ -120,6 +121,8 @@ pub struct SiteCalibration {
     pub planes: Calibration,
     /// The surface.
     pub surface: SiteSurfaceReport,
+    /// What the lines determined and what they could not.
+    pub observability: Observability,
     /// Gauss–Newton iterations over both refinements.
     pub iterations: usize,
 }
@@ -152,7 +155,22 @@ pub fn calibrate_site(
                 .into(),
         ));
     }
-    let (lines, planes) = joint_planes(surveys, config, progress)?;
+    let requested = config.solve;
+    // The planes stage (a plane per line) solves the wobble errors only: a
+    // plane per line absorbs a constant tilt of each line, so it sees
+    // little of the site errors, which the shared surface then resolves.
+    let planes_config = match requested.wobble_part() {
+        w if w.is_empty() => CalibrationConfig {
+            method: crate::calibrate::GlobalMethod::None,
+            refine: false,
+            ..config.clone()
+        },
+        w => CalibrationConfig {
+            solve: w,
+            ..config.clone()
+        },
+    };
+    let (lines, planes) = joint_planes(surveys, &planes_config, progress)?;
     // Only the evaluators of all soundings from here on (the subsamples of
     // the global search and the coarse refinement are released).
     let lines: Vec<FitnessEvaluator> = lines.into_iter().map(|l| l.full).collect();
@@ -168,10 +186,230 @@ pub fn calibrate_site(
         }
     }
     let cell_m = surface.grid().cell_m();
-    let ladder_m: Vec<f64> = options.ladder_cells.iter().map(|c| c * cell_m).collect();
     let first_length = options.smoothing_m.unwrap_or(4.0 * cell_m);
-    let set = config.solve;
-    let mut refined = refine_site(&surface, &set, &planes.parameters, first_length, None, config, progress)?;
+    let start = planes.parameters;
+    // What the lines can determine, from the information at the start
+    // (only when site errors are asked for: the five alone are solved as
+    // they always were).
+    let (mut set, mut left_out) = if requested.has_site() {
+        match site_information(&surface, &requested, &start, first_length)? {
+            Some((matrix, noise)) => {
+                // Only what no data constrain is settled here; what is
+                // reported is decided at the solution.
+                let choice = observability::choose(&requested, &matrix, noise);
+                let fixed: Vec<_> = choice.left_out.into_iter().filter(|l| !l.solved_as_nuisance).collect();
+                (choice.solve, fixed)
+            }
+            None => (requested, Vec::new()),
+        }
+    } else {
+        (requested, Vec::new())
+    };
+    // Solve, then choose again at the solution (its information is the
+    // final one): a parameter found unconstrained there is held and the
+    // rest solved again.
+    let (solution, covariance, report) = loop {
+        if set.is_empty() {
+            return Err(CalibrateError::InsufficientData(format!(
+                "these lines determine none of the parameters asked for: {}",
+                left_out.iter().map(|l| l.to_string()).collect::<Vec<_>>().join("; ")
+            )));
+        }
+        let solution = solve_site(&surface, &set, &start, first_length, options, config, progress)?;
+        let n = solution.refined.count.max(1) as f64;
+        let unknowns = set.len() + surface.offsets();
+        let dof = (n - solution.hat.absorbed() - unknowns as f64).max(1.0);
+        let noise_variance_m2 = solution.refined.sum_sq_m2 / dof;
+        let covariance = solution.refined.covariance(noise_variance_m2);
+        // The information is the inverse of the parameters' block of the
+        // covariance (the offsets marginalised) times the noise variance.
+        let choice = match &covariance {
+            Some(c) if set.has_site() => {
+                let k = set.len();
+                let block = Mat::<f64>::from_fn(k, k, |i, j| c[(i, j)] / noise_variance_m2);
+                block
+                    .llt(Side::Lower)
+                    .ok()
+                    .map(|llt| observability::choose(&set, &llt.inverse(), noise_variance_m2))
+            }
+            _ => None,
+        };
+        match choice {
+            Some(choice) if choice.solve != set => {
+                left_out.extend(choice.left_out.into_iter().filter(|l| !l.solved_as_nuisance));
+                set = choice.solve;
+            }
+            Some(choice) => {
+                left_out.extend(choice.left_out);
+                break (solution, covariance, choice.report);
+            }
+            None => break (solution, covariance, set),
+        }
+    };
+    let SiteSolution {
+        mut refined,
+        ladder,
+        smoothing_m,
+        hat: _,
+        iterations,
+    } = solution;
+    // A parameter solved only as a nuisance is not reported: it keeps its
+    // start value in the result.
+    let mut values = refined.parameters.to_all_array();
+    let start_values = start.to_all_array();
+    for p in set.members() {
+        if !report.contains(p) {
+            values[p.index()] = start_values[p.index()];
+        }
+    }
+    let fitted_parameters = refined.parameters;
+    refined.parameters = ErrorParameters::from_all_array(values);
+    let before = surface
+        .surface_equations(&ErrorParameters::NONE)
+        .and_then(|e| surface.estimate(&e, smoothing_m, false))
+        .ok();
+    let n = refined.count.max(1) as f64;
+    let unknowns = set.len() + surface.offsets();
+    let k = set.len();
+    let mut sigma = [None; wobble_motion::PARAMETER_COUNT];
+    let mut correlation = None;
+    let mut offsets_sigma = vec![0.0; surface.offsets() + 1];
+    let mut weakest = None;
+    let mut correlated = Vec::new();
+    if let Some(c) = &covariance {
+        let s: Vec<f64> = (0..unknowns).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
+        let members = set.members();
+        // Positions of the reported parameters in the solved set.
+        let reported: Vec<usize> = (0..k).filter(|&i| report.contains(members[i])).collect();
+        for &i in &reported {
+            sigma[members[i].index()] = Some(s[i]);
+        }
+        offsets_sigma[1..].copy_from_slice(&s[k..k + surface.offsets()]);
+        correlation = Some(
+            reported
+                .iter()
+                .map(|&i| {
+                    reported
+                        .iter()
+                        .map(|&j| c[(i, j)] / (s[i] * s[j]).max(f64::MIN_POSITIVE))
+                        .collect()
+                })
+                .collect(),
+        );
+        let parameters_only = Mat::<f64>::from_fn(k, k, |i, j| c[(i, j)]);
+        (weakest, correlated) = observability::describe(&members, &parameters_only);
+    }
+    let mut warns = warnings(
+        &report,
+        &fitted_parameters,
+        &sigma,
+        correlation.as_deref(),
+        &config.bounds,
+        &planes.motion,
+    );
+    if covariance.is_none() {
+        warns.push("the parameters are not all determined with this site's seabed surface: no uncertainty".into());
+    }
+    warns.extend(left_out.iter().map(|l| l.to_string()));
+    let relief_m = relief_of(&surface, &refined.nodes);
+    let calibration = Calibration {
+        parameters: refined.parameters,
+        solved: report,
+        sigma,
+        correlation,
+        rms_before_m: before.map_or(f64::NAN, |b| (b.sum_sq_m2 / b.count.max(1) as f64).sqrt()),
+        rms_after_m: (refined.sum_sq_m2 / n).sqrt(),
+        soundings_used: refined.count,
+        evaluations: planes.evaluations + refined.evaluations,
+        global_best: planes.global_best,
+        motion: planes.motion,
+        warnings: warns,
+        relief: None,
+        method: planes.method,
+    };
+    Ok(SiteCalibration {
+        calibration,
+        planes,
+        surface: SiteSurfaceReport {
+            cell_m,
+            smoothing_m,
+            nodes: surface.grid().nodes(),
+            density_per_m2: surface.density_per_m2(),
+            ladder,
+            relief_m,
+            pad_m: options.surface.pad_m.max(cell_m),
+            line_offsets: surface.offsets() > 0,
+            latency_margin_s: lines.iter().map(|l| l.latency_margin_s()).fold(0.0, f64::max),
+            selection: config.selection.clone(),
+            line_overlap: surface.line_overlap().to_vec(),
+            line_offsets_m: refined.offsets.clone(),
+            line_offsets_sigma_m: offsets_sigma,
+        },
+        observability: Observability {
+            requested: requested.members(),
+            solved: report.members(),
+            left_out,
+            weakest,
+            correlated,
+        },
+        iterations,
+    })
+}
+
+/// The information matrix of `set` at `start` (the surface fitted there at
+/// `smoothing_m`, the line offsets eliminated) and the noise variance
+/// `Σr²/n` there; `None` when the offsets alone are undetermined.
+fn site_information(
+    surface: &SiteSurface<'_>,
+    set: &ParameterSet,
+    start: &ErrorParameters,
+    smoothing_m: f64,
+) -> Result<Option<(Mat<f64>, f64)>, CalibrateError> {
+    let x = set.project(start);
+    let fitted = surface
+        .surface_equations(start)
+        .and_then(|e| surface.estimate(&e, smoothing_m, false))
+        .map_err(site_error)?;
+    let h = steps(set);
+    let perturbed: Vec<ErrorParameters> = (0..x.len())
+        .map(|j| {
+            let mut xp = x.clone();
+            xp[j] += h[j];
+            set.expand(&xp, start)
+        })
+        .collect();
+    let lin = surface
+        .linearize(start, &perturbed, &h, &fitted.surface, &fitted.offsets_m, smoothing_m)
+        .map_err(site_error)?;
+    let noise = lin.sum_sq_m2 / lin.count.max(1) as f64;
+    Ok(observability::parameter_information(&lin.reduced_jtj, lin.unknowns, x.len()).map(|m| (m, noise)))
+}
+
+/// One solution of a site for a set of parameters: the refinement, the
+/// smoothing-length ladder and the surface's hat-matrix traces.
+struct SiteSolution {
+    refined: SiteRefinement,
+    ladder: Vec<LadderRung>,
+    smoothing_m: f64,
+    hat: HatTraces,
+    iterations: usize,
+}
+
+/// Refines `set` from `start` at `first_length`, then walks the smoothing
+/// ladder (unless the options fix the length) and refines again at the
+/// length chosen.
+fn solve_site(
+    surface: &SiteSurface<'_>,
+    set: &ParameterSet,
+    start: &ErrorParameters,
+    first_length: f64,
+    options: &SiteOptions,
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<SiteSolution, CalibrateError> {
+    let cell_m = surface.grid().cell_m();
+    let ladder_m: Vec<f64> = options.ladder_cells.iter().map(|c| c * cell_m).collect();
+    let mut refined = refine_site(surface, set, start, first_length, None, config, progress)?;
     let mut iterations = refined.iterations;
     let mut ladder = Vec::new();
     let mut smoothing_m = first_length;
@@ -220,8 +458,8 @@ pub fn calibrate_site(
                 smoothing_m = e.smoothing_m;
                 let initial = (e.surface.clone(), e.offsets_m.clone());
                 refined = refine_site(
-                    &surface,
-                    &set,
+                    surface,
+                    set,
                     &refined.parameters,
                     smoothing_m,
                     Some(initial),
@@ -241,80 +479,11 @@ pub fn calibrate_site(
             .hat
             .ok_or_else(|| CalibrateError::Refinement("seabed surface: no hat matrix traces".into()))?,
     };
-    let before = surface
-        .surface_equations(&ErrorParameters::NONE)
-        .and_then(|e| surface.estimate(&e, smoothing_m, false))
-        .ok();
-    let n = refined.count.max(1) as f64;
-    let unknowns = set.len() + surface.offsets();
-    let dof = (n - hat.absorbed() - unknowns as f64).max(1.0);
-    let noise_variance_m2 = refined.sum_sq_m2 / dof;
-    let covariance = refined.covariance(noise_variance_m2);
-    let k = set.len();
-    let mut sigma = [None; 5];
-    let mut correlation = None;
-    let mut offsets_sigma = vec![0.0; surface.offsets() + 1];
-    if let Some(c) = &covariance {
-        let s: Vec<f64> = (0..unknowns).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
-        for (p, v) in set.members().iter().zip(&s) {
-            sigma[p.index()] = Some(*v);
-        }
-        offsets_sigma[1..].copy_from_slice(&s[k..k + surface.offsets()]);
-        correlation = Some(
-            (0..k)
-                .map(|i| {
-                    (0..k)
-                        .map(|j| c[(i, j)] / (s[i] * s[j]).max(f64::MIN_POSITIVE))
-                        .collect()
-                })
-                .collect(),
-        );
-    }
-    let mut warns = warnings(
-        &set,
-        &refined.parameters,
-        &sigma,
-        correlation.as_deref(),
-        &config.bounds,
-        &planes.motion,
-    );
-    if covariance.is_none() {
-        warns.push("the parameters are not all determined with this site's seabed surface: no uncertainty".into());
-    }
-    let relief_m = relief_of(&surface, &refined.nodes);
-    let calibration = Calibration {
-        parameters: refined.parameters,
-        solved: set,
-        sigma,
-        correlation,
-        rms_before_m: before.map_or(f64::NAN, |b| (b.sum_sq_m2 / b.count.max(1) as f64).sqrt()),
-        rms_after_m: (refined.sum_sq_m2 / n).sqrt(),
-        soundings_used: refined.count,
-        evaluations: planes.evaluations + refined.evaluations,
-        global_best: planes.global_best,
-        motion: planes.motion,
-        warnings: warns,
-        relief: None,
-        method: planes.method,
-    };
-    Ok(SiteCalibration {
-        calibration,
-        planes,
-        surface: SiteSurfaceReport {
-            cell_m,
-            smoothing_m,
-            nodes: surface.grid().nodes(),
-            density_per_m2: surface.density_per_m2(),
-            ladder,
-            relief_m,
-            pad_m: options.surface.pad_m.max(cell_m),
-            line_offsets: surface.offsets() > 0,
-            latency_margin_s: lines.iter().map(|l| l.latency_margin_s()).fold(0.0, f64::max),
-            selection: config.selection.clone(),
-            line_overlap: surface.line_overlap().to_vec(),
-            line_offsets_m: refined.offsets.clone(),
-            line_offsets_sigma_m: offsets_sigma,
-        },
+    Ok(SiteSolution {
+        refined,
+        ladder,
+        smoothing_m,
+        hat,
         iterations,
     })
 }
@@ -542,6 +711,7 @@ impl SiteCalibration {
             map.insert("kind".into(), "shared_grid".into());
         }
         doc.extra.insert("seabed_surface".into(), surface);
+        doc.extra.insert("observability".into(), self.observability.to_json());
         let planes = self.planes.to_document();
         doc.extra.insert(
             "planes_estimate".into(),

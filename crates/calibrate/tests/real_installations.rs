@@ -204,6 +204,7 @@ fn random_errors_within_the_bounds_are_recovered() {
             yaw_misalignment_rad: rng.random_range(-4.0f64..4.0).to_radians(),
             lever_arm_error_x_m: rng.random_range(-2.4..2.4),
             lever_arm_error_y_m: rng.random_range(-2.4..2.4),
+            ..ErrorParameters::NONE
         };
         let depth_m = rng.random_range(15.0..60.0);
         let heading_deg = rng.random_range(0.0..360.0);

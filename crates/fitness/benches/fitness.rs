@@ -16,6 +16,7 @@ fn candidate() -> ErrorParameters {
         yaw_misalignment_rad: 0.035,
         lever_arm_error_x_m: 0.5,
         lever_arm_error_y_m: 0.5,
+        ..Default::default()
     }
 }
 

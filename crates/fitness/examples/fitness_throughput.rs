@@ -81,6 +81,7 @@ fn main() {
         yaw_misalignment_rad: 0.03,
         lever_arm_error_x_m: 0.5,
         lever_arm_error_y_m: 0.5,
+        ..Default::default()
     };
     let _ = eval.rms_m(&p);
     let t = Instant::now();
@@ -118,6 +119,7 @@ fn main() {
         yaw_misalignment_rad: p.yaw_misalignment_rad + y,
         lever_arm_error_x_m: p.lever_arm_error_x_m + x,
         lever_arm_error_y_m: p.lever_arm_error_y_m + yy,
+        ..Default::default()
     })
     .collect();
     let steps = [1e-4, 1e-6, 1e-6, 1e-4, 1e-4];

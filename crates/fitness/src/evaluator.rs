@@ -212,7 +212,17 @@ fn power_of_two_at_least(x: f64) -> f64 {
 /// rounding of the sum) with everything else as in `base`, if that is all
 /// it does.
 fn single_perturbation(base: &ErrorParameters, perturbed: &ErrorParameters, step: f64) -> Option<usize> {
-    if !(step != 0.0) {
+    // The §3b site errors have no exact derivative: any change of them is
+    // left to differences.
+    let site = |p: &ErrorParameters| {
+        [
+            p.boresight_roll_rad,
+            p.boresight_pitch_rad,
+            p.boresight_heading_rad,
+            p.surface_sound_speed_error_m_per_s,
+        ]
+    };
+    if !(step != 0.0) || site(base) != site(perturbed) {
         return None;
     }
     let moved = [
@@ -274,6 +284,10 @@ struct Context {
     tx_derivatives: Vec<Option<PoseDerivatives>>,
     lever_rx: DVec3,
     block: BlockConstants,
+    /// The recorded steering sines times this are the true ones (§3b).
+    sine_scale: f64,
+    /// The true sound speed at the arrays, m/s (§3b).
+    sound_speed_ms: f64,
 }
 
 /// Positions of one block of soundings.
@@ -332,7 +346,7 @@ pub struct FitnessEvaluator {
 }
 
 /// Most parameters [`FitnessEvaluator::linearize`] handles at once.
-pub const MAX_LINEARIZED: usize = 8;
+pub const MAX_LINEARIZED: usize = 9;
 
 /// Gauss–Newton sums of [`FitnessEvaluator::linearize`].
 #[derive(Debug, Clone, PartialEq)]
@@ -854,13 +868,14 @@ impl FitnessEvaluator {
     ) -> (Vec<ArrayPose>, Vec<Option<PoseDerivatives>>) {
         let candidate = Candidate::new(params);
         let lever = params.correct_lever_arm(self.lever_tx);
+        let tx_axis_vessel = params.boresight_matrix() * self.tx_axis_vessel;
         let constants = BlockConstants {
             sin_yaw: candidate.sin_yaw,
             cos_yaw: candidate.cos_yaw,
             inv_roll_scale_minus_one: candidate.inv_roll_scale_minus_one,
             inv_roll_scale: 1.0 / params.roll_scale,
             lever_rx: lever,
-            rx_axis_vessel: self.tx_axis_vessel,
+            rx_axis_vessel: tx_axis_vessel,
             ref_below_waterline_m: self.ref_below_waterline_m,
         };
         let events = self.events.len();
@@ -902,7 +917,7 @@ impl FitnessEvaluator {
                         self.events[e].north_m,
                         self.events[e].east_m,
                         lever,
-                        self.tx_axis_vessel,
+                        tx_axis_vessel,
                     )
                 } else {
                     ArrayPose {
@@ -946,22 +961,41 @@ impl FitnessEvaluator {
             rx_north,
             rx_east,
             lever_rx,
-            self.rx_axis_vessel,
+            ctx.block.rx_axis_vessel,
         );
-        let rays = self.ray_model();
-        sounding_position_from_sines(tx, &rx, self.s_sin_tx[i], self.s_sin_rx[i], self.s_twtt[i], &rays).ok()
+        let rays = self.ray_model(ctx);
+        let scale = ctx.sine_scale;
+        sounding_position_from_sines(
+            tx,
+            &rx,
+            self.s_sin_tx[i] * scale,
+            self.s_sin_rx[i] * scale,
+            self.s_twtt[i],
+            &rays,
+        )
+        .ok()
     }
 
-    /// The survey's ray model, borrowed.
+    /// The survey's ray model under a candidate (the true sound speed at the
+    /// arrays, §3b), borrowed.
     #[inline(always)]
-    fn ray_model(&self) -> RayModel<'_> {
+    fn ray_model(&self, ctx: &Context) -> RayModel<'_> {
         match &self.rays {
-            Rays::Straight(c) => RayModel::Straight { sound_speed_ms: *c },
-            Rays::Profile(layers, c, origin) => RayModel::Profile {
+            Rays::Straight(_) => RayModel::Straight {
+                sound_speed_ms: ctx.sound_speed_ms,
+            },
+            Rays::Profile(layers, _, origin) => RayModel::Profile {
                 profile: layers.profile(),
-                sound_speed_at_arrays_ms: *c,
+                sound_speed_at_arrays_ms: ctx.sound_speed_ms,
                 origin: *origin,
             },
+        }
+    }
+
+    /// The sound speed at the arrays the survey recorded, m/s.
+    fn recorded_sound_speed_ms(&self) -> f64 {
+        match self.rays {
+            Rays::Straight(c) | Rays::Profile(_, c, _) => c,
         }
     }
 
@@ -976,19 +1010,22 @@ impl FitnessEvaluator {
         let candidate = Candidate::new(params);
         let (tx_poses, tx_derivatives) = self.tx_poses(params, with_derivatives);
         let lever_rx = params.correct_lever_arm(self.lever_rx);
+        let recorded_c = self.recorded_sound_speed_ms();
         Context {
             arch: pulp::Arch::new(),
             candidate,
             tx_poses,
             tx_derivatives,
             lever_rx,
+            sine_scale: params.steering_sine_scale(recorded_c),
+            sound_speed_ms: params.true_sound_speed_ms(recorded_c),
             block: BlockConstants {
                 sin_yaw: candidate.sin_yaw,
                 cos_yaw: candidate.cos_yaw,
                 inv_roll_scale_minus_one: candidate.inv_roll_scale_minus_one,
                 inv_roll_scale: 1.0 / params.roll_scale,
                 lever_rx,
-                rx_axis_vessel: self.rx_axis_vessel,
+                rx_axis_vessel: params.boresight_matrix() * self.rx_axis_vessel,
                 ref_below_waterline_m: self.ref_below_waterline_m,
             },
         }
@@ -1050,7 +1087,7 @@ impl FitnessEvaluator {
         derivatives: Option<&mut Derivatives>,
     ) -> BlockPositions {
         let out = match self.rays {
-            Rays::Straight(sound_speed_ms) => self.block_kernel_with(ctx, sound_speed_ms, start, n, derivatives),
+            Rays::Straight(_) => self.block_kernel_with(ctx, ctx.sound_speed_ms, start, n, derivatives),
             Rays::Profile(..) => self.profile_block(ctx, start, n, derivatives),
         };
         let mut block = BlockPositions {
@@ -1134,8 +1171,8 @@ impl FitnessEvaluator {
             b.tx_ax[lane] = tx.axis.x;
             b.tx_ay[lane] = tx.axis.y;
             b.tx_az[lane] = tx.axis.z;
-            b.sin_tx[lane] = s_sin_tx[i];
-            b.sin_rx[lane] = s_sin_rx[i];
+            b.sin_tx[lane] = s_sin_tx[i] * ctx.sine_scale;
+            b.sin_rx[lane] = s_sin_rx[i] * ctx.sine_scale;
             b.path_m[lane] = sound_speed_ms * s_twtt[i];
             if let Some(d) = derivatives.as_deref_mut() {
                 // A transmit pose from the scalar path has no derivatives:
@@ -1173,7 +1210,7 @@ impl FitnessEvaluator {
         derivatives: Option<&mut Derivatives>,
     ) -> BlockOutputs {
         let mut o = BlockOutputs::default();
-        let Rays::Profile(layers, sound_speed_ms, origin) = &self.rays else {
+        let Rays::Profile(layers, _, origin) = &self.rays else {
             o.flagged = [true; LANES];
             return o;
         };
@@ -1205,7 +1242,7 @@ impl FitnessEvaluator {
             launch.one_way_s[lane] = 0.5 * b.path_m[lane];
         }
         let Some(d) = derivatives else {
-            crate::profile_lanes::profile_block(layers, *sound_speed_ms, *origin, &launch, None, &mut o);
+            crate::profile_lanes::profile_block(layers, ctx.sound_speed_ms, *origin, &launch, None, &mut o);
             return o;
         };
         // The poses' rates per parameter: Δx, Δy move both centres by
@@ -1235,7 +1272,7 @@ impl FitnessEvaluator {
         }
         crate::profile_lanes::profile_block(
             layers,
-            *sound_speed_ms,
+            ctx.sound_speed_ms,
             *origin,
             &launch,
             Some((&tangents, d.positions_mut())),
@@ -1249,7 +1286,7 @@ impl FitnessEvaluator {
     #[cfg(test)]
     fn flagged_lanes(&self, ctx: &Context, start: usize, n: usize) -> usize {
         match self.rays {
-            Rays::Straight(c) => self.block_kernel_with(ctx, c, start, n, None).flagged[..n]
+            Rays::Straight(_) => self.block_kernel_with(ctx, ctx.sound_speed_ms, start, n, None).flagged[..n]
                 .iter()
                 .filter(|f| **f)
                 .count(),
@@ -1754,6 +1791,7 @@ mod tests {
                 yaw_misalignment_rad: 0.02,
                 lever_arm_error_x_m: 0.3,
                 lever_arm_error_y_m: -0.2,
+                ..Default::default()
             };
             // Latency's step is 2⁻¹⁶ s, a multiple of the spacing of f64 at
             // epoch times (2⁻²² s near 1.7·10⁹ s), so that the attitude is
@@ -1853,6 +1891,7 @@ mod tests {
                 yaw_misalignment_rad: 0.01,
                 lever_arm_error_x_m: 0.1,
                 lever_arm_error_y_m: -0.1,
+                ..Default::default()
             };
             let steps = [1e-4, 1e-4, 1e-4, 1e-5, 1e-6];
             let perturbed: Vec<ErrorParameters> = (0..5)
@@ -1933,6 +1972,7 @@ mod tests {
                     yaw_misalignment_rad: 0.01 * i as f64,
                     lever_arm_error_x_m: 0.1 * i as f64,
                     lever_arm_error_y_m: -0.05 * i as f64,
+                    ..Default::default()
                 })
                 .collect();
             let one_by_one: Vec<f64> = params.iter().map(|p| eval.rms_m(p)).collect();
@@ -1978,6 +2018,7 @@ mod tests {
                     yaw_misalignment_rad: 0.08,
                     lever_arm_error_x_m: -2.5,
                     lever_arm_error_y_m: 2.0,
+                    ..Default::default()
                 },
             ] {
                 let ctx = eval.context(&params);

@@ -22,10 +22,17 @@ pub enum BeamError {
     Navigation(f64),
 }
 
-/// The ray model of a survey: its profile if it has one (traced from the
-/// survey's [`wobble_beam::RayOrigin`]), else straight rays.
+/// The ray model of a survey as recorded: its profile if it has one (traced
+/// from the survey's [`wobble_beam::RayOrigin`]), else straight rays.
 pub fn ray_model(survey: &Survey) -> RayModel<'_> {
-    let c = survey.installation().sound_speed_ms;
+    ray_model_with(survey, &ErrorParameters::NONE)
+}
+
+/// [`ray_model`] under candidate parameters: rays start with the true
+/// surface sound speed `c_rec − Δc` (interchange §3b; a profile is not
+/// changed).
+pub fn ray_model_with<'a>(survey: &'a Survey, params: &ErrorParameters) -> RayModel<'a> {
+    let c = params.true_sound_speed_ms(survey.installation().sound_speed_ms);
     match survey.svp() {
         Some(profile) => RayModel::Profile {
             profile,
@@ -37,7 +44,7 @@ pub fn ray_model(survey: &Survey) -> RayModel<'_> {
 }
 
 /// Pose of one array at `time_s` under `params` (interchange §3 inverse,
-/// §4 geometry).
+/// §3b boresight `R_bs · R_mount`, §4 geometry).
 fn array_pose(survey: &Survey, params: &ErrorParameters, time_s: f64, transmit: bool) -> Result<ArrayPose, BeamError> {
     let inst = survey.installation();
     let att = params.corrected_sample(survey.attitude(), time_s)?;
@@ -54,20 +61,29 @@ fn array_pose(survey: &Survey, params: &ErrorParameters, time_s: f64, transmit: 
     let lever = params.correct_lever_arm(lever);
     Ok(ArrayPose {
         centre_m: acoustic_centre_m(north, east, inst.ref_below_waterline_m, att.heave_m, &r, lever),
-        axis: r.apply(mount.r_vessel_from_array().apply(axis)),
+        axis: r.apply(params.boresight_matrix() * mount.r_vessel_from_array().apply(axis)),
     })
 }
 
-/// Georeferences one beam: (north, east, depth) in metres.
+/// Georeferences one beam: (north, east, depth) in metres. The steering
+/// angles are the true ones of §3b, `sin θ = sin θ_rec · (c_rec − Δc) / c_rec`.
 pub fn georeference_beam(survey: &Survey, params: &ErrorParameters, beam: &BeamRecord) -> Result<DVec3, BeamError> {
     let tx = array_pose(survey, params, beam.tx_time_s, true)?;
     let rx = array_pose(survey, params, beam.rx_time_s(), false)?;
+    let scale = params.steering_sine_scale(survey.installation().sound_speed_ms);
+    let steer = |recorded: f64| {
+        if scale == 1.0 {
+            recorded
+        } else {
+            (recorded.sin() * scale).clamp(-1.0, 1.0).asin()
+        }
+    };
     let obs = BeamObservation {
-        tx_steer_rad: beam.tx_steer_rad,
-        rx_steer_rad: beam.rx_steer_rad,
+        tx_steer_rad: steer(beam.tx_steer_rad),
+        rx_steer_rad: steer(beam.rx_steer_rad),
         twtt_s: beam.twtt_s,
     };
-    Ok(sounding_position(&tx, &rx, &obs, &ray_model(survey))?)
+    Ok(sounding_position(&tx, &rx, &obs, &ray_model_with(survey, params))?)
 }
 
 /// Georeferences the soundings `(ping index, beam index)` listed.

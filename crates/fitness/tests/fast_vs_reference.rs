@@ -2,7 +2,8 @@
 //! relative, in the RMS and in every residual, on random surveys and random
 //! parameter vectors within the calibrator's default bounds — with the
 //! interchange midpoint ray origin and with the vendor readers' bistatic
-//! offset origin.
+//! offset origin — with the §3b site errors (boresight, surface sound
+//! speed) as well as the five wobble errors.
 
 use proptest::prelude::*;
 use wobble_beam::RayOrigin;
@@ -25,8 +26,30 @@ proptest! {
         dx in -3.0f64..3.0,
         dy in -3.0f64..3.0,
         injected_latency in -0.03f64..0.03,
+        site in SITE,
     ) {
-        check_case(seed, deep, svp, slope_deg, quadric, latency_s, roll_scale, yaw_deg, dx, dy, injected_latency)?;
+        check_case(seed, deep, svp, slope_deg, quadric, latency_s, roll_scale, yaw_deg, dx, dy, injected_latency, site)?;
+    }
+}
+
+/// Site errors within the calibrator's default bounds: boresight roll,
+/// pitch and heading (degrees), surface sound speed error (m/s).
+type Site = (f64, f64, f64, f64);
+const SITE: (
+    std::ops::Range<f64>,
+    std::ops::Range<f64>,
+    std::ops::Range<f64>,
+    std::ops::Range<f64>,
+) = (-5.0..5.0, -5.0..5.0, -5.0..5.0, -30.0..30.0);
+
+/// `params` with the site errors `site`.
+fn with_site(params: ErrorParameters, (roll_deg, pitch_deg, heading_deg, dc): Site) -> ErrorParameters {
+    ErrorParameters {
+        boresight_roll_rad: roll_deg.to_radians(),
+        boresight_pitch_rad: pitch_deg.to_radians(),
+        boresight_heading_rad: heading_deg.to_radians(),
+        surface_sound_speed_error_m_per_s: dc,
+        ..params
     }
 }
 
@@ -44,6 +67,7 @@ fn check_case(
     dx: f64,
     dy: f64,
     injected_latency: f64,
+    site: Site,
 ) -> Result<(), TestCaseError> {
     let sim = simulate(&SimConfig {
         seed,
@@ -67,13 +91,17 @@ fn check_case(
     };
     let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
     let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.06).expect("prepares");
-    let params = ErrorParameters {
-        latency_s,
-        roll_scale,
-        yaw_misalignment_rad: yaw_deg.to_radians(),
-        lever_arm_error_x_m: dx,
-        lever_arm_error_y_m: dy,
-    };
+    let params = with_site(
+        ErrorParameters {
+            latency_s,
+            roll_scale,
+            yaw_misalignment_rad: yaw_deg.to_radians(),
+            lever_arm_error_x_m: dx,
+            lever_arm_error_y_m: dy,
+            ..Default::default()
+        },
+        site,
+    );
     let fast = eval.rms_m(&params);
     let reference = reference::residuals(&sim.survey, &params, &eval.soundings().to_vec(), surface).expect("solves");
     // A residual is a difference of depths: besides 1e-9 of the RMS, the
@@ -113,6 +141,7 @@ fn deep_profile_quadric_case() {
         -1.691425950495527,
         2.113871772519763,
         -0.004354451997767695,
+        (0.0, 0.0, 0.0, 0.0),
     )
     .expect("prepared equals reference");
 }
@@ -154,18 +183,20 @@ proptest! {
         yaw_deg in -5.0f64..5.0,
         dx in -3.0f64..3.0,
         dy in -3.0f64..3.0,
+        site in SITE,
     ) {
         let survey = offset_origin_survey(seed, deep);
         let surface = if quadric { SurfaceKind::Quadric } else { SurfaceKind::Plane };
         let (soundings, _) = select_soundings(&survey, &SelectionConfig::default());
         let eval = FitnessEvaluator::from_soundings(&survey, &soundings, surface, 0.06).expect("prepares");
-        let params = ErrorParameters {
+        let params = with_site(ErrorParameters {
             latency_s,
             roll_scale,
             yaw_misalignment_rad: yaw_deg.to_radians(),
             lever_arm_error_x_m: dx,
             lever_arm_error_y_m: dy,
-        };
+            ..Default::default()
+        }, site);
         let fast = eval.rms_m(&params);
         let reference = reference::residuals(&survey, &params, &eval.soundings().to_vec(), surface).expect("solves");
         prop_assert!((fast - reference.rms_m).abs() <= 1e-9 * reference.rms_m, "{} vs {}", fast, reference.rms_m);
@@ -252,19 +283,21 @@ proptest! {
         yaw_deg in -5.0f64..5.0,
         dx in -3.0f64..3.0,
         dy in -3.0f64..3.0,
+        site in SITE,
     ) {
         let survey = offset_origin_survey(seed, deep)
             .with_ray_origin(if offset { RayOrigin::BistaticOffset } else { RayOrigin::Midpoint });
         let survey = with_dense_profile(survey, points);
         let (soundings, _) = select_soundings(&survey, &SelectionConfig::default());
         let eval = FitnessEvaluator::from_soundings(&survey, &soundings, SurfaceKind::Quadric, 0.06).expect("prepares");
-        let params = ErrorParameters {
+        let params = with_site(ErrorParameters {
             latency_s,
             roll_scale,
             yaw_misalignment_rad: yaw_deg.to_radians(),
             lever_arm_error_x_m: dx,
             lever_arm_error_y_m: dy,
-        };
+            ..Default::default()
+        }, site);
         let fast = eval.rms_m(&params);
         let reference = reference::residuals(&survey, &params, &eval.soundings().to_vec(), SurfaceKind::Quadric).expect("solves");
         prop_assert!((fast - reference.rms_m).abs() <= 1e-9 * reference.rms_m, "{} vs {}", fast, reference.rms_m);

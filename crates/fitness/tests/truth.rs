@@ -61,6 +61,70 @@ fn true_parameters_reproduce_the_seabed_deep() {
     assert!(max_err < 2e-3, "{max_err}");
 }
 
+/// The combined wobble errors and site errors (interchange §3b) of a
+/// patch test: boresight roll 0.3°, pitch −0.5°, heading 1.2°, surface sound
+/// speed error 3 m/s.
+fn with_site_errors() -> ErrorParameters {
+    ErrorParameters {
+        boresight_roll_rad: 0.3f64.to_radians(),
+        boresight_pitch_rad: (-0.5f64).to_radians(),
+        boresight_heading_rad: 1.2f64.to_radians(),
+        surface_sound_speed_error_m_per_s: 3.0,
+        ..combined()
+    }
+}
+
+/// The simulator injects the §3b errors through its own forward geometry
+/// (true mounts `R_bs · R_mount`, beams steered with the recorded speed);
+/// the evaluator's inverse with the same parameters puts every sounding
+/// back, with straight rays, through a profile and in deep water. Leaving
+/// any one site error out moves soundings by centimetres or more, so the
+/// test cannot pass by ignoring them.
+#[test]
+fn true_site_errors_reproduce_the_seabed() {
+    for (svp, sonar, tolerance_m) in [
+        (false, wobble_sim::SonarKind::Em2040, 2e-4),
+        (true, wobble_sim::SonarKind::Em2040, 2e-4),
+        (false, wobble_sim::SonarKind::Em1002, 2e-3),
+    ] {
+        let config = SimConfig {
+            pings: 30,
+            svp,
+            sonar,
+            slope_deg: 3.0,
+            errors: with_site_errors(),
+            ..SimConfig::default()
+        };
+        let (max_err, rms) = check_truth(config.clone());
+        println!("site errors, profile {svp}, {sonar:?}: max {max_err:e} m, rms {rms:e} m");
+        assert!(max_err < tolerance_m, "{max_err}");
+        let sim = simulate(&config).expect("simulates");
+        let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
+        let eval =
+            FitnessEvaluator::from_soundings(&sim.survey, &soundings, SurfaceKind::Plane, 0.1).expect("prepares");
+        let without: [fn(&mut ErrorParameters); 4] = [
+            |p| p.boresight_roll_rad = 0.0,
+            |p| p.boresight_pitch_rad = 0.0,
+            |p| p.boresight_heading_rad = 0.0,
+            |p| p.surface_sound_speed_error_m_per_s = 0.0,
+        ];
+        for (k, drop) in without.iter().enumerate() {
+            let mut params = config.errors;
+            drop(&mut params);
+            let worst = eval
+                .positions(&params)
+                .iter()
+                .zip(&sim.true_soundings)
+                .map(|(p, t)| (p.expect("solves") - glam::DVec3::from_array(*t)).length())
+                .fold(0.0, f64::max);
+            assert!(
+                worst > 0.01,
+                "site error {k} left out moves soundings by only {worst} m"
+            );
+        }
+    }
+}
+
 #[test]
 fn fast_path_equals_reference_path() {
     let sim = simulate(&SimConfig {
@@ -81,6 +145,7 @@ fn fast_path_equals_reference_path() {
                 roll_scale: 0.96,
                 ..combined()
             },
+            with_site_errors(),
         ] {
             let fast = eval.rms_m(&params);
             let reference =

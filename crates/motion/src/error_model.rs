@@ -1,11 +1,17 @@
-//! The four wobble error models of `interchange.md` §3, forward and inverse.
+//! The four wobble error models of `interchange.md` §3 and the site
+//! (patch-test) errors of §3b, forward and inverse.
 
 use crate::series::{AttitudeSample, AttitudeSeries, MotionError};
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 use serde::{Deserialize, Serialize};
+use wobble_frames::Mount;
 
-/// The parameters the calibrator estimates (`interchange.md` §3). All zero
-/// (roll scale one) for a perfect system.
+/// How many parameters [`ErrorParameters::to_all_array`] holds: the five of
+/// §3 and the four of §3b.
+pub const PARAMETER_COUNT: usize = 9;
+
+/// The parameters the calibrator estimates (`interchange.md` §3 and §3b).
+/// All zero (roll scale one) for a perfect system.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ErrorParameters {
     /// Latency Δt, s: the attitude sample stamped t holds the true motion at t − Δt.
@@ -18,6 +24,20 @@ pub struct ErrorParameters {
     pub lever_arm_error_x_m: f64,
     /// Lever-arm error Δy, m.
     pub lever_arm_error_y_m: f64,
+    /// Boresight roll δr of the sonar head against the motion sensor, rad
+    /// (§3b).
+    #[serde(default)]
+    pub boresight_roll_rad: f64,
+    /// Boresight pitch δp, rad (§3b).
+    #[serde(default)]
+    pub boresight_pitch_rad: f64,
+    /// Boresight heading δh, rad (§3b).
+    #[serde(default)]
+    pub boresight_heading_rad: f64,
+    /// Surface sound speed error Δc, m/s: the speed the sonar used at its
+    /// arrays is the true one plus Δc (§3b).
+    #[serde(default)]
+    pub surface_sound_speed_error_m_per_s: f64,
 }
 
 impl Default for ErrorParameters {
@@ -34,6 +54,10 @@ impl ErrorParameters {
         yaw_misalignment_rad: 0.0,
         lever_arm_error_x_m: 0.0,
         lever_arm_error_y_m: 0.0,
+        boresight_roll_rad: 0.0,
+        boresight_pitch_rad: 0.0,
+        boresight_heading_rad: 0.0,
+        surface_sound_speed_error_m_per_s: 0.0,
     };
 
     /// The paper's combined case (Yun et al. 2022), wobble's standard test:
@@ -45,9 +69,10 @@ impl ErrorParameters {
         yaw_misalignment_rad: 2f64.to_radians(),
         lever_arm_error_x_m: 0.5,
         lever_arm_error_y_m: 0.5,
+        ..Self::NONE
     };
 
-    /// The parameters as a vector in the fixed order
+    /// The five wobble parameters of §3 as a vector in the fixed order
     /// `[latency_s, roll_scale, yaw_misalignment_rad, lever_arm_error_x_m, lever_arm_error_y_m]`.
     pub fn to_array(&self) -> [f64; 5] {
         [
@@ -59,7 +84,7 @@ impl ErrorParameters {
         ]
     }
 
-    /// The inverse of [`Self::to_array`].
+    /// The inverse of [`Self::to_array`] (no site errors).
     pub fn from_array(v: [f64; 5]) -> Self {
         Self {
             latency_s: v[0],
@@ -67,7 +92,71 @@ impl ErrorParameters {
             yaw_misalignment_rad: v[2],
             lever_arm_error_x_m: v[3],
             lever_arm_error_y_m: v[4],
+            ..Self::NONE
         }
+    }
+
+    /// All nine parameters: [`Self::to_array`]'s five, then `[boresight_roll_rad,
+    /// boresight_pitch_rad, boresight_heading_rad, surface_sound_speed_error_m_per_s]`.
+    pub fn to_all_array(&self) -> [f64; PARAMETER_COUNT] {
+        let [a, b, c, d, e] = self.to_array();
+        [
+            a,
+            b,
+            c,
+            d,
+            e,
+            self.boresight_roll_rad,
+            self.boresight_pitch_rad,
+            self.boresight_heading_rad,
+            self.surface_sound_speed_error_m_per_s,
+        ]
+    }
+
+    /// The inverse of [`Self::to_all_array`].
+    pub fn from_all_array(v: [f64; PARAMETER_COUNT]) -> Self {
+        Self {
+            boresight_roll_rad: v[5],
+            boresight_pitch_rad: v[6],
+            boresight_heading_rad: v[7],
+            surface_sound_speed_error_m_per_s: v[8],
+            ..Self::from_array([v[0], v[1], v[2], v[3], v[4]])
+        }
+    }
+
+    /// Whether any §3b site error is non-zero.
+    pub fn has_site_errors(&self) -> bool {
+        self.boresight_roll_rad != 0.0
+            || self.boresight_pitch_rad != 0.0
+            || self.boresight_heading_rad != 0.0
+            || self.surface_sound_speed_error_m_per_s != 0.0
+    }
+
+    /// The boresight rotation R_bs = R_z(δh)·R_y(δp)·R_x(δr) (§3b): the
+    /// true mount of each array is `R_bs · R_mount`, with `R_mount` the
+    /// installation file's.
+    pub fn boresight_matrix(&self) -> DMat3 {
+        Mount::new(
+            self.boresight_roll_rad,
+            self.boresight_pitch_rad,
+            self.boresight_heading_rad,
+        )
+        .r_vessel_from_array()
+        .m
+    }
+
+    /// The true sound speed at the arrays, m/s, for the recorded one
+    /// (`installation.json`'s `sound_speed_ms`): `c_rec − Δc` (§3b).
+    pub fn true_sound_speed_ms(&self, recorded_sound_speed_ms: f64) -> f64 {
+        recorded_sound_speed_ms - self.surface_sound_speed_error_m_per_s
+    }
+
+    /// The factor from a recorded steering sine to the true one:
+    /// `sin θ_true = sin θ_rec · (c_rec − Δc) / c_rec` (§3b: the beams were
+    /// steered with the recorded speed, so the phase delay they applied
+    /// points them where `sin θ / c` is what was intended).
+    pub fn steering_sine_scale(&self, recorded_sound_speed_ms: f64) -> f64 {
+        self.true_sound_speed_ms(recorded_sound_speed_ms) / recorded_sound_speed_ms
     }
 
     /// Forward angle map, steps 2 and 3 of §3 (Eq 12 without the latency
@@ -212,7 +301,7 @@ mod tests {
             let truth = truth_series();
             let t = truth.times_s()[index];
             let p = ErrorParameters { latency_s: latency, roll_scale: scale, yaw_misalignment_rad: yaw,
-                lever_arm_error_x_m: dx, lever_arm_error_y_m: dy };
+                lever_arm_error_x_m: dx, lever_arm_error_y_m: dy, ..ErrorParameters::NONE };
             let recorded = p.inject_series(&truth).expect("in domain");
             let corrected = p.corrected_sample(&recorded, t).expect("inside");
             let expected = truth.sample_at(t).expect("inside");

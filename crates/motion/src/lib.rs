@@ -6,7 +6,9 @@
 //! misalignment (Yun et al. 2022 Eq 3, combined as in Eq 12) and X/Y
 //! lever-arm errors (with the induced-heave error of Eq 4) — each with a
 //! forward map (inject into true data) and an inverse map (correct recorded
-//! data), composed in the §3 order.
+//! data), composed in the §3 order; and the site errors of §3b that change
+//! the installation rather than the attitude (boresight rotation of the
+//! sonar head, surface sound speed error).
 //!
 //! SI units inside: seconds, radians, metres.
 //!
@@ -31,5 +33,5 @@
 mod error_model;
 mod series;
 
-pub use error_model::{ErrorParameters, induced_heave_error_m};
+pub use error_model::{ErrorParameters, PARAMETER_COUNT, induced_heave_error_m};
 pub use series::{AttitudeSample, AttitudeSeries, MotionError};

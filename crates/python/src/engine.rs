@@ -133,6 +133,7 @@ impl SimulateOptions {
                 yaw_misalignment_rad: self.yaw_deg.to_radians(),
                 lever_arm_error_x_m: self.lever_dx,
                 lever_arm_error_y_m: self.lever_dy,
+                ..Default::default()
             },
             ..SimConfig::default()
         })

@@ -446,7 +446,17 @@ fn calibration_arg(obj: &Bound<'_, PyAny>) -> PyResult<ErrorParameters> {
                 ))),
             }
         };
+        let optional = |key: &str| -> PyResult<Option<f64>> {
+            match params.get_item(key)? {
+                Some(v) if !v.is_none() => Ok(Some(v.extract::<f64>()?)),
+                _ => Ok(None),
+            }
+        };
         let values = ParameterValues {
+            boresight_roll_deg: optional("boresight_roll_deg")?,
+            boresight_pitch_deg: optional("boresight_pitch_deg")?,
+            boresight_heading_deg: optional("boresight_heading_deg")?,
+            surface_sound_speed_error_m_per_s: optional("surface_sound_speed_error_m_per_s")?,
             latency_s: field("latency_s")?,
             roll_scale: field("roll_scale")?,
             yaw_misalignment_deg: field("yaw_misalignment_deg")?,

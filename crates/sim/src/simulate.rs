@@ -159,7 +159,9 @@ pub struct Simulation {
     pub truth: TruthDocument,
     /// The true attitude (before injection).
     pub true_attitude: AttitudeSeries,
-    /// The true installation (before lever-arm errors).
+    /// The true installation: before the lever-arm errors and with the true
+    /// sound speed at the arrays; its mounts are the ones written (the true
+    /// mount of each array is the boresight rotation times it, §3b).
     pub true_installation: Installation,
     /// The true sounding positions (north, east, depth), in the order of the
     /// survey's pings and beams.
@@ -254,6 +256,14 @@ fn check(config: &SimConfig) -> Result<(), SimError> {
     }
     if !(e.lever_arm_error_x_m.abs() < 50.0 && e.lever_arm_error_y_m.abs() < 50.0) {
         return bad("lever-arm errors must be within ±50 m");
+    }
+    let limit = 0.5;
+    if !(e.boresight_roll_rad.abs() < limit
+        && e.boresight_pitch_rad.abs() < limit
+        && e.boresight_heading_rad.abs() < limit
+        && e.surface_sound_speed_error_m_per_s.abs() < 100.0)
+    {
+        return bad("site errors out of range (|boresight angles| < 28°, |surface sound speed error| < 100 m/s)");
     }
     Ok(())
 }
@@ -419,7 +429,8 @@ impl SimConfig {
 /// One array as the poses need it: its lever arm, and its steering axis and
 /// face normal in the vessel frame. They are fixed for the line, so they are
 /// worked out once instead of rotating through the mount in every pose
-/// (the same vectors, so every pose keeps its bits).
+/// (the same vectors, so every pose keeps its bits). The array's true mount
+/// is the boresight rotation times the written one (interchange §3b).
 #[derive(Debug, Clone, Copy)]
 struct ArrayFrame {
     lever_arm_m: DVec3,
@@ -428,7 +439,7 @@ struct ArrayFrame {
 }
 
 impl ArrayFrame {
-    fn new(installation: &Installation, tx: bool) -> Self {
+    fn new(installation: &Installation, tx: bool, boresight: glam::DMat3) -> Self {
         let (lever_arm_m, mount, axis) = if tx {
             (installation.lever_arm_tx_m, installation.mount_tx, DVec3::X)
         } else {
@@ -437,8 +448,8 @@ impl ArrayFrame {
         let r_mount = mount.r_vessel_from_array();
         Self {
             lever_arm_m,
-            axis_vessel: r_mount.apply(axis),
-            normal_vessel: r_mount.apply(DVec3::Z),
+            axis_vessel: boresight * r_mount.apply(axis),
+            normal_vessel: boresight * r_mount.apply(DVec3::Z),
         }
     }
 }
@@ -481,7 +492,11 @@ struct LineGeometry<'a> {
     /// It depends only on the beam's number.
     beam_local: Vec<DVec3>,
     depth_m: f64,
+    /// The true sound speed at the arrays, m/s.
     c: f64,
+    /// The recorded steering sine over the true one, `c_rec / c`: the sonar
+    /// steered with the recorded speed `c_rec = c + Δc` (§3b).
+    recorded_sine_scale: f64,
     max_sin_steer: f64,
     t0: f64,
 }
@@ -546,6 +561,7 @@ impl LineGeometry<'_> {
             let Some((point, twtt_s, sin_tx, sin_rx)) = solved else {
                 continue;
             };
+            let (sin_tx, sin_rx) = (sin_tx * self.recorded_sine_scale, sin_rx * self.recorded_sine_scale);
             if sin_tx.abs() > self.max_sin_steer || sin_rx.abs() > self.max_sin_steer {
                 // Beyond what the arrays steer: not formed.
                 continue;
@@ -872,18 +888,21 @@ impl PreparedLine {
                 DVec3::new(tilt.sin(), tilt.cos() * across.sin(), tilt.cos() * across.cos())
             })
             .collect();
+        // The sonar's own idea of the sound speed at its arrays (§3b).
+        let recorded_sound_speed_ms = installation.sound_speed_ms + config.errors.surface_sound_speed_error_m_per_s;
         let geometry = LineGeometry {
             attitude: &true_attitude,
             navigation: &navigation,
             ref_below_waterline_m: installation.ref_below_waterline_m,
-            tx_array: ArrayFrame::new(&installation, true),
-            rx_array: ArrayFrame::new(&installation, false),
+            tx_array: ArrayFrame::new(&installation, true, config.errors.boresight_matrix()),
+            rx_array: ArrayFrame::new(&installation, false, config.errors.boresight_matrix()),
             seabed: SeabedDepth::new(&seabed),
             profile: profile.as_ref(),
             sonar: &sonar,
             beam_local,
             depth_m,
             c: installation.sound_speed_ms,
+            recorded_sine_scale: recorded_sound_speed_ms / installation.sound_speed_ms,
             max_sin_steer: config.max_steer_deg.to_radians().sin(),
             t0: config.start_time_s,
         };
@@ -920,11 +939,13 @@ impl PreparedLine {
         }
         drop(geometry);
 
-        // The errors (§3): attitude (injected in `prepare`), then lever arms.
+        // The errors (§3): attitude (injected in `prepare`), then lever arms;
+        // the §3b boresight and sound speed went into the geometry above.
         let recorded_attitude = recorded_attitude?;
         let mut recorded_installation = installation.clone();
         recorded_installation.lever_arm_tx_m = config.errors.record_lever_arm(installation.lever_arm_tx_m);
         recorded_installation.lever_arm_rx_m = config.errors.record_lever_arm(installation.lever_arm_rx_m);
+        recorded_installation.sound_speed_ms = recorded_sound_speed_ms;
         let survey = Survey::new(recorded_installation, recorded_attitude, navigation, pings, profile)?;
 
         let seabed_json = serde_json::to_value(&seabed).map_err(|e| SimError::Config(e.to_string()))?;

@@ -5,7 +5,9 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 use wobble_motion::ErrorParameters;
 
-/// The five parameters as written in files (yaw in degrees).
+/// The parameters as written in files (angles in degrees): the five of
+/// interchange §3, always present, and the §3b site errors, present when
+/// solved (or injected); a missing one reads as zero, not solved.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ParameterValues {
     /// Latency, s.
@@ -18,9 +20,28 @@ pub struct ParameterValues {
     pub lever_arm_error_x_m: f64,
     /// Lever-arm error y, m.
     pub lever_arm_error_y_m: f64,
+    /// Boresight roll, degrees (§3b).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boresight_roll_deg: Option<f64>,
+    /// Boresight pitch, degrees (§3b).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boresight_pitch_deg: Option<f64>,
+    /// Boresight heading, degrees (§3b).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boresight_heading_deg: Option<f64>,
+    /// Surface sound speed error, m/s (§3b).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface_sound_speed_error_m_per_s: Option<f64>,
+}
+
+/// `Some` for a non-zero value: a site error that is exactly zero is not
+/// written (a reader treats a missing one as zero).
+fn non_zero(v: f64) -> Option<f64> {
+    (v != 0.0).then_some(v)
 }
 
 impl From<ErrorParameters> for ParameterValues {
+    /// The five always; a §3b site error only where it is non-zero.
     fn from(p: ErrorParameters) -> Self {
         Self {
             latency_s: p.latency_s,
@@ -28,18 +49,27 @@ impl From<ErrorParameters> for ParameterValues {
             yaw_misalignment_deg: p.yaw_misalignment_rad.to_degrees(),
             lever_arm_error_x_m: p.lever_arm_error_x_m,
             lever_arm_error_y_m: p.lever_arm_error_y_m,
+            boresight_roll_deg: non_zero(p.boresight_roll_rad.to_degrees()),
+            boresight_pitch_deg: non_zero(p.boresight_pitch_rad.to_degrees()),
+            boresight_heading_deg: non_zero(p.boresight_heading_rad.to_degrees()),
+            surface_sound_speed_error_m_per_s: non_zero(p.surface_sound_speed_error_m_per_s),
         }
     }
 }
 
 impl From<ParameterValues> for ErrorParameters {
     fn from(p: ParameterValues) -> Self {
+        let deg = |v: Option<f64>| v.unwrap_or(0.0).to_radians();
         Self {
             latency_s: p.latency_s,
             roll_scale: p.roll_scale,
             yaw_misalignment_rad: p.yaw_misalignment_deg.to_radians(),
             lever_arm_error_x_m: p.lever_arm_error_x_m,
             lever_arm_error_y_m: p.lever_arm_error_y_m,
+            boresight_roll_rad: deg(p.boresight_roll_deg),
+            boresight_pitch_rad: deg(p.boresight_pitch_deg),
+            boresight_heading_rad: deg(p.boresight_heading_deg),
+            surface_sound_speed_error_m_per_s: p.surface_sound_speed_error_m_per_s.unwrap_or(0.0),
         }
     }
 }
@@ -58,6 +88,18 @@ pub struct ParameterUncertainties {
     pub lever_arm_error_x_m: Option<f64>,
     /// Lever-arm error y, m.
     pub lever_arm_error_y_m: Option<f64>,
+    /// Boresight roll, degrees (§3b; absent unless solved).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boresight_roll_deg: Option<f64>,
+    /// Boresight pitch, degrees (§3b).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boresight_pitch_deg: Option<f64>,
+    /// Boresight heading, degrees (§3b).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boresight_heading_deg: Option<f64>,
+    /// Surface sound speed error, m/s (§3b).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface_sound_speed_error_m_per_s: Option<f64>,
 }
 
 /// `truth.json`: the errors a simulation injected and its seabed.

@@ -695,6 +695,7 @@ fn write_then_read_is_bit_identical() {
                 yaw_misalignment_rad: 0.5f64.to_radians(),
                 lever_arm_error_x_m: 0.05,
                 lever_arm_error_y_m: -0.03,
+                ..Default::default()
             },
             serde_json::json!({"kind": "plane", "depth_m": 20.0}),
         );

@@ -2,7 +2,7 @@
 
 use super::summary::{print_summary, progress_bar, run_with_progress};
 use crate::input::read_heads_in;
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -46,9 +46,13 @@ pub struct CalibrateArgs {
     /// Seed of the global search.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Parameters to solve, comma-separated: latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y.
-    #[arg(long, default_value = "latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y")]
-    pub solve: ParameterSet,
+    /// Parameters to solve, comma-separated: latency, roll_scale, yaw_misalignment, lever_arm_x,
+    /// lever_arm_y (the wobble errors) and boresight_roll, boresight_pitch, boresight_heading,
+    /// surface_sound_speed (the patch test's, which need a calibration site); `site` for all nine
+    /// [default: the five wobble errors; on a calibration site all nine, leaving out and naming
+    /// what the lines cannot determine].
+    #[arg(long)]
+    pub solve: Option<ParameterSet>,
     /// Pings to use, as A:B (positions, B exclusive).
     #[arg(long, value_parser = parse_range)]
     pub pings: Option<(usize, usize)>,
@@ -141,7 +145,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         );
     }
     let config = CalibrationConfig {
-        solve: args.solve,
+        solve: args.solve.unwrap_or_default(),
         method: args.method,
         seed: args.seed,
         surface: match args.surface {
@@ -182,11 +186,27 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
              wobble is itself a smooth field along the track, and a surface free enough to follow relief follows it too"
         );
     }
+    let site_errors_need_a_site = || {
+        anyhow!(
+            "boresight and surface sound speed errors need a calibration site: several lines over one seabed, \
+             calibrated with --joint and a shared seabed surface (a plane per line absorbs a constant tilt of each line)"
+        )
+    };
     if args.joint {
         if lines.len() > 1 && matches!(args.surface, None | Some(SurfaceArg::Seabed)) {
+            let config = CalibrationConfig {
+                solve: args.solve.unwrap_or_else(ParameterSet::site),
+                ..config
+            };
             return calibrate_site_lines(&args, lines, &config, start);
         }
+        if config.solve.has_site() {
+            return Err(site_errors_need_a_site());
+        }
         return calibrate_joint_lines(&args, lines, &config, start);
+    }
+    if config.solve.has_site() {
+        return Err(site_errors_need_a_site());
     }
     let (name, survey) = lines.pop().context("no line read")?;
     let (cal, supported) = if args.split_half {
@@ -293,10 +313,19 @@ fn calibrate_site_lines(
     bar.finish_and_clear();
     let site = match result {
         Ok(site) => site,
-        Err(e @ CalibrateError::NoOverlap { .. }) if args.surface.is_none() => {
-            println!("note: {e}; calibrating with a plane per line instead");
+        Err(e @ CalibrateError::NoOverlap { .. })
+            if args.surface.is_none() && !args.solve.is_some_and(|s| s.has_site()) =>
+        {
+            println!(
+                "note: {e}; calibrating the wobble errors with a plane per line instead (no boresight or sound speed \
+                 without a shared seabed)"
+            );
             let lines = names.into_iter().zip(surveys).collect();
-            return calibrate_joint_lines(args, lines, config, start);
+            let config = CalibrationConfig {
+                solve: config.solve.wobble_part(),
+                ..config.clone()
+            };
+            return calibrate_joint_lines(args, lines, &config, start);
         }
         Err(e) => return Err(e).context("site calibration"),
     };
@@ -310,16 +339,28 @@ fn calibrate_site_lines(
         s.relief_m
     );
     print_summary(&site.calibration, None, start.elapsed().as_secs_f64());
+    let o = &site.observability;
+    if let Some(w) = &o.weakest {
+        println!("observability: {w}");
+    }
+    for c in &o.correlated {
+        println!(
+            "observability: {} and {} are correlated {:+.3}",
+            c.a.cli_name(),
+            c.b.cli_name(),
+            c.correlation
+        );
+    }
     println!("\na plane per line (what the seabed's relief does to it):");
     println!(
         "{:<18} {:>14} {:>12} {:>16} {:>5}",
         "parameter", "planes", "± 1σ", "minus site (σ)", "unit"
     );
     let (site_values, plane_values) = (
-        site.calibration.parameters.to_array(),
-        site.planes.parameters.to_array(),
+        site.calibration.parameters.to_all_array(),
+        site.planes.parameters.to_all_array(),
     );
-    for p in config.solve.members() {
+    for p in site.planes.solved.members() {
         let k = p.index();
         let z = match (site.planes.sigma[k], site.calibration.sigma[k]) {
             (Some(a), Some(b)) => format!("{:+.1}", (plane_values[k] - site_values[k]) / (a * a + b * b).sqrt()),

@@ -102,16 +102,19 @@ pub fn demo(args: DemoArgs) -> Result<()> {
         "{:<18} {:>12} {:>24} {:>24} {:>5}",
         "parameter", "truth", "shared surface ± 1σ", "a plane per line ± 1σ", "unit"
     );
-    let t = truth.to_array();
+    let t = truth.to_all_array();
     let (site_values, plane_values) = (
-        result.calibration.parameters.to_array(),
-        result.planes.parameters.to_array(),
+        result.calibration.parameters.to_all_array(),
+        result.planes.parameters.to_all_array(),
     );
     let with_sigma = |p: Parameter, v: f64, s: Option<f64>| match s {
         Some(s) => format!("{:.5} ± {:.5}", p.to_display(v), p.to_display(s)),
         None => format!("{:.5} ± n/a", p.to_display(v)),
     };
-    for p in Parameter::ALL {
+    for p in Parameter::ALL
+        .into_iter()
+        .filter(|p| !p.is_site() || result.calibration.solved.contains(*p) || t[p.index()] != 0.0)
+    {
         let k = p.index();
         println!(
             "{:<18} {:>12.5} {:>24} {:>24} {:>5}",

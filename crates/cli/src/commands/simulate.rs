@@ -111,6 +111,20 @@ pub struct LineArgs {
     /// Injected lever-arm error along y (starboard), metres.
     #[arg(long, default_value_t = 0.5)]
     pub lever_dy: f64,
+    /// Injected boresight roll of the sonar head against the motion sensor, degrees
+    /// (interchange §3b).
+    #[arg(long, default_value_t = 0.0)]
+    pub boresight_roll_deg: f64,
+    /// Injected boresight pitch, degrees (§3b).
+    #[arg(long, default_value_t = 0.0)]
+    pub boresight_pitch_deg: f64,
+    /// Injected boresight heading, degrees (§3b).
+    #[arg(long, default_value_t = 0.0)]
+    pub boresight_heading_deg: f64,
+    /// Injected surface sound speed error, m/s: the sonar's speed at its arrays is the true
+    /// one plus this (§3b).
+    #[arg(long, default_value_t = 0.0)]
+    pub sss_error_m_per_s: f64,
     /// Number of pings.
     #[arg(long, default_value_t = 400)]
     pub pings: usize,
@@ -226,6 +240,10 @@ impl LineArgs {
                 yaw_misalignment_rad: self.yaw_deg.to_radians(),
                 lever_arm_error_x_m: self.lever_dx,
                 lever_arm_error_y_m: self.lever_dy,
+                boresight_roll_rad: self.boresight_roll_deg.to_radians(),
+                boresight_pitch_rad: self.boresight_pitch_deg.to_radians(),
+                boresight_heading_rad: self.boresight_heading_deg.to_radians(),
+                surface_sound_speed_error_m_per_s: self.sss_error_m_per_s,
             },
             ..SimConfig::default()
         }

@@ -47,8 +47,8 @@ pub(super) fn run_with_progress(
 }
 
 pub(super) fn print_summary(cal: &Calibration, truth: Option<&ErrorParameters>, seconds: f64) {
-    let values = cal.parameters.to_array();
-    let truth_values = truth.map(|t| t.to_array());
+    let values = cal.parameters.to_all_array();
+    let truth_values = truth.map(|t| t.to_all_array());
     let mut out = std::io::stdout().lock();
     let _ = writeln!(
         out,
@@ -59,7 +59,14 @@ pub(super) fn print_summary(cal: &Calibration, truth: Option<&ErrorParameters>, 
         "unit",
         if truth.is_some() { "           truth" } else { "" }
     );
-    for p in Parameter::ALL {
+    // The five always; a site error when it was solved or is not zero.
+    let shown = Parameter::ALL.into_iter().filter(|p| {
+        !p.is_site()
+            || cal.solved.contains(*p)
+            || values[p.index()] != 0.0
+            || truth_values.is_some_and(|t| t[p.index()] != 0.0)
+    });
+    for p in shown {
         let est = p.to_display(values[p.index()]);
         let sigma = cal.sigma[p.index()]
             .map(|s| format!("{:.6}", p.to_display(s)))

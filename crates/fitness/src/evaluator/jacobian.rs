@@ -188,6 +188,7 @@ mod tests {
             yaw_misalignment_rad: 0.01,
             lever_arm_error_x_m: 0.2,
             lever_arm_error_y_m: -0.1,
+            ..Default::default()
         };
         // Latency steps are coarse because epoch times are quantised to
         // 2⁻²² s; the attitude is piecewise linear in time, so a latency

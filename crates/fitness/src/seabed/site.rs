@@ -797,6 +797,7 @@ mod tests {
             yaw_misalignment_rad: 0.03,
             lever_arm_error_x_m: 0.4,
             lever_arm_error_y_m: 0.45,
+            ..Default::default()
         };
         let site = SiteSurface::new(
             refs,
