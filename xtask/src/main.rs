@@ -36,6 +36,18 @@ enum Command {
         #[arg(long, default_value_t = 400)]
         coverage_pings: usize,
     },
+    /// Run the patch-test experiments and rewrite their sections of docs/results.md.
+    PatchTest {
+        /// Realisations per seabed.
+        #[arg(long, default_value_t = 4)]
+        seeds: u64,
+        /// Pings per line.
+        #[arg(long, default_value_t = 400)]
+        pings: usize,
+        /// Random sites of the coverage table.
+        #[arg(long, default_value_t = 40)]
+        coverage_sites: usize,
+    },
 }
 
 fn main() -> Result<()> {
@@ -60,6 +72,18 @@ fn main() -> Result<()> {
             let path = root.join("docs/results.md");
             std::fs::write(&path, text)?;
             println!("wrote {}", path.display());
+        }
+        Command::PatchTest {
+            seeds,
+            pings,
+            coverage_sites,
+        } => {
+            let mut sections = String::new();
+            xtask::patch_test::write(&mut sections, seeds, pings, coverage_sites)?;
+            let path = root.join("docs/results.md");
+            let text = std::fs::read_to_string(&path)?;
+            std::fs::write(&path, xtask::patch_test::splice(&text, &sections))?;
+            println!("wrote the patch-test sections of {}", path.display());
         }
     }
     Ok(())

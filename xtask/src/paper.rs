@@ -567,6 +567,7 @@ pub fn run(
 
     writeln!(md)?;
     crate::relief::write(&mut md, relief_seeds, pings, coverage_sites, coverage_pings)?;
+    crate::patch_test::write(&mut md, relief_seeds, coverage_pings, coverage_sites)?;
     writeln!(md, "Total run time {:.0} s.", started.elapsed().as_secs_f64())?;
     Ok(md)
 }

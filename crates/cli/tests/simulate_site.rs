@@ -173,3 +173,103 @@ fn bad_site_options_are_refused_with_a_message() {
     refused(&["simulate", o, "--bank", "1,0"], "width");
     assert!(!out.exists());
 }
+
+/// The patch test through the binary: site errors injected by
+/// `simulate-site`, written to truth.json, and solved by `calibrate --joint`
+/// by default on a crossing site over a slope; a reciprocal pair over flat
+/// ground names what it cannot see and leaves it out of calibration.json;
+/// one line refuses them.
+#[test]
+fn the_patch_test_from_simulation_to_calibration() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let errors = [
+        "--boresight-roll-deg",
+        "0.3",
+        "--boresight-pitch-deg",
+        "-0.5",
+        "--boresight-heading-deg",
+        "1.2",
+        "--sss-error-m-per-s",
+        "3",
+        "--pings",
+        "300",
+    ];
+    let cross = tmp.path().join("cross");
+    let c = cross.to_str().expect("utf8");
+    let mut args = vec![
+        "simulate-site",
+        c,
+        "--pattern",
+        "cross",
+        "--lines",
+        "4",
+        "--slope-deg",
+        "5",
+    ];
+    args.extend(errors);
+    ok(&args);
+    let truth = json(&cross.join("truth.json"));
+    assert_eq!(truth["parameters"]["boresight_heading_deg"].as_f64(), Some(1.2));
+    assert_eq!(
+        truth["parameters"]["surface_sound_speed_error_m_per_s"].as_f64(),
+        Some(3.0)
+    );
+    let out_json = tmp.path().join("cross.json");
+    let lines: Vec<String> = (1..=4)
+        .map(|k| cross.join(format!("line{k}")).display().to_string())
+        .collect();
+    let mut calibrate: Vec<&str> = vec!["calibrate"];
+    calibrate.extend(lines.iter().map(String::as_str));
+    calibrate.extend(["--joint", "--quiet", "--out", out_json.to_str().expect("utf8")]);
+    let printed = ok(&calibrate);
+    assert!(printed.contains("boresight_heading"), "{printed}");
+    let cal = json(&out_json);
+    let p = &cal["parameters"];
+    let close = |key: &str, truth: f64, tolerance: f64| {
+        let v = p[key].as_f64().unwrap_or(f64::NAN);
+        assert!((v - truth).abs() <= tolerance, "{key} = {v}, truth {truth}");
+    };
+    close("boresight_roll_deg", 0.3, 0.01);
+    close("boresight_pitch_deg", -0.5, 0.03);
+    close("boresight_heading_deg", 1.2, 0.1);
+    close("surface_sound_speed_error_m_per_s", 3.0, 0.5);
+    close("latency_s", 0.010, 5e-4);
+    assert!(cal["uncertainty_1sigma"]["boresight_heading_deg"].as_f64().is_some());
+    assert_eq!(cal["observability"]["left_out"].as_array().map(Vec::len), Some(0));
+
+    let pair = tmp.path().join("pair");
+    let s = pair.to_str().expect("utf8");
+    let mut args = vec!["simulate-site", s, "--lines", "2"];
+    args.extend(errors);
+    ok(&args);
+    let pair_json = tmp.path().join("pair.json");
+    let (l1, l2) = (pair.join("line1"), pair.join("line2"));
+    let printed = ok(&[
+        "calibrate",
+        l1.to_str().expect("utf8"),
+        l2.to_str().expect("utf8"),
+        "--joint",
+        "--quiet",
+        "--out",
+        pair_json.to_str().expect("utf8"),
+    ]);
+    assert!(printed.contains("boresight_heading is not observable"), "{printed}");
+    let cal = json(&pair_json);
+    assert!(
+        cal["parameters"].get("boresight_heading_deg").is_none(),
+        "{}",
+        cal["parameters"]
+    );
+    let left: Vec<&str> = cal["observability"]["left_out"]
+        .as_array()
+        .expect("a list")
+        .iter()
+        .filter_map(|l| l["parameter"].as_str())
+        .collect();
+    assert!(left.contains(&"boresight_heading_deg"), "{left:?}");
+
+    refused(
+        &["calibrate", l1.to_str().expect("utf8"), "--solve", "site", "--quiet"],
+        "need a calibration site",
+    );
+}

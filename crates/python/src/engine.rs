@@ -13,6 +13,22 @@ use wobble_survey::{Survey, binary, interchange};
 
 /// The parameters `calibrate` solves unless told otherwise (the CLI's default).
 pub const DEFAULT_SOLVE: &str = "latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y";
+/// What `calibrate_site` solves by default, as `wobble calibrate --joint` on
+/// a site: all nine, leaving out what the lines cannot determine.
+pub const DEFAULT_SITE_SOLVE: &str = "site";
+
+/// The patch-test errors a simulation injects (interchange §3b).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SiteErrors {
+    /// Boresight roll, degrees.
+    pub boresight_roll_deg: f64,
+    /// Boresight pitch, degrees.
+    pub boresight_pitch_deg: f64,
+    /// Boresight heading, degrees.
+    pub boresight_heading_deg: f64,
+    /// Surface sound speed error, m/s.
+    pub sss_error_m_per_s: f64,
+}
 
 /// Reads an interchange directory, a binary (`.wbs`) survey, or a Kongsberg
 /// `.all` / `.kmall` or GSF file, exactly as `wobble calibrate` does (both
@@ -86,6 +102,8 @@ pub struct SimulateOptions {
     pub svp: bool,
     /// Depth noise, 1σ, as a fraction of depth.
     pub noise_fraction: f64,
+    /// Patch-test errors.
+    pub site_errors: SiteErrors,
 }
 
 impl Default for SimulateOptions {
@@ -105,6 +123,7 @@ impl Default for SimulateOptions {
             sonar: "em2040".into(),
             svp: false,
             noise_fraction: 0.0003,
+            site_errors: SiteErrors::default(),
         }
     }
 }
@@ -133,7 +152,10 @@ impl SimulateOptions {
                 yaw_misalignment_rad: self.yaw_deg.to_radians(),
                 lever_arm_error_x_m: self.lever_dx,
                 lever_arm_error_y_m: self.lever_dy,
-                ..Default::default()
+                boresight_roll_rad: self.site_errors.boresight_roll_deg.to_radians(),
+                boresight_pitch_rad: self.site_errors.boresight_pitch_deg.to_radians(),
+                boresight_heading_rad: self.site_errors.boresight_heading_deg.to_radians(),
+                surface_sound_speed_error_m_per_s: self.site_errors.sss_error_m_per_s,
             },
             ..SimConfig::default()
         })

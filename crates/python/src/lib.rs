@@ -270,6 +270,7 @@ fn simulate(
         sonar: sonar.to_owned(),
         svp,
         noise_fraction,
+        site_errors: engine::SiteErrors::default(),
     };
     py.detach(|| engine::simulate(&outdir, &options)).map_err(wobble_err)?;
     Ok(outdir.display().to_string())
@@ -280,12 +281,15 @@ fn simulate(
 /// "reciprocal", "cross" or "star"), each an interchange directory
 /// `OUTDIR/lineK` with its own truth.json, and the site's truth.json in
 /// OUTDIR. `sand_waves` is an optional (amplitude m, wavelength m, crest
-/// direction degrees clockwise from north); the other options are those of
-/// `simulate`. Returns the line directories, ready for `calibrate_site`.
+/// direction degrees clockwise from north); `boresight_roll_deg`,
+/// `boresight_pitch_deg`, `boresight_heading_deg` and `sss_error_m_per_s`
+/// the patch-test errors (interchange §3b, as `--boresight-roll-deg` ...);
+/// the other options are those of `simulate`. Returns the line directories, ready for `calibrate_site`.
 #[pyfunction]
 #[pyo3(signature = (
     outdir, *, pattern="reciprocal", lines=2, seed=1, pings=400, latency_ms=10.0, roll_scale=1.02, yaw_deg=2.0,
-    lever_dx=0.5, lever_dy=0.5, roughness_m=0.0, sand_waves=None
+    lever_dx=0.5, lever_dy=0.5, roughness_m=0.0, sand_waves=None, slope_deg=0.0, boresight_roll_deg=0.0,
+    boresight_pitch_deg=0.0, boresight_heading_deg=0.0, sss_error_m_per_s=0.0
 ))]
 #[allow(
     clippy::too_many_arguments,
@@ -305,6 +309,11 @@ fn simulate_site(
     lever_dy: f64,
     roughness_m: f64,
     sand_waves: Option<(f64, f64, f64)>,
+    slope_deg: f64,
+    boresight_roll_deg: f64,
+    boresight_pitch_deg: f64,
+    boresight_heading_deg: f64,
+    sss_error_m_per_s: f64,
 ) -> PyResult<Vec<String>> {
     let options = engine::SimulateOptions {
         seed,
@@ -315,6 +324,13 @@ fn simulate_site(
         lever_dx,
         lever_dy,
         roughness_m,
+        slope_deg,
+        site_errors: engine::SiteErrors {
+            boresight_roll_deg,
+            boresight_pitch_deg,
+            boresight_heading_deg,
+            sss_error_m_per_s,
+        },
         ..engine::SimulateOptions::default()
     };
     let dirs = py
@@ -386,7 +402,7 @@ fn calibrate<'py>(
 /// not overlap. Runs without the GIL.
 #[pyfunction]
 #[pyo3(signature = (
-    surveys, *, method="de", seed=1, solve=engine::DEFAULT_SOLVE, cell_m=None, smoothing_m=None
+    surveys, *, method="de", seed=1, solve=engine::DEFAULT_SITE_SOLVE, cell_m=None, smoothing_m=None
 ))]
 fn calibrate_site<'py>(
     py: Python<'py>,
