@@ -31,8 +31,10 @@ enum Command {
     Simulate(commands::SimulateArgs),
     /// Simulate a calibration site: several lines through one point over one seabed.
     SimulateSite(commands::SimulateSiteArgs),
-    /// Estimate the wobble parameters of a survey line.
+    /// Estimate the wobble parameters of a survey line, or of a calibration site with the patch test's.
     Calibrate(commands::CalibrateArgs),
+    /// Expected σ of each parameter for the classic calibration-site line patterns at a depth and swath.
+    PlanSite(commands::PlanSiteArgs),
     /// Apply a calibration: write corrected soundings.
     Apply(commands::ApplyArgs),
     /// Shaded relief before and after, diagnostics and an HTML report of a calibration.
@@ -51,6 +53,7 @@ fn main() {
         Command::Simulate(a) => commands::simulate(a),
         Command::SimulateSite(a) => commands::simulate_site(a),
         Command::Calibrate(a) => commands::calibrate(a),
+        Command::PlanSite(a) => commands::plan_site(a),
         Command::Apply(a) => commands::apply(a),
         Command::Report(a) => report::report(a),
         Command::Batch(a) => batch::batch(a),

@@ -4,7 +4,7 @@
 use std::path::Path;
 mod common;
 
-use common::{ok, wobble};
+use common::{ok, refused, wobble};
 
 fn simulate(dir: &Path, seed: &str) {
     ok(&[
@@ -289,4 +289,24 @@ fn a_half_million_sounding_calibration_stays_within_110_bytes_per_sounding() {
     let soundings = text.contains("501779 soundings");
     assert!(soundings, "the default 2000-ping line: {text}");
     assert!(per_sounding <= 110.0, "{report}");
+}
+
+/// `wobble plan-site` prints the three patterns with a σ for what each
+/// determines and a dash for what it cannot (the boresight heading on a
+/// reciprocal pair), and refuses a depth that is not positive.
+#[test]
+fn plan_site_prints_what_each_pattern_determines() {
+    let out = ok(&["plan-site", "--depth-m", "20", "--swath-deg", "120", "--pings", "150"]);
+    let row = |name: &str| {
+        out.lines()
+            .find(|l| l.starts_with(name))
+            .unwrap_or_else(|| panic!("no row {name}: {out}"))
+            .to_string()
+    };
+    let flat = row("reciprocal pair over flat ground");
+    assert!(flat.contains('—'), "{flat}");
+    let cross = row("two reciprocal pairs crossing over the slope");
+    assert!(!cross.contains('—'), "{cross}");
+    assert!(out.contains("boresight_heading (deg)"), "{out}");
+    refused(&["plan-site", "--depth-m", "-3"], "--depth-m must be a positive");
 }

@@ -4,6 +4,7 @@
 mod apply;
 mod calibrate;
 mod demo;
+mod plan_site;
 mod simulate;
 mod simulate_site;
 mod summary;
@@ -11,5 +12,6 @@ mod summary;
 pub use apply::{ApplyArgs, apply};
 pub use calibrate::{CalibrateArgs, calibrate};
 pub use demo::{DemoArgs, demo};
+pub use plan_site::{PlanSiteArgs, plan_site};
 pub use simulate::{SimulateArgs, simulate};
 pub use simulate_site::{SimulateSiteArgs, simulate_site};
