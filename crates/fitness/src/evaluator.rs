@@ -8,7 +8,8 @@
 
 use crate::kernel::{AttitudeTable, Candidate};
 use crate::lanes::{
-    BlockConstants, BlockInputs, BlockOutputs, Derivatives, LANES, PoseDerivatives, pose_block, straight_block,
+    BlockConstants, BlockInputs, BlockOutputs, Derivatives, EXACT_PARAMETERS, LANES, PoseDerivatives, boresight_axes,
+    pose_block, straight_block,
 };
 use crate::profile_lanes::{LaunchInputs, LaunchTangents, Layers};
 use crate::selection::{SelectionConfig, SoundingIndex, SoundingRuns, select_soundings};
@@ -207,33 +208,35 @@ fn power_of_two_at_least(x: f64) -> f64 {
 }
 
 /// Which parameter with an exact derivative (0: lever-arm error x, 1:
-/// lever-arm error y, 2: yaw misalignment, 3: roll scale, 4: latency; the order of
-/// `lanes::Derivatives::d_position`) `perturbed` moves by `step` (up to the
-/// rounding of the sum) with everything else as in `base`, if that is all
-/// it does.
-fn single_perturbation(base: &ErrorParameters, perturbed: &ErrorParameters, step: f64) -> Option<usize> {
-    // The §3b site errors have no exact derivative: any change of them is
-    // left to differences.
-    let site = |p: &ErrorParameters| {
+/// lever-arm error y, 2: yaw misalignment, 3: roll scale, 4: latency, and
+/// when `site_exact` (straight rays) 5–8: boresight roll, pitch, heading and
+/// the surface sound speed error; the order of `lanes::Derivatives`)
+/// `perturbed` moves by `step` (up to the rounding of the sum) with
+/// everything else as in `base`, if that is all it does.
+fn single_perturbation(
+    base: &ErrorParameters,
+    perturbed: &ErrorParameters,
+    step: f64,
+    site_exact: bool,
+) -> Option<usize> {
+    if !(step != 0.0) {
+        return None;
+    }
+    let order = |p: &ErrorParameters| {
         [
+            p.lever_arm_error_x_m,
+            p.lever_arm_error_y_m,
+            p.yaw_misalignment_rad,
+            p.roll_scale,
+            p.latency_s,
             p.boresight_roll_rad,
             p.boresight_pitch_rad,
             p.boresight_heading_rad,
             p.surface_sound_speed_error_m_per_s,
         ]
     };
-    if !(step != 0.0) || site(base) != site(perturbed) {
-        return None;
-    }
-    let moved = [
-        (base.lever_arm_error_x_m, perturbed.lever_arm_error_x_m),
-        (base.lever_arm_error_y_m, perturbed.lever_arm_error_y_m),
-        (base.yaw_misalignment_rad, perturbed.yaw_misalignment_rad),
-        (base.roll_scale, perturbed.roll_scale),
-        (base.latency_s, perturbed.latency_s),
-    ];
     let mut found = None;
-    for (index, (from, to)) in moved.into_iter().enumerate() {
+    for (index, (from, to)) in order(base).into_iter().zip(order(perturbed)).enumerate() {
         if to == from {
             continue;
         }
@@ -243,7 +246,7 @@ fn single_perturbation(base: &ErrorParameters, perturbed: &ErrorParameters, step
         }
         found = Some(index);
     }
-    found
+    found.filter(|&i| i < EXACT_PARAMETERS || site_exact)
 }
 
 /// A transmit event (ping and sector) and what is needed of the navigation
@@ -877,6 +880,8 @@ impl FitnessEvaluator {
             lever_rx: lever,
             rx_axis_vessel: tx_axis_vessel,
             ref_below_waterline_m: self.ref_below_waterline_m,
+            boresight_axes: boresight_axes(params.boresight_pitch_rad, params.boresight_heading_rad),
+            sound_speed_ms: params.true_sound_speed_ms(self.recorded_sound_speed_ms()),
         };
         let events = self.events.len();
         let mut poses = Vec::with_capacity(events);
@@ -992,6 +997,12 @@ impl FitnessEvaluator {
         }
     }
 
+    /// Whether the kernel differentiates the §3b site errors exactly
+    /// (straight rays; through a profile they take differences).
+    fn site_derivatives_exact(&self) -> bool {
+        matches!(self.rays, Rays::Straight(_))
+    }
+
     /// The sound speed at the arrays the survey recorded, m/s.
     fn recorded_sound_speed_ms(&self) -> f64 {
         match self.rays {
@@ -1027,6 +1038,8 @@ impl FitnessEvaluator {
                 lever_rx,
                 rx_axis_vessel: params.boresight_matrix() * self.rx_axis_vessel,
                 ref_below_waterline_m: self.ref_below_waterline_m,
+                boresight_axes: boresight_axes(params.boresight_pitch_rad, params.boresight_heading_rad),
+                sound_speed_ms: params.true_sound_speed_ms(recorded_c),
             },
         }
     }
@@ -1652,7 +1665,7 @@ impl FitnessEvaluator {
             .iter()
             .zip(steps)
             .take(k)
-            .map(|(p, &h)| single_perturbation(base, p, h))
+            .map(|(p, &h)| single_perturbation(base, p, h, self.site_derivatives_exact()))
             .collect();
         let chunks = self.len().div_ceil(CHUNK);
         let partial: Vec<Option<LinearSums>> = (0..chunks)
@@ -1759,10 +1772,12 @@ mod tests {
     }
 
     /// The exact derivatives (lever-arm errors, yaw misalignment, roll
-    /// scale, latency) give the same Gauss–Newton sums as forward differences
-    /// (disguised by a step off by 1e-9 so that they are not recognised), to
-    /// the forward differences' own O(step) error: straight rays, and rays
-    /// through a profile from either origin (where no lane may fall back to
+    /// scale, latency, and with straight rays the boresight angles and the
+    /// surface sound speed error) give the same Gauss–Newton sums as forward
+    /// differences (disguised by a step off by 1e-9 so that they are not
+    /// recognised), to the forward differences' own O(step) error, about a
+    /// point with every error non-zero: straight rays, and rays through a
+    /// profile from either origin (where no lane may fall back to
     /// differences, so that the exact path is the one tested).
     #[test]
     fn exact_derivatives_match_forward_differences() {
@@ -1791,14 +1806,18 @@ mod tests {
                 yaw_misalignment_rad: 0.02,
                 lever_arm_error_x_m: 0.3,
                 lever_arm_error_y_m: -0.2,
-                ..Default::default()
+                boresight_roll_rad: 0.004,
+                boresight_pitch_rad: -0.008,
+                boresight_heading_rad: 0.02,
+                surface_sound_speed_error_m_per_s: 2.0,
             };
             // Latency's step is 2⁻¹⁶ s, a multiple of the spacing of f64 at
             // epoch times (2⁻²² s near 1.7·10⁹ s), so that the attitude is
             // read exactly that much later; a step of 1e-7 s would move it
             // by 2.4e-7 s. (The refinement needs no step: latency's
             // derivative is exact.)
-            let steps = [1e-4, 1e-4, 1e-5, 1e-6, 2f64.powi(-16)];
+            let steps = [1e-4, 1e-4, 1e-5, 1e-6, 2f64.powi(-16), 1e-6, 1e-6, 1e-6, 1e-3];
+            let k = steps.len();
             let perturb = |index: usize, h: f64| {
                 let mut p = base;
                 match index {
@@ -1806,17 +1825,22 @@ mod tests {
                     1 => p.lever_arm_error_y_m += h,
                     2 => p.yaw_misalignment_rad += h,
                     3 => p.roll_scale += h,
-                    _ => p.latency_s += h,
+                    4 => p.latency_s += h,
+                    5 => p.boresight_roll_rad += h,
+                    6 => p.boresight_pitch_rad += h,
+                    7 => p.boresight_heading_rad += h,
+                    _ => p.surface_sound_speed_error_m_per_s += h,
                 }
                 p
             };
-            let exact_set: Vec<ErrorParameters> = (0..5).map(|i| perturb(i, steps[i])).collect();
+            let exact_set: Vec<ErrorParameters> = (0..k).map(|i| perturb(i, steps[i])).collect();
             for (i, p) in exact_set.iter().enumerate() {
-                assert_eq!(single_perturbation(&base, p, steps[i]), Some(i));
+                let expected = (i < EXACT_PARAMETERS || !svp).then_some(i);
+                assert_eq!(single_perturbation(&base, p, steps[i], !svp), expected);
             }
-            let disguised: Vec<ErrorParameters> = (0..5).map(|i| perturb(i, steps[i] * (1.0 + 1e-9))).collect();
+            let disguised: Vec<ErrorParameters> = (0..k).map(|i| perturb(i, steps[i] * (1.0 + 1e-9))).collect();
             for (i, p) in disguised.iter().enumerate() {
-                assert_eq!(single_perturbation(&base, p, steps[i]), None);
+                assert_eq!(single_perturbation(&base, p, steps[i], !svp), None);
             }
             if svp {
                 let ctx = eval.context_with(&base, true);
@@ -1833,13 +1857,13 @@ mod tests {
             let differences = eval.linearize(&base, &disguised, &steps).expect("solves");
             assert_eq!(exact.sum_sq_m2, differences.sum_sq_m2);
             assert_ne!(exact.jtj, differences.jtj, "both went the same way");
-            for i in 0..5 {
-                for j in 0..5 {
-                    let (a, b) = (exact.jtj[i * 5 + j], differences.jtj[i * 5 + j]);
-                    let scale = (exact.jtj[i * 5 + i] * exact.jtj[j * 5 + j]).sqrt();
-                    assert!((a - b).abs() <= 1e-4 * scale, "JᵀJ[{i}][{j}] {a} vs {b}");
+            for i in 0..k {
+                for j in 0..k {
+                    let (a, b) = (exact.jtj[i * k + j], differences.jtj[i * k + j]);
+                    let scale = (exact.jtj[i * k + i] * exact.jtj[j * k + j]).sqrt();
+                    assert!((a - b).abs() <= 1e-4 * scale, "seed {seed}: JᵀJ[{i}][{j}] {a} vs {b}");
                 }
-                let scale = exact.jtj[i * 5 + i].sqrt() * exact.sum_sq_m2.sqrt();
+                let scale = exact.jtj[i * k + i].sqrt() * exact.sum_sq_m2.sqrt();
                 let (a, b) = (exact.jtr[i], differences.jtr[i]);
                 assert!((a - b).abs() <= 1e-4 * scale, "Jᵀr[{i}] {a} vs {b}");
             }

@@ -47,6 +47,24 @@ pub(crate) struct BlockConstants {
     /// Rx array axis in the vessel frame.
     pub(crate) rx_axis_vessel: DVec3,
     pub(crate) ref_below_waterline_m: f64,
+    /// The vessel-frame axes about which a change of boresight roll, pitch
+    /// and heading turns both arrays (`∂R_bs/∂δ_j = [w_j]×·R_bs`, see
+    /// [`boresight_axes`]).
+    pub(crate) boresight_axes: [DVec3; 3],
+    /// The true sound speed at the arrays, m/s (interchange §3b).
+    pub(crate) sound_speed_ms: f64,
+}
+
+/// The axes `w_j` with `∂R_bs/∂δ_j = [w_j]×·R_bs` for the boresight
+/// `R_bs = R_z(δh)·R_y(δp)·R_x(δr)`: `R_z R_y e_x`, `R_z e_y`, `e_z` (each
+/// factor's derivative is itself times its generator, moved to the left
+/// through the factors before it).
+pub(crate) fn boresight_axes(pitch_rad: f64, heading_rad: f64) -> [DVec3; 3] {
+    let (sp, cp) = pitch_rad.sin_cos();
+    let (sh, ch) = heading_rad.sin_cos();
+    // R_y e_x = (cos p, 0, −sin p); R_z turns it by h.
+    let roll_axis = DVec3::new(ch * cp, sh * cp, -sp);
+    [roll_axis, DVec3::new(-sh, ch, 0.0), DVec3::Z]
 }
 
 /// Gathered per-lane inputs.
@@ -114,9 +132,14 @@ pub(crate) struct BlockOutputs {
     pub(crate) flagged: [bool; LANES],
 }
 
-/// The parameters whose derivatives [`straight_block`] computes exactly,
-/// in the order of [`Derivatives::d_position`]: all five.
+/// The parameters whose derivatives both kernels compute exactly (the
+/// straight rays' [`straight_block`] and the profile's lockstep trace), in
+/// the order of [`Derivatives::d_position`]: the five wobble errors.
 pub(crate) const EXACT_PARAMETERS: usize = 5;
+
+/// The §3b site errors, whose derivatives [`straight_block`] computes
+/// exactly too (boresight roll, pitch, heading, surface sound speed).
+pub(crate) const EXACT_SITE_PARAMETERS: usize = 4;
 
 /// Transmit-pose vectors per lane in [`Derivatives`].
 const TX_VECTORS: usize = 8;
@@ -137,6 +160,8 @@ pub(crate) struct Derivatives {
     tx: [Lanes; 3 * TX_VECTORS],
     /// Output: ∂P/∂Δx, ∂P/∂Δy, ∂P/∂κ, ∂P/∂ρ, ∂P/∂τ (x, y, z) per lane.
     d_position: [[Lanes; 3]; EXACT_PARAMETERS],
+    /// Output of [`straight_block`] only: ∂P/∂δr, ∂P/∂δp, ∂P/∂δh, ∂P/∂Δc.
+    d_site: [[Lanes; 3]; EXACT_SITE_PARAMETERS],
 }
 
 impl Default for Derivatives {
@@ -144,6 +169,7 @@ impl Default for Derivatives {
         Self {
             tx: [[0.0; LANES]; 3 * TX_VECTORS],
             d_position: [[[0.0; LANES]; 3]; EXACT_PARAMETERS],
+            d_site: [[[0.0; LANES]; 3]; EXACT_SITE_PARAMETERS],
         }
     }
 }
@@ -176,10 +202,14 @@ impl Derivatives {
         &mut self.d_position
     }
 
-    /// ∂P/∂(parameter `which`: Δx, Δy, κ, ρ, τ) of lane `lane`.
+    /// ∂P/∂(parameter `which`: Δx, Δy, κ, ρ, τ, then from the straight
+    /// kernel δr, δp, δh, Δc) of lane `lane`.
     #[inline(always)]
     pub(crate) fn position(&self, which: usize, lane: usize) -> DVec3 {
-        let d = &self.d_position[which];
+        let d = match which.checked_sub(EXACT_PARAMETERS) {
+            None => &self.d_position[which],
+            Some(site) => &self.d_site[site],
+        };
         DVec3::new(d[0][lane], d[1][lane], d[2][lane])
     }
 }
@@ -253,7 +283,7 @@ pub(crate) fn straight_block(
 /// georeferencing loop stays the one the plain evaluation runs.
 #[inline(always)]
 fn derivative_block(c: &BlockConstants, b: &BlockInputs, out: &BlockOutputs, d: &mut Derivatives) {
-    let (tx, result) = (&d.tx, &mut d.d_position);
+    let (tx, result, site) = (&d.tx, &mut d.d_position, &mut d.d_site);
     for l in 0..LANES {
         let (o_rx, a_rx, _, r) = pose_lane(c, b, l);
         let o_tx = DVec3::new(b.tx_x[l], b.tx_y[l], b.tx_z[l]);
@@ -291,6 +321,31 @@ fn derivative_block(c: &BlockConstants, b: &BlockInputs, out: &BlockOutputs, d: 
             result[q][0][l] = v.x;
             result[q][1][l] = v.y;
             result[q][2][l] = v.z;
+        }
+        // A boresight change turns both arrays about `R·w_j` (level frame;
+        // R's columns are the pose derivatives' lever columns, the third
+        // their cross product): da = (R·w_j) × a, the centres stay.
+        let level = |x: DVec3, y: DVec3, w: DVec3| w.x * x + w.y * y + w.z * x.cross(y);
+        let (tx_x, tx_y) = (t(0), t(1));
+        let mut sites = [DVec3::ZERO; EXACT_SITE_PARAMETERS];
+        for (j, w) in c.boresight_axes.iter().enumerate() {
+            let d_atx = level(tx_x, tx_y, *w).cross(a_tx);
+            let d_arx = level(r.columns[0], r.columns[1], *w).cross(a_rx);
+            sites[j] = solve(DVec3::ZERO, d_atx, DVec3::ZERO, d_arx);
+        }
+        // Δc: the true sines `sin θ_rec·(c_rec − Δc)/c_rec` fall by
+        // `sin θ / c` and the path `c·twtt` by `path / c` per unit; with
+        // `F₁ = (P − O)·a − |P − O| sin θ` and `F₃ = |P − O_tx| + |P − O_rx| − path`,
+        // `J·dP = (|P − O_tx| d sin θt, |P − O_rx| d sin θr, d path)`.
+        let inv_c = 1.0 / c.sound_speed_ms;
+        let b1 = -dt.length() * sin_tx * inv_c;
+        let b2 = -dr.length() * sin_rx * inv_c;
+        let b3 = -b.path_m[l] * inv_c;
+        sites[3] = (b1 * c23 + b2 * c31 + b3 * c12) * inv_det;
+        for (q, v) in sites.iter().enumerate() {
+            site[q][0][l] = v.x;
+            site[q][1][l] = v.y;
+            site[q][2][l] = v.z;
         }
     }
 }

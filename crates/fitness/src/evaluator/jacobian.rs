@@ -58,7 +58,7 @@ impl FitnessEvaluator {
         let exact: Vec<Option<usize>> = perturbed
             .iter()
             .zip(steps)
-            .map(|(p, &h)| single_perturbation(base, p, h))
+            .map(|(p, &h)| single_perturbation(base, p, h, self.site_derivatives_exact()))
             .collect();
         (chunks.start.min(self.chunks())..chunks.end.min(self.chunks()))
             .into_par_iter()
@@ -188,19 +188,26 @@ mod tests {
             yaw_misalignment_rad: 0.01,
             lever_arm_error_x_m: 0.2,
             lever_arm_error_y_m: -0.1,
-            ..Default::default()
+            boresight_roll_rad: 0.005,
+            boresight_pitch_rad: -0.01,
+            boresight_heading_rad: 0.02,
+            surface_sound_speed_error_m_per_s: 3.0,
         };
         // Latency steps are coarse because epoch times are quantised to
         // 2⁻²² s; the attitude is piecewise linear in time, so a latency
         // difference straddling a sample has a kink: those soundings (a few
         // per cent) are allowed to disagree.
-        let steps = [1e-3, 1e-3, 1e-5, 1e-5, 1e-4];
-        let moves: [fn(&mut ErrorParameters, f64); 5] = [
+        let steps = [1e-3, 1e-3, 1e-5, 1e-5, 1e-4, 1e-5, 1e-5, 1e-5, 1e-2];
+        let moves: [fn(&mut ErrorParameters, f64); 9] = [
             |p, h| p.lever_arm_error_x_m += h,
             |p, h| p.lever_arm_error_y_m += h,
             |p, h| p.yaw_misalignment_rad += h,
             |p, h| p.roll_scale += h,
             |p, h| p.latency_s += h,
+            |p, h| p.boresight_roll_rad += h,
+            |p, h| p.boresight_pitch_rad += h,
+            |p, h| p.boresight_heading_rad += h,
+            |p, h| p.surface_sound_speed_error_m_per_s += h,
         ];
         let perturbed: Vec<ErrorParameters> = moves
             .iter()
