@@ -195,3 +195,79 @@ fn a_reciprocal_pair_over_flat_ground_says_what_it_cannot_see() {
     assert!(text.contains("boresight_heading is not"), "{text}");
     check(&r, &[(Parameter::BoresightRoll, 0.01)]);
 }
+
+/// The classic patch-test layout: a reciprocal pair over flat ground and a
+/// reciprocal pair up and down a 5° slope (the flank of a wide trough, 7.5 m
+/// deep and 240 m wide), apart from each other. Boresight roll and pitch
+/// and the wobble errors are recovered within the acceptance tolerances;
+/// the boresight heading is not observable with reciprocal pairs alone
+/// (each pair moves a point the same way in the world whichever way it is
+/// run) and is left out. Over the flank's curvature the surface sound speed
+/// error and the roll scale come out 5–7σ from the truth even without any
+/// injected site error (the same lines over a plane slope do not), so for
+/// those two only the absolute tolerances are asserted here: their σ is
+/// optimistic on such a seabed.
+#[test]
+fn a_flat_pair_and_a_slope_pair_apart() {
+    use wobble_sim::{Bank, Seabed, simulate};
+    let seabed = Seabed::Relief {
+        depth_m: 20.0,
+        slope_north: 0.0,
+        slope_east: 0.0,
+        components: Vec::new(),
+        banks: vec![Bank {
+            height_m: -7.5,
+            width_m: 240.0,
+            crest_direction_rad: 90f64.to_radians(),
+            crest_north_m: 0.0,
+            crest_east_m: 0.0,
+        }],
+    };
+    // The flat pair runs east–west 200 m north of the trough's axis; the
+    // slope pair north–south over its flank, whose slope peaks (4.9°) 60 m
+    // north of the axis.
+    let lines: Vec<Survey> = [
+        (90.0, (200.0, 0.0)),
+        (270.0, (200.0, 0.0)),
+        (0.0, (60.0, 0.0)),
+        (180.0, (60.0, 0.0)),
+    ]
+    .iter()
+    .enumerate()
+    .map(|(i, &(heading_deg, centre))| {
+        simulate(&SimConfig {
+            seed: 30 + i as u64,
+            pings: 400,
+            heading_deg,
+            line_centre_m: Some(centre),
+            seabed: Some(seabed.clone()),
+            errors: errors(),
+            start_time_s: 1_700_000_000.0 + 1000.0 * i as f64,
+            ..SimConfig::default()
+        })
+        .expect("simulates")
+        .survey
+    })
+    .collect();
+    let r = solve(&lines, ParameterSet::site());
+    print("flat pair and slope pair", &r);
+    let left: Vec<Parameter> = r.observability.left_out.iter().map(|l| l.parameter).collect();
+    assert_eq!(left, vec![Parameter::BoresightHeading]);
+    let three_sigma: Vec<(Parameter, f64)> = ALL_NINE
+        .iter()
+        .copied()
+        .filter(|(p, _)| {
+            !matches!(
+                p,
+                Parameter::BoresightHeading | Parameter::SurfaceSoundSpeed | Parameter::RollScale
+            )
+        })
+        .collect();
+    check(&r, &three_sigma);
+    let truth = errors().to_all_array();
+    let values = r.calibration.parameters.to_all_array();
+    for (p, tolerance) in [(Parameter::SurfaceSoundSpeed, 0.5), (Parameter::RollScale, 5e-4)] {
+        let error = p.to_display(values[p.index()] - truth[p.index()]);
+        assert!(error.abs() <= tolerance, "{}: {error}", p.cli_name());
+    }
+}
