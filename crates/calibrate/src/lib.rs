@@ -7,8 +7,11 @@
 //! Levenberg–Marquardt least squares on all selected soundings (faer QR);
 //! reports 1σ uncertainties (s²(JᵀJ)⁻¹) and correlations, with warnings
 //! when a parameter is poorly observable or ends on a bound; refuses data
-//! that cannot support a calibration; and applies a calibration to produce
-//! corrected soundings.
+//! that cannot support a calibration; calibrates a site of several lines
+//! with one shared seabed surface, the patch test's site errors with the
+//! wobble errors, and states what the lines cannot determine; applies a
+//! calibration to produce corrected soundings, and turns one into a
+//! corrected installation.
 //!
 //! May depend on: `wobble-frames`, `wobble-motion`, `wobble-survey`,
 //! `wobble-fitness`, `wobble-evolve`, `faer`, `rand`, `serde`, `thiserror`.
@@ -22,6 +25,7 @@
 mod apply;
 mod calibrate;
 mod feasibility;
+mod installation;
 mod observability;
 mod params;
 mod refine;
@@ -34,6 +38,7 @@ pub use calibrate::{
     ProgressEvent, calibrate, calibrate_joint, calibrate_owned, per_line_checks,
 };
 pub use feasibility::{MotionSummary, summarize_motion};
+pub use installation::{CorrectedInstallation, corrected_installation};
 pub use observability::{Correlated, LeftOut, LeftOutReason, Observability, WeakDirection, advice, reportable_sigma};
 pub use params::{Bounds, Parameter, ParameterSet};
 pub use refine::{Refinement, refine};

@@ -310,3 +310,69 @@ fn plan_site_prints_what_each_pattern_determines() {
     assert!(out.contains("boresight_heading (deg)"), "{out}");
     refused(&["plan-site", "--depth-m", "-3"], "--depth-m must be a positive");
 }
+
+/// `calibrate --out-installation`: the values to enter are printed, the
+/// corrected installation.json holds the true lever arms (recorded − error),
+/// and applying it with the remaining calibration gives the soundings of
+/// the whole calibration.
+#[test]
+fn the_corrected_installation_applies_as_the_calibration() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let line = tmp.path().join("line");
+    simulate(&line, "6");
+    let (cal, inst) = (tmp.path().join("cal.json"), tmp.path().join("inst.json"));
+    let s = |p: &Path| p.to_str().expect("utf8").to_string();
+    let out = ok(&[
+        "calibrate",
+        &s(&line),
+        "--out",
+        &s(&cal),
+        "--out-installation",
+        &s(&inst),
+        "--quiet",
+    ]);
+    assert!(out.contains("values to enter"), "{out}");
+    assert!(out.contains("motion-sensor time delay: +"), "{out}");
+    let remaining = tmp.path().join("inst.remaining.json");
+    let recorded = common::json(&line.join("installation.json"));
+    let corrected = common::json(&inst);
+    let remaining_doc = common::json(&remaining);
+    assert_eq!(remaining_doc["parameters"]["lever_arm_error_x_m"].as_f64(), Some(0.0));
+    // The simulation's lever errors are +0.5 m in x and y.
+    for (k, error) in [(0, 0.5), (1, 0.5), (2, 0.0)] {
+        let (r, c) = (
+            recorded["lever_arm_tx_m"][k].as_f64().expect("number"),
+            corrected["lever_arm_tx_m"][k].as_f64().expect("number"),
+        );
+        assert!((r - c - error).abs() < 0.02, "axis {k}: recorded {r}, corrected {c}");
+    }
+    let (whole, parts) = (tmp.path().join("whole.csv"), tmp.path().join("parts.csv"));
+    ok(&["apply", &s(&line), "--calibration", &s(&cal), "--out", &s(&whole)]);
+    ok(&[
+        "apply",
+        &s(&line),
+        "--installation",
+        &s(&inst),
+        "--calibration",
+        &s(&remaining),
+        "--out",
+        &s(&parts),
+    ]);
+    let rows = |p: &Path| -> Vec<Vec<f64>> {
+        std::fs::read_to_string(p)
+            .expect("reads")
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+            .collect()
+    };
+    let (a, b) = (rows(&whole), rows(&parts));
+    assert_eq!(a.len(), b.len());
+    assert!(a.len() > 1000);
+    for (x, y) in a.iter().zip(&b) {
+        for (u, v) in x.iter().zip(y) {
+            // The CSV's 4 decimals: at most one unit of the last one apart.
+            assert!((u - v).abs() <= 1.0001e-4, "{x:?} vs {y:?}");
+        }
+    }
+}

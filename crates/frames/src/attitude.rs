@@ -1,6 +1,7 @@
 //! Attitude (vessel → level) and mount (array → vessel) rotations.
 
 use crate::rotation::{Array, Level, Rotation, Vessel, rot_x, rot_y, rot_z};
+use glam::DMat3;
 use serde::{Deserialize, Serialize};
 
 /// Roll, pitch and heading of the vessel, radians (interchange §1).
@@ -71,13 +72,31 @@ impl Mount {
     pub fn r_vessel_from_array(&self) -> Rotation<Vessel, Array> {
         Rotation::from_matrix(rot_z(self.heading_rad) * rot_y(self.pitch_rad) * rot_x(self.roll_rad))
     }
+    /// The mount whose [`Self::r_vessel_from_array`] is the rotation `m`:
+    /// with `R = R_z(h)·R_y(p)·R_x(r)`, `R₃₁ = −sin p`, `R₃₂ = cos p·sin r`,
+    /// `R₃₃ = cos p·cos r`, `R₂₁ = sin h·cos p`, `R₁₁ = cos h·cos p`, so
+    /// `p = asin(−R₃₁)`, `r = atan2(R₃₂, R₃₃)`, `h = atan2(R₂₁, R₁₁)` (pitch
+    /// within ±90°, roll and heading within ±180°; at ±90° pitch roll and
+    /// heading are one angle, all put in the heading).
+    pub fn from_matrix(m: DMat3) -> Self {
+        // glam is column-major: `m.col(j)[i]` is R_{i+1, j+1}.
+        let (r11, r21, r31) = (m.x_axis.x, m.x_axis.y, m.x_axis.z);
+        let (r32, r33) = (m.y_axis.z, m.z_axis.z);
+        let pitch_rad = (-r31).clamp(-1.0, 1.0).asin();
+        if r32.hypot(r33) < 1e-12 {
+            // Gimbal lock: R = R_z(h ∓ r)·R_y(±90°); keep r = 0.
+            let (r12, r22) = (m.y_axis.x, m.y_axis.y);
+            return Self::new(0.0, pitch_rad, (-r12).atan2(r22));
+        }
+        Self::new(r32.atan2(r33), pitch_rad, r21.atan2(r11))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::rotation::FrameVec;
-    use glam::{DMat3, DVec3};
+    use glam::DVec3;
     use proptest::prelude::*;
 
     fn assert_mat_close(a: DMat3, b: DMat3, tol: f64) {
@@ -99,6 +118,19 @@ mod tests {
         assert_mat_close(rot_x(r), rx, 1e-15);
         assert_mat_close(rot_y(p), ry, 1e-15);
         assert_mat_close(rot_z(k), rz, 1e-15);
+    }
+
+    proptest! {
+        #[test]
+        fn a_mount_comes_back_from_its_matrix(
+            roll in -3.1f64..3.1, pitch in -1.5f64..1.5, heading in -3.1f64..3.1,
+        ) {
+            let m = Mount::new(roll, pitch, heading);
+            let back = Mount::from_matrix(m.r_vessel_from_array().m);
+            prop_assert!((back.roll_rad - roll).abs() < 1e-9, "{back:?}");
+            prop_assert!((back.pitch_rad - pitch).abs() < 1e-9, "{back:?}");
+            prop_assert!((back.heading_rad - heading).abs() < 1e-9, "{back:?}");
+        }
     }
 
     #[test]

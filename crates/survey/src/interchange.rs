@@ -497,7 +497,7 @@ pub fn write_survey_dir(dir: &Path, survey: &Survey, truth: Option<&TruthDocumen
     let mut files: Vec<(&str, Vec<u8>)> = vec![
         (
             INSTALLATION_FILE,
-            installation_json(dir, survey.installation())?.into_bytes(),
+            installation_json(&dir.join(INSTALLATION_FILE), survey.installation())?.into_bytes(),
         ),
         (ATTITUDE_FILE, attitude_csv(survey.attitude()).into_bytes()),
         (NAVIGATION_FILE, navigation_csv(survey.navigation()).into_bytes()),
@@ -548,7 +548,15 @@ fn mount_degrees(mount: &Mount) -> [f64; 3] {
     [mount.roll_rad, mount.pitch_rad, mount.heading_rad].map(degrees_for_file)
 }
 
-fn installation_json(dir: &Path, installation: &Installation) -> Result<String, SurveyError> {
+/// Writes `installation` as an interchange `installation.json` at `path`
+/// (through a temporary file, so nothing half-written is left). Its ray
+/// origin is not written: the file expresses only the midpoint (§4).
+pub fn write_installation(path: &Path, installation: &Installation) -> Result<(), SurveyError> {
+    write_atomically(path, installation_json(path, installation)?.as_bytes())
+}
+
+/// The text of `installation.json` (`path` names it in errors).
+fn installation_json(path: &Path, installation: &Installation) -> Result<String, SurveyError> {
     let file = InstallationFile {
         format: INTERCHANGE_FORMAT,
         lever_arm_tx_m: installation.lever_arm_tx_m.to_array(),
@@ -559,8 +567,7 @@ fn installation_json(dir: &Path, installation: &Installation) -> Result<String, 
         sound_speed_ms: installation.sound_speed_ms,
     };
     // serde_json writes the shortest string that parses back to each f64.
-    let mut text =
-        serde_json::to_string_pretty(&file).map_err(|e| bad_document(&dir.join(INSTALLATION_FILE), e.to_string()))?;
+    let mut text = serde_json::to_string_pretty(&file).map_err(|e| bad_document(path, e.to_string()))?;
     text.push('\n');
     Ok(text)
 }

@@ -32,7 +32,7 @@ pub mod interchange;
 mod model;
 mod reader;
 
-pub use documents::{CalibrationDocument, ParameterUncertainties, ParameterValues, TruthDocument};
+pub use documents::{CALIBRATION_FORMAT, CalibrationDocument, ParameterUncertainties, ParameterValues, TruthDocument};
 pub use error::SurveyError;
 pub use installation_patch::{IncompleteInstallation, InstallationPatch};
 pub use model::{Beam, BeamRecord, Installation, MAX_TX_TIMES_PER_PING, Navigation, NavigationSample, Ping, Survey};

@@ -1,5 +1,6 @@
 //! `wobble calibrate`: one line, several lines jointly, or with the split-half check.
 
+use super::installation_values::report_installation;
 use super::summary::{print_summary, progress_bar, run_with_progress};
 use crate::input::read_heads_in;
 use anyhow::{Context, Result, anyhow, bail};
@@ -40,6 +41,10 @@ pub struct CalibrateArgs {
     /// Where to write calibration.json.
     #[arg(long, default_value = "calibration.json")]
     pub out: PathBuf,
+    /// Also write the corrected installation.json (lever arms and, on a site, the boresight in the
+    /// mounts) here, and the calibration of what it cannot hold beside it as NAME.remaining.json.
+    #[arg(long)]
+    pub out_installation: Option<PathBuf>,
     /// Global search: de (differential evolution), ga (the paper's GA), none (least squares only).
     #[arg(long, default_value = "de")]
     pub method: GlobalMethod,
@@ -209,6 +214,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         return Err(site_errors_need_a_site());
     }
     let (name, survey) = lines.pop().context("no line read")?;
+    let recorded_installation = survey.installation().clone();
     let (cal, supported) = if args.split_half {
         if !args.quiet {
             eprintln!("split-half check: calibrating each half of the line alone, then only what they agree on");
@@ -227,6 +233,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     doc.write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     print_summary(&cal, None, start.elapsed().as_secs_f64());
+    report_installation(&cal, &recorded_installation, args.out_installation.as_deref())?;
     match &supported {
         Some(s) => {
             for h in &s.checks {
@@ -387,6 +394,11 @@ fn calibrate_site_lines(
         );
     }
     println!("(offsets: each line's vertical offset against the first, for tide and draft differences)");
+    report_installation(
+        &site.calibration,
+        surveys[0].installation(),
+        args.out_installation.as_deref(),
+    )?;
     let (per_line, inconsistent) = wobble_calibrate::per_line_checks(&surveys, config, &site.calibration);
     let mut doc = site.to_document();
     add_per_line(&mut doc, &names, &per_line, &inconsistent, true);
@@ -472,6 +484,11 @@ fn calibrate_joint_lines(
     bar.finish_and_clear();
     println!("joint estimate over {} lines:", surveys.len());
     print_summary(&joint.joint, None, start.elapsed().as_secs_f64());
+    report_installation(
+        &joint.joint,
+        surveys[0].installation(),
+        args.out_installation.as_deref(),
+    )?;
     let mut doc = joint.joint.to_document();
     add_per_line(&mut doc, &names, &joint.per_line, &joint.inconsistent, false);
     doc.write(&args.out)

@@ -4,6 +4,7 @@
 mod apply;
 mod calibrate;
 mod demo;
+mod installation_values;
 mod plan_site;
 mod simulate;
 mod simulate_site;
