@@ -204,9 +204,10 @@ fn a_reciprocal_pair_over_flat_ground_says_what_it_cannot_see() {
 /// (each pair moves a point the same way in the world whichever way it is
 /// run) and is left out. Over the flank's curvature the surface sound speed
 /// error and the roll scale come out 5–7σ from the truth even without any
-/// injected site error (the same lines over a plane slope do not), so for
-/// those two only the absolute tolerances are asserted here: their σ is
-/// optimistic on such a seabed.
+/// injected site error (the same lines over a plane slope do not), a bias
+/// that grows as the square of the depth noise (at a tenth of the noise it
+/// is a quarter of σ), so for those two only the absolute tolerances are
+/// asserted here: their σ is optimistic on such a seabed.
 #[test]
 fn a_flat_pair_and_a_slope_pair_apart() {
     use wobble_sim::{Bank, Seabed, simulate};
