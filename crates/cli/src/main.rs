@@ -9,6 +9,7 @@ mod commands;
 mod input;
 mod inspect;
 mod memory;
+mod pipe;
 mod report;
 
 use anyhow::Result;
@@ -47,6 +48,7 @@ enum Command {
 
 fn main() {
     memory::single_allocator_arena();
+    pipe::default_sigpipe();
     let cli = Cli::parse();
     let result: Result<()> = match cli.command {
         Command::Demo(a) => commands::demo(a),

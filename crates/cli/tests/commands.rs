@@ -376,3 +376,24 @@ fn the_corrected_installation_applies_as_the_calibration() {
         }
     }
 }
+
+/// Output into a pipe that is already closed (`wobble … | head`) ends the
+/// process quietly: no panic, no backtrace.
+#[test]
+fn a_closed_pipe_ends_the_process_quietly() {
+    use std::process::{Command, Stdio};
+    let tmp = tempfile::tempdir().expect("tmp");
+    let line = tmp.path().join("line");
+    simulate(&line, "7");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_wobble"))
+        .args(["calibrate", line.to_str().expect("utf8"), "--quiet", "--out"])
+        .arg(tmp.path().join("cal.json"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("runs");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("waits");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
