@@ -167,11 +167,50 @@ fn apply_accepts_a_vendor_file() {
     assert!(stdout.contains("corrected soundings"), "{stdout}");
     let csv = std::fs::read_to_string(&out).expect("output");
     let rows: Vec<&str> = csv.lines().collect();
-    assert_eq!(rows[0], "ping,beam,north_m,east_m,depth_m");
+    // A vendor file is anchored to the earth: UTM in the zone of its data.
+    assert!(rows[0].starts_with("# CRS: EPSG:32"), "{}", rows[0]);
+    assert_eq!(rows[1], "ping,beam,northing_m,easting_m,depth_m");
     assert!(rows.len() > 1000, "{} rows", rows.len());
     // Depths of the EM2042 OS02 line: 8.0–10.1 m below the water line.
-    let depth: f64 = rows[1].rsplit(',').next().and_then(|d| d.parse().ok()).expect("depth");
+    let depth: f64 = rows[2].rsplit(',').next().and_then(|d| d.parse().ok()).expect("depth");
     assert!((7.5..10.5).contains(&depth), "{depth}");
+    let column = |row: &str, k: usize| -> f64 { row.split(',').nth(k).and_then(|v| v.parse().ok()).expect("number") };
+    assert!(
+        (100_000.0..900_000.0).contains(&column(rows[2], 3)),
+        "easting {}",
+        rows[2]
+    );
+    // The same soundings in WGS 84 and in the local frame: one sounding's
+    // geographic position lies within a few hundred metres of its local
+    // position's distance from the origin (a line's extent), and the local
+    // CSV keeps north and east.
+    for (crs, header) in [
+        ("EPSG:4326", "ping,beam,latitude_deg,longitude_deg,depth_m"),
+        ("local", "ping,beam,north_m,east_m,depth_m"),
+    ] {
+        let other = dir.path().join(format!("{}.csv", crs.replace(':', "_")));
+        let o = wobble(&[
+            "apply",
+            s(&p),
+            "--calibration",
+            s(&cal),
+            "--out",
+            s(&other),
+            "--crs",
+            crs,
+        ]);
+        assert!(o.status.success(), "{crs}: {}", text(&o).1);
+        let other = std::fs::read_to_string(&other).expect("output");
+        let lines: Vec<&str> = other.lines().collect();
+        assert_eq!(lines[1], header);
+        assert_eq!(lines.len(), rows.len());
+        let (a, b) = (column(lines[2], 2), column(lines[2], 3));
+        if crs == "local" {
+            assert!(a.hypot(b) < 2000.0, "{a} {b}");
+        } else {
+            assert!(a.abs() <= 90.0 && b.abs() <= 180.0, "{a} {b}");
+        }
+    }
 
     // A calibration written by hand (a manual patch test, another tool):
     // only `format` and `parameters`, or a null uncertainty. Zero

@@ -48,7 +48,9 @@ fn simulate_calibrate_apply_report() {
         csv.to_str().expect("utf8"),
     ]);
     let text = std::fs::read_to_string(&csv).expect("csv");
-    assert!(text.starts_with("ping,beam,north_m,east_m,depth_m\n"));
+    // A simulation without --origin has no geodetic anchor: the local frame, said so.
+    assert!(text.starts_with("# CRS: the survey's local frame"), "{}", &text[..80]);
+    assert_eq!(text.lines().nth(1), Some("ping,beam,north_m,east_m,depth_m"));
     assert!(text.lines().count() > 30_000);
     let xyz = tmp.path().join("s.xyz");
     ok(&[
@@ -62,7 +64,8 @@ fn simulate_calibrate_apply_report() {
         "xyz",
     ]);
     let first = std::fs::read_to_string(&xyz).expect("xyz");
-    assert_eq!(first.lines().next().expect("line").split(' ').count(), 3);
+    assert!(first.starts_with("# CRS:"), "{}", &first[..60]);
+    assert_eq!(first.lines().nth(1).expect("line").split(' ').count(), 3);
     let report = tmp.path().join("report");
     let out = ok(&[
         "report",
@@ -362,6 +365,7 @@ fn the_corrected_installation_applies_as_the_calibration() {
         std::fs::read_to_string(p)
             .expect("reads")
             .lines()
+            .filter(|l| !l.starts_with('#'))
             .skip(1)
             .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
             .collect()
@@ -396,4 +400,81 @@ fn a_closed_pipe_ends_the_process_quietly() {
     let out = child.wait_with_output().expect("waits");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+/// A simulation with `--origin` is anchored: origin.json is written, `apply`
+/// writes UTM by default (the zone of the origin) and WGS 84 on request,
+/// and the UTM and geographic positions of a sounding are the same point
+/// (checked through the library's own inverse to a millimetre); without an
+/// anchor a geodetic CRS is refused with the reason.
+#[test]
+fn an_anchored_simulation_applies_in_utm_and_wgs84() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let line = tmp.path().join("line");
+    let s = |p: &Path| p.to_str().expect("utf8").to_string();
+    ok(&["simulate", &s(&line), "--pings", "160", "--origin", "54.18,7.89"]);
+    let origin = common::json(&line.join("origin.json"));
+    assert_eq!(origin["latitude_deg"].as_f64(), Some(54.18));
+    let cal = tmp.path().join("none.json");
+    std::fs::write(
+        &cal,
+        r#"{"format": "wobble-calibration/1", "parameters": {"latency_s": 0.01, "roll_scale": 1.02,
+            "yaw_misalignment_deg": 2.0, "lever_arm_error_x_m": 0.5, "lever_arm_error_y_m": 0.5}}"#,
+    )
+    .expect("write");
+    let read = |crs: &str| -> (String, Vec<Vec<f64>>) {
+        let out = tmp.path().join(format!("{}.csv", crs.replace(':', "_")));
+        ok(&[
+            "apply",
+            &s(&line),
+            "--calibration",
+            &s(&cal),
+            "--out",
+            &s(&out),
+            "--crs",
+            crs,
+        ]);
+        let text = std::fs::read_to_string(&out).expect("csv");
+        let first = text.lines().next().expect("comment").to_string();
+        let rows = text
+            .lines()
+            .skip(2)
+            .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+            .collect();
+        (first, rows)
+    };
+    let (utm_crs, utm) = read("auto");
+    assert!(utm_crs.contains("EPSG:32632 (WGS 84 / UTM zone 32N)"), "{utm_crs}");
+    let (geo_crs, geo) = read("EPSG:4326");
+    assert!(geo_crs.contains("EPSG:4326"), "{geo_crs}");
+    let (_, local) = read("local");
+    assert_eq!(utm.len(), geo.len());
+    let frame = wobble_survey::LocalFrame::new(54.18, 7.89);
+    let projector = wobble_survey::Crs::Utm { zone: 32, north: true }
+        .projector(&frame)
+        .expect("sets up");
+    for ((u, g), l) in utm.iter().zip(&geo).zip(&local).step_by(97) {
+        // The printed UTM position, back through the inverse, is the local one.
+        let (n, e) = projector.unproject(u[2], u[3]).expect("inverts");
+        assert!((n - l[2]).abs() < 2e-3 && (e - l[3]).abs() < 2e-3, "{u:?} vs {l:?}");
+        // And the geographic position is the frame's map of it.
+        let (lat, lon) = frame.to_geographic(l[2], l[3]);
+        assert!((lat - g[2]).abs() < 1e-8 && (lon - g[3]).abs() < 1e-8, "{g:?}");
+        assert_eq!(u[4], g[4]);
+    }
+    let bare = tmp.path().join("bare");
+    ok(&["simulate", &s(&bare), "--pings", "160"]);
+    refused(
+        &[
+            "apply",
+            &s(&bare),
+            "--calibration",
+            &s(&cal),
+            "--out",
+            &s(&tmp.path().join("x.csv")),
+            "--crs",
+            "EPSG:4326",
+        ],
+        "no geodetic anchor",
+    );
 }

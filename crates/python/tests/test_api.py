@@ -177,8 +177,9 @@ def test_apply_matches_the_cli():
     tmp = Path(_LINE["tmp"])
     cal_path = tmp / "apply-cal.json"
     cal = cli_calibration(line(), cal_path)
-    cli("apply", line(), "--calibration", cal_path, "--out", tmp / "s.csv")
-    want = np.loadtxt(tmp / "s.csv", delimiter=",", skiprows=1)
+    cli("apply", line(), "--calibration", cal_path, "--out", tmp / "s.csv", "--crs", "local")
+    # The `# CRS:` comment, then the header.
+    want = np.loadtxt(tmp / "s.csv", delimiter=",", skiprows=2)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         got = wobble.apply(line(), cal)

@@ -76,6 +76,10 @@ pub struct SimConfig {
     pub seabed: Option<Seabed>,
     /// The errors to inject.
     pub errors: ErrorParameters,
+    /// Where the local frame's origin is on the earth (WGS 84 latitude,
+    /// longitude, degrees), so that outputs can be written in geographic or
+    /// projected coordinates (`None`: the survey has no geodetic anchor).
+    pub origin_deg: Option<(f64, f64)>,
     /// Trace rays through a sound-speed profile (written as svp.csv).
     pub svp: bool,
     /// Depth noise, 1σ, as a fraction of depth.
@@ -122,6 +126,7 @@ impl Default for SimConfig {
             seabed_seed: None,
             seabed: None,
             errors: ErrorParameters::NONE,
+            origin_deg: None,
             svp: false,
             depth_noise_fraction: 0.0003,
             dropout_fraction: 0.02,
@@ -256,6 +261,11 @@ fn check(config: &SimConfig) -> Result<(), SimError> {
     }
     if !(e.lever_arm_error_x_m.abs() < 50.0 && e.lever_arm_error_y_m.abs() < 50.0) {
         return bad("lever-arm errors must be within ±50 m");
+    }
+    if let Some((lat, lon)) = config.origin_deg {
+        if !(lat.is_finite() && lat.abs() < 90.0 && lon.is_finite() && lon.abs() <= 360.0) {
+            return bad("the origin must be a finite latitude within ±90° and a finite longitude");
+        }
     }
     let limit = 0.5;
     if !(e.boresight_roll_rad.abs() < limit
@@ -947,6 +957,10 @@ impl PreparedLine {
         recorded_installation.lever_arm_rx_m = config.errors.record_lever_arm(installation.lever_arm_rx_m);
         recorded_installation.sound_speed_ms = recorded_sound_speed_ms;
         let survey = Survey::new(recorded_installation, recorded_attitude, navigation, pings, profile)?;
+        let survey = match config.origin_deg {
+            Some((lat, lon)) => survey.with_origin(wobble_survey::LocalFrame::new(lat, lon)),
+            None => survey,
+        };
 
         let seabed_json = serde_json::to_value(&seabed).map_err(|e| SimError::Config(e.to_string()))?;
         let mut truth = TruthDocument::new(config.errors, seabed_json);

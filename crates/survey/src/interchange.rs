@@ -48,6 +48,64 @@ pub const BEAMS_FILE: &str = "beams.csv";
 pub const SVP_FILE: &str = "svp.csv";
 /// The (optional, simulations only) truth document's name.
 pub const TRUTH_FILE: &str = "truth.json";
+/// File name of the optional geodetic anchor of the local frame (a wobble
+/// extension of interchange §2, described in the README: not part of the shared
+/// contract, which leaves the origin arbitrary).
+pub const ORIGIN_FILE: &str = "origin.json";
+/// The format tag of [`ORIGIN_FILE`].
+pub const ORIGIN_FORMAT: &str = "wobble-origin/1";
+
+/// `origin.json`: where the local frame's origin is (WGS 84), and the map
+/// from the frame to latitude and longitude ([`crate::LocalFrame`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OriginFile<'a> {
+    format: &'a str,
+    latitude_deg: f64,
+    longitude_deg: f64,
+    /// Always [`ORIGIN_MAP`].
+    map: &'a str,
+}
+
+/// The one map from the local frame to WGS 84 that `origin.json` names.
+const ORIGIN_MAP: &str = "equirectangular about the origin, WGS 84 radii of curvature there";
+
+fn read_origin(path: &Path) -> Result<crate::LocalFrame, SurveyError> {
+    let text = read_text(path, "the origin")?;
+    let file: OriginFile<'_> = serde_json::from_str(&text).map_err(|e| bad_document(path, e.to_string()))?;
+    if file.format != ORIGIN_FORMAT {
+        return Err(bad_document(
+            path,
+            format!("format is `{}`, expected `{ORIGIN_FORMAT}`", file.format),
+        ));
+    }
+    if file.map != ORIGIN_MAP {
+        return Err(bad_document(
+            path,
+            format!("map is `{}`, expected `{ORIGIN_MAP}`", file.map),
+        ));
+    }
+    if !(file.latitude_deg.is_finite() && file.latitude_deg.abs() < 90.0) {
+        return Err(bad_document(path, "latitude_deg must be a finite number within ±90°"));
+    }
+    if !(file.longitude_deg.is_finite() && file.longitude_deg.abs() <= 360.0) {
+        return Err(bad_document(path, "longitude_deg must be a finite number of degrees"));
+    }
+    Ok(crate::LocalFrame::new(file.latitude_deg, file.longitude_deg))
+}
+
+fn origin_json(path: &Path, origin: &crate::LocalFrame) -> Result<String, SurveyError> {
+    let (latitude_deg, longitude_deg) = origin.origin_deg();
+    let file = OriginFile {
+        format: ORIGIN_FORMAT,
+        latitude_deg,
+        longitude_deg,
+        map: ORIGIN_MAP,
+    };
+    let mut text = serde_json::to_string_pretty(&file).map_err(|e| bad_document(path, e.to_string()))?;
+    text.push('\n');
+    Ok(text)
+}
 
 // ---------------------------------------------------------------------------
 // Reading
@@ -97,7 +155,8 @@ impl Default for ReadOptions {
 }
 
 /// Reads the survey directory `dir` (interchange §2): `installation.json`,
-/// `attitude.csv`, `navigation.csv`, `beams.csv` and, if present, `svp.csv`.
+/// `attitude.csv`, `navigation.csv`, `beams.csv` and, if present, `svp.csv`
+/// and wobble's `origin.json` (the local frame's geodetic anchor).
 ///
 /// Rows of `beams.csv` are grouped into pings by the `ping` column; pings
 /// are sorted by number, beams keep their order in the file. An optional
@@ -126,7 +185,13 @@ pub fn read_survey_dir_with(dir: &Path, options: &ReadOptions) -> Result<Survey,
     } else {
         None
     };
-    Survey::new(installation, attitude, navigation, pings, svp)
+    let survey = Survey::new(installation, attitude, navigation, pings, svp)?;
+    let origin_path = dir.join(ORIGIN_FILE);
+    Ok(if origin_path.exists() {
+        survey.with_origin(read_origin(&origin_path)?)
+    } else {
+        survey
+    })
 }
 
 /// The file's text; [`SurveyError::MissingFile`] when it does not exist.
@@ -506,6 +571,9 @@ pub fn write_survey_dir(dir: &Path, survey: &Survey, truth: Option<&TruthDocumen
     if let Some(svp) = survey.svp() {
         files.push((SVP_FILE, svp_csv(svp).into_bytes()));
     }
+    if let Some(origin) = survey.origin() {
+        files.push((ORIGIN_FILE, origin_json(&dir.join(ORIGIN_FILE), origin)?.into_bytes()));
+    }
     if let Some(truth) = truth {
         let path = dir.join(TRUTH_FILE);
         let text = serde_json::to_string_pretty(truth).map_err(|e| bad_document(&path, e.to_string()))?;
@@ -518,7 +586,11 @@ pub fn write_survey_dir(dir: &Path, survey: &Survey, truth: Option<&TruthDocumen
         .collect::<Result<Vec<_>, _>>()?;
     // Phase 2: the renames.
     commit_all(staged)?;
-    let stale = [(SVP_FILE, survey.svp().is_none()), (TRUTH_FILE, truth.is_none())];
+    let stale = [
+        (SVP_FILE, survey.svp().is_none()),
+        (TRUTH_FILE, truth.is_none()),
+        (ORIGIN_FILE, survey.origin().is_none()),
+    ];
     for (name, is_stale) in stale {
         let path = dir.join(name);
         if is_stale && path.is_file() {

@@ -6,12 +6,15 @@
 //! optional sound-speed profile, validated once at construction, SI units
 //! inside. Also the plain-text interchange format of `interchange.md`
 //! (reader and atomic writer), the `truth.json` and `calibration.json`
-//! documents, a compact binary form (bincode, behind [`binary`]) and the
-//! format-agnostic [`SurveyReader`] contract that vendor readers implement.
+//! documents, a compact binary form (bincode, behind [`binary`]), the
+//! format-agnostic [`SurveyReader`] contract that vendor readers implement,
+//! and where a survey's local frame is on the earth ([`LocalFrame`]) with
+//! the reference systems outputs are written in ([`Crs`]).
 //!
 //! May depend on: `wobble-frames`, `wobble-motion`, `wobble-beam` (for the
 //! sound-speed profile and ray-origin types), `glam`, `serde`, `serde_json`, `bincode`,
-//! `thiserror`, `rayon` (parsing the interchange tables in parallel).
+//! `thiserror`, `rayon` (parsing the interchange tables in parallel),
+//! `proj4rs` (UTM).
 //!
 //! ```
 //! use wobble_survey::{Installation, Navigation, NavigationSample};
@@ -25,16 +28,20 @@
 //! ```
 
 pub mod binary;
+mod crs;
 mod documents;
 mod error;
 mod installation_patch;
 pub mod interchange;
+mod local_frame;
 mod model;
 mod reader;
 
+pub use crs::{Crs, CrsError, CrsRequest};
 pub use documents::{CALIBRATION_FORMAT, CalibrationDocument, ParameterUncertainties, ParameterValues, TruthDocument};
 pub use error::SurveyError;
 pub use installation_patch::{IncompleteInstallation, InstallationPatch};
+pub use local_frame::LocalFrame;
 pub use model::{Beam, BeamRecord, Installation, MAX_TX_TIMES_PER_PING, Navigation, NavigationSample, Ping, Survey};
 pub use reader::SurveyReader;
 pub use wobble_beam::{RayOrigin, SoundSpeedProfile};

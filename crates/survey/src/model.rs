@@ -330,6 +330,11 @@ pub struct Survey {
     navigation: Navigation,
     pings: Vec<Ping>,
     svp: Option<SoundSpeedProfile>,
+    /// Where the local level frame is on the earth, when known (vendor
+    /// files: their first fix; interchange: `origin.json`). Not in the serde
+    /// form: `.wbs` files do not carry it.
+    #[serde(skip)]
+    origin: Option<crate::LocalFrame>,
 }
 
 impl Survey {
@@ -407,7 +412,19 @@ impl Survey {
             navigation,
             pings,
             svp,
+            origin: None,
         })
+    }
+
+    /// The survey with its local frame anchored to the earth at `origin`.
+    pub fn with_origin(mut self, origin: crate::LocalFrame) -> Self {
+        self.origin = Some(origin);
+        self
+    }
+
+    /// Where the local level frame is on the earth, if known.
+    pub fn origin(&self) -> Option<&crate::LocalFrame> {
+        self.origin.as_ref()
     }
 
     /// The installation.

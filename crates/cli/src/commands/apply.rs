@@ -3,17 +3,20 @@
 use crate::input::read_survey_head;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use std::path::PathBuf;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 use wobble_calibrate::apply_calibration;
 use wobble_motion::ErrorParameters;
-use wobble_survey::{CalibrationDocument, interchange};
+use wobble_survey::{CalibrationDocument, Crs, CrsRequest, LocalFrame};
 
 /// Output formats of `wobble apply`.
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum SoundingFormat {
-    /// CSV with header: ping,beam,north_m,east_m,depth_m.
+    /// CSV: a `# CRS:` comment, then ping,beam and the two horizontal coordinates of the CRS
+    /// (north_m,east_m; latitude_deg,longitude_deg; northing_m,easting_m), then depth_m.
     Csv,
-    /// ASCII XYZ: east north depth, space separated (GIS x = east, y = north).
+    /// ASCII XYZ after a `# CRS:` comment: x y depth, space separated (GIS order: east or
+    /// longitude first).
     Xyz,
 }
 
@@ -31,6 +34,11 @@ pub struct ApplyArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = SoundingFormat::Csv)]
     pub format: SoundingFormat,
+    /// Coordinates: auto (UTM in the zone of the data when the survey is anchored to the earth —
+    /// vendor files, interchange directories with origin.json — else the local frame), local,
+    /// EPSG:4326 (WGS 84 latitude, longitude), EPSG:326NN / EPSG:327NN (UTM zone NN north / south).
+    #[arg(long, default_value = "auto")]
+    pub crs: CrsRequest,
     /// Receive head of a vendor file with several (1, 2, …).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..))]
     pub head: u8,
@@ -43,33 +51,49 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
     let survey = read_survey_head(&args.input, args.head, &args.installation.patch()?)?;
     let doc = CalibrationDocument::read(&args.calibration)?;
     let params = ErrorParameters::from(doc.parameters);
+    let crs = args
+        .crs
+        .resolve(survey.origin())
+        .with_context(|| format!("{}: --crs", args.input.display()))?;
+    // The local frame itself when the survey has no anchor (only
+    // `Crs::Local` resolves then, and it ignores the frame).
+    let frame = survey.origin().copied().unwrap_or_else(|| LocalFrame::new(0.0, 0.0));
+    let projector = crs.projector(&frame)?;
     let (soundings, skipped) = apply_calibration(&survey, &params);
     if soundings.is_empty() {
         bail!("no sounding could be corrected");
     }
-    let mut text = String::with_capacity(soundings.len() * 48);
-    match args.format {
-        SoundingFormat::Csv => {
-            text.push_str("ping,beam,north_m,east_m,depth_m\n");
-            for s in &soundings {
-                text.push_str(&format!(
-                    "{},{},{:.4},{:.4},{:.4}\n",
-                    s.ping, s.beam, s.north_m, s.east_m, s.depth_m
-                ));
+    let decimals = if crs == Crs::Geographic { 9 } else { 4 };
+    let [first, second] = crs.columns();
+    write_streamed(&args.out, |out| {
+        writeln!(
+            out,
+            "# CRS: {}; depth: metres below the static waterline, positive down",
+            crs.describe()
+        )?;
+        if matches!(args.format, SoundingFormat::Csv) {
+            writeln!(out, "ping,beam,{first},{second},depth_m")?;
+        }
+        for s in &soundings {
+            let (a, b) = projector.project(s.north_m, s.east_m).map_err(std::io::Error::other)?;
+            match args.format {
+                SoundingFormat::Csv => writeln!(
+                    out,
+                    "{},{},{a:.decimals$},{b:.decimals$},{:.4}",
+                    s.ping, s.beam, s.depth_m
+                )?,
+                // GIS order: x (east, longitude) first.
+                SoundingFormat::Xyz => writeln!(out, "{b:.decimals$} {a:.decimals$} {:.4}", s.depth_m)?,
             }
         }
-        SoundingFormat::Xyz => {
-            for s in &soundings {
-                text.push_str(&format!("{:.4} {:.4} {:.4}\n", s.east_m, s.north_m, s.depth_m));
-            }
-        }
-    }
-    interchange::write_atomically(&args.out, text.as_bytes())
-        .with_context(|| format!("writing {}", args.out.display()))?;
+        Ok(())
+    })
+    .with_context(|| format!("writing {}", args.out.display()))?;
     println!(
-        "wrote {} corrected soundings to {}",
+        "wrote {} corrected soundings to {} in {}",
         soundings.len(),
-        args.out.display()
+        args.out.display(),
+        crs.describe()
     );
     if skipped > 0 {
         eprintln!(
@@ -77,4 +101,28 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Writes `path` through a buffered temporary file beside it, renamed into
+/// place when `write` succeeds (nothing half-written is left otherwise):
+/// a long line's text is streamed, never held whole.
+fn write_streamed(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let temporary = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
+    let result = (|| {
+        let mut out = BufWriter::new(std::fs::File::create(&temporary)?);
+        write(&mut out)?;
+        let file = out.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        std::fs::rename(&temporary, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    result
 }

@@ -73,6 +73,14 @@ fn parse_bank(text: &str) -> Result<BankArg, String> {
     })
 }
 
+fn parse_origin(text: &str) -> Result<(f64, f64), String> {
+    let v = numbers(text, 2, 0, "LAT,LON")?;
+    if !(v[0].abs() < 90.0) {
+        return Err(format!("latitude {} is not within ±90°", v[0]));
+    }
+    Ok((v[0], v[1]))
+}
+
 fn parse_point(text: &str) -> Result<(f64, f64), String> {
     let v = numbers(text, 2, 0, "NORTH_M,EAST_M")?;
     Ok((v[0], v[1]))
@@ -111,6 +119,10 @@ pub struct LineArgs {
     /// Injected lever-arm error along y (starboard), metres.
     #[arg(long, default_value_t = 0.5)]
     pub lever_dy: f64,
+    /// Where the local frame's origin is on the earth: LAT,LON (WGS 84, degrees), written to
+    /// origin.json so that outputs can be in geographic or UTM coordinates.
+    #[arg(long, value_parser = parse_origin)]
+    pub origin: Option<(f64, f64)>,
     /// Injected boresight roll of the sonar head against the motion sensor, degrees
     /// (interchange §3b).
     #[arg(long, default_value_t = 0.0)]
@@ -234,6 +246,7 @@ impl LineArgs {
             speed_ms: self.speed_ms,
             motion_scale: self.motion_scale,
             max_steer_deg: self.max_steer_deg,
+            origin_deg: self.origin,
             errors: ErrorParameters {
                 latency_s: self.latency_ms * 1e-3,
                 roll_scale: self.roll_scale,

@@ -314,6 +314,8 @@ fn convert(
     };
     let model = raws.first().map(|n| n.header.model).unwrap_or(0);
     let description = format!("EM{model} .all, RX head {head} (serial {serial}, TX S{tx_n}, RX S{rx_used})");
-    let survey = Survey::new(installation, attitude, nav, pings, svp).map_err(|e| e.to_string())?;
+    let survey = Survey::new(installation, attitude, nav, pings, svp)
+        .map_err(|e| e.to_string())?
+        .with_origin(frame);
     Ok((survey, description, frame.origin_deg()))
 }

@@ -151,7 +151,9 @@ pub(crate) fn convert(file: &GsfFile, options: &ReadOptions) -> Result<SurveyRea
         sound_speed_ms: sound_speed,
         ray_origin: options.ray_origin,
     };
-    let survey = Survey::new(installation, attitude, nav, pings, svp).map_err(|e| e.to_string())?;
+    let survey = Survey::new(installation, attitude, nav, pings, svp)
+        .map_err(|e| e.to_string())?
+        .with_origin(frame);
     Ok(SurveyRead {
         survey,
         warnings,

@@ -328,7 +328,9 @@ fn convert(
         rx.name,
         tx.name
     );
-    let survey = Survey::new(installation, attitude, nav, pings, svp).map_err(|e| e.to_string())?;
+    let survey = Survey::new(installation, attitude, nav, pings, svp)
+        .map_err(|e| e.to_string())?
+        .with_origin(frame);
     Ok(Converted {
         survey,
         description,

@@ -223,7 +223,9 @@ pub(crate) fn convert(file: &XtfFile, options: &ReadOptions) -> Result<SurveyRea
     pings.sort_by(|a, b| a.tx_time_s(&a.beams[0]).total_cmp(&b.tx_time_s(&b.beams[0])));
     let pings = keep_covered_pings(pings, attitude.span_s(), nav.span_s(), &mut warnings);
 
-    let survey = Survey::new(installation, attitude, nav, pings, None).map_err(|e| e.to_string())?;
+    let survey = Survey::new(installation, attitude, nav, pings, None)
+        .map_err(|e| e.to_string())?
+        .with_origin(frame);
 
     let model = file.bathy[0].bth0.h0.model_number.trim();
     let serial = file.bathy[0].bth0.h0.serial_number.trim();
