@@ -403,7 +403,8 @@ fn a_closed_pipe_ends_the_process_quietly() {
 }
 
 /// A simulation with `--origin` is anchored: origin.json is written, `apply`
-/// writes UTM by default (the zone of the origin) and WGS 84 on request,
+/// writes UTM by default (the zone of the origin) and WGS 84 on request, a
+/// LAS file with the CRS that the las crate reads back,
 /// and the UTM and geographic positions of a sounding are the same point
 /// (checked through the library's own inverse to a millimetre); without an
 /// anchor a geodetic CRS is refused with the reason.
@@ -461,6 +462,28 @@ fn an_anchored_simulation_applies_in_utm_and_wgs84() {
         let (lat, lon) = frame.to_geographic(l[2], l[3]);
         assert!((lat - g[2]).abs() < 1e-8 && (lon - g[3]).abs() < 1e-8, "{g:?}");
         assert_eq!(u[4], g[4]);
+    }
+    // LAS: the las crate's reader finds every sounding, the CRS's WKT, and
+    // the UTM positions with z the height (−depth).
+    let las_path = tmp.path().join("soundings.las");
+    ok(&[
+        "apply",
+        &s(&line),
+        "--calibration",
+        &s(&cal),
+        "--out",
+        &s(&las_path),
+        "--format",
+        "las",
+    ]);
+    let mut reader = las::Reader::from_path(&las_path).expect("reads");
+    let wkt = String::from_utf8_lossy(reader.header().get_wkt_crs_bytes().expect("a CRS")).into_owned();
+    assert!(wkt.contains("UTM zone 32N") && wkt.contains("\"32632\""), "{wkt}");
+    let points: Vec<las::Point> = reader.points().map(|p| p.expect("point")).collect();
+    assert_eq!(points.len(), utm.len());
+    for (p, u) in points.iter().zip(&utm).step_by(101) {
+        assert!((p.x - u[3]).abs() < 2e-4 && (p.y - u[2]).abs() < 2e-4, "{p:?} vs {u:?}");
+        assert!((p.z + u[4]).abs() < 2e-4, "{p:?} vs {u:?}");
     }
     let bare = tmp.path().join("bare");
     ok(&["simulate", &s(&bare), "--pings", "160"]);

@@ -136,6 +136,30 @@ impl Crs {
         }
     }
 
+    /// The CRS as OGC WKT 1 (the form LAS 1.4's WKT record and GIS tools
+    /// read), `None` for the local frame.
+    pub fn wkt(&self) -> Option<String> {
+        const GEOGCS: &str = "GEOGCS[\"WGS 84\",DATUM[\"WGS_1984\",SPHEROID[\"WGS 84\",6378137,298.257223563,\
+                              AUTHORITY[\"EPSG\",\"7030\"]],AUTHORITY[\"EPSG\",\"6326\"]],PRIMEM[\"Greenwich\",0,\
+                              AUTHORITY[\"EPSG\",\"8901\"]],UNIT[\"degree\",0.0174532925199433,AUTHORITY[\"EPSG\",\"9122\"]],\
+                              AUTHORITY[\"EPSG\",\"4326\"]]";
+        match *self {
+            Crs::Local => None,
+            Crs::Geographic => Some(GEOGCS.to_string()),
+            Crs::Utm { zone, north } => Some(format!(
+                "PROJCS[\"WGS 84 / UTM zone {zone}{hemisphere}\",{GEOGCS},PROJECTION[\"Transverse_Mercator\"],\
+                 PARAMETER[\"latitude_of_origin\",0],PARAMETER[\"central_meridian\",{meridian}],\
+                 PARAMETER[\"scale_factor\",0.9996],PARAMETER[\"false_easting\",500000],\
+                 PARAMETER[\"false_northing\",{false_northing}],UNIT[\"metre\",1,AUTHORITY[\"EPSG\",\"9001\"]],\
+                 AXIS[\"Easting\",EAST],AXIS[\"Northing\",NORTH],AUTHORITY[\"EPSG\",\"{code}\"]]",
+                hemisphere = if north { "N" } else { "S" },
+                meridian = 6 * i32::from(zone) - 183,
+                false_northing = if north { 0 } else { 10_000_000 },
+                code = self.epsg().unwrap_or_default(),
+            )),
+        }
+    }
+
     /// Column names of the two horizontal coordinates, in the order
     /// [`Self::project`] returns them.
     pub fn columns(&self) -> [&'static str; 2] {
@@ -254,6 +278,34 @@ impl Projector {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn wkt_names_the_zone_its_meridian_and_the_code() {
+        let wkt = Crs::Utm { zone: 32, north: true }.wkt().expect("a WKT");
+        assert!(
+            wkt.starts_with("PROJCS[\"WGS 84 / UTM zone 32N\",GEOGCS[\"WGS 84\""),
+            "{wkt}"
+        );
+        assert!(wkt.contains("PARAMETER[\"central_meridian\",9]"), "{wkt}");
+        assert!(wkt.ends_with("AUTHORITY[\"EPSG\",\"32632\"]]"), "{wkt}");
+        let south = Crs::Utm { zone: 56, north: false }.wkt().expect("a WKT");
+        assert!(
+            south.contains("false_northing\",10000000") && south.contains("\"32756\""),
+            "{south}"
+        );
+        assert!(
+            Crs::Geographic
+                .wkt()
+                .expect("a WKT")
+                .ends_with("AUTHORITY[\"EPSG\",\"4326\"]]")
+        );
+        assert_eq!(Crs::Local.wkt(), None);
+        // Balanced brackets.
+        let depth = wkt
+            .chars()
+            .fold(0i32, |d, c| d + i32::from(c == '[') - i32::from(c == ']'));
+        assert_eq!(depth, 0);
+    }
 
     #[test]
     fn zones_follow_the_bands_and_their_exceptions() {

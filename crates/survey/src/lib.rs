@@ -37,7 +37,7 @@ mod local_frame;
 mod model;
 mod reader;
 
-pub use crs::{Crs, CrsError, CrsRequest};
+pub use crs::{Crs, CrsError, CrsRequest, Projector, utm_zone};
 pub use documents::{CALIBRATION_FORMAT, CalibrationDocument, ParameterUncertainties, ParameterValues, TruthDocument};
 pub use error::SurveyError;
 pub use installation_patch::{IncompleteInstallation, InstallationPatch};

@@ -18,6 +18,10 @@ pub enum SoundingFormat {
     /// ASCII XYZ after a `# CRS:` comment: x y depth, space separated (GIS order: east or
     /// longitude first).
     Xyz,
+    /// LAS 1.4 point cloud (point format 0): x east or longitude, y north or latitude, z the
+    /// height above the static waterline (minus the depth: LAS viewers draw z up); the CRS as a
+    /// WKT record (none in the local frame).
+    Las,
 }
 
 /// Arguments of `wobble apply`.
@@ -65,6 +69,16 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
     }
     let decimals = if crs == Crs::Geographic { 9 } else { 4 };
     let [first, second] = crs.columns();
+    if matches!(args.format, SoundingFormat::Las) {
+        write_las(&args.out, &soundings, &projector).with_context(|| format!("writing {}", args.out.display()))?;
+        println!(
+            "wrote {} corrected soundings to {} (LAS 1.4) in {}",
+            soundings.len(),
+            args.out.display(),
+            crs.describe()
+        );
+        return Ok(());
+    }
     write_streamed(&args.out, |out| {
         writeln!(
             out,
@@ -84,6 +98,7 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
                 )?,
                 // GIS order: x (east, longitude) first.
                 SoundingFormat::Xyz => writeln!(out, "{b:.decimals$} {a:.decimals$} {:.4}", s.depth_m)?,
+                SoundingFormat::Las => unreachable!("written above"),
             }
         }
         Ok(())
@@ -101,6 +116,87 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The soundings as a LAS 1.4 point cloud at `path` (through a temporary
+/// file, as [`write_streamed`]): point format 0, x east (or longitude), y
+/// north (or latitude), z height (−depth), scaled to 0.1 mm (1e-9°
+/// geographic) about the first point, the CRS as WKT.
+fn write_las(
+    path: &Path,
+    soundings: &[wobble_calibrate::CorrectedSounding],
+    projector: &wobble_survey::Projector,
+) -> std::io::Result<()> {
+    let temporary = temporary_beside(path);
+    let result = write_las_to(&temporary, soundings, projector).and_then(|()| std::fs::rename(&temporary, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    result
+}
+
+fn write_las_to(
+    path: &Path,
+    soundings: &[wobble_calibrate::CorrectedSounding],
+    projector: &wobble_survey::Projector,
+) -> std::io::Result<()> {
+    let las_error = |e: las::Error| std::io::Error::other(e.to_string());
+    let crs = projector.crs();
+    let first = soundings
+        .first()
+        .map_or(Ok((0.0, 0.0)), |s| projector.project(s.north_m, s.east_m));
+    let (first_y, first_x) = first.map_err(std::io::Error::other)?;
+    let horizontal = if crs == Crs::Geographic { 1e-9 } else { 1e-4 };
+    let transform = |scale: f64, at: f64| las::Transform {
+        scale,
+        offset: (at / 1000.0).round() * 1000.0,
+    };
+    let mut builder = las::Builder::from((1, 4));
+    // Format 0 (no GPS time, which a corrected sounding does not carry),
+    // with the CRS as WKT (global encoding bit 4).
+    builder.point_format = las::point::Format::new(0).map_err(las_error)?;
+    builder.has_wkt_crs = true;
+    builder.generating_software = format!("wobble {}", env!("CARGO_PKG_VERSION"));
+    builder.transforms = las::Vector {
+        x: transform(horizontal, first_x),
+        y: transform(horizontal, first_y),
+        z: las::Transform {
+            scale: 1e-4,
+            offset: 0.0,
+        },
+    };
+    let mut header = builder.into_header().map_err(las_error)?;
+    if let Some(wkt) = crs.wkt() {
+        header.set_wkt_crs(wkt.into_bytes()).map_err(las_error)?;
+    }
+    let out = BufWriter::new(std::fs::File::create(path)?);
+    let mut writer = las::Writer::new(out, header).map_err(las_error)?;
+    for s in soundings {
+        let (y, x) = projector.project(s.north_m, s.east_m).map_err(std::io::Error::other)?;
+        writer
+            .write_point(las::Point {
+                x,
+                y,
+                z: -s.depth_m,
+                ..Default::default()
+            })
+            .map_err(las_error)?;
+    }
+    writer.close().map_err(las_error)?;
+    let file = writer
+        .into_inner()
+        .map_err(las_error)?
+        .into_inner()
+        .map_err(|e| e.into_error())?;
+    file.sync_all()
+}
+
+/// A temporary name beside `path` (hidden, with the process id).
+fn temporary_beside(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    path.with_file_name(format!(".{name}.partial-{}", std::process::id()))
 }
 
 /// Writes `path` through a buffered temporary file beside it, renamed into
