@@ -38,6 +38,8 @@ enum Command {
     PlanSite(commands::PlanSiteArgs),
     /// Apply a calibration: write corrected soundings.
     Apply(commands::ApplyArgs),
+    /// Apply a calibration and grid the soundings: GeoTIFF (or ESRI ASCII) depth in a projected CRS.
+    Grid(commands::GridArgs),
     /// Shaded relief before and after, diagnostics and an HTML report of a calibration.
     Report(report::ReportArgs),
     /// Calibrate many lines independently, in parallel, with a summary table.
@@ -57,6 +59,7 @@ fn main() {
         Command::Calibrate(a) => commands::calibrate(a),
         Command::PlanSite(a) => commands::plan_site(a),
         Command::Apply(a) => commands::apply(a),
+        Command::Grid(a) => commands::grid(a),
         Command::Report(a) => report::report(a),
         Command::Batch(a) => batch::batch(a),
         Command::Inspect(a) => inspect::inspect(a),

@@ -501,3 +501,93 @@ fn an_anchored_simulation_applies_in_utm_and_wgs84() {
         "no geodetic anchor",
     );
 }
+
+/// `wobble grid`: a GeoTIFF in the UTM zone of an anchored survey whose
+/// tags the tiff crate reads back (size, pixel scale, tie point inside the
+/// data's UTM extent, the EPSG code, nodata) and whose filled cells hold the
+/// depths; `gdalinfo`, when installed, agrees on the CRS and the size. An
+/// `.asc` output is an ESRI ASCII grid; EPSG:4326 is refused.
+#[test]
+fn grid_writes_a_geotiff_in_the_data_crs() {
+    use tiff::decoder::{Decoder, DecodingResult};
+    use tiff::tags::Tag;
+    let tmp = tempfile::tempdir().expect("tmp");
+    let line = tmp.path().join("line");
+    let s = |p: &Path| p.to_str().expect("utf8").to_string();
+    ok(&["simulate", &s(&line), "--pings", "160", "--origin=-33.86,151.21"]);
+    let cal = tmp.path().join("none.json");
+    std::fs::write(
+        &cal,
+        r#"{"format": "wobble-calibration/1", "parameters": {"latency_s": 0.01, "roll_scale": 1.02,
+            "yaw_misalignment_deg": 2.0, "lever_arm_error_x_m": 0.5, "lever_arm_error_y_m": 0.5}}"#,
+    )
+    .expect("write");
+    let tif = tmp.path().join("depth.tif");
+    let out = ok(&[
+        "grid",
+        &s(&line),
+        "--calibration",
+        &s(&cal),
+        "--out",
+        &s(&tif),
+        "--resolution",
+        "2",
+    ]);
+    assert!(out.contains("EPSG:32756"), "{out}");
+    let mut decoder = Decoder::new(std::io::BufReader::new(std::fs::File::open(&tif).expect("opens"))).expect("a TIFF");
+    let (width, height) = decoder.dimensions().expect("size");
+    assert!(width > 20 && height > 20, "{width} × {height}");
+    assert_eq!(
+        decoder.get_tag_f64_vec(Tag::ModelPixelScaleTag).expect("scale"),
+        vec![2.0, 2.0, 0.0]
+    );
+    let tie = decoder.get_tag_f64_vec(Tag::ModelTiepointTag).expect("tie point");
+    // Sydney's UTM zone 56S: easting ~334 km, northing ~6252 km.
+    assert!(
+        (300_000.0..370_000.0).contains(&tie[3]) && (6_200_000.0..6_300_000.0).contains(&tie[4]),
+        "{tie:?}"
+    );
+    let keys = decoder.get_tag_u16_vec(Tag::GeoKeyDirectoryTag).expect("GeoKeys");
+    assert_eq!(&keys[12..16], &[3072, 0, 1, 32756]);
+    let DecodingResult::F32(values) = decoder.read_image().expect("pixels") else {
+        panic!("not float32");
+    };
+    let filled: Vec<f32> = values.iter().copied().filter(|v| *v != -9999.0).collect();
+    assert!(
+        filled.len() > values.len() / 4,
+        "{} of {} filled",
+        filled.len(),
+        values.len()
+    );
+    assert!(filled.iter().all(|d| (15.0..25.0).contains(d)), "depths about 20 m");
+    if let Ok(info) = std::process::Command::new("gdalinfo").arg(&tif).output() {
+        let text = String::from_utf8_lossy(&info.stdout);
+        assert!(text.contains("UTM zone 56S"), "{text}");
+        assert!(text.contains(&format!("Size is {width}, {height}")), "{text}");
+    }
+    let asc = tmp.path().join("depth.asc");
+    ok(&[
+        "grid",
+        &s(&line),
+        "--calibration",
+        &s(&cal),
+        "--out",
+        &s(&asc),
+        "--resolution",
+        "2",
+    ]);
+    assert!(std::fs::read_to_string(&asc).expect("asc").starts_with("ncols "));
+    refused(
+        &[
+            "grid",
+            &s(&line),
+            "--calibration",
+            &s(&cal),
+            "--out",
+            &s(&tif),
+            "--crs",
+            "EPSG:4326",
+        ],
+        "a grid needs square cells",
+    );
+}

@@ -29,7 +29,7 @@
 //! Text in the images uses a tiny built-in 5×7 bitmap font.
 //!
 //! May depend on: `wobble-survey`, `wobble-fitness`, `wobble-motion`,
-//! `glam`, `png`, `base64`, `serde`, `serde_json`, `thiserror`. Knows
+//! `glam`, `png`, `tiff` (GeoTIFF), `base64`, `serde`, `serde_json`, `thiserror`. Knows
 //! nothing of calibration or optimisation.
 //!
 //! ```
@@ -70,6 +70,7 @@
 mod canvas;
 pub mod diagnostics;
 mod font;
+mod geotiff;
 mod grid;
 mod html;
 mod input;
@@ -82,6 +83,7 @@ mod site_html;
 mod survey;
 mod write;
 
+pub use geotiff::GEOTIFF_NODATA;
 pub use grid::{
     DEFAULT_RIPPLE_LAG_M, Grid, GridFrame, GridGeometry, MAX_GRID_SIDE, MIN_DEFAULT_RESOLUTION_M, default_resolution_m,
     ripple_energy, ripple_energy_of_points, write_xyz, xyz_text,

@@ -4,6 +4,7 @@
 mod apply;
 mod calibrate;
 mod demo;
+mod grid;
 mod installation_values;
 mod plan_site;
 mod simulate;
@@ -13,6 +14,7 @@ mod summary;
 pub use apply::{ApplyArgs, apply};
 pub use calibrate::{CalibrateArgs, calibrate};
 pub use demo::{DemoArgs, demo};
+pub use grid::{GridArgs, grid};
 pub use plan_site::{PlanSiteArgs, plan_site};
 pub use simulate::{SimulateArgs, simulate};
 pub use simulate_site::{SimulateSiteArgs, simulate_site};
