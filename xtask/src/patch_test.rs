@@ -23,13 +23,7 @@ pub const END: &str = "<!-- end of patch-test sections -->";
 /// The errors of the acceptance site: the paper's combined case and
 /// boresight roll 0.3°, pitch −0.5°, heading 1.2°, Δc 3 m/s.
 fn acceptance_errors() -> ErrorParameters {
-    ErrorParameters {
-        boresight_roll_rad: 0.3f64.to_radians(),
-        boresight_pitch_rad: (-0.5f64).to_radians(),
-        boresight_heading_rad: 1.2f64.to_radians(),
-        surface_sound_speed_error_m_per_s: 3.0,
-        ..ErrorParameters::PAPER_COMBINED
-    }
+    ErrorParameters::PATCH_TEST_EXAMPLE
 }
 
 /// A crossing site of four lines (two reciprocal pairs) over `line`'s

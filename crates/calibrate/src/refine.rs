@@ -46,6 +46,24 @@ pub(crate) fn steps(set: &ParameterSet) -> Vec<f64> {
         .collect()
 }
 
+/// The parameters at `x` (the members of `set`, the rest from `fixed`)
+/// with member `j` moved by `steps[j]`, one vector per member: the points
+/// a linearisation differentiates towards.
+pub(crate) fn perturbations(
+    set: &ParameterSet,
+    x: &[f64],
+    fixed: &ErrorParameters,
+    steps: &[f64],
+) -> Vec<ErrorParameters> {
+    (0..x.len())
+        .map(|j| {
+            let mut xp = x.to_vec();
+            xp[j] += steps[j];
+            set.expand(&xp, fixed)
+        })
+        .collect()
+}
+
 fn linearize(
     objective: &(impl Objective + ?Sized),
     set: &ParameterSet,
@@ -54,13 +72,7 @@ fn linearize(
 ) -> Option<(Mat<f64>, Vec<f64>, f64, usize)> {
     let h = steps(set);
     let base = set.expand(x, fixed);
-    let perturbed: Vec<ErrorParameters> = (0..x.len())
-        .map(|j| {
-            let mut xp = x.to_vec();
-            xp[j] += h[j];
-            set.expand(&xp, fixed)
-        })
-        .collect();
+    let perturbed = perturbations(set, x, fixed, &h);
     let l = objective.linearize(&base, &perturbed, &h)?;
     let k = x.len();
     let jtj = Mat::<f64>::from_fn(k, k, |i, j| l.jtj[i * k + j]);

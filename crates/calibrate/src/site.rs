@@ -19,7 +19,7 @@
 use crate::calibrate::{CalibrateError, Calibration, CalibrationConfig, ProgressEvent, joint_planes, warnings};
 use crate::observability::{self, Observability};
 use crate::params::ParameterSet;
-use crate::refine::steps;
+use crate::refine::{perturbations, steps};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, Side};
 use wobble_fitness::FitnessEvaluator;
@@ -371,13 +371,7 @@ fn site_information(
         .and_then(|e| surface.estimate(&e, smoothing_m, false))
         .map_err(site_error)?;
     let h = steps(set);
-    let perturbed: Vec<ErrorParameters> = (0..x.len())
-        .map(|j| {
-            let mut xp = x.clone();
-            xp[j] += h[j];
-            set.expand(&xp, start)
-        })
-        .collect();
+    let perturbed = perturbations(set, &x, start, &h);
     let lin = surface
         .linearize(start, &perturbed, &h, &fitted.surface, &fitted.offsets_m, smoothing_m)
         .map_err(site_error)?;
@@ -575,13 +569,7 @@ fn refine_site(
     for iteration in 0..30 {
         iterations = iteration + 1;
         let base = set.expand(&x, start);
-        let perturbed: Vec<ErrorParameters> = (0..k)
-            .map(|j| {
-                let mut xp = x.clone();
-                xp[j] += h[j];
-                set.expand(&xp, start)
-            })
-            .collect();
+        let perturbed = perturbations(set, &x, start, &h);
         let lin = surface
             .linearize(&base, &perturbed, &h, &nodes, &offsets, smoothing_m)
             .map_err(site_error)?;
@@ -671,13 +659,7 @@ fn refine_site(
             count,
         });
     }
-    let perturbed: Vec<ErrorParameters> = (0..k)
-        .map(|j| {
-            let mut xp = x.clone();
-            xp[j] += h[j];
-            set.expand(&xp, start)
-        })
-        .collect();
+    let perturbed = perturbations(set, &x, start, &h);
     let lin = match surface.linearize(&base, &perturbed, &h, &nodes, &offsets, smoothing_m) {
         Ok(l) => l,
         Err(e) => match last {

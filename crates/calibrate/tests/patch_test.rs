@@ -14,13 +14,7 @@ use wobble_survey::Survey;
 /// The paper's combined wobble errors plus a patch test's: boresight roll
 /// 0.3°, pitch −0.5°, heading 1.2°, surface sound speed error 3 m/s.
 fn errors() -> ErrorParameters {
-    ErrorParameters {
-        boresight_roll_rad: 0.3f64.to_radians(),
-        boresight_pitch_rad: (-0.5f64).to_radians(),
-        boresight_heading_rad: 1.2f64.to_radians(),
-        surface_sound_speed_error_m_per_s: 3.0,
-        ..ErrorParameters::PAPER_COMBINED
-    }
+    ErrorParameters::PATCH_TEST_EXAMPLE
 }
 
 /// A site of `lines` EM2040-like lines at 20 m in `pattern` over `line`'s

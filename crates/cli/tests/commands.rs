@@ -6,6 +6,17 @@ mod common;
 
 use common::{ok, refused, wobble};
 
+/// A calibration.json written by hand with the simulator's default errors
+/// (the paper's combined case) and nothing else.
+fn write_combined_calibration(path: &Path) {
+    std::fs::write(
+        path,
+        r#"{"format": "wobble-calibration/1", "parameters": {"latency_s": 0.01, "roll_scale": 1.02,
+            "yaw_misalignment_deg": 2.0, "lever_arm_error_x_m": 0.5, "lever_arm_error_y_m": 0.5}}"#,
+    )
+    .expect("write");
+}
+
 fn simulate(dir: &Path, seed: &str) {
     ok(&[
         "simulate",
@@ -417,12 +428,7 @@ fn an_anchored_simulation_applies_in_utm_and_wgs84() {
     let origin = common::json(&line.join("origin.json"));
     assert_eq!(origin["latitude_deg"].as_f64(), Some(54.18));
     let cal = tmp.path().join("none.json");
-    std::fs::write(
-        &cal,
-        r#"{"format": "wobble-calibration/1", "parameters": {"latency_s": 0.01, "roll_scale": 1.02,
-            "yaw_misalignment_deg": 2.0, "lever_arm_error_x_m": 0.5, "lever_arm_error_y_m": 0.5}}"#,
-    )
-    .expect("write");
+    write_combined_calibration(&cal);
     let read = |crs: &str| -> (String, Vec<Vec<f64>>) {
         let out = tmp.path().join(format!("{}.csv", crs.replace(':', "_")));
         ok(&[
@@ -516,12 +522,7 @@ fn grid_writes_a_geotiff_in_the_data_crs() {
     let s = |p: &Path| p.to_str().expect("utf8").to_string();
     ok(&["simulate", &s(&line), "--pings", "160", "--origin=-33.86,151.21"]);
     let cal = tmp.path().join("none.json");
-    std::fs::write(
-        &cal,
-        r#"{"format": "wobble-calibration/1", "parameters": {"latency_s": 0.01, "roll_scale": 1.02,
-            "yaw_misalignment_deg": 2.0, "lever_arm_error_x_m": 0.5, "lever_arm_error_y_m": 0.5}}"#,
-    )
-    .expect("write");
+    write_combined_calibration(&cal);
     let tif = tmp.path().join("depth.tif");
     let out = ok(&[
         "grid",

@@ -65,13 +65,7 @@ fn true_parameters_reproduce_the_seabed_deep() {
 /// patch test: boresight roll 0.3°, pitch −0.5°, heading 1.2°, surface sound
 /// speed error 3 m/s.
 fn with_site_errors() -> ErrorParameters {
-    ErrorParameters {
-        boresight_roll_rad: 0.3f64.to_radians(),
-        boresight_pitch_rad: (-0.5f64).to_radians(),
-        boresight_heading_rad: 1.2f64.to_radians(),
-        surface_sound_speed_error_m_per_s: 3.0,
-        ..combined()
-    }
+    ErrorParameters::PATCH_TEST_EXAMPLE
 }
 
 /// The simulator injects the §3b errors through its own forward geometry

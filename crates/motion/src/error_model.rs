@@ -72,6 +72,17 @@ impl ErrorParameters {
         ..Self::NONE
     };
 
+    /// wobble's patch-test case: [`Self::PAPER_COMBINED`] and the site errors
+    /// boresight roll 0.3°, pitch −0.5°, heading 1.2° and a surface sound
+    /// speed error of 3 m/s (interchange §3b).
+    pub const PATCH_TEST_EXAMPLE: Self = Self {
+        boresight_roll_rad: 0.3f64.to_radians(),
+        boresight_pitch_rad: (-0.5f64).to_radians(),
+        boresight_heading_rad: 1.2f64.to_radians(),
+        surface_sound_speed_error_m_per_s: 3.0,
+        ..Self::PAPER_COMBINED
+    };
+
     /// The five wobble parameters of §3 as a vector in the fixed order
     /// `[latency_s, roll_scale, yaw_misalignment_rad, lever_arm_error_x_m, lever_arm_error_y_m]`.
     pub fn to_array(&self) -> [f64; 5] {
