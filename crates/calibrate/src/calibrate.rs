@@ -3,6 +3,7 @@
 use crate::feasibility::{MotionSummary, summarize_motion};
 use crate::params::{Bounds, Parameter, ParameterSet};
 use crate::refine::refine;
+use crate::warning::{Warning, WarningCode};
 use rand::SeedableRng;
 use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
@@ -182,7 +183,7 @@ pub struct Calibration {
     /// Motion statistics.
     pub motion: MotionSummary,
     /// Warnings for the user.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
     /// The relief check of a single line (`None` when not made).
     pub relief: Option<crate::site::Relief>,
     /// Method used.
@@ -491,11 +492,12 @@ fn finish_single(
 ) -> Result<Calibration, CalibrateError> {
     let coarse = line.coarse.as_ref().map(|c| c as &dyn Objective);
     let mut cal = solve(&line.full, &line.global, coarse, motion, config, progress)?;
-    cal.warnings.extend(warning);
+    cal.warnings
+        .extend(warning.map(|w| Warning::new(WarningCode::Unsolvable, w)));
     if config.relief_check {
         cal.relief = crate::site::relief_on_one_line(&line.full, &cal);
         if let Some(relief) = cal.relief.filter(|r| r.found()) {
-            cal.warnings.push(relief.warning());
+            cal.warnings.push(Warning::new(WarningCode::Relief, relief.warning()));
         }
     }
     Ok(cal)
@@ -563,7 +565,9 @@ pub(crate) fn joint_planes(
     )?;
     for (i, (s, l)) in surveys.iter().zip(&lines).enumerate() {
         if let Some(w) = unsolvable_warning(s, &l.full) {
-            joint.warnings.push(format!("line {}: {w}", i + 1));
+            joint
+                .warnings
+                .push(Warning::new(WarningCode::Unsolvable, format!("line {}: {w}", i + 1)));
         }
     }
     Ok((lines, joint))
@@ -742,27 +746,33 @@ pub(crate) fn warnings(
     correlation: Option<&[Vec<f64>]>,
     bounds: &Bounds,
     motion: &MotionSummary,
-) -> Vec<String> {
+) -> Vec<Warning> {
     let mut out = Vec::new();
     let values = best.to_all_array();
     for p in set.members() {
         let (lo, hi) = bounds.of(p);
         let v = values[p.index()];
         if bounds.on_bound(p, v) {
-            out.push(format!(
-                "{} ended on its bound ({:.4} {}): widen the bounds or check the data",
-                p.cli_name(),
-                p.to_display(v),
-                p.display_unit()
+            out.push(Warning::new(
+                WarningCode::OnBound,
+                format!(
+                    "{} ended on its bound ({:.4} {}): widen the bounds or check the data",
+                    p.cli_name(),
+                    p.to_display(v),
+                    p.display_unit()
+                ),
             ));
         }
         if let Some(s) = sigma[p.index()] {
             if s > 0.05 * (hi - lo) {
-                out.push(format!(
-                    "{} is poorly determined (1σ = {:.4} {})",
-                    p.cli_name(),
-                    p.to_display(s),
-                    p.display_unit()
+                out.push(Warning::new(
+                    WarningCode::PoorlyDetermined,
+                    format!(
+                        "{} is poorly determined (1σ = {:.4} {})",
+                        p.cli_name(),
+                        p.to_display(s),
+                        p.display_unit()
+                    ),
                 ));
             }
         }
@@ -770,10 +780,13 @@ pub(crate) fn warnings(
     if motion.pitch_std_deg < 0.3 {
         for p in [Parameter::YawMisalignment, Parameter::LeverArmX] {
             if set.contains(p) {
-                out.push(format!(
-                    "{} needs pitch to be observable; pitch standard deviation is only {:.2}°",
-                    p.cli_name(),
-                    motion.pitch_std_deg
+                out.push(Warning::new(
+                    WarningCode::NeedsPitch,
+                    format!(
+                        "{} needs pitch to be observable; pitch standard deviation is only {:.2}°",
+                        p.cli_name(),
+                        motion.pitch_std_deg
+                    ),
                 ));
             }
         }
@@ -781,10 +794,13 @@ pub(crate) fn warnings(
     if motion.roll_std_deg < 1.0 {
         for p in [Parameter::RollScale, Parameter::LeverArmY, Parameter::Latency] {
             if set.contains(p) {
-                out.push(format!(
-                    "{} needs roll to be observable; roll standard deviation is only {:.2}°",
-                    p.cli_name(),
-                    motion.roll_std_deg
+                out.push(Warning::new(
+                    WarningCode::NeedsRoll,
+                    format!(
+                        "{} needs roll to be observable; roll standard deviation is only {:.2}°",
+                        p.cli_name(),
+                        motion.roll_std_deg
+                    ),
                 ));
             }
         }
@@ -794,12 +810,12 @@ pub(crate) fn warnings(
         for i in 0..members.len() {
             for j in 0..i {
                 if c[i][j].abs() > 0.95 {
-                    out.push(format!(
+                    out.push(Warning::new(WarningCode::Correlated, format!(
                         "{} and {} are strongly correlated ({:+.3}): they trade off against each other with this motion",
                         members[i].cli_name(),
                         members[j].cli_name(),
                         c[i][j]
-                    ));
+                    )));
                 }
             }
         }
@@ -842,7 +858,18 @@ impl Calibration {
         if let Some(c) = &self.correlation {
             extra.insert("correlation".into(), serde_json::to_value(c).unwrap_or_default());
         }
-        extra.insert("warnings".into(), self.warnings.clone().into());
+        extra.insert(
+            "warnings".into(),
+            self.warnings
+                .iter()
+                .map(|w| w.message.clone())
+                .collect::<Vec<_>>()
+                .into(),
+        );
+        extra.insert(
+            "warning_codes".into(),
+            self.warnings.iter().map(|w| w.code.as_str()).collect::<Vec<_>>().into(),
+        );
         extra.insert("method".into(), serde_json::to_value(self.method).unwrap_or_default());
         extra.insert("motion".into(), serde_json::to_value(self.motion).unwrap_or_default());
         if let Some(relief) = &self.relief {

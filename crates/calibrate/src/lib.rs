@@ -31,6 +31,7 @@ mod params;
 mod refine;
 mod site;
 mod split_half;
+mod warning;
 
 pub use apply::{CorrectedSounding, apply_calibration};
 pub use calibrate::{
@@ -44,3 +45,4 @@ pub use params::{Bounds, Parameter, ParameterSet};
 pub use refine::{Refinement, refine};
 pub use site::{LadderRung, RELIEF_RATIO, Relief, SiteCalibration, SiteOptions, SiteSurfaceReport, calibrate_site};
 pub use split_half::{HalfComparison, SplitHalf, SupportedCalibration, calibrate_supported, split_half};
+pub use warning::{Warning, WarningCode};

@@ -20,6 +20,7 @@ use crate::calibrate::{CalibrateError, Calibration, CalibrationConfig, ProgressE
 use crate::observability::{self, Observability};
 use crate::params::ParameterSet;
 use crate::refine::{perturbations, steps};
+use crate::warning::{Warning, WarningCode};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, Side};
 use wobble_fitness::FitnessEvaluator;
@@ -308,9 +309,18 @@ pub fn calibrate_site(
         &planes.motion,
     );
     if covariance.is_none() {
-        warns.push("the parameters are not all determined with this site's seabed surface: no uncertainty".into());
+        warns.push(Warning::new(
+            WarningCode::NoUncertainty,
+            "the parameters are not all determined with this site's seabed surface: no uncertainty",
+        ));
     }
-    warns.extend(left_out.iter().map(|l| l.to_string()));
+    warns.extend(left_out.iter().map(|l| {
+        let code = match l.reason {
+            observability::LeftOutReason::NotObservable { .. } => WarningCode::NotObservable,
+            observability::LeftOutReason::TooUncertain { .. } => WarningCode::TooUncertain,
+        };
+        Warning::new(code, l.to_string())
+    }));
     let relief_m = relief_of(&surface, &refined.nodes);
     let calibration = Calibration {
         parameters: refined.parameters,

@@ -174,7 +174,7 @@ impl SplitHalf {
 
 impl SupportedCalibration {
     /// One warning per parameter not estimated, saying why.
-    pub fn warnings(&self) -> Vec<String> {
+    pub fn warnings(&self) -> Vec<crate::Warning> {
         self.checks
             .iter()
             .flat_map(|h| h.comparisons.iter().filter(|c| !c.consistent()))
@@ -188,9 +188,12 @@ impl SupportedCalibration {
                         SplitHalf::LIMIT_SIGMA
                     )
                 };
-                format!(
-                    "{}: not estimated (held at no error): {why}; the line does not support this estimate",
-                    c.parameter.cli_name()
+                crate::Warning::new(
+                    crate::WarningCode::SplitHalfDisagrees,
+                    format!(
+                        "{}: not estimated (held at no error): {why}; the line does not support this estimate",
+                        c.parameter.cli_name()
+                    ),
                 )
             })
             .collect()
@@ -208,8 +211,12 @@ impl SupportedCalibration {
             "split_half".into(),
             serde_json::json!({"checks": checks, "not_estimated": dropped}),
         );
+        let extra = self.warnings();
         if let Some(serde_json::Value::Array(list)) = doc.extra.get_mut("warnings") {
-            list.extend(self.warnings().into_iter().map(serde_json::Value::from));
+            list.extend(extra.iter().map(|w| serde_json::Value::from(w.message.clone())));
+        }
+        if let Some(serde_json::Value::Array(list)) = doc.extra.get_mut("warning_codes") {
+            list.extend(extra.iter().map(|w| serde_json::Value::from(w.code.as_str())));
         }
         doc
     }

@@ -187,6 +187,10 @@ fn a_reciprocal_pair_over_flat_ground_says_what_it_cannot_see() {
     assert!(doc.parameters.boresight_pitch_deg.is_none());
     let text = serde_json::to_string(&doc).expect("serialises");
     assert!(text.contains("boresight_heading is not"), "{text}");
+    // Each warning has its stable code, in the same order.
+    let codes = doc.extra["warning_codes"].as_array().expect("codes");
+    assert_eq!(codes.len(), doc.extra["warnings"].as_array().expect("warnings").len());
+    assert!(codes.iter().any(|c| c == "not_observable"), "{codes:?}");
     check(&r, &[(Parameter::BoresightRoll, 0.01)]);
 }
 

@@ -229,7 +229,10 @@ fn one_line_over_relief_is_named() {
         .expect("simulates");
         let cal = calibrate(&sim.survey, &CalibrationConfig::default(), &mut |_| {}).expect("calibrates");
         let relief = cal.relief.expect("checked");
-        let named = cal.warnings.iter().any(|w| w.starts_with("relief:"));
+        let named = cal
+            .warnings
+            .iter()
+            .any(|w| w.code == wobble_calibrate::WarningCode::Relief && w.message.starts_with("relief:"));
         let t = truth.to_array();
         let e = cal.parameters.to_array();
         let outside = (0..5).any(|k| (e[k] - t[k]).abs() > 3.0 * cal.sigma[k].expect("σ"));

@@ -39,11 +39,13 @@ fn beams_without_a_solution_are_left_out_and_named() {
     let warning = cal
         .warnings
         .iter()
-        .find(|w| w.contains("left out"))
+        .find(|w| w.code == wobble_calibrate::WarningCode::Unsolvable && w.message.contains("left out"))
         .unwrap_or_else(|| panic!("no warning in {:?}", cal.warnings));
     assert!(
-        warning.starts_with("2 selected soundings")
-            && warning.contains(&format!("ping {ping_number} beam {beam_number}")),
+        warning.message.starts_with("2 selected soundings")
+            && warning
+                .message
+                .contains(&format!("ping {ping_number} beam {beam_number}")),
         "{warning}"
     );
     let e = cal.parameters;
