@@ -1499,7 +1499,7 @@ impl FitnessEvaluator {
             solved: [false; LANES],
         };
         let mut blocks = [unsolved; MAX_LINEARIZED + 1];
-        let mut derivatives = Derivatives::default();
+        let mut derivatives = Derivatives::new(exact.iter().flatten().any(|&i| i >= EXACT_PARAMETERS));
         // Lane-wise partial sums.
         let mut ata = [[[0.0; LANES]; 6]; 6];
         let mut atz = [[0.0; LANES]; 6];

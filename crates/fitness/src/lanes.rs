@@ -162,6 +162,9 @@ pub(crate) struct Derivatives {
     d_position: [[Lanes; 3]; EXACT_PARAMETERS],
     /// Output of [`straight_block`] only: ∂P/∂δr, ∂P/∂δp, ∂P/∂δh, ∂P/∂Δc.
     d_site: [[Lanes; 3]; EXACT_SITE_PARAMETERS],
+    /// Whether [`Self::d_site`] is wanted (a linearisation of the five
+    /// alone skips it).
+    with_site: bool,
 }
 
 impl Default for Derivatives {
@@ -170,11 +173,20 @@ impl Default for Derivatives {
             tx: [[0.0; LANES]; 3 * TX_VECTORS],
             d_position: [[[0.0; LANES]; 3]; EXACT_PARAMETERS],
             d_site: [[[0.0; LANES]; 3]; EXACT_SITE_PARAMETERS],
+            with_site: false,
         }
     }
 }
 
 impl Derivatives {
+    /// Derivatives that include the site errors' when `with_site`.
+    pub(crate) fn new(with_site: bool) -> Self {
+        Self {
+            with_site,
+            ..Self::default()
+        }
+    }
+
     /// Sets lane `lane`'s transmit-pose derivatives.
     #[inline(always)]
     pub(crate) fn set_tx(&mut self, lane: usize, t: &PoseDerivatives) {
@@ -283,6 +295,7 @@ pub(crate) fn straight_block(
 /// georeferencing loop stays the one the plain evaluation runs.
 #[inline(always)]
 fn derivative_block(c: &BlockConstants, b: &BlockInputs, out: &BlockOutputs, d: &mut Derivatives) {
+    let with_site = d.with_site;
     let (tx, result, site) = (&d.tx, &mut d.d_position, &mut d.d_site);
     for l in 0..LANES {
         let (o_rx, a_rx, _, r) = pose_lane(c, b, l);
@@ -321,6 +334,9 @@ fn derivative_block(c: &BlockConstants, b: &BlockInputs, out: &BlockOutputs, d: 
             result[q][0][l] = v.x;
             result[q][1][l] = v.y;
             result[q][2][l] = v.z;
+        }
+        if !with_site {
+            continue;
         }
         // A boresight change turns both arrays about `R·w_j` (level frame;
         // R's columns are the pose derivatives' lever columns, the third

@@ -4,7 +4,7 @@
 //! depth change.
 
 use super::{BlockPositions, CHUNK, Context, FitnessEvaluator, MAX_LINEARIZED, single_perturbation};
-use crate::lanes::{BlockOutputs, Derivatives, LANES};
+use crate::lanes::{BlockOutputs, Derivatives, EXACT_PARAMETERS, LANES};
 use glam::DVec3;
 use rayon::prelude::*;
 use wobble_motion::ErrorParameters;
@@ -128,7 +128,7 @@ impl FitnessEvaluator {
             solved: [false; LANES],
         };
         let mut blocks = [unsolved; MAX_LINEARIZED + 1];
-        let mut derivatives = Derivatives::default();
+        let mut derivatives = Derivatives::new(exact.iter().flatten().any(|&i| i >= EXACT_PARAMETERS));
         let end = ((chunk + 1) * CHUNK).min(self.len());
         let mut rows = Vec::with_capacity(end.saturating_sub(chunk * CHUNK));
         for start in (chunk * CHUNK..end).step_by(LANES) {
