@@ -1,5 +1,5 @@
-//! A small RGB raster with the drawing the figures need (rectangles, thick
-//! and dashed lines, bitmap text) and PNG encoding.
+//! A small RGB raster with the drawing the map figures need (rectangles,
+//! thick and dashed lines, bitmap text) and PNG encoding.
 
 use crate::ReportError;
 use crate::font::{ADVANCE, GLYPH_H, GLYPH_W, glyph, text_width};
@@ -41,30 +41,11 @@ impl Canvas {
         }
     }
 
-    /// Blends `c` over one pixel with opacity `alpha` in [0, 1].
-    pub(crate) fn blend(&mut self, x: i64, y: i64, c: Rgb, alpha: f64) {
-        if x >= 0 && y >= 0 && (x as usize) < self.width && (y as usize) < self.height {
-            let p = &mut self.pixels[y as usize * self.width + x as usize];
-            for k in 0..3 {
-                p[k] = (p[k] as f64 * (1.0 - alpha) + c[k] as f64 * alpha).round() as u8;
-            }
-        }
-    }
-
     /// Fills the rectangle `[x, x + w) × [y, y + h)`.
     pub(crate) fn fill_rect(&mut self, x: i64, y: i64, w: i64, h: i64, c: Rgb) {
         for yy in y..y + h {
             for xx in x..x + w {
                 self.set(xx, yy, c);
-            }
-        }
-    }
-
-    /// Blends a filled rectangle.
-    pub(crate) fn blend_rect(&mut self, x: i64, y: i64, w: i64, h: i64, c: Rgb, alpha: f64) {
-        for yy in y..y + h {
-            for xx in x..x + w {
-                self.blend(xx, yy, c, alpha);
             }
         }
     }
@@ -143,25 +124,6 @@ impl Canvas {
     pub(crate) fn text_right(&mut self, right: i64, y: i64, text: &str, scale: usize, c: Rgb) {
         let w = (text_width(text) * scale) as i64;
         self.text(right - w, y, text, scale, c);
-    }
-
-    /// Draws `text` rotated 90° anticlockwise (reading bottom to top),
-    /// centred vertically on `cy`, its left edge (the glyph tops) at `x`.
-    pub(crate) fn text_vertical(&mut self, x: i64, cy: i64, text: &str, scale: usize, c: Rgb) {
-        let s = scale.max(1) as i64;
-        let w = (text_width(text) * scale) as i64;
-        let bottom = cy + w / 2;
-        for (k, ch) in text.chars().enumerate() {
-            let g = glyph(ch);
-            let oy = bottom - (k * ADVANCE) as i64 * s;
-            for (row, bits) in g.iter().enumerate() {
-                for col in 0..GLYPH_W {
-                    if bits & (1 << (GLYPH_W - 1 - col)) != 0 {
-                        self.fill_rect(x + row as i64 * s, oy - (col as i64 + 1) * s, s, s, c);
-                    }
-                }
-            }
-        }
     }
 
     /// Copies `other` with its top-left corner at (x, y).

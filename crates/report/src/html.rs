@@ -1,5 +1,6 @@
 //! The self-contained HTML page.
 
+use crate::GridFormat;
 use crate::input::{Correlation, ReportInput, ReportOptions, ReportSummary};
 use base64::Engine as _;
 use std::fmt::Write as _;
@@ -52,12 +53,71 @@ pub(crate) fn decimals_for(sigma: Option<f64>, estimate: f64) -> usize {
     ((1.0 - s.log10().floor()).max(0.0) as usize).min(8)
 }
 
-pub(crate) fn img(bytes: &[u8], alt: &str) -> String {
-    format!(
-        "<img alt=\"{}\" src=\"data:image/png;base64,{}\">",
-        escape(alt),
-        base64::engine::general_purpose::STANDARD.encode(bytes)
-    )
+/// What a figure shows: a raster picture or a chart.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Picture<'a> {
+    /// PNG bytes, embedded as a data URL.
+    Png(&'a [u8]),
+    /// An SVG document, written into the page as it is, so its text is
+    /// text (searchable, sharp at any zoom).
+    Svg(&'a str),
+}
+
+/// One figure of a page: its file name, picture and caption.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Figure<'a> {
+    /// The file the picture is also written to.
+    pub(crate) name: &'a str,
+    /// The picture.
+    pub(crate) picture: Picture<'a>,
+    /// The caption, plain text.
+    pub(crate) caption: &'a str,
+}
+
+/// The `id` of a figure's element: its file name without the extension,
+/// so `report.html#profile_residuals` opens at that figure.
+pub(crate) fn figure_id(name: &str) -> &str {
+    name.rsplit_once('.').map_or(name, |(stem, _)| stem)
+}
+
+/// Appends `figures` as `<figure>` elements.
+pub(crate) fn figures(h: &mut String, figures: &[Figure<'_>]) {
+    for f in figures {
+        let body = match f.picture {
+            Picture::Png(bytes) => format!(
+                "<img alt=\"{}\" src=\"data:image/png;base64,{}\">",
+                escape(f.name),
+                base64::engine::general_purpose::STANDARD.encode(bytes)
+            ),
+            Picture::Svg(svg) => svg.trim_end().to_string(),
+        };
+        let _ = writeln!(
+            h,
+            "<figure id=\"{}\">{}<figcaption><b>{}</b> — {}</figcaption></figure>",
+            escape(figure_id(f.name)),
+            body,
+            escape(f.name),
+            escape(f.caption)
+        );
+    }
+}
+
+/// Says in which format and coordinates the grid files `names` are.
+pub(crate) fn grid_files_text(names: &[String], format: GridFormat, crs: &str) -> String {
+    let list = names
+        .iter()
+        .map(|n| format!("<code>{}</code>", escape(n)))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let what = match format {
+        GridFormat::GeoTiff => {
+            "GeoTIFF grids of mean depth (float32, m, positive down, nodata −9999; the CRS in the GeoKeys) that GIS tools open in place"
+        }
+        GridFormat::EsriAscii => {
+            "ESRI ASCII grids of mean depth (m, positive down; x = east, y = north; NODATA −9999), which carry no CRS of their own"
+        }
+    };
+    format!("{list}: {what}; coordinates in {}.", escape(crs))
 }
 
 /// The page's head (title, style sheet) and its `<h1>`, up to the body's
@@ -71,7 +131,7 @@ body{{font-family:system-ui,sans-serif;margin:2em auto;max-width:1500px;padding:
 table{{border-collapse:collapse;margin:0.5em 0 1.5em}}\n\
 th,td{{border:1px solid #bbb;padding:0.25em 0.7em;text-align:right}}\n\
 th{{background:#eee}} td.l,th.l{{text-align:left}}\n\
-img{{max-width:100%;border:1px solid #ddd;margin:0.3em 0}}\n\
+img,svg.chart{{max-width:100%;height:auto;border:1px solid #ddd;margin:0.3em 0;display:block}}\n\
 figure{{margin:1em 0 2em}} figcaption{{color:#555;font-size:0.95em;max-width:75em}}\n\
 pre{{background:#f4f4f4;padding:0.6em;white-space:pre-wrap;word-break:break-all}}\n\
 .warn{{color:#8a4b00}} .good{{color:#116611}} .bad{{color:#aa2222}}\n\
@@ -131,12 +191,12 @@ pub(crate) fn warnings_list(h: &mut String, warnings: &[String]) {
     }
 }
 
-/// The page. `images` are (file name, PNG bytes, caption).
+/// The page with its `figures`.
 pub(crate) fn page(
     input: &ReportInput,
     options: &ReportOptions,
     summary: &ReportSummary,
-    images: &[(&str, &[u8], &str)],
+    figure_list: &[Figure<'_>],
 ) -> String {
     let mut h = String::new();
     let title = if input.title.is_empty() {
@@ -297,21 +357,23 @@ pub(crate) fn page(
 
     // Figures.
     h.push_str("<h2>Figures</h2>\n");
-    for (name, bytes, caption) in images {
-        let _ = writeln!(
-            h,
-            "<figure>{}<figcaption><b>{}</b> — {}</figcaption></figure>",
-            img(bytes, name),
-            escape(name),
-            escape(caption)
-        );
-    }
+    figures(&mut h, figure_list);
 
     h.push_str("<h2>Files</h2>\n<ul>\n");
     for f in &summary.files {
         let _ = writeln!(h, "<li><a href=\"{0}\">{0}</a></li>", escape(f));
     }
-    h.push_str("</ul>\n<p>The <code>.asc</code> files are ESRI ASCII grids of mean depth (m, positive down; x = east, y = north, NODATA −9999) that GIS tools open; <code>soundings_after.xyz</code> holds the corrected soundings as <code>east north depth</code>.</p>\n");
+    let grids: Vec<String> = summary
+        .files
+        .iter()
+        .filter(|f| f.starts_with("grid_"))
+        .cloned()
+        .collect();
+    let _ = writeln!(
+        h,
+        "</ul>\n<p>{} <code>soundings_after.xyz</code> holds the corrected soundings as <code>east north depth</code> in the survey's local frame (metres about its origin). The charts are also written as <code>.svg</code> files.</p>",
+        grid_files_text(&grids, options.grid_format, &summary.grid_crs)
+    );
 
     h.push_str("<h2>Command line</h2>\n");
     let _ = writeln!(

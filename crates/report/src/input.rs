@@ -80,6 +80,12 @@ pub struct ReportInput {
     pub truth_depth_m: Option<Vec<f64>>,
     /// Mean line direction, rad clockwise from north.
     pub heading_rad: f64,
+    /// Latitude and longitude, degrees, of the origin of the local frame
+    /// the positions are in, when the survey has a geodetic anchor: the
+    /// grids are then written in the UTM zone of the anchor; without one,
+    /// in the local frame.
+    #[serde(default)]
+    pub origin_deg: Option<[f64; 2]>,
     /// Parameter table.
     pub parameters: Vec<ParameterRow>,
     /// Correlation of the solved parameters.
@@ -124,6 +130,11 @@ impl ReportInput {
         }
         if !self.heading_rad.is_finite() {
             return bad("the heading is not finite".into());
+        }
+        if let Some([lat, lon]) = self.origin_deg {
+            if !(lat.is_finite() && lon.is_finite() && lat.abs() <= 90.0) {
+                return bad(format!("the origin ({lat}, {lon})° is not a latitude and longitude"));
+            }
         }
         let finite = |v: &[[f64; 3]]| v.iter().filter(|p| p.iter().all(|x| x.is_finite())).count();
         if finite(&self.before) < MIN_SOUNDINGS || finite(&self.after) < MIN_SOUNDINGS {
@@ -234,6 +245,9 @@ pub struct ReportOptions {
     /// Also write the corrected soundings as `soundings_after.xyz`
     /// (default true).
     pub write_xyz: bool,
+    /// Format of the depth grids (default GeoTIFF).
+    #[serde(default)]
+    pub grid_format: crate::GridFormat,
 }
 
 impl Default for ReportOptions {
@@ -253,6 +267,7 @@ impl Default for ReportOptions {
             ripple_lag_m: crate::DEFAULT_RIPPLE_LAG_M,
             histogram_bins: 61,
             write_xyz: true,
+            grid_format: crate::GridFormat::GeoTiff,
         }
     }
 }
@@ -285,6 +300,11 @@ pub struct ReportSummary {
     pub filled_cells_before: usize,
     /// Filled cells after.
     pub filled_cells_after: usize,
+    /// The CRS of the grid files, as [`wobble_survey::Crs::describe`]
+    /// says it (the local frame when the survey has no geodetic anchor).
+    pub grid_crs: String,
+    /// Its EPSG code, if it has one.
+    pub grid_epsg: Option<u32>,
     /// Per-cell depth std before (cells `std_cell_along_m` ×
     /// `std_cell_across_m` in the track frame).
     pub cell_std_before: CellStdSummary,

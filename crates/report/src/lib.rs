@@ -8,9 +8,10 @@
 //! beam angle; outer-beam residual against roll rate, the Hughes Clarke
 //! 2003 latency test), histograms of depth differences and of per-cell
 //! depth standard deviation (28 m × 7 m track-aligned cells, the paper's
-//! §4.2 and Fig 14), a "ripple energy" number, ESRI ASCII grids and XYZ
-//! soundings for GIS tools, and one self-contained HTML page with every
-//! image embedded.
+//! §4.2 and Fig 14), a "ripple energy" number, depth grids for GIS tools
+//! (GeoTIFF by default, ESRI ASCII on request; in the UTM zone of the
+//! survey's geodetic anchor when it has one, else its local frame) and XYZ
+//! soundings, and one self-contained HTML page with every picture in it.
 //!
 //! A calibration site (several lines over one seabed, calibrated with one
 //! shared seabed surface) has its own report, [`write_site_report`]: the
@@ -26,11 +27,14 @@
 //! command line or a test can fill them; [`ReportInput::from_survey`] and
 //! [`ReportInput::set_calibration`] help with a survey and a
 //! `calibration.json`. [`write_report`] writes everything all or nothing.
-//! Text in the images uses a tiny built-in 5×7 bitmap font.
+//! The charts are SVG, written into the page (and beside it as `.svg`
+//! files) with their labels as real text; the maps are PNG, labelled with a
+//! tiny built-in 5×7 bitmap font.
 //!
 //! May depend on: `wobble-survey`, `wobble-fitness`, `wobble-motion`,
-//! `glam`, `png`, `tiff` (GeoTIFF), `base64`, `serde`, `serde_json`, `thiserror`. Knows
-//! nothing of calibration or optimisation.
+//! `glam`, `png`, `tiff` (GeoTIFF), `base64`, `serde`, `serde_json`, `thiserror`; its
+//! tests also on `roxmltree` (reading the charts' SVG back). Knows nothing
+//! of calibration or optimisation.
 //!
 //! ```
 //! use wobble_report::{Grid, GridFrame, ReportInput, ReportOptions, build_report, ripple_energy};
@@ -72,6 +76,7 @@ pub mod diagnostics;
 mod font;
 mod geotiff;
 mod grid;
+mod grid_files;
 mod html;
 mod input;
 mod maps;
@@ -81,6 +86,7 @@ mod report;
 mod site;
 mod site_html;
 mod survey;
+mod svg;
 mod write;
 
 pub use geotiff::GEOTIFF_NODATA;
@@ -88,6 +94,7 @@ pub use grid::{
     DEFAULT_RIPPLE_LAG_M, Grid, GridFrame, GridGeometry, MAX_GRID_SIDE, MIN_DEFAULT_RESOLUTION_M, default_resolution_m,
     ripple_energy, ripple_energy_of_points, write_xyz, xyz_text,
 };
+pub use grid_files::{GridFormat, UnknownGridFormat};
 pub use html::{PAPER_MAX_STD_CHANGE_PERCENT, PAPER_MEAN_STD_CHANGE_PERCENT};
 pub use input::{
     CellStdSummary, Correlation, MIN_SOUNDINGS, ParameterRow, ReportError, ReportInput, ReportOptions, ReportSummary,

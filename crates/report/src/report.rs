@@ -1,28 +1,35 @@
 //! Assembling the report: grids, figures, numbers, HTML; and writing it.
 
 use crate::ReportError;
-use crate::canvas::{AFTER, BEFORE, Canvas, WHITE};
+use crate::canvas::{AFTER, BEFORE};
 use crate::diagnostics::{
     BinStat, RollRateDiagnostic, bin_residuals, histogram, plane_residuals, quantile, roll_rate_diagnostic,
     shared_edges,
 };
 use crate::grid::{Grid, GridFrame, GridGeometry, default_resolution_m, nice_ceil, ripple_energy, xyz_text};
+use crate::grid_files::{grid_crs, grids_in};
+use crate::html::{Figure, Picture};
 use crate::input::{CellStdSummary, ReportInput, ReportOptions, ReportSummary, change_percent};
-use crate::plots::{Bars, Chart, Content, Series, draw_chart};
+use crate::plots::{Bars, Chart, Content, Series, charts_svg};
 use crate::relief::{ReliefStyle, render_relief_compare_png, render_relief_png};
 use crate::write::{ReportFile, commit_files};
 use std::path::Path;
 use wobble_fitness::quality::{DepthDifferenceStats, depth_difference_stats, gridded_depth_std};
+use wobble_survey::LocalFrame;
 
-/// Every file name a report may write (and so may replace or remove).
-pub const REPORT_FILES: [&str; 11] = [
+/// Every file name a report may write (and so may replace or remove):
+/// the grids in either format, so that switching formats leaves no stale
+/// grid behind.
+pub const REPORT_FILES: [&str; 13] = [
     "report.html",
     "relief_before.png",
     "relief_after.png",
     "relief_compare.png",
-    "profile_residuals.png",
-    "depth_differences.png",
-    "cell_std.png",
+    "profile_residuals.svg",
+    "depth_differences.svg",
+    "cell_std.svg",
+    "grid_before.tif",
+    "grid_after.tif",
     "grid_before.asc",
     "grid_after.asc",
     "soundings_after.xyz",
@@ -53,45 +60,55 @@ fn series(label: &str, color: [u8; 3], dashed: bool, points: Vec<(f64, f64)>) ->
     }
 }
 
-fn profile_png(
+/// The profile diagnostics as one SVG: (a) the residual by beam angle and
+/// (b) the outer beams' residual against roll rate, one above the other.
+fn profile_svg(
     beam_before: &[BinStat],
     beam_after: &[BinStat],
     roll_before: &RollRateDiagnostic,
     roll_after: &RollRateDiagnostic,
     options: &ReportOptions,
-) -> Result<Vec<u8>, ReportError> {
-    let (w, h) = (1560usize, 600usize);
-    let mut c = Canvas::new(w, h, WHITE);
+) -> String {
     let left = Chart {
-        title: format!("(A) RESIDUAL ABOUT PLANE BY BEAM ANGLE, {}° BINS", options.beam_bin_deg),
-        x_label: "BEAM ANGLE (°), PORT - / STARBOARD +".into(),
-        y_label: "RESIDUAL (m)".into(),
+        title: format!(
+            "(a) Residual about a plane by beam angle, {}° bins",
+            options.beam_bin_deg
+        ),
+        x_label: "Beam angle (°), port \u{2212} / starboard +".into(),
+        y_label: "Residual (m)".into(),
         content: Content::Lines(vec![
-            series("BEFORE MEAN", BEFORE, false, to_points(beam_before, false)),
-            series("AFTER MEAN", AFTER, false, to_points(beam_after, false)),
-            series("BEFORE RMS", BEFORE, true, to_points(beam_before, true)),
-            series("AFTER RMS", AFTER, true, to_points(beam_after, true)),
+            series("Before, mean", BEFORE, false, to_points(beam_before, false)),
+            series("After, mean", AFTER, false, to_points(beam_after, false)),
+            series("Before, RMS", BEFORE, true, to_points(beam_before, true)),
+            series("After, RMS", AFTER, true, to_points(beam_after, true)),
         ]),
         notes: vec![],
     };
     let right = Chart {
-        title: format!("(B) OUTER BEAMS (|ANGLE| ≥ {}°) VS ROLL RATE", options.outer_beam_deg),
-        x_label: "ROLL RATE AT TRANSMIT (°/s)".into(),
-        y_label: "MEAN RESIDUAL (m)".into(),
+        title: format!(
+            "(b) Outer beams (|angle| ≥ {}°) against roll rate",
+            options.outer_beam_deg
+        ),
+        x_label: "Roll rate at transmit (°/s)".into(),
+        y_label: "Mean residual (m)".into(),
         content: Content::Lines(vec![
-            series("BEFORE PORT", BEFORE, false, to_points(&roll_before.port, false)),
-            series("BEFORE STBD", BEFORE, true, to_points(&roll_before.starboard, false)),
-            series("AFTER PORT", AFTER, false, to_points(&roll_after.port, false)),
-            series("AFTER STBD", AFTER, true, to_points(&roll_after.starboard, false)),
+            series("Before, port", BEFORE, false, to_points(&roll_before.port, false)),
+            series(
+                "Before, starboard",
+                BEFORE,
+                true,
+                to_points(&roll_before.starboard, false),
+            ),
+            series("After, port", AFTER, false, to_points(&roll_after.port, false)),
+            series("After, starboard", AFTER, true, to_points(&roll_after.starboard, false)),
         ]),
         notes: vec![],
     };
-    draw_chart(&mut c, 0, 0, (w / 2) as i64, h as i64, &left);
-    draw_chart(&mut c, (w / 2) as i64, 0, (w / 2) as i64, h as i64, &right);
-    c.to_png()
+    charts_svg("Profile diagnostics", &[&left, &right], 1100, 560)
 }
 
-pub(crate) fn histogram_png(
+/// Histograms of `before` and `after` on shared bin `edges`, as an SVG.
+pub(crate) fn histogram_svg(
     title: &str,
     x_label: &str,
     y_label: &str,
@@ -99,9 +116,7 @@ pub(crate) fn histogram_png(
     before: &[f64],
     after: &[f64],
     notes: Vec<String>,
-) -> Result<Vec<u8>, ReportError> {
-    let (w, h) = (1100usize, 600usize);
-    let mut c = Canvas::new(w, h, WHITE);
+) -> String {
     let chart = Chart {
         title: title.into(),
         x_label: x_label.into(),
@@ -109,12 +124,12 @@ pub(crate) fn histogram_png(
         content: Content::Histogram {
             bars: vec![
                 Bars {
-                    label: "BEFORE".into(),
+                    label: "Before".into(),
                     color: BEFORE,
                     counts: histogram(before, &edges),
                 },
                 Bars {
-                    label: "AFTER".into(),
+                    label: "After".into(),
                     color: AFTER,
                     counts: histogram(after, &edges),
                 },
@@ -123,8 +138,7 @@ pub(crate) fn histogram_png(
         },
         notes,
     };
-    draw_chart(&mut c, 0, 0, w as i64, h as i64, &chart);
-    c.to_png()
+    charts_svg(title, &[&chart], 1100, 600)
 }
 
 fn zs(points: &[[f64; 3]]) -> Vec<f64> {
@@ -291,7 +305,7 @@ pub fn build_report(
         rate_bin,
         30,
     );
-    let profile = profile_png(&beam_before, &beam_after, &roll_before, &roll_after, options)?;
+    let profile = profile_svg(&beam_before, &beam_after, &roll_before, &roll_after, options);
 
     // Depth differences.
     let (reference, diff_before, diff_after, stats_before, stats_after) = match &input.truth_depth_m {
@@ -318,22 +332,22 @@ pub fn build_report(
     };
     let edges = shared_edges(&[&diff_before, &diff_after], options.histogram_bins, true);
     let what = if reference == "truth" {
-        "DEPTH - TRUE DEPTH"
+        "depth \u{2212} true depth"
     } else {
-        "RESIDUAL ABOUT FITTED PLANE"
+        "residual about a fitted plane"
     };
-    let depth_png = histogram_png(
-        &format!("DEPTH DIFFERENCES: {what}"),
-        "DEPTH DIFFERENCE (m)",
-        "SOUNDINGS",
+    let depth_svg = histogram_svg(
+        &format!("Depth differences: {what}"),
+        "Depth difference (m)",
+        "Soundings per bin",
         edges,
         &diff_before,
         &diff_after,
         vec![
-            format!("BEFORE STD {} m", fmt_m(stats_before.std_m)),
-            format!("AFTER STD {} m", fmt_m(stats_after.std_m)),
+            format!("σ before {} m", fmt_m(stats_before.std_m)),
+            format!("σ after {} m", fmt_m(stats_after.std_m)),
         ],
-    )?;
+    );
 
     // Per-cell depth std in the track frame.
     let std_before = gridded_depth_std(
@@ -355,25 +369,31 @@ pub fn build_report(
         options.histogram_bins.min(40),
         false,
     );
-    let cell_png = histogram_png(
+    let cell_svg = histogram_svg(
         &format!(
-            "DEPTH STD PER {} × {} m CELL (ALONG × ACROSS TRACK)",
-            options.std_cell_along_m, options.std_cell_across_m
+            "Depth σ per {} m × {} m cell ({} m², along × across track)",
+            options.std_cell_along_m,
+            options.std_cell_across_m,
+            options.std_cell_along_m * options.std_cell_across_m
         ),
-        "DEPTH STD IN CELL (m)",
-        "CELLS",
+        "Depth σ in a cell (m)",
+        "Cells per bin",
         std_edges,
         &std_before.cell_std_m,
         &std_after.cell_std_m,
         vec![
             format!(
-                "BEFORE MAX {} MEAN {}",
+                "Before: max {} m, mean {} m",
                 fmt_m(std_before.max_m),
                 fmt_m(std_before.mean_m)
             ),
-            format!("AFTER MAX {} MEAN {}", fmt_m(std_after.max_m), fmt_m(std_after.mean_m)),
+            format!(
+                "After: max {} m, mean {} m",
+                fmt_m(std_after.max_m),
+                fmt_m(std_after.mean_m)
+            ),
         ],
-    )?;
+    );
 
     // Ripple energy on a track-aligned grid.
     let track = GridGeometry::covering(&[before, after], GridFrame::Track { heading_rad: heading }, resolution);
@@ -385,21 +405,32 @@ pub fn build_report(
         mean_m: s.mean_m,
         cells: s.cell_std_m.len(),
     };
-    let mut names: Vec<&str> = vec![
+    // The grid files: the same soundings and cell size as the maps, in the
+    // UTM zone of the survey's anchor when it has one.
+    let origin = input.origin_deg.map(|[lat, lon]| LocalFrame::new(lat, lon));
+    let crs = grid_crs(origin.as_ref())?;
+    let file_grids = grids_in(&[before, after], origin.as_ref(), crs, resolution)?;
+    let grid_names = [
+        options.grid_format.file_name("grid_before"),
+        options.grid_format.file_name("grid_after"),
+    ];
+    let mut names: Vec<String> = [
         "report.html",
         "relief_before.png",
         "relief_after.png",
         "relief_compare.png",
-        "profile_residuals.png",
-        "depth_differences.png",
-        "cell_std.png",
-        "grid_before.asc",
-        "grid_after.asc",
-    ];
+        "profile_residuals.svg",
+        "depth_differences.svg",
+        "cell_std.svg",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    names.extend(grid_names.iter().cloned());
     if options.write_xyz {
-        names.push("soundings_after.xyz");
+        names.push("soundings_after.xyz".into());
     }
-    names.push("summary.json");
+    names.push("summary.json".into());
     let summary = ReportSummary {
         soundings: before.len(),
         resolution_m: geometry.cell_m,
@@ -407,6 +438,8 @@ pub fn build_report(
         grid_ny: geometry.ny,
         filled_cells_before: grid_before.filled_cells(),
         filled_cells_after: grid_after.filled_cells(),
+        grid_crs: crs.describe(),
+        grid_epsg: crs.epsg(),
         cell_std_before: cs(&std_before),
         cell_std_after: cs(&std_after),
         cell_std_max_change_percent: change_percent(std_before.max_m, std_after.max_m),
@@ -427,7 +460,7 @@ pub fn build_report(
             roll_after.port_slope_m_per_deg_s,
             roll_after.starboard_slope_m_per_deg_s,
         ),
-        files: names.iter().map(|s| s.to_string()).collect(),
+        files: names,
     };
     let sun = format!(
         "sun from {:.0}° at {:.0}° elevation, vertical exaggeration {}× ({}), colour limits {:.2}–{:.2} m (1st–99th percentile of both grids), cells of {} m",
@@ -443,17 +476,17 @@ pub fn build_report(
         style.depth_range_m.1,
         geometry.cell_m
     );
-    let images: Vec<(&str, &[u8], String)> = vec![
+    let captions: Vec<(&str, Picture<'_>, String)> = vec![
         (
             "relief_compare.png",
-            &relief_compare,
+            Picture::Png(&relief_compare),
             format!(
                 "Shaded relief before and after correction, one colour ramp and one sun for both: {sun}. Wobble shows as across-track ribs, strongest at the swath edges."
             ),
         ),
         (
-            "profile_residuals.png",
-            &profile,
+            "profile_residuals.svg",
+            Picture::Svg(&profile),
             format!(
                 "(a) Residual about a least-squares plane averaged over the line in {}° beam-angle bins (mean solid, RMS dashed); the beam angle is the rx steering, so the outermost bins are reached only when the vessel rolls one way and their mean carries roll-correlated errors. (b) The roll-rate diagnostic (Hughes Clarke 2003): mean residual of the outer beams (|angle| ≥ {}°) per {} °/s roll-rate bin, port solid, starboard dashed; a latency shows as opposite slopes on the two sides. Slopes before: port {:.2}, starboard {:.2} mm per °/s; after: {:.2}, {:.2}.",
                 options.beam_bin_deg,
@@ -466,8 +499,8 @@ pub fn build_report(
             ),
         ),
         (
-            "depth_differences.png",
-            &depth_png,
+            "depth_differences.svg",
+            Picture::Svg(&depth_svg),
             if reference == "truth" {
                 "Histograms of depth minus true depth per sounding, before and after, on the same bins (cf. the paper's Figs 10 and 12).".to_string()
             } else {
@@ -475,8 +508,8 @@ pub fn build_report(
             },
         ),
         (
-            "cell_std.png",
-            &cell_png,
+            "cell_std.svg",
+            Picture::Svg(&cell_svg),
             format!(
                 "Histograms of the depth standard deviation in {} m along × {} m across-track cells with at least {} soundings (cf. the paper's Fig 14).",
                 options.std_cell_along_m, options.std_cell_across_m, options.std_min_soundings
@@ -484,17 +517,24 @@ pub fn build_report(
         ),
         (
             "relief_before.png",
-            &relief_before,
+            Picture::Png(&relief_before),
             "Shaded relief before correction.".to_string(),
         ),
         (
             "relief_after.png",
-            &relief_after,
+            Picture::Png(&relief_after),
             "Shaded relief after correction.".to_string(),
         ),
     ];
-    let image_refs: Vec<(&str, &[u8], &str)> = images.iter().map(|(n, b, c)| (*n, *b, c.as_str())).collect();
-    let html = crate::html::page(input, options, &summary, &image_refs);
+    let figure_list: Vec<Figure<'_>> = captions
+        .iter()
+        .map(|(name, picture, caption)| Figure {
+            name,
+            picture: *picture,
+            caption,
+        })
+        .collect();
+    let html = crate::html::page(input, options, &summary, &figure_list);
     let summary_json = serde_json::to_vec_pretty(&summary).map_err(|e| ReportError::Input(format!("summary: {e}")))?;
     let file = |name: &str, bytes: Vec<u8>| ReportFile {
         name: name.into(),
@@ -505,12 +545,13 @@ pub fn build_report(
         file("relief_before.png", relief_before),
         file("relief_after.png", relief_after),
         file("relief_compare.png", relief_compare),
-        file("profile_residuals.png", profile),
-        file("depth_differences.png", depth_png),
-        file("cell_std.png", cell_png),
-        file("grid_before.asc", grid_before.to_esri_ascii()?.into_bytes()),
-        file("grid_after.asc", grid_after.to_esri_ascii()?.into_bytes()),
+        file("profile_residuals.svg", profile.into_bytes()),
+        file("depth_differences.svg", depth_svg.into_bytes()),
+        file("cell_std.svg", cell_svg.into_bytes()),
     ];
+    for (name, grid) in grid_names.iter().zip(&file_grids) {
+        files.push(file(name, options.grid_format.encode(grid, crs)?));
+    }
     if options.write_xyz {
         files.push(file("soundings_after.xyz", xyz_text(after).into_bytes()));
     }
@@ -520,8 +561,9 @@ pub fn build_report(
 
 /// Writes the report into `dir` (created if missing): `report.html`,
 /// `relief_before.png`, `relief_after.png`, `relief_compare.png`,
-/// `profile_residuals.png`, `depth_differences.png`, `cell_std.png`,
-/// `grid_before.asc`, `grid_after.asc`, `soundings_after.xyz` (unless
+/// `profile_residuals.svg`, `depth_differences.svg`, `cell_std.svg`,
+/// `grid_before.tif` and `grid_after.tif` (`.asc` with
+/// [`crate::GridFormat::EsriAscii`]), `soundings_after.xyz` (unless
 /// `options.write_xyz` is false) and `summary.json`. Only these names (see
 /// [`REPORT_FILES`]) are replaced or removed; other files in `dir` are left
 /// alone. All or nothing: every file is written under a temporary name

@@ -10,10 +10,12 @@
 
 use crate::diagnostics::{quantile, shared_edges};
 use crate::grid::{Grid, GridFrame, GridGeometry, MAX_GRID_SIDE};
+use crate::grid_files::{grid_crs, resampled_in};
+use crate::html::{Figure, Picture};
 use crate::input::{ReportError, ReportInput, ReportOptions, change_percent};
 use crate::maps::render_value_maps_png;
 use crate::relief::render_relief_png;
-use crate::report::{REPORT_FILES, histogram_png, relief_maps, relief_style};
+use crate::report::{REPORT_FILES, histogram_svg, relief_maps, relief_style};
 use crate::write::{ReportFile, commit_files};
 use crate::{line_heading_rad, render_relief_compare_png};
 use glam::DVec3;
@@ -26,14 +28,16 @@ use wobble_motion::ErrorParameters;
 use wobble_survey::{CalibrationDocument, ParameterValues, Survey};
 
 /// The files of a site report with fixed names (each line adds
-/// [`site_line_relief_file`]); a site report replaces or removes only
-/// these, the line files and the single-line report's [`REPORT_FILES`].
-pub const SITE_REPORT_FILES: [&str; 6] = [
+/// [`site_line_relief_file`]; the surface grid is written in one of its two
+/// formats); a site report replaces or removes only these, the line files
+/// and the single-line report's [`REPORT_FILES`].
+pub const SITE_REPORT_FILES: [&str; 7] = [
     "report.html",
     "site_surface.png",
+    "site_surface.tif",
     "site_surface.asc",
     "site_residual_maps.png",
-    "site_residuals.png",
+    "site_residuals.svg",
     "site_summary.json",
 ];
 
@@ -275,6 +279,11 @@ pub struct SiteReportSummary {
     pub residual_map_before: ResidualMapSummary,
     /// The residual map after correction.
     pub residual_map_after: ResidualMapSummary,
+    /// The CRS of the surface's grid file, as
+    /// [`wobble_survey::Crs::describe`] says it.
+    pub surface_grid_crs: String,
+    /// Its EPSG code, if it has one.
+    pub surface_grid_epsg: Option<u32>,
     /// Files written, by name.
     pub files: Vec<String>,
 }
@@ -585,25 +594,33 @@ pub fn build_site_report(
     let r_after: Vec<f64> = all_after.iter().map(|p| p[2]).collect();
     let (rms_before, rms_after) = (rms_of(&all_before), rms_of(&all_after));
     let edges = shared_edges(&[&r_before, &r_after], options.line.histogram_bins, true);
-    let histogram_bytes = histogram_png(
-        "RESIDUAL ABOUT THE SHARED SEABED SURFACE, ALL LINES",
-        "RESIDUAL (m)",
-        "SOUNDINGS",
+    let histogram = histogram_svg(
+        "Residual about the shared seabed surface, all lines",
+        "Residual (m)",
+        "Soundings per bin",
         edges,
         &r_before,
         &r_after,
         vec![
-            format!("BEFORE RMS {}", crate::report::fmt_m(rms_before)),
-            format!("AFTER RMS {}", crate::report::fmt_m(rms_after)),
+            format!("RMS before {} m", crate::report::fmt_m(rms_before)),
+            format!("RMS after {} m", crate::report::fmt_m(rms_after)),
         ],
-    )?;
+    );
 
     // The surface itself.
     let first_heading = line_heading_rad(input.lines[0].survey);
     let surface = surface_grid(&after, &after.residuals)?;
     let surface_style = relief_style(&[&surface], first_heading, &options.line);
     let surface_png = render_relief_png(&surface, &surface_style, "SHARED SEABED SURFACE")?;
-    let surface_asc = surface.to_esri_ascii()?;
+    // The surface grid file in the UTM zone of the first line's anchor when
+    // it has one, as the single-line report's grids.
+    let origin = input.lines[0].survey.origin();
+    let surface_crs = grid_crs(origin)?;
+    let surface_file = options.line.grid_format.file_name("site_surface");
+    let surface_bytes = options
+        .line
+        .grid_format
+        .encode(&resampled_in(&surface, origin, surface_crs)?, surface_crs)?;
     let node_points: Vec<DVec3> = after.nodes.iter().map(|p| DVec3::from_array(*p)).collect();
     let relief_m = fit_surface(&node_points, SurfaceKind::Plane).rms_m;
 
@@ -657,7 +674,17 @@ pub fn build_site_report(
         ));
     }
 
-    let mut names: Vec<String> = SITE_REPORT_FILES.iter().map(|s| s.to_string()).collect();
+    let mut names: Vec<String> = [
+        "report.html",
+        "site_surface.png",
+        surface_file.as_str(),
+        "site_residual_maps.png",
+        "site_residuals.svg",
+        "site_summary.json",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     names.extend((0..input.lines.len()).map(site_line_relief_file));
     let summary = SiteReportSummary {
         soundings: all_after.len(),
@@ -673,6 +700,8 @@ pub fn build_site_report(
         residual_cell_m: geometry.cell_m,
         residual_map_before: map_summary(&map_before),
         residual_map_after: map_summary(&map_after),
+        surface_grid_crs: surface_crs.describe(),
+        surface_grid_epsg: surface_crs.epsg(),
         lines,
         files: names,
     };
@@ -682,12 +711,12 @@ pub fn build_site_report(
     } else {
         "calibration.json records no seabed surface, so the cell size is chosen from the sounding density and the smoothing length is four cells"
     };
-    let mut images: Vec<(&str, &[u8], String)> = vec![
+    let mut images: Vec<(&str, Picture<'_>, String)> = vec![
         (
             "site_surface.png",
-            &surface_png,
+            Picture::Png(&surface_png),
             format!(
-                "The shared seabed surface at the calibrated parameters ({} nodes of {} m, smoothing length {} m: {source}), shown where there are soundings; sun from {:.0}° at {:.0}°, vertical exaggeration {}×, colour limits {:.2}–{:.2} m. Its depths are the first line's (each other line carries its own vertical offset). Also written as the ESRI ASCII grid site_surface.asc.",
+                "The shared seabed surface at the calibrated parameters ({} nodes of {} m, smoothing length {} m: {source}), shown where there are soundings; sun from {:.0}° at {:.0}°, vertical exaggeration {}×, colour limits {:.2}–{:.2} m. Its depths are the first line's (each other line carries its own vertical offset). Also written as the grid {} in {}.",
                 summary.nodes,
                 summary.cell_m,
                 summary.smoothing_m,
@@ -695,12 +724,14 @@ pub fn build_site_report(
                 surface_style.sun_elevation_deg,
                 crate::relief::format_exaggeration(surface_style.vertical_exaggeration),
                 surface_style.depth_range_m.0,
-                surface_style.depth_range_m.1
+                surface_style.depth_range_m.1,
+                surface_file,
+                summary.surface_grid_crs
             ),
         ),
         (
             "site_residual_maps.png",
-            &maps_png,
+            Picture::Png(&maps_png),
             format!(
                 "RMS residual about the shared surface per {} m cell (cells with at least {} soundings), all lines together: before, about the surface refitted to the uncorrected soundings; after, about the surface at the calibrated parameters. One colour scale for both, 0 to {} m (99th percentile of both maps' cells). Motion-sensor errors show as bands where the lines disagree with the surface.",
                 summary.residual_cell_m,
@@ -709,19 +740,33 @@ pub fn build_site_report(
             ),
         ),
         (
-            "site_residuals.png",
-            &histogram_bytes,
+            "site_residuals.svg",
+            Picture::Svg(&histogram),
             "Histograms of every sounding's residual about the shared surface, before and after, on the same bins."
                 .to_string(),
         ),
     ];
     for (name, bytes, caption) in &line_images {
-        images.push((name.as_str(), bytes.as_slice(), caption.clone()));
+        images.push((name.as_str(), Picture::Png(bytes), caption.clone()));
     }
-    let image_refs: Vec<(&str, &[u8], &str)> = images.iter().map(|(n, b, c)| (*n, *b, c.as_str())).collect();
+    let figure_list: Vec<Figure<'_>> = images
+        .iter()
+        .map(|(name, picture, caption)| Figure {
+            name,
+            picture: *picture,
+            caption,
+        })
+        .collect();
     let mut table = ReportInput::default();
     table.set_calibration(doc);
-    let html = crate::site_html::page(input, &settings, &summary, &table, &image_refs);
+    let html = crate::site_html::page(
+        input,
+        &settings,
+        &summary,
+        &table,
+        &figure_list,
+        options.line.grid_format,
+    );
     let summary_json =
         serde_json::to_vec_pretty(&summary).map_err(|e| ReportError::Input(format!("site summary: {e}")))?;
     let file = |name: &str, bytes: Vec<u8>| ReportFile {
@@ -731,9 +776,9 @@ pub fn build_site_report(
     let mut files = vec![
         file("report.html", html.into_bytes()),
         file("site_surface.png", surface_png),
-        file("site_surface.asc", surface_asc.into_bytes()),
+        file(&surface_file, surface_bytes),
         file("site_residual_maps.png", maps_png),
-        file("site_residuals.png", histogram_bytes),
+        file("site_residuals.svg", histogram.into_bytes()),
         file("site_summary.json", summary_json),
     ];
     for (name, bytes, _) in line_images {

@@ -1,6 +1,9 @@
 //! The self-contained HTML page of a site report.
 
-use crate::html::{correlation_table, escape, estimate_text, img, num, page_head, pct, warnings_list};
+use crate::GridFormat;
+use crate::html::{
+    Figure, correlation_table, escape, estimate_text, figures, grid_files_text, num, page_head, pct, warnings_list,
+};
 use crate::input::{ParameterRow, ReportInput, change_percent, display_name};
 use crate::site::{SiteReportInput, SiteReportSummary, SiteSurfaceSettings};
 use std::fmt::Write as _;
@@ -73,13 +76,14 @@ fn per_line_rows(doc: &CalibrationDocument) -> Vec<(String, Result<[f64; 5], Str
 
 /// The page. `table` holds the calibration's parameter rows, correlation,
 /// recorded RMS and warnings (see [`ReportInput::set_calibration`]);
-/// `images` are (file name, PNG bytes, caption).
+/// `grid_format` is the surface grid file's.
 pub(crate) fn page(
     input: &SiteReportInput<'_>,
     settings: &SiteSurfaceSettings,
     summary: &SiteReportSummary,
     table: &ReportInput,
-    images: &[(&str, &[u8], &str)],
+    figure_list: &[Figure<'_>],
+    grid_format: GridFormat,
 ) -> String {
     let doc = &input.calibration;
     let title = if input.title.is_empty() {
@@ -256,20 +260,22 @@ pub(crate) fn page(
 
     // Figures.
     h.push_str("<h2>Figures</h2>\n");
-    for (name, bytes, caption) in images {
-        let _ = writeln!(
-            h,
-            "<figure>{}<figcaption><b>{}</b> — {}</figcaption></figure>",
-            img(bytes, name),
-            escape(name),
-            escape(caption)
-        );
-    }
+    figures(&mut h, figure_list);
     h.push_str("<h2>Files</h2>\n<ul>\n");
     for f in &summary.files {
         let _ = writeln!(h, "<li><a href=\"{0}\">{0}</a></li>", escape(f));
     }
-    h.push_str("</ul>\n<p><code>site_surface.asc</code> is an ESRI ASCII grid of the shared surface (m, positive down; x = east, y = north, NODATA −9999); <code>site_summary.json</code> holds this page's numbers.</p>\n");
+    let grids: Vec<String> = summary
+        .files
+        .iter()
+        .filter(|f| f.starts_with("site_surface.") && !f.ends_with(".png"))
+        .cloned()
+        .collect();
+    let _ = writeln!(
+        h,
+        "</ul>\n<p>{} The surface grid is the shared surface resampled on cells of its own size. <code>site_summary.json</code> holds this page's numbers; the chart is also written as an <code>.svg</code> file.</p>",
+        grid_files_text(&grids, grid_format, &summary.surface_grid_crs)
+    );
     h.push_str("<h2>Command line</h2>\n");
     let _ = writeln!(
         h,

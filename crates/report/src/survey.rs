@@ -64,11 +64,12 @@ impl ReportInput {
     /// The per-sounding part of a report from a survey: pairs `before` and
     /// `after` by (ping, beam) (soundings missing from either are left out,
     /// `before`'s order kept), and takes each sounding's beam angle (rx
-    /// steering) and roll rate at transmit from the survey, and the line
-    /// direction from its navigation. `truth_depth_m`, when given, holds
-    /// the true depth of every beam of the survey in ping and beam order
-    /// (as `wobble_sim::Simulation::true_soundings`). The parameter table,
-    /// RMS, warnings and command line are left empty (see
+    /// steering) and roll rate at transmit from the survey, the line
+    /// direction from its navigation, and the anchor of its local frame.
+    /// `truth_depth_m`, when given, holds the true depth of every beam of
+    /// the survey in ping and beam order (as
+    /// `wobble_sim::Simulation::true_soundings`). The parameter table, RMS,
+    /// warnings and command line are left empty (see
     /// [`ReportInput::set_calibration`]).
     pub fn from_survey(
         survey: &Survey,
@@ -95,6 +96,10 @@ impl ReportInput {
         let after_by_key: HashMap<(u64, u32), &KeyedSounding> = after.iter().map(|s| ((s.ping, s.beam), s)).collect();
         let mut input = ReportInput {
             heading_rad: line_heading_rad(survey),
+            origin_deg: survey.origin().map(|f| {
+                let (lat, lon) = f.origin_deg();
+                [lat, lon]
+            }),
             rms_before_m: f64::NAN,
             rms_after_m: f64::NAN,
             ..ReportInput::default()

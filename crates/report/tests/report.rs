@@ -7,7 +7,8 @@ use std::sync::OnceLock;
 use wobble_calibrate::{CalibrationConfig, CorrectedSounding, apply_calibration, calibrate};
 use wobble_motion::ErrorParameters;
 use wobble_report::{
-    KeyedSounding, REPORT_FILES, ReportError, ReportInput, ReportOptions, TEMP_PREFIX, build_report, write_report,
+    GridFormat, KeyedSounding, REPORT_FILES, ReportError, ReportInput, ReportOptions, TEMP_PREFIX, build_report,
+    write_report,
 };
 use wobble_sim::{SimConfig, simulate};
 
@@ -61,6 +62,45 @@ fn temporaries(dir: &Path) -> Vec<String> {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|n| n.starts_with(TEMP_PREFIX))
         .collect()
+}
+
+/// What a GeoTIFF says of itself.
+struct GeoTiffTags {
+    width: u32,
+    height: u32,
+    scale: Vec<f64>,
+    tie: Vec<f64>,
+    epsg: Option<u16>,
+}
+
+fn read_geotiff(path: &Path) -> (GeoTiffTags, Vec<f32>) {
+    use tiff::decoder::{Decoder, DecodingResult};
+    use tiff::tags::Tag;
+    let bytes = std::fs::read(path).expect("tif");
+    let mut decoder = Decoder::new(std::io::Cursor::new(bytes)).expect("a TIFF");
+    let (width, height) = decoder.dimensions().expect("size");
+    let scale = decoder.get_tag_f64_vec(Tag::ModelPixelScaleTag).expect("scale");
+    let tie = decoder.get_tag_f64_vec(Tag::ModelTiepointTag).expect("tie point");
+    // The projected CRS key (3072) and its value.
+    let epsg = decoder
+        .get_tag_u16_vec(Tag::GeoKeyDirectoryTag)
+        .ok()
+        .and_then(|k| k.chunks(4).skip(1).find(|e| e[0] == 3072).map(|e| e[3]));
+    assert_eq!(decoder.get_tag_ascii_string(Tag::GdalNodata).expect("nodata"), "-9999");
+    let DecodingResult::F32(values) = decoder.read_image().expect("pixels") else {
+        panic!("not float32");
+    };
+    assert_eq!(values.len(), (width * height) as usize);
+    (
+        GeoTiffTags {
+            width,
+            height,
+            scale,
+            tie,
+            epsg,
+        },
+        values,
+    )
 }
 
 fn decode(path: &Path) -> (u32, u32, Vec<u8>, usize) {
@@ -138,14 +178,14 @@ fn the_report_files_are_complete_and_the_images_not_blank() {
     for name in &summary.files {
         assert!(dir.path().join(name).is_file(), "{name}");
     }
-    assert_eq!(summary.files.len(), REPORT_FILES.len());
+    // Every name but the grids of the other format.
+    assert_eq!(summary.files.len(), REPORT_FILES.len() - 2);
     let mut sizes = std::collections::HashMap::new();
     for name in summary.files.iter().filter(|n| n.ends_with(".png")) {
         let (w, h, buf, channels) = decode(&dir.path().join(name));
         assert_eq!(buf.len(), (w * h) as usize * channels, "{name}");
         let colours: HashSet<&[u8]> = buf.chunks(channels).collect();
-        let min_colours = if name.starts_with("relief") { 500 } else { 5 };
-        assert!(colours.len() > min_colours, "{name}: only {} colours", colours.len());
+        assert!(colours.len() > 500, "{name}: only {} colours", colours.len());
         let mean = buf.iter().map(|&b| b as f64).sum::<f64>() / buf.len() as f64;
         let var = buf.iter().map(|&b| (b as f64 - mean).powi(2)).sum::<f64>() / buf.len() as f64;
         assert!(var > 10.0, "{name}: variance {var}");
@@ -156,14 +196,54 @@ fn the_report_files_are_complete_and_the_images_not_blank() {
     assert_eq!(sizes["relief_after.png"], (wb, hb));
     assert!(wc > wb + wb / 2 && hc == hb, "{wc}×{hc} vs {wb}×{hb}");
     assert!(hb > 300 && wb > 300);
-    assert_eq!(sizes["profile_residuals.png"], (1560, 600));
-    assert_eq!(sizes["depth_differences.png"], (1100, 600));
-    assert_eq!(sizes["cell_std.png"], (1100, 600));
 
-    // The page: self-contained, with the tables.
+    // The charts: SVG that parses, with their size, text and a path per
+    // series; the page holds each one as it is in its file.
     let html = std::fs::read_to_string(dir.path().join("report.html")).expect("html");
-    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 6);
-    assert!(!html.contains("src=\"http"));
+    for (name, view_box, series, texts) in [
+        (
+            "profile_residuals.svg",
+            "0 0 1100 1120",
+            8,
+            &["Residual (m)", "Roll rate at transmit (°/s)", "After, starboard"][..],
+        ),
+        (
+            "depth_differences.svg",
+            "0 0 1100 600",
+            2,
+            &["Depth differences: depth \u{2212} true depth", "Soundings per bin"][..],
+        ),
+        (
+            "cell_std.svg",
+            "0 0 1100 600",
+            2,
+            &[
+                "Depth σ in a cell (m)",
+                "Depth σ per 28 m × 7 m cell (196 m², along × across track)",
+            ][..],
+        ),
+    ] {
+        let text = std::fs::read_to_string(dir.path().join(name)).expect("svg");
+        let doc = roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(doc.root_element().attribute("viewBox"), Some(view_box), "{name}");
+        let count = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("path") && n.attribute("class") == Some("series"))
+            .filter(|n| n.attribute("d").is_some_and(|d| d.contains('L')))
+            .count();
+        assert_eq!(count, series, "{name}: series drawn");
+        for t in texts {
+            assert!(
+                doc.descendants().any(|n| n.has_tag_name("text") && n.text() == Some(t)),
+                "{name}: no text {t}"
+            );
+        }
+        assert!(html.contains(text.trim_end()), "{name} is not in the page as written");
+    }
+    // Self-contained: the maps embedded, nothing loaded from elsewhere.
+    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 3);
+    assert_eq!(html.matches("<svg ").count(), 3);
+    assert!(!html.contains("src=\"http") && !html.contains("href=\"http"));
     for needle in [
         "latency",
         "roll_scale",
@@ -174,11 +254,63 @@ fn the_report_files_are_complete_and_the_images_not_blank() {
         "\u{2212}11.2 %",
         "wobble report --test &lt;here&gt; &amp; &quot;quoted&quot;",
         "largest per-cell depth std",
+        "<figure id=\"profile_residuals\">",
+        "GeoTIFF grids of mean depth",
     ] {
         assert!(html.contains(needle), "missing {needle}");
     }
 
-    // The ESRI grid: header, rows, values.
+    // The GeoTIFF grid: the maps' geometry (the simulation has no anchor:
+    // the local frame, so no GeoKeys), its values the filled cells.
+    assert_eq!(summary.grid_epsg, None);
+    let (tags, values) = read_geotiff(&dir.path().join("grid_after.tif"));
+    assert_eq!(
+        (tags.width, tags.height),
+        (summary.grid_nx as u32, summary.grid_ny as u32)
+    );
+    assert_eq!(tags.scale, vec![summary.resolution_m, summary.resolution_m, 0.0]);
+    assert!(tags.epsg.is_none());
+    let filled = values.iter().filter(|v| **v != wobble_report::GEOTIFF_NODATA).count();
+    assert_eq!(filled, summary.filled_cells_after);
+    let p = combined_case().after[0];
+    let (x0, top) = (tags.tie[3], tags.tie[4]);
+    assert!(p[1] > x0 && p[1] < x0 + tags.width as f64 * summary.resolution_m);
+    assert!(p[0] < top && p[0] > top - tags.height as f64 * summary.resolution_m);
+
+    // XYZ: east north depth.
+    let xyz = std::fs::read_to_string(dir.path().join("soundings_after.xyz")).expect("xyz");
+    assert_eq!(xyz.lines().count(), combined_case().after.len());
+    let first: Vec<f64> = xyz
+        .lines()
+        .next()
+        .expect("line")
+        .split_whitespace()
+        .map(|v| v.parse().expect("number"))
+        .collect();
+    assert!((first[0] - p[1]).abs() < 1e-3 && (first[1] - p[0]).abs() < 1e-3);
+    assert!(temporaries(dir.path()).is_empty());
+}
+
+/// `GridFormat::EsriAscii`: ESRI ASCII grids of the same geometry, and
+/// the GeoTIFFs of an earlier report in the directory removed.
+#[test]
+fn esri_ascii_grids_on_request() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    write_report(dir.path(), combined_case(), &ReportOptions::default()).expect("GeoTIFF first");
+    assert!(dir.path().join("grid_after.tif").is_file());
+    let summary = write_report(
+        dir.path(),
+        combined_case(),
+        &ReportOptions {
+            grid_format: GridFormat::EsriAscii,
+            ..ReportOptions::default()
+        },
+    )
+    .expect("writes");
+    assert!(!dir.path().join("grid_after.tif").exists() && !dir.path().join("grid_before.tif").exists());
+    assert!(summary.files.contains(&"grid_before.asc".to_string()));
+    let html = std::fs::read_to_string(dir.path().join("report.html")).expect("html");
+    assert!(html.contains("ESRI ASCII grids of mean depth"));
     let asc = std::fs::read_to_string(dir.path().join("grid_after.asc")).expect("asc");
     let lines: Vec<&str> = asc.lines().collect();
     let field = |k: usize| -> f64 {
@@ -204,19 +336,51 @@ fn the_report_files_are_complete_and_the_images_not_blank() {
     let p = combined_case().after[0];
     assert!(p[1] > x0 && p[1] < x0 + ncols as f64 * cell);
     assert!(p[0] > y0 && p[0] < y0 + nrows as f64 * cell);
+}
 
-    // XYZ: east north depth.
-    let xyz = std::fs::read_to_string(dir.path().join("soundings_after.xyz")).expect("xyz");
-    assert_eq!(xyz.lines().count(), combined_case().after.len());
-    let first: Vec<f64> = xyz
-        .lines()
-        .next()
-        .expect("line")
-        .split_whitespace()
-        .map(|v| v.parse().expect("number"))
-        .collect();
-    assert!((first[0] - p[1]).abs() < 1e-3 && (first[1] - p[0]).abs() < 1e-3);
-    assert!(temporaries(dir.path()).is_empty());
+/// A survey with a geodetic anchor: the grids in the anchor's UTM zone
+/// (54.18° N 7.89° E: EPSG:32632), their GeoKeys saying so, the soundings
+/// where the projection puts them; the page names the CRS.
+#[test]
+fn anchored_grids_are_in_utm() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut input = combined_case().clone();
+    input.origin_deg = Some([54.18, 7.89]);
+    let summary = write_report(dir.path(), &input, &ReportOptions::default()).expect("writes");
+    assert_eq!(summary.grid_epsg, Some(32632));
+    assert!(summary.grid_crs.contains("UTM zone 32N"), "{}", summary.grid_crs);
+    let html = std::fs::read_to_string(dir.path().join("report.html")).expect("html");
+    assert!(html.contains("EPSG:32632 (WGS 84 / UTM zone 32N)"));
+    let (tags, values) = read_geotiff(&dir.path().join("grid_after.tif"));
+    assert_eq!(tags.epsg, Some(32632));
+    let cell = tags.scale[0];
+    assert!(cell > 0.0 && tags.scale[1] == cell);
+    // Each sounding's projected position falls in a filled cell.
+    let frame = wobble_survey::LocalFrame::new(54.18, 7.89);
+    let projector = wobble_survey::Crs::Utm { zone: 32, north: true }
+        .projector(&frame)
+        .expect("projector");
+    for p in input.after.iter().step_by(997) {
+        let (n, e) = projector.project(p[0], p[1]).expect("projects");
+        let i = ((e - tags.tie[3]) / cell).floor();
+        let j = ((tags.tie[4] - n) / cell).floor();
+        assert!(
+            i >= 0.0 && j >= 0.0 && i < tags.width as f64 && j < tags.height as f64,
+            "{n} {e}"
+        );
+        let v = values[j as usize * tags.width as usize + i as usize];
+        assert!(
+            v != wobble_report::GEOTIFF_NODATA && (f64::from(v) - p[2]).abs() < 1.0,
+            "{v} vs {}",
+            p[2]
+        );
+    }
+    let mut bad = input.clone();
+    bad.origin_deg = Some([f64::NAN, 7.0]);
+    assert!(matches!(
+        build_report(&bad, &ReportOptions::default()),
+        Err(ReportError::Input(_))
+    ));
 }
 
 #[test]
@@ -258,20 +422,20 @@ fn a_failed_write_leaves_the_old_report_intact() {
     let mut input = combined_case().clone();
     let first = write_report(dir.path(), &input, &ReportOptions::default()).expect("first");
     // Something that cannot be replaced by a file: a directory where a
-    // PNG must be renamed to.
-    std::fs::remove_file(dir.path().join("cell_std.png")).expect("remove");
-    std::fs::create_dir(dir.path().join("cell_std.png")).expect("obstacle");
-    std::fs::write(dir.path().join("cell_std.png").join("inside"), "x").expect("inside");
+    // chart must be renamed to.
+    std::fs::remove_file(dir.path().join("cell_std.svg")).expect("remove");
+    std::fs::create_dir(dir.path().join("cell_std.svg")).expect("obstacle");
+    std::fs::write(dir.path().join("cell_std.svg").join("inside"), "x").expect("inside");
     let old: Vec<(String, Vec<u8>)> = first
         .files
         .iter()
-        .filter(|n| *n != "cell_std.png")
+        .filter(|n| *n != "cell_std.svg")
         .map(|n| (n.clone(), std::fs::read(dir.path().join(n)).expect("old")))
         .collect();
     input.title = "must not appear".into();
     let err = write_report(dir.path(), &input, &ReportOptions::default()).expect_err("fails");
     assert!(matches!(err, ReportError::Io { .. }), "{err}");
-    assert!(err.to_string().contains("cell_std.png"), "{err}");
+    assert!(err.to_string().contains("cell_std.svg"), "{err}");
     for (name, bytes) in &old {
         assert_eq!(
             &std::fs::read(dir.path().join(name)).expect("still there"),
@@ -279,7 +443,7 @@ fn a_failed_write_leaves_the_old_report_intact() {
             "{name} changed"
         );
     }
-    assert!(dir.path().join("cell_std.png").join("inside").is_file());
+    assert!(dir.path().join("cell_std.svg").join("inside").is_file());
     assert!(temporaries(dir.path()).is_empty(), "{:?}", temporaries(dir.path()));
 }
 

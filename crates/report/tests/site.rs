@@ -136,8 +136,9 @@ fn the_site_report_rebuilds_the_surface_and_shows_the_residuals_fall() {
 
     // The files: one relief per line, every image embedded in the page.
     let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
-    for n in SITE_REPORT_FILES {
-        assert!(names.contains(&n), "{n} missing from {names:?}");
+    // Every fixed name but the surface grid of the other format.
+    for n in SITE_REPORT_FILES.iter().filter(|n| **n != "site_surface.asc") {
+        assert!(names.contains(n), "{n} missing from {names:?}");
     }
     for k in 0..2 {
         assert!(names.contains(&site_line_relief_file(k).as_str()));
@@ -145,7 +146,7 @@ fn the_site_report_rebuilds_the_surface_and_shows_the_residuals_fall() {
     assert_eq!(summary.files, names);
     let bytes_of = |n: &str| &files.iter().find(|f| f.name == n).expect(n).bytes;
     let pngs: Vec<&str> = names.iter().copied().filter(|n| n.ends_with(".png")).collect();
-    assert_eq!(pngs.len(), 5);
+    assert_eq!(pngs.len(), 4);
     for n in &pngs {
         let (w, h, colours) = decode(bytes_of(n));
         assert!(w > 300 && h > 300, "{n}: {w} × {h}");
@@ -154,6 +155,15 @@ fn the_site_report_rebuilds_the_surface_and_shows_the_residuals_fall() {
     let html = String::from_utf8(bytes_of("report.html").clone()).expect("utf8");
     assert_eq!(html.matches("src=\"data:image/png;base64,").count(), pngs.len());
     assert_eq!(html.matches("<img").count(), pngs.len());
+    // The histogram inline, as written to its file.
+    let svg = String::from_utf8(bytes_of("site_residuals.svg").clone()).expect("utf8");
+    let doc = roxmltree::Document::parse(&svg).expect("the chart is XML");
+    assert!(
+        doc.descendants()
+            .any(|n| n.has_tag_name("text") && n.text() == Some("Residual about the shared seabed surface, all lines"))
+    );
+    assert!(html.contains(svg.trim_end()));
+    assert_eq!(html.matches("<svg ").count(), 1);
     for needle in [
         "shared seabed surface",
         "a plane per line",
@@ -164,10 +174,86 @@ fn the_site_report_rebuilds_the_surface_and_shows_the_residuals_fall() {
     ] {
         assert!(html.contains(needle), "the page lacks `{needle}`");
     }
-    let asc = String::from_utf8(bytes_of("site_surface.asc").clone()).expect("utf8");
-    assert!(asc.starts_with("ncols "));
+    // The surface grid: a GeoTIFF in the local frame (the simulation has
+    // no anchor), one cell per node.
+    let mut tif = tiff::decoder::Decoder::new(std::io::Cursor::new(bytes_of("site_surface.tif").clone())).expect("tif");
+    let scale = tif.get_tag_f64_vec(tiff::tags::Tag::ModelPixelScaleTag).expect("scale");
+    assert_eq!(scale[0], summary.cell_m);
+    assert!(tif.get_tag_u16_vec(tiff::tags::Tag::GeoKeyDirectoryTag).is_err());
+    assert_eq!(summary.surface_grid_epsg, None);
+    assert!(html.contains("site_surface.tif</code>: GeoTIFF grids"));
     let json: serde_json::Value = serde_json::from_slice(bytes_of("site_summary.json")).expect("json");
     assert_eq!(json["lines"].as_array().map(Vec::len), Some(2));
+}
+
+/// Lines with a geodetic anchor: the surface grid resampled into the
+/// anchor's UTM zone (EPSG:32632 at 54.18° N 7.89° E), as GeoTIFF or, on
+/// request, an ESRI ASCII grid; about as many cells filled as nodes shown.
+#[test]
+fn anchored_lines_give_a_utm_surface_grid() {
+    let case = case();
+    let frame = wobble_survey::LocalFrame::new(54.18, 7.89);
+    let surveys: Vec<Survey> = case.surveys.iter().map(|s| s.clone().with_origin(frame)).collect();
+    let site_input = SiteReportInput {
+        lines: case
+            .names
+            .iter()
+            .zip(&surveys)
+            .map(|(name, survey)| SiteLine { name, survey })
+            .collect(),
+        ..input(case, case.calibration.clone())
+    };
+    let (summary, files) = build_site_report(&site_input, &SiteReportOptions::default()).expect("builds");
+    assert_eq!(summary.surface_grid_epsg, Some(32632));
+    let bytes = &files.iter().find(|f| f.name == "site_surface.tif").expect("tif").bytes;
+    let mut tif = tiff::decoder::Decoder::new(std::io::Cursor::new(bytes.clone())).expect("tif");
+    let keys = tif
+        .get_tag_u16_vec(tiff::tags::Tag::GeoKeyDirectoryTag)
+        .expect("GeoKeys");
+    assert!(keys.chunks(4).skip(1).any(|k| k == [3072, 0, 1, 32632]), "{keys:?}");
+    let tie = tif.get_tag_f64_vec(tiff::tags::Tag::ModelTiepointTag).expect("tie");
+    assert!(
+        (tie[3] - 427_000.0).abs() < 3_000.0 && (tie[4] - 6_004_000.0).abs() < 6_000.0,
+        "{tie:?}"
+    );
+    let tiff::decoder::DecodingResult::F32(values) = tif.read_image().expect("pixels") else {
+        panic!("not float32");
+    };
+    let filled = values.iter().filter(|v| **v != wobble_report::GEOTIFF_NODATA).count();
+    let options = SiteReportOptions {
+        line: wobble_report::ReportOptions {
+            grid_format: wobble_report::GridFormat::EsriAscii,
+            ..wobble_report::ReportOptions::default()
+        },
+        ..SiteReportOptions::default()
+    };
+    let (_, files) = build_site_report(&site_input, &options).expect("builds");
+    let asc = files.iter().find(|f| f.name == "site_surface.asc").expect("asc");
+    let text = String::from_utf8(asc.bytes.clone()).expect("utf8");
+    let asc_filled = text
+        .lines()
+        .skip(6)
+        .flat_map(|l| l.split_whitespace())
+        .filter(|v| *v != "-9999")
+        .count();
+    assert_eq!(asc_filled, filled, "the same grid in either format");
+    assert!(!files.iter().any(|f| f.name == "site_surface.tif"));
+    // Compare with the local grid of the unanchored lines.
+    let (_, local) =
+        build_site_report(&input(case, case.calibration.clone()), &SiteReportOptions::default()).expect("builds");
+    let local_bytes = &local.iter().find(|f| f.name == "site_surface.tif").expect("tif").bytes;
+    let mut local_tif = tiff::decoder::Decoder::new(std::io::Cursor::new(local_bytes.clone())).expect("tif");
+    let tiff::decoder::DecodingResult::F32(local_values) = local_tif.read_image().expect("pixels") else {
+        panic!("not float32");
+    };
+    let local_filled = local_values
+        .iter()
+        .filter(|v| **v != wobble_report::GEOTIFF_NODATA)
+        .count();
+    assert!(
+        filled.abs_diff(local_filled) * 20 <= local_filled,
+        "{filled} vs {local_filled}"
+    );
 }
 
 #[test]
@@ -230,11 +316,11 @@ fn writing_replaces_only_report_files_and_is_all_or_nothing() {
     // A target that cannot be replaced: the write fails and leaves the
     // report as it was.
     let html = std::fs::read(dir.join("report.html")).expect("html");
-    std::fs::remove_file(dir.join("site_residuals.png")).expect("remove");
-    std::fs::create_dir(dir.join("site_residuals.png")).expect("a directory in the way");
+    std::fs::remove_file(dir.join("site_residuals.svg")).expect("remove");
+    std::fs::create_dir(dir.join("site_residuals.svg")).expect("a directory in the way");
     let e = write_site_report(&dir, &site_input, &SiteReportOptions::default()).expect_err("refused");
     assert!(matches!(e, ReportError::Io { .. }), "{e}");
-    assert!(e.to_string().contains("site_residuals.png"), "{e}");
+    assert!(e.to_string().contains("site_residuals.svg"), "{e}");
     assert_eq!(std::fs::read(dir.join("report.html")).expect("kept"), html);
     assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
 }
