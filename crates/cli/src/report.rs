@@ -9,8 +9,8 @@ use std::path::PathBuf;
 use wobble_calibrate::apply_calibration;
 use wobble_motion::ErrorParameters;
 use wobble_report::{
-    KeyedSounding, ReportInput, ReportOptions, SiteLine, SiteReportInput, SiteReportOptions, SiteSurfaceSettings,
-    write_report, write_site_report,
+    GridFormat, KeyedSounding, ReportInput, ReportOptions, SiteLine, SiteReportInput, SiteReportOptions,
+    SiteSurfaceSettings, write_report, write_site_report,
 };
 use wobble_survey::{CalibrationDocument, TruthDocument};
 
@@ -39,6 +39,11 @@ pub struct ReportArgs {
     /// Receive head of a vendor file with several (1, 2, …).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..))]
     pub head: u8,
+    /// Format of the depth grids: tif (GeoTIFF, float32, the CRS in its GeoKeys) or asc (ESRI
+    /// ASCII grid). Either is in the UTM zone of the survey's geodetic anchor when it has one
+    /// (as `wobble grid --crs auto`), else in its local frame.
+    #[arg(long, default_value = "tif")]
+    pub grid_format: GridFormat,
     #[command(flatten)]
     pub installation: crate::input::InstallationArg,
 }
@@ -93,6 +98,7 @@ pub fn report(args: ReportArgs) -> Result<()> {
     input.title = format!("wobble report: {}", input_path.display());
     let options = ReportOptions {
         resolution_m: args.resolution,
+        grid_format: args.grid_format,
         ..ReportOptions::default()
     };
     let summary =
@@ -109,6 +115,7 @@ pub fn report(args: ReportArgs) -> Result<()> {
         summary.cell_std_after.mean_m,
         summary.cell_std_mean_change_percent
     );
+    println!("grids in {}", summary.grid_crs);
     Ok(())
 }
 
@@ -140,6 +147,7 @@ fn site_report(args: &ReportArgs, doc: CalibrationDocument) -> Result<()> {
     let options = SiteReportOptions {
         line: ReportOptions {
             resolution_m: args.resolution,
+            grid_format: args.grid_format,
             ..ReportOptions::default()
         },
         ..SiteReportOptions::default()
@@ -159,6 +167,7 @@ fn site_report(args: &ReportArgs, doc: CalibrationDocument) -> Result<()> {
         summary.rms_after_m,
         summary.rms_change_percent
     );
+    println!("surface grid in {}", summary.surface_grid_crs);
     if summary.lines.len() == 1 {
         println!(
             "note: on one line the surface follows the wobble too, so these residuals say little; run a reciprocal or a crossing line"

@@ -87,9 +87,80 @@ fn simulate_calibrate_apply_report() {
         report.to_str().expect("utf8"),
     ]);
     assert!(out.contains("cell std"), "{out}");
-    for f in ["report.html", "relief_compare.png", "cell_std.png", "grid_after.asc"] {
+    for f in ["report.html", "relief_compare.png", "cell_std.svg", "grid_after.tif"] {
         assert!(report.join(f).exists(), "{f}");
     }
+    assert!(out.contains("grids in the survey's local frame"), "{out}");
+}
+
+/// `wobble report` of an anchored survey: GeoTIFF grids in its UTM zone
+/// by default (the tags read back; `gdalinfo`, when installed, agrees),
+/// ESRI ASCII grids with `--grid-format asc` (the GeoTIFFs then removed);
+/// an unknown format is refused.
+#[test]
+fn report_grids_are_geotiff_in_the_data_crs() {
+    use tiff::decoder::Decoder;
+    use tiff::tags::Tag;
+    let tmp = tempfile::tempdir().expect("tmp");
+    let line = tmp.path().join("line");
+    let s = |p: &Path| p.to_str().expect("utf8").to_string();
+    ok(&["simulate", &s(&line), "--pings", "160", "--origin=-33.86,151.21"]);
+    let cal = tmp.path().join("combined.json");
+    write_combined_calibration(&cal);
+    let report = tmp.path().join("report");
+    let out = ok(&["report", &s(&line), "--calibration", &s(&cal), "--out", &s(&report)]);
+    assert!(out.contains("grids in EPSG:32756 (WGS 84 / UTM zone 56S)"), "{out}");
+    for name in ["grid_before.tif", "grid_after.tif"] {
+        let path = report.join(name);
+        let mut decoder =
+            Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).expect("opens"))).expect("a TIFF");
+        let (width, height) = decoder.dimensions().expect("size");
+        assert!(width > 20 && height > 20, "{width} × {height}");
+        let tie = decoder.get_tag_f64_vec(Tag::ModelTiepointTag).expect("tie point");
+        // Sydney's UTM zone 56S: easting ~334 km, northing ~6252 km.
+        assert!(
+            (300_000.0..370_000.0).contains(&tie[3]) && (6_200_000.0..6_300_000.0).contains(&tie[4]),
+            "{tie:?}"
+        );
+        let keys = decoder.get_tag_u16_vec(Tag::GeoKeyDirectoryTag).expect("GeoKeys");
+        assert_eq!(&keys[12..16], &[3072, 0, 1, 32756]);
+        if let Ok(info) = std::process::Command::new("gdalinfo").arg(&path).output() {
+            let text = String::from_utf8_lossy(&info.stdout);
+            assert!(text.contains("UTM zone 56S"), "{text}");
+            assert!(text.contains(&format!("Size is {width}, {height}")), "{text}");
+        }
+    }
+    let html = std::fs::read_to_string(report.join("report.html")).expect("html");
+    assert!(html.contains("EPSG:32756 (WGS 84 / UTM zone 56S)"));
+    ok(&[
+        "report",
+        &s(&line),
+        "--calibration",
+        &s(&cal),
+        "--out",
+        &s(&report),
+        "--grid-format",
+        "asc",
+    ]);
+    assert!(
+        std::fs::read_to_string(report.join("grid_after.asc"))
+            .expect("asc")
+            .starts_with("ncols ")
+    );
+    assert!(!report.join("grid_after.tif").exists());
+    refused(
+        &[
+            "report",
+            &s(&line),
+            "--calibration",
+            &s(&cal),
+            "--out",
+            &s(&report),
+            "--grid-format",
+            "png",
+        ],
+        "unknown grid format",
+    );
 }
 
 #[test]

@@ -38,9 +38,9 @@ fn a_site_report_shows_the_residuals_about_the_shared_surface_fall() {
     for name in [
         "report.html",
         "site_surface.png",
-        "site_surface.asc",
+        "site_surface.tif",
         "site_residual_maps.png",
-        "site_residuals.png",
+        "site_residuals.svg",
         "site_summary.json",
         "line1_relief_compare.png",
         "line2_relief_compare.png",
@@ -62,7 +62,9 @@ fn a_site_report_shows_the_residuals_about_the_shared_surface_fall() {
     assert_eq!(summary["cell_m"], recorded["seabed_surface"]["cell_m"]);
     assert_eq!(summary["smoothing_m"], recorded["seabed_surface"]["smoothing_m"]);
     let html = std::fs::read_to_string(out_dir.join("report.html")).expect("html");
-    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 5);
+    // Four maps embedded, the residual histogram inline as SVG.
+    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 4);
+    assert_eq!(html.matches("<svg ").count(), 1);
     assert!(html.contains("line1") && html.contains("line2"));
 
     // The same command twice gives the same files.

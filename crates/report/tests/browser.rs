@@ -306,11 +306,10 @@ fn figure_kinds(html: &str) -> Vec<bool> {
 #[test]
 fn the_report_renders_in_chromium_with_legible_charts() {
     if !Path::new(CHROMIUM).exists() {
-        let message = format!("skipped: {CHROMIUM} not installed (apt-get install chromium)");
         if std::env::var("CI").is_ok_and(|v| v == "true") {
-            panic!("under CI this test must run: {message}");
+            panic!("{CHROMIUM} not installed (apt-get install chromium): under CI the browser check must run");
         }
-        eprintln!("{message}");
+        eprintln!("skipped: {CHROMIUM} not installed (apt-get install chromium)");
         return;
     }
     let dir = tempfile::tempdir().expect("tempdir");
