@@ -266,6 +266,9 @@ struct Event {
     /// Navigation and attitude intervals holding the transmit time.
     nav_index: u32,
     attitude_index: u32,
+    /// Which of [`FitnessEvaluator::tx_lever_offsets_m`] this event's
+    /// sector leaves from.
+    tx_lever: u32,
 }
 
 impl Event {
@@ -314,6 +317,14 @@ pub struct FitnessEvaluator {
     /// Shared between an evaluator and its [`Self::subset`]s.
     attitude: std::sync::Arc<AttitudeTable>,
     lever_tx: DVec3,
+    /// The distinct transmit sector phase-centre offsets of the events
+    /// (the first is zero): each event's transmit lever arm is `lever_tx`
+    /// plus one of them, so the poses of one offset share one lever arm
+    /// and keep their exact derivatives.
+    tx_lever_offsets_m: Vec<DVec3>,
+    /// The events of each offset, when there is more than one offset
+    /// (empty otherwise: every event has offset 0).
+    events_by_lever: Vec<Vec<u32>>,
     lever_rx: DVec3,
     tx_axis_vessel: DVec3,
     rx_axis_vessel: DVec3,
@@ -465,6 +476,8 @@ impl FitnessEvaluator {
         let mut me = Self {
             attitude,
             lever_tx: inst.lever_arm_tx_m,
+            tx_lever_offsets_m: vec![DVec3::ZERO],
+            events_by_lever: Vec::new(),
             lever_rx: inst.lever_arm_rx_m,
             tx_axis_vessel: inst.mount_tx.r_vessel_from_array().apply(DVec3::X),
             rx_axis_vessel: inst.mount_rx.r_vessel_from_array().apply(DVec3::Y),
@@ -497,7 +510,9 @@ impl FitnessEvaluator {
         }
         me.s_event.reserve_exact(n);
         me.s_rx_step.reserve_exact(n);
-        let mut last_event: Option<(u32, u64)> = None; // (ping, tx time bits)
+        let mut last_event: Option<(u32, u64, u32)> = None; // (ping, tx time bits, lever)
+        let sector_offsets = &inst.tx_sector_offsets;
+        let mut sectors_of: Option<(u32, u16)> = None; // (ping, its sector count)
         let (n0, n1) = nav.span_s();
         let att_times = att.times_s();
         let (mut att_hint_tx, mut att_hint_rx, mut nav_hint) = (0, 0, 0);
@@ -521,7 +536,25 @@ impl FitnessEvaluator {
             }
             let ti = walk_interval(att_times, t_tx, &mut att_hint_tx);
             let ri = walk_interval(att_times, t_rx, &mut att_hint_rx);
-            let key = (s.ping, t_tx.to_bits());
+            let tx_lever = if sector_offsets.is_zero() {
+                0
+            } else {
+                let sectors = match sectors_of {
+                    Some((p, n)) if p == s.ping => n,
+                    _ => {
+                        let n = ping.sector_count();
+                        sectors_of = Some((s.ping, n));
+                        n
+                    }
+                };
+                let offset = sector_offsets.offset_m(sectors, beam.sector);
+                let found = me.tx_lever_offsets_m.iter().position(|o| *o == offset);
+                found.unwrap_or_else(|| {
+                    me.tx_lever_offsets_m.push(offset);
+                    me.tx_lever_offsets_m.len() - 1
+                }) as u32
+            };
+            let key = (s.ping, t_tx.to_bits(), tx_lever);
             if last_event != Some(key) {
                 // A new transmit event (pings are contiguous in survey order).
                 let ni = walk_interval(&me.nav_time, t_tx, &mut nav_hint);
@@ -536,6 +569,7 @@ impl FitnessEvaluator {
                     nav_end_s: me.nav_time[ni + 1],
                     nav_index: ni as u32,
                     attitude_index: ti as u32,
+                    tx_lever,
                 });
                 last_event = Some(key);
             }
@@ -550,6 +584,12 @@ impl FitnessEvaluator {
             me.soundings.push(s);
         }
         drop(selection);
+        if me.tx_lever_offsets_m.len() > 1 {
+            me.events_by_lever = vec![Vec::new(); me.tx_lever_offsets_m.len()];
+            for (e, event) in me.events.iter().enumerate() {
+                me.events_by_lever[event.tx_lever as usize].push(e as u32);
+            }
+        }
         let needed = surface.terms() + 10;
         if me.soundings.len() < needed {
             return Err(FitnessError::TooFewSoundings {
@@ -870,66 +910,85 @@ impl FitnessEvaluator {
         with_derivatives: bool,
     ) -> (Vec<ArrayPose>, Vec<Option<PoseDerivatives>>) {
         let candidate = Candidate::new(params);
-        let lever = params.correct_lever_arm(self.lever_tx);
         let tx_axis_vessel = params.boresight_matrix() * self.tx_axis_vessel;
-        let constants = BlockConstants {
-            sin_yaw: candidate.sin_yaw,
-            cos_yaw: candidate.cos_yaw,
-            inv_roll_scale_minus_one: candidate.inv_roll_scale_minus_one,
-            inv_roll_scale: 1.0 / params.roll_scale,
-            lever_rx: lever,
-            rx_axis_vessel: tx_axis_vessel,
-            ref_below_waterline_m: self.ref_below_waterline_m,
-            boresight_axes: boresight_axes(params.boresight_pitch_rad, params.boresight_heading_rad),
-            sound_speed_ms: params.true_sound_speed_ms(self.recorded_sound_speed_ms()),
-        };
         let events = self.events.len();
-        let mut poses = Vec::with_capacity(events);
-        let mut derivative_rows = Vec::with_capacity(if with_derivatives { events } else { 0 });
-        for start in (0..events).step_by(LANES) {
-            let n = LANES.min(events - start);
-            let mut b = BlockInputs::default();
-            for lane in 0..LANES {
-                let e = start + lane.min(n - 1);
-                let (row, w) = self.attitude.locate(
-                    self.events[e].time_s + candidate.latency_s,
-                    self.events[e].attitude_index,
-                );
-                b.set_attitude(lane, row, w);
-                b.rx_north[lane] = self.events[e].north_m;
-                b.rx_east[lane] = self.events[e].east_m;
-            }
-            let mut out = BlockOutputs::default();
-            let mut axis = [DVec3::ZERO; LANES];
-            let mut derivatives = [PoseDerivatives::ZERO; LANES];
-            pose_block(
-                &constants,
-                &b,
-                &mut out,
-                &mut axis,
-                with_derivatives.then_some(&mut derivatives),
-            );
-            for lane in 0..n {
-                let e = start + lane;
-                if with_derivatives {
-                    derivative_rows.push((!out.flagged[lane]).then_some(derivatives[lane]));
-                }
-                poses.push(if out.flagged[lane] {
-                    self.pose(
-                        &candidate,
-                        self.events[e].time_s,
+        let placeholder = ArrayPose {
+            centre_m: DVec3::ZERO,
+            axis: DVec3::ZERO,
+        };
+        let mut poses = vec![placeholder; events];
+        let mut derivative_rows = vec![None; if with_derivatives { events } else { 0 }];
+        let all: Vec<u32>;
+        let groups: &[Vec<u32>] = if self.events_by_lever.is_empty() {
+            all = (0..events as u32).collect();
+            std::slice::from_ref(&all)
+        } else {
+            &self.events_by_lever
+        };
+        for (group, members) in groups.iter().enumerate() {
+            // Offset 0 is not added, so that a survey without sector
+            // offsets keeps every bit (a −0.0 component stays −0.0).
+            let recorded = match group {
+                0 => self.lever_tx,
+                _ => self.lever_tx + self.tx_lever_offsets_m[group],
+            };
+            let lever = params.correct_lever_arm(recorded);
+            let constants = BlockConstants {
+                sin_yaw: candidate.sin_yaw,
+                cos_yaw: candidate.cos_yaw,
+                inv_roll_scale_minus_one: candidate.inv_roll_scale_minus_one,
+                inv_roll_scale: 1.0 / params.roll_scale,
+                lever_rx: lever,
+                rx_axis_vessel: tx_axis_vessel,
+                ref_below_waterline_m: self.ref_below_waterline_m,
+                boresight_axes: boresight_axes(params.boresight_pitch_rad, params.boresight_heading_rad),
+                sound_speed_ms: params.true_sound_speed_ms(self.recorded_sound_speed_ms()),
+            };
+            for block in members.chunks(LANES) {
+                let n = block.len();
+                let mut b = BlockInputs::default();
+                for lane in 0..LANES {
+                    let e = block[lane.min(n - 1)] as usize;
+                    let (row, w) = self.attitude.locate(
+                        self.events[e].time_s + candidate.latency_s,
                         self.events[e].attitude_index,
-                        self.events[e].north_m,
-                        self.events[e].east_m,
-                        lever,
-                        tx_axis_vessel,
-                    )
-                } else {
-                    ArrayPose {
-                        centre_m: DVec3::new(out.x[lane], out.y[lane], out.z[lane]),
-                        axis: axis[lane],
+                    );
+                    b.set_attitude(lane, row, w);
+                    b.rx_north[lane] = self.events[e].north_m;
+                    b.rx_east[lane] = self.events[e].east_m;
+                }
+                let mut out = BlockOutputs::default();
+                let mut axis = [DVec3::ZERO; LANES];
+                let mut derivatives = [PoseDerivatives::ZERO; LANES];
+                pose_block(
+                    &constants,
+                    &b,
+                    &mut out,
+                    &mut axis,
+                    with_derivatives.then_some(&mut derivatives),
+                );
+                for (lane, &e) in block.iter().enumerate() {
+                    let e = e as usize;
+                    if with_derivatives {
+                        derivative_rows[e] = (!out.flagged[lane]).then_some(derivatives[lane]);
                     }
-                });
+                    poses[e] = if out.flagged[lane] {
+                        self.pose(
+                            &candidate,
+                            self.events[e].time_s,
+                            self.events[e].attitude_index,
+                            self.events[e].north_m,
+                            self.events[e].east_m,
+                            lever,
+                            tx_axis_vessel,
+                        )
+                    } else {
+                        ArrayPose {
+                            centre_m: DVec3::new(out.x[lane], out.y[lane], out.z[lane]),
+                            axis: axis[lane],
+                        }
+                    };
+                }
             }
         }
         (poses, derivative_rows)
@@ -2047,8 +2106,9 @@ mod tests {
             ] {
                 let ctx = eval.context(&params);
                 let candidate = Candidate::new(&params);
-                let lever_tx = params.correct_lever_arm(eval.lever_tx);
                 for (e, fast) in ctx.tx_poses.iter().enumerate() {
+                    let offset = eval.tx_lever_offsets_m[eval.events[e].tx_lever as usize];
+                    let lever_tx = params.correct_lever_arm(eval.lever_tx + offset);
                     let scalar = eval.pose(
                         &candidate,
                         eval.events[e].time_s,

@@ -5,7 +5,7 @@
 use glam::DVec3;
 use wobble_beam::{ArrayPose, BeamObservation, GeometryError, RayModel, acoustic_centre_m, sounding_position};
 use wobble_motion::{ErrorParameters, MotionError};
-use wobble_survey::{BeamRecord, Survey};
+use wobble_survey::{Beam, BeamRecord, Ping, Survey};
 
 /// Why one beam could not be georeferenced.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -44,8 +44,15 @@ pub fn ray_model_with<'a>(survey: &'a Survey, params: &ErrorParameters) -> RayMo
 }
 
 /// Pose of one array at `time_s` under `params` (interchange §3 inverse,
-/// §3b boresight `R_bs · R_mount`, §4 geometry).
-fn array_pose(survey: &Survey, params: &ErrorParameters, time_s: f64, transmit: bool) -> Result<ArrayPose, BeamError> {
+/// §3b boresight `R_bs · R_mount`, §4 geometry); `recorded_lever_m` is the
+/// array's lever arm as recorded (for the transmitter, its sector's).
+fn array_pose(
+    survey: &Survey,
+    params: &ErrorParameters,
+    time_s: f64,
+    transmit: bool,
+    recorded_lever_m: DVec3,
+) -> Result<ArrayPose, BeamError> {
     let inst = survey.installation();
     let att = params.corrected_sample(survey.attitude(), time_s)?;
     let (north, east) = survey
@@ -53,24 +60,45 @@ fn array_pose(survey: &Survey, params: &ErrorParameters, time_s: f64, transmit: 
         .position_at(time_s)
         .ok_or(BeamError::Navigation(time_s))?;
     let r = att.attitude().r_level_from_vessel();
-    let (lever, mount, axis) = if transmit {
-        (inst.lever_arm_tx_m, inst.mount_tx, DVec3::X)
+    let (mount, axis) = if transmit {
+        (inst.mount_tx, DVec3::X)
     } else {
-        (inst.lever_arm_rx_m, inst.mount_rx, DVec3::Y)
+        (inst.mount_rx, DVec3::Y)
     };
-    let lever = params.correct_lever_arm(lever);
+    let lever = params.correct_lever_arm(recorded_lever_m);
     Ok(ArrayPose {
         centre_m: acoustic_centre_m(north, east, inst.ref_below_waterline_m, att.heave_m, &r, lever),
         axis: r.apply(params.boresight_matrix() * mount.r_vessel_from_array().apply(axis)),
     })
 }
 
-/// Georeferences one beam: (north, east, depth) in metres. The steering
-/// angles are the true ones of §3b, `sin θ = sin θ_rec · (c_rec − Δc) / c_rec`.
-pub fn georeference_beam(survey: &Survey, params: &ErrorParameters, beam: &BeamRecord) -> Result<DVec3, BeamError> {
-    let tx = array_pose(survey, params, beam.tx_time_s, true)?;
-    let rx = array_pose(survey, params, beam.rx_time_s(), false)?;
-    let scale = params.steering_sine_scale(survey.installation().sound_speed_ms);
+/// Georeferences beam `beam` of `ping` (one of the survey's): (north, east,
+/// depth) in metres. Counts the ping's sectors on every call: over many
+/// beams of one ping, count once and call [`georeference_record`].
+pub fn georeference_beam(
+    survey: &Survey,
+    params: &ErrorParameters,
+    ping: &Ping,
+    beam: &Beam,
+) -> Result<DVec3, BeamError> {
+    georeference_record(survey, params, &ping.record(beam), ping.sector_count())
+}
+
+/// Georeferences one beam given as a record of a ping with
+/// `sectors_in_ping` transmit sectors ([`Ping::sector_count`], which picks
+/// the sector's phase centre). The steering angles are the true ones of
+/// §3b, `sin θ = sin θ_rec · (c_rec − Δc) / c_rec`.
+pub fn georeference_record(
+    survey: &Survey,
+    params: &ErrorParameters,
+    beam: &BeamRecord,
+    sectors_in_ping: u16,
+) -> Result<DVec3, BeamError> {
+    let inst = survey.installation();
+    let tx_lever = inst.tx_sector_lever_arm_m(sectors_in_ping, beam.sector);
+    let tx = array_pose(survey, params, beam.tx_time_s, true, tx_lever)?;
+    let rx = array_pose(survey, params, beam.rx_time_s(), false, inst.lever_arm_rx_m)?;
+    let scale = params.steering_sine_scale(inst.sound_speed_ms);
     let steer = |recorded: f64| {
         if scale == 1.0 {
             recorded
@@ -92,11 +120,13 @@ pub fn georeference(
     params: &ErrorParameters,
     soundings: &[crate::SoundingIndex],
 ) -> Vec<Result<DVec3, BeamError>> {
+    let sector_counts: Vec<u16> = survey.pings().iter().map(Ping::sector_count).collect();
     soundings
         .iter()
         .map(|s| {
             let ping = &survey.pings()[s.ping as usize];
-            georeference_beam(survey, params, &ping.record(&ping.beams[s.beam as usize]))
+            let record = ping.record(&ping.beams[s.beam as usize]);
+            georeference_record(survey, params, &record, sector_counts[s.ping as usize])
         })
         .collect()
 }

@@ -2,7 +2,7 @@
 //! paper's symmetric port/starboard beams, and automatic flat-area
 //! selection (paper §5.1) that a user can inspect.
 
-use crate::reference::georeference_beam;
+use crate::reference::georeference_record;
 use crate::surface::{SurfaceKind, fit_surface};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -228,6 +228,7 @@ pub fn select_soundings(survey: &Survey, config: &SelectionConfig) -> (Vec<Sound
         let ping = &pings[ping_index];
         let mut port = Vec::new();
         let mut starboard = Vec::new();
+        let sectors = ping.sector_count();
         for (beam_index, beam) in ping.beams.iter().enumerate() {
             let a = beam.rx_steer_rad.abs();
             if a < min_angle || a > max_angle {
@@ -235,7 +236,7 @@ pub fn select_soundings(survey: &Survey, config: &SelectionConfig) -> (Vec<Sound
             }
             if let Some(limit) = config.max_across_track_m {
                 let record = ping.record(beam);
-                let Ok(p) = georeference_beam(survey, &ErrorParameters::NONE, &record) else {
+                let Ok(p) = georeference_record(survey, &ErrorParameters::NONE, &record, sectors) else {
                     continue;
                 };
                 let Some((n, e)) = survey.navigation().position_at(record.tx_time_s) else {
@@ -291,17 +292,15 @@ fn flat_area(
     soundings: &[SoundingIndex],
     config: &FlatAreaConfig,
 ) -> (Vec<SoundingIndex>, FlatAreaReport) {
+    let sector_counts: Vec<u16> = survey.pings().iter().map(|p| p.sector_count()).collect();
     let located: Vec<(SoundingIndex, DVec3)> = soundings
         .iter()
         .filter_map(|s| {
             let ping = &survey.pings()[s.ping as usize];
-            georeference_beam(
-                survey,
-                &ErrorParameters::NONE,
-                &ping.record(&ping.beams[s.beam as usize]),
-            )
-            .ok()
-            .map(|p| (*s, p))
+            let record = ping.record(&ping.beams[s.beam as usize]);
+            georeference_record(survey, &ErrorParameters::NONE, &record, sector_counts[s.ping as usize])
+                .ok()
+                .map(|p| (*s, p))
         })
         .collect();
     let mut depths: Vec<f64> = located.iter().map(|(_, p)| p.z).collect();

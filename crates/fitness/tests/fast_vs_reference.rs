@@ -3,13 +3,15 @@
 //! parameter vectors within the calibrator's default bounds — with the
 //! interchange midpoint ray origin and with the vendor readers' bistatic
 //! offset origin — with the §3b site errors (boresight, surface sound
-//! speed) as well as the five wobble errors.
+//! speed) as well as the five wobble errors, and with transmit sectors
+//! leaving from their own phase centres.
 
 use proptest::prelude::*;
 use wobble_beam::RayOrigin;
 use wobble_fitness::{FitnessEvaluator, SelectionConfig, SurfaceKind, reference, select_soundings};
 use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, SonarKind, simulate};
+use wobble_survey::{SectorTable, TxSectorOffsets};
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
@@ -27,8 +29,9 @@ proptest! {
         dy in -3.0f64..3.0,
         injected_latency in -0.03f64..0.03,
         site in SITE,
+        sectors in proptest::option::weighted(0.5, proptest::array::uniform9(-0.3f64..0.3)),
     ) {
-        check_case(seed, deep, svp, slope_deg, quadric, latency_s, roll_scale, yaw_deg, dx, dy, injected_latency, site)?;
+        check_case(seed, deep, svp, slope_deg, quadric, latency_s, roll_scale, yaw_deg, dx, dy, injected_latency, site, sectors)?;
     }
 }
 
@@ -68,6 +71,7 @@ fn check_case(
     dy: f64,
     injected_latency: f64,
     site: Site,
+    sectors: Option<[f64; 9]>,
 ) -> Result<(), TestCaseError> {
     let sim = simulate(&SimConfig {
         seed,
@@ -84,13 +88,33 @@ fn check_case(
         ..SimConfig::default()
     })
     .expect("simulates");
+    let survey = match sectors {
+        // Three-sector pings (EM2040) get these phase centres, one-sector
+        // pings (EM1002) the first.
+        Some(o) => {
+            let v = |k: usize| glam::DVec3::new(o[3 * k], o[3 * k + 1], o[3 * k + 2]);
+            let tables = vec![
+                SectorTable {
+                    sectors: 3,
+                    offsets_m: vec![v(0), v(1), v(2)],
+                },
+                SectorTable {
+                    sectors: 1,
+                    offsets_m: vec![v(0)],
+                },
+            ];
+            sim.survey
+                .with_tx_sector_offsets(TxSectorOffsets::new(tables).expect("valid"))
+        }
+        None => sim.survey,
+    };
     let surface = if quadric {
         SurfaceKind::Quadric
     } else {
         SurfaceKind::Plane
     };
-    let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
-    let eval = FitnessEvaluator::from_soundings(&sim.survey, &soundings, surface, 0.06).expect("prepares");
+    let (soundings, _) = select_soundings(&survey, &SelectionConfig::default());
+    let eval = FitnessEvaluator::from_soundings(&survey, &soundings, surface, 0.06).expect("prepares");
     let params = with_site(
         ErrorParameters {
             latency_s,
@@ -103,7 +127,7 @@ fn check_case(
         site,
     );
     let fast = eval.rms_m(&params);
-    let reference = reference::residuals(&sim.survey, &params, &eval.soundings().to_vec(), surface).expect("solves");
+    let reference = reference::residuals(&survey, &params, &eval.soundings().to_vec(), surface).expect("solves");
     // A residual is a difference of depths: besides 1e-9 of the RMS, the
     // two paths' roundings of the depths themselves (polynomial series
     // and a layered trace against libm, ~1e-12 of a 180 m depth) are
@@ -142,6 +166,7 @@ fn deep_profile_quadric_case() {
         2.113871772519763,
         -0.004354451997767695,
         (0.0, 0.0, 0.0, 0.0),
+        None,
     )
     .expect("prepared equals reference");
 }

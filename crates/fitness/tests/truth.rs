@@ -189,6 +189,7 @@ mod installations {
                 ref_below_waterline_m: 0.5,
                 sound_speed_ms: 1500.0,
                 ray_origin: RayOrigin::Midpoint,
+                tx_sector_offsets: wobble_survey::TxSectorOffsets::NONE,
             };
             let (max_err, _) = check_truth(SimConfig {
                 seed,
@@ -201,5 +202,74 @@ mod installations {
             });
             prop_assert!(max_err < 2e-4, "max error {max_err} m (profile: {svp})");
         }
+    }
+}
+
+/// Kongsberg-like transmit sector phase centres (port sector 5 cm to port,
+/// starboard 5 cm to starboard, both a centimetre up; the centre sector
+/// 1 cm forward) on the simulator's three-sector EM2040.
+fn sector_offsets() -> wobble_survey::TxSectorOffsets {
+    use glam::DVec3;
+    wobble_survey::TxSectorOffsets::new(vec![wobble_survey::SectorTable {
+        sectors: 3,
+        offsets_m: vec![
+            DVec3::new(0.0, -0.055, -0.012),
+            DVec3::new(0.01, 0.013, -0.006),
+            DVec3::new(0.0, 0.055, -0.012),
+        ],
+    }])
+    .expect("valid")
+}
+
+/// The simulator transmits each sector from its own phase centre; with the
+/// survey's sector table the evaluator and the reference path put every
+/// sounding back (straight rays and through a profile, with the site errors
+/// too), and without it soundings move by millimetres: the offsets are
+/// used, not ignored.
+#[test]
+fn true_sector_phase_centres_reproduce_the_seabed() {
+    for (svp, errors) in [(false, combined()), (true, with_site_errors())] {
+        let base = SimConfig {
+            pings: 30,
+            svp,
+            slope_deg: 3.0,
+            errors,
+            ..SimConfig::default()
+        };
+        let mut installation = simulate(&base).expect("simulates").true_installation;
+        installation.tx_sector_offsets = sector_offsets();
+        let config = SimConfig {
+            installation: Some(installation),
+            ..base
+        };
+        let (max_err, rms) = check_truth(config.clone());
+        println!("sector phase centres, profile {svp}: max {max_err:e} m, rms {rms:e} m");
+        assert!(max_err < 2e-4, "{max_err}");
+
+        let sim = simulate(&config).expect("simulates");
+        assert_eq!(sim.survey.installation().tx_sector_offsets, sector_offsets());
+        let (soundings, _) = select_soundings(&sim.survey, &SelectionConfig::default());
+        let plain = reference::georeference(&sim.survey, &config.errors, &soundings);
+        let eval =
+            FitnessEvaluator::from_soundings(&sim.survey, &soundings, SurfaceKind::Plane, 0.1).expect("prepares");
+        for (fast, reference) in eval.positions(&config.errors).iter().zip(&plain) {
+            let (fast, reference) = (fast.expect("solves"), *reference.as_ref().expect("solves"));
+            assert!((fast - reference).length() < 1e-9, "{fast} vs {reference}");
+        }
+        let without = sim
+            .survey
+            .clone()
+            .with_tx_sector_offsets(wobble_survey::TxSectorOffsets::NONE);
+        let eval = FitnessEvaluator::from_soundings(&without, &soundings, SurfaceKind::Plane, 0.1).expect("prepares");
+        let worst = eval
+            .positions(&config.errors)
+            .iter()
+            .zip(&sim.true_soundings)
+            .map(|(p, t)| (p.expect("solves") - glam::DVec3::from_array(*t)).length())
+            .fold(0.0, f64::max);
+        assert!(
+            worst > 0.005,
+            "without the sector table soundings move by only {worst} m"
+        );
     }
 }

@@ -35,8 +35,8 @@ const WOBBLE_GUARDS: [(&str, u8, f64, f64, f64, f64); 15] = [
     ("em2040_0077", 1, 0.014, 0.035, 0.009, 0.0),
     ("em2040_0077", 2, 0.008, 0.021, 0.007, 80.0),
     ("em2040_a-c", 1, 0.014, 0.087, 0.130, 0.0),
-    ("em2040_a-c", 2, 0.020, 0.057, 0.144, 0.0),
-    ("em2040_simon", 1, 0.014, 0.028, 0.008, 67.0),
+    ("em2040_a-c", 2, 0.015, 0.063, 0.144, 0.0),
+    ("em2040_simon", 1, 0.010, 0.020, 0.008, 95.0),
     ("em2040_turbeams", 1, 0.022, 0.010, 0.018, 83.0),
     ("em2040_turbeams", 2, 0.024, 0.055, 0.017, 0.0),
     ("em2045", 1, 0.017, 0.023, 0.022, 40.0),
@@ -46,7 +46,7 @@ const WOBBLE_GUARDS: [(&str, u8, f64, f64, f64, f64); 15] = [
     ("em710_he", 1, 0.134, 0.053, 0.041, 58.0),
     ("em2040p_eg", 1, 0.049, 0.067, 0.006, 15.0),
     ("em2042_OS01", 1, 0.132, 0.244, 0.013, 0.0),
-    ("em2042_OS02", 1, 0.008, 0.014, 0.003, 86.0),
+    ("em2042_OS02", 1, 0.007, 0.010, 0.003, 92.0),
 ];
 
 #[test]
@@ -137,17 +137,20 @@ fn heave_frozen_at_transmit_fits_the_em710s() {
     }
 }
 
-/// The transmit sectors' own phase centres (port sector to port) explain
-/// the 3-sector EM2040 `simon` and EM2042 `OS02` residuals.
+/// The transmit sectors' own phase centres (port sector to port, the
+/// readers' `tx_sector_offsets`) explain the 3-sector EM2040 `simon` and
+/// EM2042 `OS02` residuals: without them both fall back.
 #[test]
 fn sector_phase_centres_fit_the_three_sector_files() {
-    let Some(rows) = rows(Geometry::SectorOffsets) else {
+    let (Some(rows), Some(without)) = (rows(Geometry::Wobble), rows(Geometry::NoSectorOffsets)) else {
         return;
     };
     let simon = find(&rows, "em2040_simon", 1);
     assert!(simon.within_pct > 99.0 && simon.depth.rms < 0.009, "{simon:?}");
     let os02 = find(&rows, "em2042_OS02", 1);
     assert!(os02.within_pct > 95.0 && os02.depth.rms < 0.006, "{os02:?}");
+    assert!(find(&without, "em2040_simon", 1).within_pct < 80.0);
+    assert!(find(&without, "em2042_OS02", 1).within_pct < 93.0);
 }
 
 /// `.kmall` sound speed at the arrays: OS01's soundings follow the

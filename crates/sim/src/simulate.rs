@@ -492,7 +492,8 @@ struct LineGeometry<'a> {
     attitude: &'a AttitudeSeries,
     navigation: &'a Navigation,
     ref_below_waterline_m: f64,
-    tx_array: ArrayFrame,
+    /// The transmit array as each sector leaves it (its own phase centre).
+    tx_arrays: Vec<ArrayFrame>,
     rx_array: ArrayFrame,
     seabed: SeabedDepth<'a>,
     profile: Option<&'a SoundSpeedProfile>,
@@ -554,7 +555,8 @@ impl LineGeometry<'_> {
             let (tx, sh, ch) = match tx_poses.get(sector).copied().flatten() {
                 Some(cached) => cached,
                 None => {
-                    let (tx, heading_tx) = self.pose_at(tx_time_s, &self.tx_array)?;
+                    let array = &self.tx_arrays[sector.min(self.tx_arrays.len() - 1)];
+                    let (tx, heading_tx) = self.pose_at(tx_time_s, array)?;
                     let (sh, ch) = heading_tx.sin_cos();
                     if let Some(slot) = tx_poses.get_mut(sector) {
                         *slot = Some((tx, sh, ch));
@@ -904,7 +906,14 @@ impl PreparedLine {
             attitude: &true_attitude,
             navigation: &navigation,
             ref_below_waterline_m: installation.ref_below_waterline_m,
-            tx_array: ArrayFrame::new(&installation, true, config.errors.boresight_matrix()),
+            tx_arrays: (0..sonar.sectors.max(1))
+                .map(|sector| {
+                    let mut array = ArrayFrame::new(&installation, true, config.errors.boresight_matrix());
+                    let sectors = u16::try_from(sonar.sectors).unwrap_or(u16::MAX);
+                    array.lever_arm_m = installation.tx_sector_lever_arm_m(sectors, sector as u16);
+                    array
+                })
+                .collect(),
             rx_array: ArrayFrame::new(&installation, false, config.errors.boresight_matrix()),
             seabed: SeabedDepth::new(&seabed),
             profile: profile.as_ref(),

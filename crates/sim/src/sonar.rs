@@ -59,6 +59,7 @@ impl SonarModel {
                     ref_below_waterline_m: 0.30,
                     sound_speed_ms: 1500.0,
                     ray_origin: RayOrigin::Midpoint,
+                    tx_sector_offsets: wobble_survey::TxSectorOffsets::NONE,
                 },
             },
             SonarKind::Em1002 => Self {
@@ -78,6 +79,7 @@ impl SonarModel {
                     ref_below_waterline_m: 0.50,
                     sound_speed_ms: 1500.0,
                     ray_origin: RayOrigin::Midpoint,
+                    tx_sector_offsets: wobble_survey::TxSectorOffsets::NONE,
                 },
             },
         }

@@ -11,15 +11,22 @@
 //!   Older readers refuse it ("bad magic") instead of tracing its rays from
 //!   the wrong origin.
 //!
+//! * `WOBBLE3\n` + the same bytes + the bincode of the [`RayOrigin`] and
+//!   of the [`TxSectorOffsets`] — a survey whose transmit sectors leave
+//!   from their own phase centres. Older readers refuse it.
+//!
 //! A version-1 file therefore reads as a midpoint survey, which is what
-//! every survey was when version 1 was the only one.
+//! every survey was when version 1 was the only one, and versions 1 and 2
+//! as surveys without sector offsets. Each survey is written in the lowest
+//! version that holds it, so files of the older kinds keep their bytes.
 
-use crate::{Survey, SurveyError};
+use crate::{Survey, SurveyError, TxSectorOffsets};
 use std::path::Path;
 use wobble_beam::RayOrigin;
 
 const MAGIC: &[u8; 8] = b"WOBBLE1\n";
 const MAGIC_V2: &[u8; 8] = b"WOBBLE2\n";
+const MAGIC_V3: &[u8; 8] = b"WOBBLE3\n";
 
 fn config() -> impl bincode::config::Config {
     bincode::config::standard()
@@ -31,38 +38,56 @@ fn binary_error(e: impl std::fmt::Display) -> SurveyError {
     SurveyError::Binary(e.to_string())
 }
 
-/// Encodes a survey to bytes (version 1 for a midpoint survey, else 2).
+/// Encodes a survey to bytes, in the lowest version that holds it.
 pub fn encode(survey: &Survey) -> Result<Vec<u8>, SurveyError> {
-    let origin = survey.installation().ray_origin;
-    let midpoint = origin == RayOrigin::Midpoint;
-    let mut out = if midpoint { MAGIC.to_vec() } else { MAGIC_V2.to_vec() };
+    let installation = survey.installation();
+    let origin = installation.ray_origin;
+    let sectors = &installation.tx_sector_offsets;
+    let version = if !sectors.tables().is_empty() {
+        3
+    } else if origin != RayOrigin::Midpoint {
+        2
+    } else {
+        1
+    };
+    let mut out = [MAGIC, MAGIC_V2, MAGIC_V3][version - 1].to_vec();
     out.extend_from_slice(&bincode::serde::encode_to_vec(survey, config()).map_err(binary_error)?);
-    if !midpoint {
+    if version >= 2 {
         out.extend_from_slice(&bincode::serde::encode_to_vec(origin, config()).map_err(binary_error)?);
+    }
+    if version >= 3 {
+        out.extend_from_slice(&bincode::serde::encode_to_vec(sectors, config()).map_err(binary_error)?);
     }
     Ok(out)
 }
 
-/// Decodes bytes made by [`encode`] (either version). The survey is not
+/// Decodes bytes made by [`encode`] (any version). The survey is not
 /// re-validated here; [`read_survey`] does that.
 pub fn decode(bytes: &[u8]) -> Result<Survey, SurveyError> {
-    let (body, with_origin) = if let Some(body) = bytes.strip_prefix(MAGIC.as_slice()) {
-        (body, false)
+    let (body, version) = if let Some(body) = bytes.strip_prefix(MAGIC.as_slice()) {
+        (body, 1)
     } else if let Some(body) = bytes.strip_prefix(MAGIC_V2.as_slice()) {
-        (body, true)
+        (body, 2)
+    } else if let Some(body) = bytes.strip_prefix(MAGIC_V3.as_slice()) {
+        (body, 3)
     } else {
         return Err(SurveyError::Binary("not a wobble binary file (bad magic)".into()));
     };
-    let (survey, used): (Survey, usize) = bincode::serde::decode_from_slice(body, config()).map_err(binary_error)?;
+    let (mut survey, used): (Survey, usize) =
+        bincode::serde::decode_from_slice(body, config()).map_err(binary_error)?;
     let mut rest = &body[used..];
-    let survey = if with_origin {
+    if version >= 2 {
         let (origin, used): (RayOrigin, usize) =
             bincode::serde::decode_from_slice(rest, config()).map_err(binary_error)?;
         rest = &rest[used..];
-        survey.with_ray_origin(origin)
-    } else {
-        survey
-    };
+        survey = survey.with_ray_origin(origin);
+    }
+    if version >= 3 {
+        let (sectors, used): (TxSectorOffsets, usize) =
+            bincode::serde::decode_from_slice(rest, config()).map_err(binary_error)?;
+        rest = &rest[used..];
+        survey = survey.with_tx_sector_offsets(sectors);
+    }
     if !rest.is_empty() {
         return Err(SurveyError::Binary(format!("{} trailing bytes", rest.len())));
     }

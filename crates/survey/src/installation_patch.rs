@@ -6,7 +6,7 @@
 //! [`InstallationPatch::complete`] refuses with the names of the missing
 //! fields instead of guessing.
 
-use crate::Installation;
+use crate::{Installation, TxSectorOffsets};
 use glam::DVec3;
 use thiserror::Error;
 use wobble_beam::RayOrigin;
@@ -28,6 +28,9 @@ pub struct InstallationPatch {
     pub ref_below_waterline_m: Option<f64>,
     /// Sound speed at the arrays, m/s.
     pub sound_speed_ms: Option<f64>,
+    /// Transmit sector phase centres. Optional even in a complete
+    /// installation: not given, every sector leaves from the TX lever arm.
+    pub tx_sector_offsets: Option<TxSectorOffsets>,
 }
 
 /// An installation that lacks fields georeferencing needs.
@@ -54,12 +57,13 @@ impl InstallationPatch {
             mount_rx: Some(installation.mount_rx),
             ref_below_waterline_m: Some(installation.ref_below_waterline_m),
             sound_speed_ms: Some(installation.sound_speed_ms),
+            tx_sector_offsets: Some(installation.tx_sector_offsets.clone()),
         }
     }
 
     /// Whether no field is given.
     pub fn is_empty(&self) -> bool {
-        self.missing().len() == 6
+        self.missing().len() == 6 && self.tx_sector_offsets.is_none()
     }
 
     /// The `installation.json` keys of the fields not given, in the order
@@ -85,11 +89,16 @@ impl InstallationPatch {
             mount_rx: self.mount_rx.or(below.mount_rx),
             ref_below_waterline_m: self.ref_below_waterline_m.or(below.ref_below_waterline_m),
             sound_speed_ms: self.sound_speed_ms.or(below.sound_speed_ms),
+            tx_sector_offsets: self
+                .tx_sector_offsets
+                .clone()
+                .or_else(|| below.tx_sector_offsets.clone()),
         }
     }
 
     /// `installation` with every given field of `self` in place of its own
-    /// (the ray origin is kept).
+    /// (the ray origin is kept; sector offsets are replaced only when
+    /// `self` gives them).
     pub fn over(&self, installation: &Installation) -> Installation {
         let full = self.overlaid_on(&Self::from_installation(installation));
         Installation {
@@ -100,6 +109,9 @@ impl InstallationPatch {
             ref_below_waterline_m: full.ref_below_waterline_m.unwrap_or(installation.ref_below_waterline_m),
             sound_speed_ms: full.sound_speed_ms.unwrap_or(installation.sound_speed_ms),
             ray_origin: installation.ray_origin,
+            tx_sector_offsets: full
+                .tx_sector_offsets
+                .unwrap_or_else(|| installation.tx_sector_offsets.clone()),
         }
     }
 
@@ -122,6 +134,7 @@ impl InstallationPatch {
                 ref_below_waterline_m: z,
                 sound_speed_ms: c,
                 ray_origin,
+                tx_sector_offsets: self.tx_sector_offsets.clone().unwrap_or_default(),
             }),
             _ => Err(IncompleteInstallation {
                 source_name: source_name.to_string(),
@@ -144,6 +157,7 @@ mod tests {
             ref_below_waterline_m: 0.7,
             sound_speed_ms: 1490.0,
             ray_origin: RayOrigin::BistaticOffset,
+            tx_sector_offsets: TxSectorOffsets::NONE,
         }
     }
 

@@ -23,7 +23,7 @@ pub use angle::{degrees_for_file, representable_radians};
 
 use crate::{
     AttitudeSample, AttitudeSeries, Installation, InstallationPatch, Navigation, NavigationSample, Ping, RayOrigin,
-    SoundSpeedProfile, Survey, SurveyError, SurveyReader, TruthDocument,
+    SectorTable, SoundSpeedProfile, Survey, SurveyError, SurveyReader, TruthDocument, TxSectorOffsets,
 };
 use glam::DVec3;
 use json::Json;
@@ -298,6 +298,10 @@ pub fn read_installation_patch(path: &Path) -> Result<InstallationPatch, SurveyE
         mount_rx: mount("mount_rx_deg")?,
         ref_below_waterline_m: scalar("ref_below_waterline_m")?,
         sound_speed_ms: scalar("sound_speed_ms")?,
+        tx_sector_offsets: doc
+            .get(SECTOR_OFFSETS_KEY)
+            .map(|v| sector_offsets(path, v, &number))
+            .transpose()?,
     };
     if let Some(c) = patch.sound_speed_ms {
         if !(c > 1000.0 && c < 2000.0) {
@@ -308,6 +312,72 @@ pub fn read_installation_patch(path: &Path) -> Result<InstallationPatch, SurveyE
         }
     }
     Ok(patch)
+}
+
+/// wobble's own key of `installation.json` (not in interchange §2; other
+/// readers ignore it): the transmit sector phase centres,
+/// `[{"sectors": 3, "offsets_m": [[x, y, z], [x, y, z], [x, y, z]]}, …]`,
+/// vessel frame, metres from `lever_arm_tx_m`.
+pub const SECTOR_OFFSETS_KEY: &str = "tx_sector_offsets_m";
+
+/// The value of [`SECTOR_OFFSETS_KEY`]; `number` reads one finite number.
+fn sector_offsets(
+    path: &Path,
+    value: &Json,
+    number: &dyn Fn(&str, &Json) -> Result<f64, SurveyError>,
+) -> Result<TxSectorOffsets, SurveyError> {
+    let key = SECTOR_OFFSETS_KEY;
+    let Json::Array(tables) = value else {
+        return Err(bad_document(
+            path,
+            format!(
+                "key `{key}`: expected an array of sector tables, found {}",
+                value.kind()
+            ),
+        ));
+    };
+    let mut out = Vec::with_capacity(tables.len());
+    for (i, table) in tables.iter().enumerate() {
+        let here = format!("{key}[{i}]");
+        let sectors = match table.get("sectors") {
+            Some(v) => number(&format!("{here}.sectors"), v)?,
+            None => return Err(bad_document(path, format!("key `{here}`: missing key `sectors`"))),
+        };
+        if !(sectors >= 1.0 && sectors <= f64::from(u16::MAX) && sectors.fract() == 0.0) {
+            return Err(bad_document(
+                path,
+                format!("key `{here}.sectors`: {sectors} is not a count of sectors"),
+            ));
+        }
+        let Some(Json::Array(rows)) = table.get("offsets_m") else {
+            return Err(bad_document(
+                path,
+                format!("key `{here}.offsets_m`: expected an array of [x, y, z] offsets"),
+            ));
+        };
+        let mut offsets_m = Vec::with_capacity(rows.len());
+        for (k, row) in rows.iter().enumerate() {
+            let at = format!("{here}.offsets_m[{k}]");
+            match row {
+                Json::Array(xyz) if xyz.len() == 3 => offsets_m.push(DVec3::new(
+                    number(&at, &xyz[0])?,
+                    number(&at, &xyz[1])?,
+                    number(&at, &xyz[2])?,
+                )),
+                other => {
+                    return Err(bad_document(
+                        path,
+                        format!("key `{at}`: expected an array of 3 numbers, found {}", other.kind()),
+                    ));
+                }
+            }
+        }
+        out.push(SectorTable {
+            sectors: sectors as u16,
+            offsets_m,
+        });
+    }
+    TxSectorOffsets::new(out).map_err(|e| bad_document(path, format!("key `{key}`: {e}")))
 }
 
 /// A column whose values must increase down its table (times, depths).
@@ -614,6 +684,14 @@ struct InstallationFile {
     mount_rx_deg: [f64; 3],
     ref_below_waterline_m: f64,
     sound_speed_ms: f64,
+    #[serde(rename = "tx_sector_offsets_m", skip_serializing_if = "Vec::is_empty")]
+    tx_sector_offsets: Vec<SectorTableFile>,
+}
+
+#[derive(serde::Serialize)]
+struct SectorTableFile {
+    sectors: u16,
+    offsets_m: Vec<[f64; 3]>,
 }
 
 fn mount_degrees(mount: &Mount) -> [f64; 3] {
@@ -637,6 +715,15 @@ fn installation_json(path: &Path, installation: &Installation) -> Result<String,
         mount_rx_deg: mount_degrees(&installation.mount_rx),
         ref_below_waterline_m: installation.ref_below_waterline_m,
         sound_speed_ms: installation.sound_speed_ms,
+        tx_sector_offsets: installation
+            .tx_sector_offsets
+            .tables()
+            .iter()
+            .map(|t| SectorTableFile {
+                sectors: t.sectors,
+                offsets_m: t.offsets_m.iter().map(|o| o.to_array()).collect(),
+            })
+            .collect(),
     };
     // serde_json writes the shortest string that parses back to each f64.
     let mut text = serde_json::to_string_pretty(&file).map_err(|e| bad_document(path, e.to_string()))?;

@@ -36,6 +36,7 @@ pub mod interchange;
 mod local_frame;
 mod model;
 mod reader;
+mod sectors;
 
 pub use crs::{Crs, CrsError, CrsRequest, Projector, utm_zone};
 pub use documents::{CALIBRATION_FORMAT, CalibrationDocument, ParameterUncertainties, ParameterValues, TruthDocument};
@@ -44,5 +45,6 @@ pub use installation_patch::{IncompleteInstallation, InstallationPatch};
 pub use local_frame::LocalFrame;
 pub use model::{Beam, BeamRecord, Installation, MAX_TX_TIMES_PER_PING, Navigation, NavigationSample, Ping, Survey};
 pub use reader::SurveyReader;
+pub use sectors::{SectorTable, TxSectorOffsets};
 pub use wobble_beam::{RayOrigin, SoundSpeedProfile};
 pub use wobble_motion::{AttitudeSample, AttitudeSeries, ErrorParameters};

@@ -1,6 +1,6 @@
 //! The survey data model.
 
-use crate::SurveyError;
+use crate::{SurveyError, TxSectorOffsets};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use wobble_beam::{RayOrigin, SoundSpeedProfile};
@@ -36,6 +36,13 @@ pub struct Installation {
     /// existed and older `.wbs` files read as midpoint surveys.
     #[serde(skip)]
     pub ray_origin: RayOrigin,
+    /// Where each transmit sector leaves the TX array, relative to
+    /// `lever_arm_tx_m` ([`TxSectorOffsets::NONE`] by default: every
+    /// sector from the lever arm). Not in the serde form either: `.wbs`
+    /// carries it after the survey when it is not zero, as it does the ray
+    /// origin.
+    #[serde(skip)]
+    pub tx_sector_offsets: TxSectorOffsets,
 }
 
 impl Default for Installation {
@@ -48,13 +55,29 @@ impl Default for Installation {
             ref_below_waterline_m: 0.0,
             sound_speed_ms: 1500.0,
             ray_origin: RayOrigin::Midpoint,
+            tx_sector_offsets: TxSectorOffsets::NONE,
         }
     }
 }
 
 impl Installation {
+    /// The lever arm from the reference point to the phase centre of
+    /// transmit sector `sector` of a ping with `sectors_in_ping` sectors
+    /// ([`Ping::sector_count`]), vessel frame, m.
+    pub fn tx_sector_lever_arm_m(&self, sectors_in_ping: u16, sector: u16) -> DVec3 {
+        let offset = self.tx_sector_offsets.offset_m(sectors_in_ping, sector);
+        // A zero offset is not added: a −0.0 component of the lever arm
+        // stays −0.0, so a survey without offsets keeps every bit.
+        if offset == DVec3::ZERO {
+            self.lever_arm_tx_m
+        } else {
+            self.lever_arm_tx_m + offset
+        }
+    }
+
     /// Checks that every value is finite and the sound speed plausible.
     pub fn validate(&self) -> Result<(), SurveyError> {
+        self.tx_sector_offsets.validate()?;
         let all = [
             self.lever_arm_tx_m.to_array(),
             self.lever_arm_rx_m.to_array(),
@@ -292,6 +315,13 @@ impl Ping {
         }
     }
 
+    /// How many transmit sectors the ping has: one more than the highest
+    /// sector number of its beams (0 for a ping without beams). A last
+    /// sector none of whose beams was detected is not counted.
+    pub fn sector_count(&self) -> u16 {
+        self.beams.iter().map(|b| b.sector.saturating_add(1)).max().unwrap_or(0)
+    }
+
     /// The beams with their transmit times, in order.
     pub fn records(&self) -> impl ExactSizeIterator<Item = BeamRecord> + '_ {
         self.beams.iter().map(|b| self.record(b))
@@ -456,6 +486,13 @@ impl Survey {
     /// changes; no re-validation is needed).
     pub fn with_ray_origin(mut self, origin: RayOrigin) -> Self {
         self.installation.ray_origin = origin;
+        self
+    }
+    /// The same survey with its transmit sectors leaving from `offsets`
+    /// (not validated here: [`Survey::new`] and
+    /// [`Survey::with_installation`] check them).
+    pub fn with_tx_sector_offsets(mut self, offsets: TxSectorOffsets) -> Self {
+        self.installation.tx_sector_offsets = offsets;
         self
     }
     /// The same survey with another installation (validated; the beams

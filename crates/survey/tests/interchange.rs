@@ -652,6 +652,7 @@ fn realistic_survey(seed: u64, snap: bool) -> Survey {
         ref_below_waterline_m: rng.between(0.0, 2.0),
         sound_speed_ms: rng.between(1450.0, 1540.0),
         ray_origin: RayOrigin::Midpoint,
+        tx_sector_offsets: wobble_survey::TxSectorOffsets::NONE,
     };
     let depths = vec![0.0, 2.5, 7.25, 15.0, 40.0, 120.0];
     let speeds = depths
@@ -948,4 +949,98 @@ fn interchange_refuses_an_origin_it_cannot_express() {
     let back = read_survey_dir(&out).unwrap();
     assert_eq!(back.ray_origin(), RayOrigin::Midpoint);
     assert_eq!(back, straight.with_ray_origin(RayOrigin::Midpoint));
+}
+
+fn sector_table() -> wobble_survey::TxSectorOffsets {
+    wobble_survey::TxSectorOffsets::new(vec![
+        wobble_survey::SectorTable {
+            sectors: 3,
+            offsets_m: vec![
+                glam::DVec3::new(0.0, -0.0554, -0.012),
+                glam::DVec3::new(0.0, 0.0131, -0.006),
+                glam::DVec3::new(0.0, 0.0554, -0.012),
+            ],
+        },
+        wobble_survey::SectorTable {
+            sectors: 1,
+            offsets_m: vec![glam::DVec3::new(0.1, 0.0, 0.0)],
+        },
+    ])
+    .unwrap()
+}
+
+/// `.wbs` keeps the transmit sector phase centres in version 3 (the
+/// version-2 bytes followed by the table), and round trips them exactly; a
+/// version-3 body under an older magic is refused, not misread.
+#[test]
+fn binary_round_trips_the_sector_phase_centres() {
+    let offset = realistic_survey(7, true).with_ray_origin(RayOrigin::BistaticOffset);
+    let v2 = wobble_survey::binary::encode(&offset).unwrap();
+    let sectors = offset.clone().with_tx_sector_offsets(sector_table());
+    let v3 = wobble_survey::binary::encode(&sectors).unwrap();
+    assert!(v3.starts_with(b"WOBBLE3\n"));
+    assert_eq!(&v3[8..v2.len()], &v2[8..]);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.wbs");
+    wobble_survey::binary::write_survey(&path, &sectors).unwrap();
+    let back = wobble_survey::binary::read_survey(&path).unwrap();
+    assert_eq!(back, sectors);
+    assert_eq!(back.installation().tx_sector_offsets, sector_table());
+    let mut older = b"WOBBLE2\n".to_vec();
+    older.extend_from_slice(&v3[8..]);
+    assert!(wobble_survey::binary::decode(&older).is_err());
+    // A table that decodes but does not validate (two offsets for three
+    // sectors) is refused when read.
+    let bad = offset.with_tx_sector_offsets(
+        serde_json::from_str(r#"{"tables":[{"sectors":3,"offsets_m":[[0,0,0],[0,0,0]]}]}"#).unwrap(),
+    );
+    wobble_survey::binary::write_survey(&path, &bad).unwrap();
+    let e = wobble_survey::binary::read_survey(&path).unwrap_err();
+    assert!(e.to_string().contains("2 offsets for 3 sectors"), "{e}");
+}
+
+/// `installation.json` carries the sector table under wobble's own key
+/// when there is one (and not otherwise), and reads it back exactly;
+/// malformed tables name the key and the entry.
+#[test]
+fn installation_json_round_trips_the_sector_phase_centres() {
+    let survey = realistic_survey(4, true).with_tx_sector_offsets(sector_table());
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("line");
+    write_survey_dir(&out, &survey, None).unwrap();
+    let text = std::fs::read_to_string(out.join("installation.json")).unwrap();
+    assert!(text.contains("\"tx_sector_offsets_m\""), "{text}");
+    let back = read_survey_dir(&out).unwrap();
+    assert_eq!(back.installation().tx_sector_offsets, sector_table());
+    assert_eq!(back, survey);
+
+    let plain = dir.path().join("plain");
+    write_survey_dir(&plain, &realistic_survey(4, true), None).unwrap();
+    let text = std::fs::read_to_string(plain.join("installation.json")).unwrap();
+    assert!(!text.contains("tx_sector_offsets_m"), "{text}");
+
+    for (value, expected) in [
+        ("3", "expected an array of sector tables"),
+        (
+            r#"[{"offsets_m": []}]"#,
+            "tx_sector_offsets_m[0]`: missing key `sectors`",
+        ),
+        (
+            r#"[{"sectors": 2.5, "offsets_m": []}]"#,
+            "2.5 is not a count of sectors",
+        ),
+        (
+            r#"[{"sectors": 1, "offsets_m": [[0, 0]]}]"#,
+            "tx_sector_offsets_m[0].offsets_m[0]`: expected an array of 3 numbers",
+        ),
+        (
+            r#"[{"sectors": 2, "offsets_m": [[0, 0, 0]]}]"#,
+            "1 offsets for 2 sectors",
+        ),
+    ] {
+        let edited = text.replacen("{", &format!("{{\n  \"tx_sector_offsets_m\": {value},"), 1);
+        std::fs::write(plain.join("installation.json"), edited).unwrap();
+        let e = read_survey_dir(&plain).unwrap_err().to_string();
+        assert!(e.contains(expected) && e.contains("installation.json"), "{value}: {e}");
+    }
 }

@@ -180,8 +180,39 @@ mod tests {
             ..SimConfig::default()
         })
         .expect("simulates");
-        let evaluator =
-            FitnessEvaluator::new(&sim.survey, &SelectionConfig::default(), SurfaceKind::Plane).expect("builds");
+        check_jacobians(&sim.survey);
+    }
+
+    /// The same with every transmit sector leaving from its own phase
+    /// centre, offsets large enough (half a metre) that a pose posed from
+    /// the wrong sector's lever arm would fail the yaw, roll-scale and
+    /// latency derivatives.
+    #[test]
+    fn jacobians_match_differences_with_sector_phase_centres() {
+        use glam::DVec3;
+        use wobble_survey::{SectorTable, TxSectorOffsets};
+        let sim = simulate(&SimConfig {
+            pings: 30,
+            errors: ErrorParameters::PAPER_COMBINED,
+            ..SimConfig::default()
+        })
+        .expect("simulates");
+        let offsets = TxSectorOffsets::new(vec![SectorTable {
+            sectors: 3,
+            offsets_m: vec![
+                DVec3::new(0.3, -0.5, 0.1),
+                DVec3::new(-0.2, 0.05, -0.1),
+                DVec3::new(0.1, 0.5, 0.2),
+            ],
+        }])
+        .expect("valid");
+        let survey = sim.survey.with_tx_sector_offsets(offsets);
+        assert_eq!(survey.pings()[0].sector_count(), 3);
+        check_jacobians(&survey);
+    }
+
+    fn check_jacobians(survey: &wobble_survey::Survey) {
+        let evaluator = FitnessEvaluator::new(survey, &SelectionConfig::default(), SurfaceKind::Plane).expect("builds");
         let base = ErrorParameters {
             latency_s: 0.004,
             roll_scale: 1.01,

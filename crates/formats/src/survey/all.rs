@@ -7,7 +7,9 @@
 //!   mounts `S{n}R/P/H` (composed heading, pitch, roll like wobble's
 //!   `Mount`); motion sensor `MS*` (or `NS*` when the active `A` stream is
 //!   sensor 2); waterline `WLZ`; sound speed at the arrays = median `N`
-//!   sound speed of the head.
+//!   sound speed of the head. The `I` datagram holds no internal array
+//!   offsets: EM2040 three-sector pings get Kongsberg's sector phase
+//!   centres ([`super::sectors::for_all_model`]).
 //! * Attitude from the active `A` stream (roll-in-use descriptor bit).
 //! * Navigation from the active position system's `P` datagrams (system
 //!   descriptor bit 7; else all), time = datagram time, moved from the
@@ -303,6 +305,7 @@ fn convert(
         sound_speed,
         warnings,
     );
+    let model = raws.first().map(|n| n.header.model).unwrap_or(0);
     let installation = Installation {
         lever_arm_tx_m: tx.position_m - ms.position_m,
         lever_arm_rx_m: rx.position_m - ms.position_m,
@@ -311,8 +314,8 @@ fn convert(
         ref_below_waterline_m: ms.position_m.z - waterline,
         sound_speed_ms: sound_speed,
         ray_origin: options.ray_origin,
+        tx_sector_offsets: super::sectors::for_all_model(model),
     };
-    let model = raws.first().map(|n| n.header.model).unwrap_or(0);
     let description = format!("EM{model} .all, RX head {head} (serial {serial}, TX S{tx_n}, RX S{rx_used})");
     let survey = Survey::new(installation, attitude, nav, pings, svp)
         .map_err(|e| e.to_string())?

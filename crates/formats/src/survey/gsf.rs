@@ -150,6 +150,7 @@ pub(crate) fn convert(file: &GsfFile, options: &ReadOptions) -> Result<SurveyRea
         ref_below_waterline_m: draft,
         sound_speed_ms: sound_speed,
         ray_origin: options.ray_origin,
+        tx_sector_offsets: wobble_survey::TxSectorOffsets::NONE,
     };
     let survey = Survey::new(installation, attitude, nav, pings, svp)
         .map_err(|e| e.to_string())?

@@ -5,10 +5,11 @@
 //!   (EM2040P). Lever arm = `X/Y/Z` plus the array's internal acoustic-centre
 //!   offset rotated by its mount (`ICX/ICY/ICZ` of a TX array or head, the
 //!   centre sector; `IX/IY/IZ` of an RX array; `IRX/IRY/IRZ` of a head), minus
-//!   the active motion sensor `ATTI_n X/Y/Z`. The port/starboard TX
-//!   sub-array offsets (`IPY`/`ISY`, ±5 cm) are not modelled: one lever arm
-//!   per array. Water line `EMXI:SWLZ`; sound speed at the arrays = median
-//!   `soundSpeedAtTxDepth` of the `#MRZ`.
+//!   the active motion sensor `ATTI_n X/Y/Z`. The port and starboard TX
+//!   sectors of three-sector pings leave from their own phase centres
+//!   (`IPX…`, `ISX…` relative to `ICX…`, vessel frame:
+//!   [`super::sectors::from_iip_fields`]). Water line `EMXI:SWLZ`; sound
+//!   speed at the arrays = median `soundSpeedAtTxDepth` of the `#MRZ`.
 //! * Attitude from the active `#SKM` sensor (status bit 0, else the first),
 //!   KM binary samples; heave is positive down in KM binary and negated.
 //! * Navigation from `#SPO` corrected positions (vessel reference point,
@@ -320,6 +321,7 @@ fn convert(
         ref_below_waterline_m: ms.z - waterline,
         sound_speed_ms: sound_speed,
         ray_origin: options.ray_origin,
+        tx_sector_offsets: super::sectors::from_iip_fields(|key| field(iip, &tx.name, key)),
     };
     let model = iip.model().unwrap_or("Kongsberg");
     let description = format!(

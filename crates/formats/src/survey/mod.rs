@@ -61,6 +61,7 @@ mod all;
 mod common;
 mod gsf;
 mod kmall;
+mod sectors;
 mod xtf;
 
 use std::path::Path;

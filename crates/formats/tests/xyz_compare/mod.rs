@@ -31,7 +31,7 @@ use std::path::Path;
 
 use glam::DVec3;
 use wobble_beam::{ArrayPose, BeamObservation, RayOrigin, acoustic_centre_m, single_apex_direction, sounding_position};
-use wobble_fitness::reference::{georeference_beam, ray_model};
+use wobble_fitness::reference::{georeference_record, ray_model};
 use wobble_formats::all::AllFile;
 use wobble_formats::kmall::KmallFile;
 use wobble_formats::survey::{ArraySoundSpeed, ReadOptions, read_surveys};
@@ -78,18 +78,19 @@ pub enum Geometry {
     /// profile's (the reader with `array_sound_speed:
     /// ArraySoundSpeed::SplicedIntoProfile`).
     SplicedProfile,
-    /// Diagnostic: the transmit sectors' own phase centres on 3-sector
-    /// pings ([`InternalOffsets`]: port sector to port, starboard sector
-    /// to starboard of the array's reference point, in the vessel frame
-    /// whichever way the TX is mounted).
-    SectorOffsets,
-    /// Diagnostic: [`Geometry::SectorOffsets`] in the TX array's own frame
-    /// (turned with the array's mount, so a TX mounted at 180° puts the
-    /// port sector's phase centre to starboard).
+    /// Diagnostic: every transmit sector from the TX lever arm, the
+    /// reader's sector phase centres (`Installation::tx_sector_offsets`:
+    /// port sector to port, starboard sector to starboard, in the vessel
+    /// frame, on 3-sector pings) left out.
+    NoSectorOffsets,
+    /// Diagnostic: the reader's sector phase centres in the TX array's own
+    /// frame (turned with the array's mount, so a TX mounted at 180° puts
+    /// the port sector's phase centre to starboard).
     SectorOffsetsArrayFrame,
-    /// Diagnostic: [`Geometry::SectorOffsets`], plus the centre phase
+    /// Diagnostic: the reader's sector phase centres, plus the centre phase
     /// centre on pings of one or two sectors and the RX array's internal
-    /// offset (in the RX array's frame) that `.all` does not record.
+    /// offset (in the RX array's frame) that `.all` does not record
+    /// ([`InternalOffsets`]).
     InternalOffsets,
     /// Sensitivity scan, not a rule: the RX mount roll changed by this many
     /// hundredths of a degree (`--mount-scan`).
@@ -115,7 +116,7 @@ impl Geometry {
         Geometry::RollSensorOffset,
         Geometry::AttitudeAtTransmit,
         Geometry::SectorsAtPingTime,
-        Geometry::SectorOffsets,
+        Geometry::NoSectorOffsets,
         Geometry::SectorOffsetsArrayFrame,
         Geometry::InternalOffsets,
     ];
@@ -135,7 +136,7 @@ impl Geometry {
             Geometry::SplicedProfile => {
                 "diagnostic: the sonar's sound speed at the transducer spliced into the profile"
             }
-            Geometry::SectorOffsets => "diagnostic: TX sector phase centres on 3-sector pings",
+            Geometry::NoSectorOffsets => "diagnostic: every TX sector from the TX lever arm (no sector phase centres)",
             Geometry::SectorOffsetsArrayFrame => "diagnostic: TX sector phase centres in the TX array's frame",
             Geometry::InternalOffsets => "diagnostic: TX sector phase centres and RX internal offsets",
             Geometry::RxRoll(_) => "scan: RX mount roll changed",
@@ -448,65 +449,37 @@ pub fn root_rule_disagreements(dir: &Path) -> (usize, usize) {
     (checked, differ)
 }
 
-/// Internal acoustic-centre offsets of one file's arrays, m, added by
-/// [`Geometry::SectorOffsets`] and [`Geometry::InternalOffsets`] to what
-/// the survey's lever arms hold: TX by sector (port, centre, starboard;
-/// vessel frame), RX (its array's frame).
+/// Internal acoustic-centre offsets of one file's arrays, m, that
+/// [`Geometry::InternalOffsets`] adds to what the survey holds: the TX
+/// centre phase centre on pings of one or two sectors (vessel frame; the
+/// reader's sector table covers 3-sector pings), the RX array (its array's
+/// frame).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct InternalOffsets {
-    /// TX sector phase centres: port, centre, starboard.
-    pub tx_m: [DVec3; 3],
+    /// TX centre phase centre of pings of one or two sectors.
+    pub tx_centre_m: DVec3,
     /// RX array.
     pub rx_m: DVec3,
 }
 
 impl InternalOffsets {
     /// Kongsberg's values for `.all` systems whose `I` datagram does not
-    /// carry them (they are the `#IIP` `IPX…ISZ`/`IX…IZ` of the same
-    /// arrays in `.kmall`; tabulated with the same numbers by NOAA's
-    /// Kluster, `install_parameter_modifier` in `xarray_conversion.py`):
-    /// EM2040 (model 2040) and EM2040C (`.all` model 2045).
+    /// carry them (they are the `#IIP` `ICX…`/`IX…IZ` of the same arrays in
+    /// `.kmall`; tabulated with the same numbers by NOAA's Kluster,
+    /// `install_parameter_modifier` in `xarray_conversion.py`): EM2040
+    /// (model 2040) and EM2040C (`.all` model 2045).
     pub fn for_all_model(model: u16) -> Self {
         let v = DVec3::new;
         match model {
             2040 => Self {
-                tx_m: [v(0.0, -0.0554, -0.012), v(0.0, 0.0131, -0.006), v(0.0, 0.0554, -0.012)],
+                tx_centre_m: v(0.0, 0.0131, -0.006),
                 rx_m: v(0.011, 0.0, -0.006),
             },
             2045 => Self {
-                tx_m: [v(0.0038, 0.040, -0.006); 3],
+                tx_centre_m: v(0.0038, 0.040, -0.006),
                 rx_m: v(-0.0455, 0.0, -0.006),
             },
             _ => Self::default(),
-        }
-    }
-
-    /// `.kmall`: the reader already adds the TX centre (`ICX/ICY/ICZ`) and
-    /// RX (`IX/IY/IZ`, `IRX…`) offsets; what is left are the port and
-    /// starboard sector offsets relative to the centre.
-    pub fn for_kmall(file: &KmallFile) -> Self {
-        let Some(iip) = file.iip.first() else {
-            return Self::default();
-        };
-        let tx = ["TRAI_TX1", "TRAI_HD1"]
-            .into_iter()
-            .find(|n| !iip.fields(n).is_empty())
-            .unwrap_or("TRAI_TX1");
-        let f = |k: &str| {
-            iip.fields(tx)
-                .iter()
-                .find(|(key, _)| key == k)
-                .and_then(|(_, v)| v.parse::<f64>().ok())
-                .unwrap_or(0.0)
-        };
-        let c = DVec3::new(f("ICX"), f("ICY"), f("ICZ"));
-        Self {
-            tx_m: [
-                DVec3::new(f("IPX"), f("IPY"), f("IPZ")) - c,
-                DVec3::ZERO,
-                DVec3::new(f("ISX"), f("ISY"), f("ISZ")) - c,
-            ],
-            rx_m: DVec3::ZERO,
         }
     }
 }
@@ -561,34 +534,27 @@ fn poses(
         let h1 = s.attitude().sample_at(b.rx_time_s()).ok()?.heave_m;
         rx_centre.z += h1 - h0;
     }
-    if matches!(
-        g,
-        Geometry::SectorOffsets | Geometry::SectorOffsetsArrayFrame | Geometry::InternalOffsets
-    ) {
-        // TX sector phase centres in the vessel frame: the sector that
-        // ensonifies the port side is transmitted from the port side of the
-        // array whichever way the array is mounted.
-        let level = |t: f64| {
-            s.attitude()
-                .sample_at(t)
-                .ok()
-                .map(|a| a.attitude().r_level_from_vessel())
-        };
-        let tx_offset = match (sectors, g) {
-            (3, _) => ctx.offsets.tx_m[usize::from(b.sector.min(2))],
-            (_, Geometry::InternalOffsets) => ctx.offsets.tx_m[1],
-            _ => DVec3::ZERO,
-        };
-        let tx_offset = if g == Geometry::SectorOffsetsArrayFrame {
-            s.installation().mount_tx.r_vessel_from_array().apply(tx_offset)
-        } else {
-            tx_offset
-        };
+    // The survey's own TX sector phase centre (what the library adds to the
+    // lever arm), changed as the diagnostic says.
+    let level = |t: f64| {
+        s.attitude()
+            .sample_at(t)
+            .ok()
+            .map(|a| a.attitude().r_level_from_vessel())
+    };
+    let sector_offset = s.installation().tx_sector_offsets.offset_m(sectors as u16, b.sector);
+    let tx_offset = match g {
+        Geometry::NoSectorOffsets => DVec3::ZERO,
+        Geometry::SectorOffsetsArrayFrame => s.installation().mount_tx.r_vessel_from_array().apply(sector_offset),
+        Geometry::InternalOffsets if sectors != 3 => sector_offset + ctx.offsets.tx_centre_m,
+        _ => sector_offset,
+    };
+    if tx_offset != DVec3::ZERO {
         tx_centre += level(tx_time)?.apply(tx_offset);
-        if g == Geometry::InternalOffsets {
-            let mount = s.installation().mount_rx.r_vessel_from_array();
-            rx_centre += level(b.rx_time_s())?.apply(mount.apply(ctx.offsets.rx_m));
-        }
+    }
+    if g == Geometry::InternalOffsets {
+        let mount = s.installation().mount_rx.r_vessel_from_array();
+        rx_centre += level(b.rx_time_s())?.apply(mount.apply(ctx.offsets.rx_m));
     }
     Some((
         ArrayPose {
@@ -618,7 +584,7 @@ fn georeference(
         Geometry::HeaveAtTransmit
         | Geometry::AttitudeAtTransmit
         | Geometry::SectorsAtPingTime
-        | Geometry::SectorOffsets
+        | Geometry::NoSectorOffsets
         | Geometry::SectorOffsetsArrayFrame
         | Geometry::InternalOffsets
         | Geometry::TimeShift(_) => {
@@ -630,7 +596,7 @@ fn georeference(
             };
             sounding_position(&tx, &rx, &obs, &ray_model(s)).ok()
         }
-        _ => georeference_beam(s, &ErrorParameters::NONE, b).ok(),
+        _ => georeference_record(s, &ErrorParameters::NONE, b, sectors as u16).ok(),
     }
 }
 
@@ -657,10 +623,21 @@ pub fn pose_path_agreement(dir: &Path) -> (usize, f64) {
             };
             for r in reads {
                 let s = &r.survey;
-                for b in s.pings().iter().flat_map(|p| p.records()) {
+                for (b, sectors) in s
+                    .pings()
+                    .iter()
+                    .flat_map(|p| p.records().map(|b| (b, p.sector_count())))
+                {
                     let (Some((tx, rx)), Ok(p)) = (
-                        poses(s, &b, Geometry::Wobble, b.tx_time_s, 1, &Context::default()),
-                        georeference_beam(s, &ErrorParameters::NONE, &b),
+                        poses(
+                            s,
+                            &b,
+                            Geometry::Wobble,
+                            b.tx_time_s,
+                            usize::from(sectors),
+                            &Context::default(),
+                        ),
+                        georeference_record(s, &ErrorParameters::NONE, &b, sectors),
                     ) else {
                         continue;
                     };
@@ -816,7 +793,7 @@ pub fn compare_kmall(path: &Path, g: Geometry) -> Detailed {
         }
     };
     let ctx = Context {
-        offsets: InternalOffsets::for_kmall(&file),
+        offsets: InternalOffsets::default(),
         roll_offset_deg: 0.0,
     };
     let fans = file
