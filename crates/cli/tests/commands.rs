@@ -562,6 +562,31 @@ fn an_anchored_simulation_applies_in_utm_and_wgs84() {
         assert!((p.x - u[3]).abs() < 2e-4 && (p.y - u[2]).abs() < 2e-4, "{p:?} vs {u:?}");
         assert!((p.z + u[4]).abs() < 2e-4, "{p:?} vs {u:?}");
     }
+    // LAZ: the same points, compressed (smaller than the LAS), read back
+    // through LASzip.
+    let laz_path = tmp.path().join("soundings.laz");
+    ok(&[
+        "apply",
+        &s(&line),
+        "--calibration",
+        &s(&cal),
+        "--out",
+        &s(&laz_path),
+        "--format",
+        "laz",
+    ]);
+    let mut reader = las::Reader::from_path(&laz_path).expect("reads the LAZ");
+    assert!(reader.header().point_format().is_compressed);
+    assert!(reader.header().get_wkt_crs_bytes().is_some());
+    let compressed: Vec<las::Point> = reader.points().map(|p| p.expect("point")).collect();
+    assert_eq!(compressed, points);
+    let size = |p: &Path| std::fs::metadata(p).expect("written").len();
+    assert!(
+        size(&laz_path) < size(&las_path),
+        "{} vs {}",
+        size(&laz_path),
+        size(&las_path)
+    );
     let bare = tmp.path().join("bare");
     ok(&["simulate", &s(&bare), "--pings", "160"]);
     refused(

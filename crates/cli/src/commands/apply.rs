@@ -22,6 +22,9 @@ pub enum SoundingFormat {
     /// height above the static waterline (minus the depth: LAS viewers draw z up); the CRS as a
     /// WKT record (none in the local frame).
     Las,
+    /// The same point cloud compressed (LAZ, LASzip's point format 0 through the `laz` crate):
+    /// QGIS, CloudCompare, PDAL and LAStools read it.
+    Laz,
 }
 
 /// Arguments of `wobble apply`.
@@ -69,12 +72,15 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
     }
     let decimals = if crs == Crs::Geographic { 9 } else { 4 };
     let [first, second] = crs.columns();
-    if matches!(args.format, SoundingFormat::Las) {
-        write_las(&args.out, &soundings, &projector).with_context(|| format!("writing {}", args.out.display()))?;
+    if let SoundingFormat::Las | SoundingFormat::Laz = args.format {
+        let compressed = matches!(args.format, SoundingFormat::Laz);
+        write_las(&args.out, &soundings, &projector, compressed)
+            .with_context(|| format!("writing {}", args.out.display()))?;
         println!(
-            "wrote {} corrected soundings to {} (LAS 1.4) in {}",
+            "wrote {} corrected soundings to {} ({}) in {}",
             soundings.len(),
             args.out.display(),
+            if compressed { "LAZ, LAS 1.4" } else { "LAS 1.4" },
             crs.describe()
         );
         return Ok(());
@@ -98,7 +104,7 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
                 )?,
                 // GIS order: x (east, longitude) first.
                 SoundingFormat::Xyz => writeln!(out, "{b:.decimals$} {a:.decimals$} {:.4}", s.depth_m)?,
-                SoundingFormat::Las => unreachable!("written above"),
+                SoundingFormat::Las | SoundingFormat::Laz => unreachable!("written above"),
             }
         }
         Ok(())
@@ -121,14 +127,17 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
 /// The soundings as a LAS 1.4 point cloud at `path` (through a temporary
 /// file, as [`write_streamed`]): point format 0, x east (or longitude), y
 /// north (or latitude), z height (−depth), scaled to 0.1 mm (1e-9°
-/// geographic) about the first point, the CRS as WKT.
+/// geographic) about the first point, the CRS as WKT; LASzip-compressed
+/// when `compressed`.
 fn write_las(
     path: &Path,
     soundings: &[wobble_calibrate::CorrectedSounding],
     projector: &wobble_survey::Projector,
+    compressed: bool,
 ) -> std::io::Result<()> {
     let temporary = temporary_beside(path);
-    let result = write_las_to(&temporary, soundings, projector).and_then(|()| std::fs::rename(&temporary, path));
+    let result =
+        write_las_to(&temporary, soundings, projector, compressed).and_then(|()| std::fs::rename(&temporary, path));
     if result.is_err() {
         let _ = std::fs::remove_file(&temporary);
     }
@@ -139,6 +148,7 @@ fn write_las_to(
     path: &Path,
     soundings: &[wobble_calibrate::CorrectedSounding],
     projector: &wobble_survey::Projector,
+    compressed: bool,
 ) -> std::io::Result<()> {
     let las_error = |e: las::Error| std::io::Error::other(e.to_string());
     let crs = projector.crs();
@@ -155,6 +165,7 @@ fn write_las_to(
     // Format 0 (no GPS time, which a corrected sounding does not carry),
     // with the CRS as WKT (global encoding bit 4).
     builder.point_format = las::point::Format::new(0).map_err(las_error)?;
+    builder.point_format.is_compressed = compressed;
     builder.has_wkt_crs = true;
     builder.generating_software = format!("wobble {}", env!("CARGO_PKG_VERSION"));
     builder.transforms = las::Vector {
