@@ -376,7 +376,7 @@ pub(crate) struct PreparedLine {
 /// beams of one ping and sector, mostly), so that the vectorised kernel's
 /// blocks share a transmit event and attitude rows; `run` = 1 draws single
 /// soundings. `None` when `full` has no more than that.
-fn random_runs(
+pub(crate) fn random_runs(
     full: &FitnessEvaluator,
     count: usize,
     run: usize,

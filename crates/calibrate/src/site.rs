@@ -12,7 +12,9 @@
 //! ladder by the noise estimate at the estimate (the largest length whose
 //! noise estimate is within a tolerance of the smallest length's: on flat
 //! ground that is the stiffest surface, over relief the one that follows
-//! it), and the refinement is repeated with it if it changed. σ is
+//! it), and the refinement is repeated with it if it changed. A large site
+//! does the first refinement on a subsample instead and the whole site's
+//! once, after the ladder. σ is
 //! `σ̂²·(JᵀMJ)⁻¹` with `σ̂² = Σr² / (n − k − offsets − (2·tr S − tr SᵀS))`,
 //! S the surface fit's hat matrix.
 
@@ -46,6 +48,10 @@ pub struct SiteOptions {
     /// Every line must share at least this fraction of its area with the
     /// others.
     pub min_overlap: f64,
+    /// A site of more soundings than this is first refined on a quarter of
+    /// them on cells twice the size, and the whole site from there (the
+    /// same minimum in fewer of its costly steps); `usize::MAX`: never.
+    pub subsample_above: usize,
 }
 
 impl Default for SiteOptions {
@@ -56,6 +62,7 @@ impl Default for SiteOptions {
             ladder_cells: vec![2.0, 4.0, 8.0, 16.0, 32.0, 64.0],
             ladder_sigmas: 3.0,
             min_overlap: 0.1,
+            subsample_above: 400_000,
         }
     }
 }
@@ -124,7 +131,9 @@ pub struct SiteCalibration {
     pub surface: SiteSurfaceReport,
     /// What the lines determined and what they could not.
     pub observability: Observability,
-    /// Gauss–Newton iterations over both refinements.
+    /// Gauss–Newton iterations of the whole site over its refinements
+    /// (those on a subsample first, [`SiteOptions::subsample_above`], not
+    /// counted).
     pub iterations: usize,
 }
 
@@ -189,6 +198,7 @@ pub fn calibrate_site(
     let cell_m = surface.grid().cell_m();
     let first_length = options.smoothing_m.unwrap_or(4.0 * cell_m);
     let start = planes.parameters;
+    let coarse = CoarseSite::plan(surveys, &lines, surface.soundings(), cell_m, options, config);
     // What the lines can determine, from the information at the start
     // (only when site errors are asked for: the five alone are solved as
     // they always were).
@@ -216,7 +226,16 @@ pub fn calibrate_site(
                 left_out.iter().map(|l| l.to_string()).collect::<Vec<_>>().join("; ")
             )));
         }
-        let solution = solve_site(&surface, &set, &start, first_length, options, config, progress)?;
+        let solution = solve_site(
+            &surface,
+            coarse.as_ref(),
+            &set,
+            &start,
+            first_length,
+            options,
+            config,
+            progress,
+        )?;
         let n = solution.refined.count.max(1) as f64;
         let unknowns = set.len() + surface.offsets();
         let dof = (n - solution.hat.absorbed() - unknowns as f64).max(1.0);
@@ -399,11 +418,91 @@ struct SiteSolution {
     iterations: usize,
 }
 
-/// Refines `set` from `start` at `first_length`, then walks the smoothing
-/// ladder (unless the options fix the length) and refines again at the
-/// length chosen.
+/// One in this many soundings make the subsample.
+const COARSE_FRACTION: usize = 4;
+
+/// A subsample of a large site, on cells twice the size: its refinement
+/// converges in the same few steps as the whole site's at a fraction of
+/// their cost (positions, derivatives and sparse sums of a quarter of the
+/// soundings; a factorisation of a quarter of the nodes), so that the
+/// whole site starts within about its σ of its minimum and needs only the
+/// last steps. The subsample's evaluators and surface are made when used
+/// and dropped before the whole site's refinement, so they add nothing to
+/// its peak memory.
+struct CoarseSite<'a> {
+    surveys: &'a [Survey],
+    lines: &'a [FitnessEvaluator],
+    /// Each line's subsample.
+    subsets: Vec<Vec<wobble_fitness::SoundingIndex>>,
+    surface: SeabedSurfaceConfig,
+}
+
+impl<'a> CoarseSite<'a> {
+    /// The subsample plan for a site of `soundings` on `cell_m` cells, or
+    /// `None` for a site small enough to refine whole.
+    fn plan(
+        surveys: &'a [Survey],
+        lines: &'a [FitnessEvaluator],
+        soundings: usize,
+        cell_m: f64,
+        options: &SiteOptions,
+        config: &CalibrationConfig,
+    ) -> Option<Self> {
+        if soundings <= options.subsample_above {
+            return None;
+        }
+        let subsets = lines
+            .iter()
+            .enumerate()
+            .map(|(l, line)| {
+                crate::calibrate::random_runs(line, line.len() / COARSE_FRACTION, 8, config.seed ^ (l as u64 + 1))
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(Self {
+            surveys,
+            lines,
+            subsets,
+            surface: SeabedSurfaceConfig {
+                cell_m: Some(2.0 * cell_m),
+                ..options.surface
+            },
+        })
+    }
+
+    /// `set` refined on the subsample from `start` at `smoothing_m`, or
+    /// `None` when the subsample cannot be refined (the whole site then
+    /// starts from `start`).
+    fn refine(
+        &self,
+        set: &ParameterSet,
+        start: &ErrorParameters,
+        smoothing_m: f64,
+        config: &CalibrationConfig,
+        progress: &mut dyn FnMut(ProgressEvent),
+    ) -> Option<ErrorParameters> {
+        let evaluators = self
+            .lines
+            .iter()
+            .zip(self.surveys)
+            .zip(&self.subsets)
+            .map(|((line, survey), subset)| line.subset(survey, subset).ok())
+            .collect::<Option<Vec<_>>>()?;
+        let surface = SiteSurface::new(evaluators.iter().collect(), start, &self.surface).ok()?;
+        refine_site(&surface, set, start, smoothing_m, None, config, progress)
+            .ok()
+            .map(|r| r.parameters)
+    }
+}
+
+/// Refines `set` from `start` at `first_length`, walks the smoothing
+/// ladder there (unless the options fix the length) and refines again at
+/// the length chosen. With `coarse`, the subsample's refinement takes the
+/// place of the first one: the ladder is walked at its minimum and the
+/// whole site refined once, at the length chosen.
+#[allow(clippy::too_many_arguments, reason = "the stages' inputs, each used once")]
 fn solve_site(
     surface: &SiteSurface<'_>,
+    coarse: Option<&CoarseSite<'_>>,
     set: &ParameterSet,
     start: &ErrorParameters,
     first_length: f64,
@@ -413,10 +512,23 @@ fn solve_site(
 ) -> Result<SiteSolution, CalibrateError> {
     let cell_m = surface.grid().cell_m();
     let ladder_m: Vec<f64> = options.ladder_cells.iter().map(|c| c * cell_m).collect();
-    let mut refined = refine_site(surface, set, start, first_length, None, config, progress)?;
-    let mut iterations = refined.iterations;
+    // The subsample's minimum is within about the whole site's σ of the
+    // whole site's: that moves a rung's sum of squares by about one noise
+    // variance, far inside the ladder's test of several standard
+    // deviations of the excess, so the ladder can be walked there.
+    let (mut refined, at) = match coarse.and_then(|c| c.refine(set, start, first_length, config, progress)) {
+        Some(near) => (None, near),
+        None => {
+            let r = refine_site(surface, set, start, first_length, None, config, progress)?;
+            let at = r.parameters;
+            (Some(r), at)
+        }
+    };
+    let mut iterations = refined.as_ref().map_or(0, |r| r.iterations);
     let mut ladder = Vec::new();
     let mut smoothing_m = first_length;
+    // The fit the final refinement starts from, when the ladder made one.
+    let mut initial = None;
     // The hat matrix's traces at the smoothing length used (they depend on
     // where the soundings fall, which the last refinement steps hardly
     // change).
@@ -426,7 +538,7 @@ fn solve_site(
         // length whose fit misses more than noise.
         let mut sorted = ladder_m.clone();
         sorted.sort_by(f64::total_cmp);
-        let equations = surface.surface_equations(&refined.parameters).map_err(site_error)?;
+        let equations = surface.surface_equations(&at).map_err(site_error)?;
         let mut estimates: Vec<wobble_fitness::seabed::SurfaceEstimate> = Vec::new();
         let mut chosen = 0;
         for &length in &sorted {
@@ -455,25 +567,20 @@ fn solve_site(
             }
             chosen = estimates.len() - 1;
         }
-        let chosen = estimates.get(chosen);
-        if let Some(e) = chosen {
+        if let Some(e) = estimates.get(chosen) {
             hat = e.hat;
-            if e.smoothing_m != first_length {
-                smoothing_m = e.smoothing_m;
-                let initial = (e.surface.clone(), e.offsets_m.clone());
-                refined = refine_site(
-                    surface,
-                    set,
-                    &refined.parameters,
-                    smoothing_m,
-                    Some(initial),
-                    config,
-                    progress,
-                )?;
-                iterations += refined.iterations;
-            }
+            smoothing_m = e.smoothing_m;
+            initial = Some((e.surface.clone(), e.offsets_m.clone()));
         }
     }
+    let refined = match refined.take() {
+        Some(r) if smoothing_m == first_length => r,
+        _ => {
+            let r = refine_site(surface, set, &at, smoothing_m, initial, config, progress)?;
+            iterations += r.iterations;
+            r
+        }
+    };
     let hat = match hat {
         Some(h) => h,
         None => surface

@@ -248,3 +248,53 @@ fn one_line_over_relief_is_named() {
         );
     }
 }
+
+/// A large site is first refined on a quarter of its soundings on cells
+/// twice the size, the ladder walked at that minimum and the whole site
+/// refined once: the same minimum as refining the whole site throughout
+/// (within a few hundredths of σ, the same σ), in fewer of its steps.
+#[test]
+fn the_subsample_first_reaches_the_whole_sites_minimum() {
+    let truth = ErrorParameters::PAPER_COMBINED;
+    let seabed = relief(12, Some((0.3, 25.0, 30.0 + 70.0)), 0.05);
+    let lines = site(&seabed, &[30.0, 210.0], 500, 50, truth);
+    let run = |subsample_above: usize| {
+        calibrate_site(
+            &lines,
+            &CalibrationConfig::default(),
+            &SiteOptions {
+                subsample_above,
+                ..SiteOptions::default()
+            },
+            &mut |_| {},
+        )
+        .expect("site")
+    };
+    let (whole, first) = (run(usize::MAX), run(0));
+    let (a, b) = (
+        whole.calibration.parameters.to_array(),
+        first.calibration.parameters.to_array(),
+    );
+    for k in 0..5 {
+        let sigma = whole.calibration.sigma[k].expect("σ");
+        let other = first.calibration.sigma[k].expect("σ");
+        assert!(
+            (a[k] - b[k]).abs() <= 0.05 * sigma,
+            "parameter {k}: {} vs {} (σ {sigma})",
+            a[k],
+            b[k]
+        );
+        assert!(
+            (sigma - other).abs() <= 0.01 * sigma,
+            "parameter {k}: σ {sigma} vs {other}"
+        );
+    }
+    assert_eq!(whole.surface.smoothing_m, first.surface.smoothing_m);
+    assert!(
+        first.iterations < whole.iterations,
+        "{} vs {}",
+        first.iterations,
+        whole.iterations
+    );
+    assert_recovered(&truth, &first);
+}
