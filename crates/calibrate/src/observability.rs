@@ -72,6 +72,15 @@ pub enum LeftOutReason {
         /// The reportable σ, SI.
         reportable: f64,
     },
+    /// Its estimate follows the seabed surface's smoothness, not the data:
+    /// it moved by `shift` (several `sigma`) when the surface was made
+    /// twice as flexible, by more than its reportable σ.
+    SetBySmoothing {
+        /// How far the estimate moved, SI.
+        shift: f64,
+        /// Its 1σ from the data alone, SI.
+        sigma: f64,
+    },
 }
 
 /// A parameter the site could not determine.
@@ -112,6 +121,14 @@ impl std::fmt::Display for LeftOut {
                 p.display_unit(),
                 p.to_display(*reportable),
                 p.display_unit()
+            )?,
+            LeftOutReason::SetBySmoothing { shift, sigma } => write!(
+                f,
+                "{} is set by the seabed surface's smoothness, not by the data (it moves by {:.4} {}, {:.0}σ, when the surface is made twice as flexible)",
+                p.cli_name(),
+                p.to_display(*shift),
+                p.display_unit(),
+                shift / sigma.max(f64::MIN_POSITIVE)
             )?,
         }
         if self.solved_as_nuisance {
@@ -202,6 +219,11 @@ impl Observability {
                         v["kind"] = "too_uncertain".into();
                         v["sigma"] = l.parameter.to_file(*sigma).into();
                         v["reportable_sigma"] = l.parameter.to_file(*reportable).into();
+                    }
+                    LeftOutReason::SetBySmoothing { shift, sigma } => {
+                        v["kind"] = "set_by_smoothing".into();
+                        v["shift"] = l.parameter.to_file(*shift).into();
+                        v["sigma"] = l.parameter.to_file(*sigma).into();
                     }
                 }
                 v

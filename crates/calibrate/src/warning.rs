@@ -29,6 +29,9 @@ pub enum WarningCode {
     NotObservable,
     /// A site determines a parameter too poorly to report it.
     TooUncertain,
+    /// A parameter's estimate follows the seabed surface's smoothness: its
+    /// σ was widened to cover that, or it was not reported.
+    SetBySmoothing,
     /// The halves of a line disagree on a parameter: it was not estimated.
     SplitHalfDisagrees,
 }
@@ -47,6 +50,7 @@ impl WarningCode {
             Self::NoUncertainty => "no_uncertainty",
             Self::NotObservable => "not_observable",
             Self::TooUncertain => "too_uncertain",
+            Self::SetBySmoothing => "set_by_smoothing",
             Self::SplitHalfDisagrees => "split_half_disagrees",
         }
     }
@@ -94,6 +98,7 @@ mod tests {
             WarningCode::NoUncertainty,
             WarningCode::NotObservable,
             WarningCode::TooUncertain,
+            WarningCode::SetBySmoothing,
             WarningCode::SplitHalfDisagrees,
         ] {
             assert_eq!(serde_json::to_value(code).expect("serialises"), code.as_str());

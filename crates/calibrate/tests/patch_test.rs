@@ -270,3 +270,55 @@ fn a_flat_pair_and_a_slope_pair_apart() {
         assert!(error.abs() <= tolerance, "{}: {error}", p.cli_name());
     }
 }
+
+/// A reciprocal pair over sand waves: boresight heading and yaw are told
+/// apart only by how the surface's smoothness takes up the relief, so their
+/// estimates move with it by many of their noise σ. The check that refines
+/// again with a surface twice as flexible sees that: their σ is widened to
+/// cover the move (or heading is not reported), so that what is reported
+/// holds the truth within 3σ.
+#[test]
+fn a_reciprocal_pair_over_sand_waves_widens_what_the_smoothness_sets() {
+    let lines = site(
+        SitePattern::Reciprocal,
+        2,
+        21,
+        SimConfig {
+            pings: 300,
+            sand_waves: Some((0.3, 25.0)),
+            sand_wave_crest_direction_rad: Some(100f64.to_radians()),
+            roughness_m: 0.05,
+            ..SimConfig::default()
+        },
+    );
+    let r = solve(&lines, ParameterSet::site());
+    print("reciprocal pair over sand waves", &r);
+    for w in &r.calibration.warnings {
+        println!("  warning [{}]: {}", w.code.as_str(), w.message);
+    }
+    let smoothing_set = |p: Parameter| {
+        r.calibration
+            .warnings
+            .iter()
+            .any(|w| w.code == wobble_calibrate::WarningCode::SetBySmoothing && w.message.starts_with(p.cli_name()))
+            || r.observability
+                .left_out
+                .iter()
+                .any(|l| l.parameter == p && matches!(l.reason, LeftOutReason::SetBySmoothing { .. }))
+    };
+    assert!(smoothing_set(Parameter::BoresightHeading));
+    assert!(smoothing_set(Parameter::YawMisalignment));
+    let truth = errors().to_all_array();
+    let values = r.calibration.parameters.to_all_array();
+    for p in [Parameter::YawMisalignment, Parameter::BoresightHeading] {
+        if let Some(sigma) = r.calibration.sigma[p.index()] {
+            let error = values[p.index()] - truth[p.index()];
+            assert!(
+                error.abs() <= 3.0 * sigma,
+                "{}: error {error} beyond 3σ = {}",
+                p.cli_name(),
+                3.0 * sigma
+            );
+        }
+    }
+}
