@@ -347,6 +347,15 @@ pub fn calibrate_site(
             "the parameters are not all determined with this site's seabed surface: no uncertainty",
         ));
     }
+    if !refined.converged {
+        warns.push(Warning::new(
+            WarningCode::NotConverged,
+            format!(
+                "the site refinement stopped after {} iterations without settling: the least determined combination of the parameters is still moving, and its σ does not cover that",
+                refined.iterations
+            ),
+        ));
+    }
     warns.extend(smoothing_warnings);
     warns.extend(left_out.iter().map(|l| {
         let code = match l.reason {
@@ -719,6 +728,9 @@ struct SiteRefinement {
     /// Σr² there, m², and the soundings.
     sum_sq_m2: f64,
     count: usize,
+    /// Whether the iteration settled (no further step changed anything
+    /// measurable) rather than stopping at its limit.
+    converged: bool,
 }
 
 impl SiteRefinement {
@@ -869,6 +881,7 @@ fn refine_site(
             offsets,
             sum_sq_m2: sum_sq_at_x,
             count,
+            converged: true,
         });
     }
     let perturbed = perturbations(set, &x, start, &h);
@@ -889,6 +902,7 @@ fn refine_site(
         evaluations: evaluations + 1,
         nodes,
         offsets,
+        converged: false,
     })
 }
 

@@ -32,6 +32,8 @@ pub enum WarningCode {
     /// A parameter's estimate follows the seabed surface's smoothness: its
     /// σ was widened to cover that, or it was not reported.
     SetBySmoothing,
+    /// The site refinement stopped at its iteration limit.
+    NotConverged,
     /// The halves of a line disagree on a parameter: it was not estimated.
     SplitHalfDisagrees,
 }
@@ -51,6 +53,7 @@ impl WarningCode {
             Self::NotObservable => "not_observable",
             Self::TooUncertain => "too_uncertain",
             Self::SetBySmoothing => "set_by_smoothing",
+            Self::NotConverged => "not_converged",
             Self::SplitHalfDisagrees => "split_half_disagrees",
         }
     }
@@ -99,6 +102,7 @@ mod tests {
             WarningCode::NotObservable,
             WarningCode::TooUncertain,
             WarningCode::SetBySmoothing,
+            WarningCode::NotConverged,
             WarningCode::SplitHalfDisagrees,
         ] {
             assert_eq!(serde_json::to_value(code).expect("serialises"), code.as_str());
