@@ -3,7 +3,10 @@
 //! lines) and so need each sounding's horizontal motion as well as its
 //! depth change.
 
-use super::{BlockPositions, CHUNK, Context, FitnessEvaluator, MAX_LINEARIZED, single_perturbation};
+use super::blocks::{BlockPositions, dispatch};
+use super::context::Context;
+use super::linearize::{MAX_LINEARIZED, single_perturbation};
+use super::{CHUNK, FitnessEvaluator};
 use crate::lanes::{BlockOutputs, Derivatives, EXACT_PARAMETERS, LANES};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -63,27 +66,11 @@ impl FitnessEvaluator {
         (chunks.start.min(self.chunks())..chunks.end.min(self.chunks()))
             .into_par_iter()
             .map(|chunk| {
-                struct Op<'a> {
-                    me: &'a FitnessEvaluator,
-                    sets: &'a [Context],
-                    exact: &'a [Option<usize>],
-                    steps: &'a [f64],
-                    chunk: usize,
-                }
-                impl pulp::WithSimd for Op<'_> {
-                    type Output = Option<Vec<SoundingJacobian>>;
+                let rows = dispatch(
+                    sets[0].arch,
                     #[inline(always)]
-                    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
-                        self.me.chunk_jacobians(self.sets, self.exact, self.steps, self.chunk)
-                    }
-                }
-                let rows = sets[0].arch.dispatch(Op {
-                    me: self,
-                    sets: &sets,
-                    exact: &exact,
-                    steps,
-                    chunk,
-                })?;
+                    || self.chunk_jacobians(&sets, &exact, steps, chunk),
+                )?;
                 Some(visit(chunk * CHUNK, &rows))
             })
             .collect()
@@ -113,6 +100,7 @@ impl FitnessEvaluator {
             .collect()
     }
 
+    /// The rows of one chunk for [`Self::sounding_jacobians`].
     #[inline(always)]
     fn chunk_jacobians(
         &self,
