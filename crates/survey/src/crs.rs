@@ -161,7 +161,7 @@ impl Crs {
     }
 
     /// Column names of the two horizontal coordinates, in the order
-    /// [`Self::project`] returns them.
+    /// [`Projector::project`] returns them.
     pub fn columns(&self) -> [&'static str; 2] {
         match self {
             Crs::Local => ["north_m", "east_m"],

@@ -273,8 +273,8 @@ impl SurfaceSystem {
     }
 }
 
-/// The traces of a surface fit's hat matrix S (see
-/// [`SurfaceSystem::hat_traces`]).
+/// The traces of a surface fit's hat matrix S (worked out by the surface
+/// system's Hutchinson estimate, `SurfaceSystem::hat_traces`).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct HatTraces {
     /// `tr S`: the surface's effective number of parameters.
