@@ -1,142 +1,27 @@
-//! The calibration: global search, refinement, uncertainty, warnings.
+//! The calibration flow: one line, or several lines jointly, from the
+//! survey through the selection, the global search and the refinement to
+//! the estimate with its uncertainty and warnings.
 
-use crate::feasibility::{MotionSummary, summarize_motion};
+use crate::config::{CalibrationConfig, GlobalMethod};
+use crate::error::{CalibrateError, ConfigError, FlatAreaShortfall, Insufficient, RefinementError};
+use crate::feasibility::{MotionSummary, check_motion, summarize_motion};
+use crate::objective::{Joint, Objective};
 use crate::params::{Bounds, Parameter, ParameterSet};
 use crate::refine::refine;
+use crate::relief::{Relief, relief_on_one_line};
 use crate::warning::{Warning, WarningCode};
 use rand::SeedableRng;
 use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
-use thiserror::Error;
 use wobble_evolve::{
     DifferentialEvolution, GenerationReport, GeneticAlgorithm, Observer, Problem, SearchResult, Strategy, Termination,
 };
-use wobble_fitness::{FitnessError, FitnessEvaluator, Linearization, SelectionConfig, SurfaceKind, select_soundings};
+use wobble_fitness::{FitnessEvaluator, select_soundings};
 use wobble_motion::{ErrorParameters, PARAMETER_COUNT};
-use wobble_survey::{CalibrationDocument, ParameterUncertainties, ParameterValues, Survey};
+use wobble_survey::Survey;
 
-/// Errors of a calibration.
-#[derive(Debug, Error)]
-#[non_exhaustive]
-pub enum CalibrateError {
-    /// The data cannot support a calibration.
-    #[error("cannot calibrate: {0}")]
-    InsufficientData(String),
-    /// The configuration is invalid.
-    #[error("invalid calibration settings: {0}")]
-    Config(String),
-    /// The fitness could not be prepared.
-    #[error(transparent)]
-    Fitness(#[from] FitnessError),
-    /// The search engine refused the problem.
-    #[error(transparent)]
-    Search(#[from] wobble_evolve::EvolveError),
-    /// The refinement failed.
-    #[error("least-squares refinement failed: {0}")]
-    Refinement(String),
-    /// A line of a site does not share enough seabed with the others.
-    #[error(
-        "line {line} shares only {:.0} % of its area with the other lines (at least {:.0} % is needed): a shared seabed surface needs lines over the same seabed",
-        100.0 * fraction,
-        100.0 * needed
-    )]
-    NoOverlap {
-        /// The line (1-based).
-        line: usize,
-        /// Fraction of its area another line covers too.
-        fraction: f64,
-        /// Fraction needed.
-        needed: f64,
-    },
-}
-
-/// Which global search to run before the refinement.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum GlobalMethod {
-    /// Differential evolution (default).
-    De,
-    /// The paper's real-coded GA (crossover 0.5, mutation 0.5, roulette).
-    Ga,
-    /// No global search: refine from `start` only.
-    None,
-}
-
-impl std::str::FromStr for GlobalMethod {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "de" => Ok(Self::De),
-            "ga" => Ok(Self::Ga),
-            "none" | "local" => Ok(Self::None),
-            other => Err(format!("unknown method `{other}` (expected de, ga or none)")),
-        }
-    }
-}
-
-/// Settings of a calibration. `Default` is what `wobble calibrate` uses.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CalibrationConfig {
-    /// Parameters to solve (the others stay at `start`).
-    pub solve: ParameterSet,
-    /// Search bounds.
-    pub bounds: Bounds,
-    /// Global method.
-    pub method: GlobalMethod,
-    /// Seed of the global search and the subsample.
-    pub seed: u64,
-    /// Surface fitted in the fitness.
-    pub surface: SurfaceKind,
-    /// Which soundings to use.
-    pub selection: SelectionConfig,
-    /// Soundings in the global search's random subsample.
-    pub global_soundings: usize,
-    /// Generations of the global search.
-    pub generations: usize,
-    /// Population of the global search (`None`: 20 for DE, the paper's 50 for the GA).
-    pub population: Option<usize>,
-    /// Run the least-squares refinement.
-    pub refine: bool,
-    /// The refinement first converges on a random subsample of at most this
-    /// many soundings, then finishes (and computes uncertainties) on all.
-    pub refine_subsample: usize,
-    /// Starting / fixed parameter values.
-    pub start: ErrorParameters,
-    /// Fewest pings accepted.
-    pub min_pings: usize,
-    /// Shortest pinged duration accepted, s.
-    pub min_duration_s: f64,
-    /// Smallest roll standard deviation accepted, degrees.
-    pub min_roll_std_deg: f64,
-    /// After a single-line calibration, compare the residuals about the
-    /// fitted surface with the noise about a flexible seabed surface, and
-    /// warn when the seabed has relief (see [`crate::Relief`]).
-    pub relief_check: bool,
-}
-
-impl Default for CalibrationConfig {
-    fn default() -> Self {
-        Self {
-            solve: ParameterSet::wobble(),
-            bounds: Bounds::default(),
-            method: GlobalMethod::De,
-            seed: 1,
-            surface: SurfaceKind::Plane,
-            selection: SelectionConfig::default(),
-            global_soundings: 2000,
-            generations: 40,
-            population: None,
-            refine: true,
-            refine_subsample: 30_000,
-            start: ErrorParameters::NONE,
-            min_pings: 50,
-            min_duration_s: 15.0,
-            min_roll_std_deg: 0.5,
-            relief_check: true,
-        }
-    }
-}
+/// Fewest soundings a line's selection must keep.
+const MIN_SOUNDINGS: usize = 200;
 
 /// Progress of a calibration, for bars and logs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -185,107 +70,9 @@ pub struct Calibration {
     /// Warnings for the user.
     pub warnings: Vec<Warning>,
     /// The relief check of a single line (`None` when not made).
-    pub relief: Option<crate::site::Relief>,
+    pub relief: Option<Relief>,
     /// Method used.
     pub method: GlobalMethod,
-}
-
-/// What the search and the refinement minimise: one line's fitness, or
-/// several lines' fitness with one parameter vector (each line keeps its own
-/// surface).
-pub trait Objective: Sync {
-    /// Soundings used.
-    fn soundings(&self) -> usize;
-    /// RMS about the surface(s), m.
-    fn rms_m(&self, params: &ErrorParameters) -> f64;
-    /// All residuals, m (`None` if the geometry fails).
-    fn residuals(&self, params: &ErrorParameters) -> Option<Vec<f64>>;
-    /// Surface coefficients fitted (for the degrees of freedom).
-    fn surface_coefficients(&self) -> usize;
-    /// Gauss–Newton sums (`JᵀJ`, `Jᵀr`, `rᵀr`) about `base` by forward
-    /// differences (see [`FitnessEvaluator::linearize`]).
-    fn linearize(&self, base: &ErrorParameters, perturbed: &[ErrorParameters], steps: &[f64]) -> Option<Linearization>;
-    /// RMS with no correction, m (an evaluator knows it from preparing).
-    fn rms_uncorrected_m(&self) -> f64 {
-        self.rms_m(&ErrorParameters::NONE)
-    }
-    /// RMS of several candidates, each as [`Objective::rms_m`] gives it.
-    fn rms_many(&self, params: &[ErrorParameters]) -> Vec<f64> {
-        params.iter().map(|p| self.rms_m(p)).collect()
-    }
-    /// Whether [`Objective::rms_many`] beats one call per candidate.
-    fn batched(&self) -> bool {
-        false
-    }
-}
-
-impl Objective for FitnessEvaluator {
-    fn soundings(&self) -> usize {
-        self.len()
-    }
-    fn rms_m(&self, params: &ErrorParameters) -> f64 {
-        FitnessEvaluator::rms_m(self, params)
-    }
-    fn rms_uncorrected_m(&self) -> f64 {
-        FitnessEvaluator::rms_uncorrected_m(self)
-    }
-    fn rms_many(&self, params: &[ErrorParameters]) -> Vec<f64> {
-        FitnessEvaluator::rms_many(self, params)
-    }
-    fn batched(&self) -> bool {
-        true
-    }
-    fn residuals(&self, params: &ErrorParameters) -> Option<Vec<f64>> {
-        FitnessEvaluator::residuals(self, params)
-    }
-    fn surface_coefficients(&self) -> usize {
-        self.surface().terms()
-    }
-    fn linearize(&self, base: &ErrorParameters, perturbed: &[ErrorParameters], steps: &[f64]) -> Option<Linearization> {
-        FitnessEvaluator::linearize(self, base, perturbed, steps)
-    }
-}
-
-/// Several lines, one parameter vector.
-pub struct Joint<'a>(pub Vec<&'a FitnessEvaluator>);
-
-impl Objective for Joint<'_> {
-    fn soundings(&self) -> usize {
-        self.0.iter().map(|e| e.len()).sum()
-    }
-    fn rms_m(&self, params: &ErrorParameters) -> f64 {
-        let n: usize = self.soundings();
-        let sum: f64 = self.0.iter().map(|e| e.len() as f64 * e.rms_m(params).powi(2)).sum();
-        (sum / n.max(1) as f64).sqrt()
-    }
-    fn residuals(&self, params: &ErrorParameters) -> Option<Vec<f64>> {
-        let mut out = Vec::with_capacity(self.soundings());
-        for e in &self.0 {
-            out.extend(e.residuals(params)?);
-        }
-        Some(out)
-    }
-    fn surface_coefficients(&self) -> usize {
-        self.0.iter().map(|e| e.surface().terms()).sum()
-    }
-    fn linearize(&self, base: &ErrorParameters, perturbed: &[ErrorParameters], steps: &[f64]) -> Option<Linearization> {
-        // Each line has its own surface: the sums simply add.
-        let mut total: Option<Linearization> = None;
-        for e in &self.0 {
-            let l = e.linearize(base, perturbed, steps)?;
-            total = Some(match total {
-                None => l,
-                Some(mut t) => {
-                    t.jtj.iter_mut().zip(&l.jtj).for_each(|(a, b)| *a += b);
-                    t.jtr.iter_mut().zip(&l.jtr).for_each(|(a, b)| *a += b);
-                    t.sum_sq_m2 += l.sum_sq_m2;
-                    t.count += l.count;
-                    t
-                }
-            });
-        }
-        total
-    }
 }
 
 struct Search<'a, O: Objective + ?Sized> {
@@ -324,44 +111,6 @@ impl Observer for Forward<'_> {
             best_rms_m: g.best_cost,
         });
     }
-}
-
-fn check_config(config: &CalibrationConfig) -> Result<(), CalibrateError> {
-    if config.solve.is_empty() {
-        return Err(CalibrateError::Config("no parameter to solve".into()));
-    }
-    for p in config.solve.members() {
-        let (lo, hi) = config.bounds.of(p);
-        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-            return Err(CalibrateError::Config(format!(
-                "bounds of {} are not an interval",
-                p.cli_name()
-            )));
-        }
-    }
-    Ok(())
-}
-
-fn check_motion(motion: &MotionSummary, config: &CalibrationConfig) -> Result<(), CalibrateError> {
-    if motion.pings < config.min_pings {
-        return Err(CalibrateError::InsufficientData(format!(
-            "too few pings: {} (at least {} are needed, covering several roll periods)",
-            motion.pings, config.min_pings
-        )));
-    }
-    if motion.duration_s < config.min_duration_s {
-        return Err(CalibrateError::InsufficientData(format!(
-            "the pings span only {:.1} s (at least {:.0} s, several roll periods, are needed)",
-            motion.duration_s, config.min_duration_s
-        )));
-    }
-    if motion.roll_std_deg < config.min_roll_std_deg {
-        return Err(CalibrateError::InsufficientData(format!(
-            "too little motion: roll standard deviation {:.2}° (at least {:.2}° is needed to see wobble)",
-            motion.roll_std_deg, config.min_roll_std_deg
-        )));
-    }
-    Ok(())
 }
 
 /// One line prepared for calibration: all selected soundings, and the
@@ -406,27 +155,25 @@ fn prepare_line(survey: &Survey, config: &CalibrationConfig, lines: usize) -> Re
         config.start.latency_s.abs()
     } + 1e-3;
     let (selected, flat) = select_soundings(survey, &config.selection);
-    if selected.len() < 200 {
-        let why = match &flat {
-            Some(r) => format!(
-                ": the flat-area selection kept {} of {} soundings ({} of {} cells of {:.1} m have a curvature of at most {} per metre); this seabed has too little flat area for it, so calibrate without it on the flattest stretch (--pings A:B) or on a flatter line",
-                r.soundings_kept,
-                r.soundings_before,
-                r.cells.iter().filter(|c| c.kept).count(),
-                r.cells.len(),
-                r.cell_size_m,
-                config
-                    .selection
-                    .flat_area
-                    .as_ref()
-                    .map_or(0.0, |f| f.max_curvature_per_m)
-            ),
-            None => String::new(),
-        };
-        return Err(CalibrateError::InsufficientData(format!(
-            "only {} soundings selected (at least 200 are needed){why}",
-            selected.len()
-        )));
+    if selected.len() < MIN_SOUNDINGS {
+        let flat_area = flat.as_ref().map(|r| FlatAreaShortfall {
+            soundings_kept: r.soundings_kept,
+            soundings_before: r.soundings_before,
+            cells_kept: r.cells.iter().filter(|c| c.kept).count(),
+            cells: r.cells.len(),
+            cell_size_m: r.cell_size_m,
+            max_curvature_per_m: config
+                .selection
+                .flat_area
+                .as_ref()
+                .map_or(0.0, |f| f.max_curvature_per_m),
+        });
+        return Err(Insufficient::TooFewSoundings {
+            selected: selected.len(),
+            needed: MIN_SOUNDINGS,
+            flat_area,
+        }
+        .into());
     }
     let full = FitnessEvaluator::from_selection(survey, selected, config.surface, margin)?;
     let per_line = |n: usize| n.div_ceil(lines.max(1));
@@ -475,7 +222,7 @@ fn prepare_single(
     survey: &Survey,
     config: &CalibrationConfig,
 ) -> Result<(PreparedLine, MotionSummary, Option<String>), CalibrateError> {
-    check_config(config)?;
+    config.check()?;
     let motion = summarize_motion(survey);
     check_motion(&motion, config)?;
     let line = prepare_line(survey, config, 1)?;
@@ -495,7 +242,13 @@ fn finish_single(
     cal.warnings
         .extend(warning.map(|w| Warning::new(WarningCode::Unsolvable, w)));
     if config.relief_check {
-        cal.relief = crate::site::relief_on_one_line(&line.full, &cal);
+        cal.relief = relief_on_one_line(
+            &line.full,
+            &cal.parameters,
+            cal.solved.len(),
+            cal.rms_after_m,
+            cal.soundings_used,
+        );
         if let Some(relief) = cal.relief.filter(|r| r.found()) {
             cal.warnings.push(Warning::new(WarningCode::Relief, relief.warning()));
         }
@@ -520,7 +273,7 @@ pub struct JointCalibration {
     /// The joint estimate (all lines, one parameter vector, a surface per line).
     pub joint: Calibration,
     /// Each line calibrated alone (an error where a line cannot be).
-    pub per_line: Vec<Result<Calibration, String>>,
+    pub per_line: PerLine,
     /// Lines whose own estimate disagrees with the joint one: (line index,
     /// parameter, difference in units of the combined 1σ).
     pub inconsistent: Vec<(usize, Parameter, f64)>,
@@ -533,17 +286,19 @@ pub(crate) fn joint_planes(
     config: &CalibrationConfig,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<(Vec<PreparedLine>, Calibration), CalibrateError> {
-    check_config(config)?;
+    config.check()?;
     if surveys.is_empty() {
-        return Err(CalibrateError::Config("no line to calibrate".into()));
+        return Err(ConfigError::NoLine.into());
     }
     let motions: Vec<MotionSummary> = surveys.iter().map(summarize_motion).collect();
     let total = combine_motion(&motions);
     check_motion(&total, config)?;
     let mut lines = Vec::new();
     for (i, s) in surveys.iter().enumerate() {
-        let line = prepare_line(s, config, surveys.len())
-            .map_err(|e| CalibrateError::InsufficientData(format!("line {}: {e}", i + 1)))?;
+        let line = prepare_line(s, config, surveys.len()).map_err(|e| Insufficient::Line {
+            line: i + 1,
+            error: Box::new(e),
+        })?;
         lines.push(line);
     }
     let full = Joint(lines.iter().map(|l| &l.full).collect());
@@ -592,7 +347,7 @@ pub fn calibrate_joint(
 }
 
 /// Each line's own calibration, or why it has none.
-pub type PerLine = Vec<Result<Calibration, String>>;
+pub type PerLine = Vec<Result<Calibration, CalibrateError>>;
 
 /// Each line calibrated alone (with its own plane or quadric), and the lines
 /// whose estimate differs from `joint` by more than 3 combined σ: (line
@@ -607,13 +362,13 @@ pub fn per_line_checks(
         solve: config.solve.wobble_part(),
         ..config.clone()
     };
-    let per_line: Vec<Result<Calibration, String>> = surveys
+    let per_line: PerLine = surveys
         .iter()
         .map(|s| {
             if config.solve.is_empty() {
-                return Err("no wobble error to solve on one line".to_string());
+                return Err(CalibrateError::NoWobbleOnOneLine);
             }
-            calibrate(s, config, &mut |_| {}).map_err(|e| e.to_string())
+            calibrate(s, config, &mut |_| {})
         })
         .collect();
     let mut inconsistent = Vec::new();
@@ -709,8 +464,7 @@ fn solve(
                 best = r.parameters;
             }
         }
-        let refined = refine(full, &set, &best, &config.bounds, &mut sink)
-            .ok_or_else(|| CalibrateError::Refinement("the geometry has no solution near the candidate".into()))?;
+        let refined = refine(full, &set, &best, &config.bounds, &mut sink).ok_or(RefinementError::NoSolution)?;
         evaluations += refined.evaluations;
         best = refined.parameters;
         rms_after_m = refined.rms_m;
@@ -821,79 +575,4 @@ pub(crate) fn warnings(
         }
     }
     out
-}
-
-impl Calibration {
-    /// The parameters as written in files: the five always, a §3b site
-    /// error when it was solved or is not zero (interchange §5: a missing
-    /// one is zero, not solved).
-    pub fn parameter_values(&self) -> ParameterValues {
-        let site = |p: Parameter| {
-            let value = self.parameters.to_all_array()[p.index()];
-            (self.solved.contains(p) || value != 0.0).then(|| p.to_file(value))
-        };
-        ParameterValues {
-            boresight_roll_deg: site(Parameter::BoresightRoll),
-            boresight_pitch_deg: site(Parameter::BoresightPitch),
-            boresight_heading_deg: site(Parameter::BoresightHeading),
-            surface_sound_speed_error_m_per_s: site(Parameter::SurfaceSoundSpeed),
-            ..ParameterValues::from(self.parameters)
-        }
-    }
-
-    /// The `calibration.json` document (interchange §5) with wobble's extra
-    /// fields (solved set, correlation, warnings, method, motion).
-    pub fn to_document(&self) -> CalibrationDocument {
-        let s = |p: Parameter| self.sigma[p.index()].map(|v| p.to_file(v));
-        let mut extra = serde_json::Map::new();
-        extra.insert(
-            "solved".into(),
-            self.solved
-                .members()
-                .iter()
-                .map(|p| p.file_key())
-                .collect::<Vec<_>>()
-                .into(),
-        );
-        if let Some(c) = &self.correlation {
-            extra.insert("correlation".into(), serde_json::to_value(c).unwrap_or_default());
-        }
-        extra.insert(
-            "warnings".into(),
-            self.warnings
-                .iter()
-                .map(|w| w.message.clone())
-                .collect::<Vec<_>>()
-                .into(),
-        );
-        extra.insert(
-            "warning_codes".into(),
-            self.warnings.iter().map(|w| w.code.as_str()).collect::<Vec<_>>().into(),
-        );
-        extra.insert("method".into(), serde_json::to_value(self.method).unwrap_or_default());
-        extra.insert("motion".into(), serde_json::to_value(self.motion).unwrap_or_default());
-        if let Some(relief) = &self.relief {
-            extra.insert("relief".into(), serde_json::to_value(relief).unwrap_or_default());
-        }
-        CalibrationDocument {
-            format: "wobble-calibration/1".into(),
-            parameters: self.parameter_values(),
-            uncertainty_1sigma: ParameterUncertainties {
-                latency_s: s(Parameter::Latency),
-                roll_scale: s(Parameter::RollScale),
-                yaw_misalignment_deg: s(Parameter::YawMisalignment),
-                lever_arm_error_x_m: s(Parameter::LeverArmX),
-                lever_arm_error_y_m: s(Parameter::LeverArmY),
-                boresight_roll_deg: s(Parameter::BoresightRoll),
-                boresight_pitch_deg: s(Parameter::BoresightPitch),
-                boresight_heading_deg: s(Parameter::BoresightHeading),
-                surface_sound_speed_error_m_per_s: s(Parameter::SurfaceSoundSpeed),
-            },
-            rms_before_m: Some(self.rms_before_m),
-            rms_after_m: Some(self.rms_after_m),
-            soundings_used: Some(self.soundings_used),
-            evaluations: Some(self.evaluations),
-            extra,
-        }
-    }
 }

@@ -1,6 +1,8 @@
 //! Can this survey support a calibration? Motion statistics and the checks
 //! built on them.
 
+use crate::config::CalibrationConfig;
+use crate::error::Insufficient;
 use serde::{Deserialize, Serialize};
 use wobble_survey::Survey;
 
@@ -56,4 +58,28 @@ pub fn summarize_motion(survey: &Survey) -> MotionSummary {
         pitch_std_deg: std(att.pitch_rad()).to_degrees(),
         roll_rate_rms_deg_s: (rate2 / n_rate.max(1) as f64).sqrt().to_degrees(),
     }
+}
+
+/// Refuses motion that cannot show the wobble errors: fewer pings, a
+/// shorter span or less roll than `config` accepts.
+pub(crate) fn check_motion(motion: &MotionSummary, config: &CalibrationConfig) -> Result<(), Insufficient> {
+    if motion.pings < config.min_pings {
+        return Err(Insufficient::TooFewPings {
+            pings: motion.pings,
+            needed: config.min_pings,
+        });
+    }
+    if motion.duration_s < config.min_duration_s {
+        return Err(Insufficient::TooShort {
+            duration_s: motion.duration_s,
+            needed_s: config.min_duration_s,
+        });
+    }
+    if motion.roll_std_deg < config.min_roll_std_deg {
+        return Err(Insufficient::TooLittleRoll {
+            roll_std_deg: motion.roll_std_deg,
+            needed_deg: config.min_roll_std_deg,
+        });
+    }
+    Ok(())
 }

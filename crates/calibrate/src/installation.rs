@@ -52,7 +52,7 @@ pub fn corrected_installation(installation: &Installation, params: &ErrorParamet
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::apply_calibration;
+    use crate::apply::apply_calibration;
     use wobble_sim::{SimConfig, simulate};
 
     /// The corrected installation with the remaining errors reproduces the

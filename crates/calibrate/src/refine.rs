@@ -5,7 +5,7 @@
 //! so no residual vector or Jacobian is stored per sounding. The small
 //! systems are solved with faer.
 
-use crate::calibrate::Objective;
+use crate::objective::Objective;
 use crate::params::{Bounds, ParameterSet};
 use faer::Mat;
 use faer::Side;

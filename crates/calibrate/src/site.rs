@@ -18,10 +18,13 @@
 //! `σ̂²·(JᵀMJ)⁻¹` with `σ̂² = Σr² / (n − k − offsets − (2·tr S − tr SᵀS))`,
 //! S the surface fit's hat matrix.
 
-use crate::calibrate::{CalibrateError, Calibration, CalibrationConfig, ProgressEvent, joint_planes, warnings};
+use crate::calibrate::{Calibration, ProgressEvent, joint_planes, random_runs, warnings};
+use crate::config::{CalibrationConfig, GlobalMethod};
+use crate::error::{CalibrateError, ConfigError, Insufficient, RefinementError};
 use crate::observability::{self, Observability};
 use crate::params::ParameterSet;
 use crate::refine::{perturbations, steps};
+use crate::relief::relief_of;
 use crate::warning::{Warning, WarningCode};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, Side};
@@ -138,7 +141,7 @@ pub struct SiteCalibration {
 }
 
 fn site_error(e: SiteError) -> CalibrateError {
-    CalibrateError::Refinement(format!("seabed surface: {e}"))
+    CalibrateError::Refinement(RefinementError::SeabedSurface(e))
 }
 
 /// Calibrates the lines of a site with one shared seabed surface.
@@ -149,21 +152,15 @@ pub fn calibrate_site(
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<SiteCalibration, CalibrateError> {
     if options.ladder_cells.is_empty() && options.smoothing_m.is_none() {
-        return Err(CalibrateError::Config("no smoothing length to try".into()));
+        return Err(ConfigError::NoSmoothingLength.into());
     }
     if let Some(l) = options.smoothing_m {
         if !(l.is_finite() && l > 0.0) {
-            return Err(CalibrateError::Config(
-                "the smoothing length must be a positive number of metres".into(),
-            ));
+            return Err(ConfigError::SmoothingNotPositive.into());
         }
     }
     if surveys.len() < 2 {
-        return Err(CalibrateError::InsufficientData(
-            "a seabed surface needs at least two lines over the same seabed: on one straight line the wobble \
-             is itself a smooth field along the track, and a surface free enough to follow relief follows it too"
-                .into(),
-        ));
+        return Err(Insufficient::OneLineSite.into());
     }
     let requested = config.solve;
     // The planes stage (a plane per line) solves the wobble errors only: a
@@ -171,7 +168,7 @@ pub fn calibrate_site(
     // little of the site errors, which the shared surface then resolves.
     let planes_config = match requested.wobble_part() {
         w if w.is_empty() => CalibrationConfig {
-            method: crate::calibrate::GlobalMethod::None,
+            method: GlobalMethod::None,
             refine: false,
             ..config.clone()
         },
@@ -221,10 +218,7 @@ pub fn calibrate_site(
     // rest solved again.
     let (solution, covariance, report) = loop {
         if set.is_empty() {
-            return Err(CalibrateError::InsufficientData(format!(
-                "these lines determine none of the parameters asked for: {}",
-                left_out.iter().map(|l| l.to_string()).collect::<Vec<_>>().join("; ")
-            )));
+            return Err(Insufficient::NothingObservable { left_out }.into());
         }
         let solution = solve_site(
             &surface,
@@ -454,9 +448,7 @@ impl<'a> CoarseSite<'a> {
         let subsets = lines
             .iter()
             .enumerate()
-            .map(|(l, line)| {
-                crate::calibrate::random_runs(line, line.len() / COARSE_FRACTION, 8, config.seed ^ (l as u64 + 1))
-            })
+            .map(|(l, line)| random_runs(line, line.len() / COARSE_FRACTION, 8, config.seed ^ (l as u64 + 1)))
             .collect::<Option<Vec<_>>>()?;
         Some(Self {
             surveys,
@@ -588,7 +580,7 @@ fn solve_site(
             .map_err(site_error)?
             .remove(0)
             .hat
-            .ok_or_else(|| CalibrateError::Refinement("seabed surface: no hat matrix traces".into()))?,
+            .ok_or(RefinementError::NoHatTraces)?,
     };
     Ok(SiteSolution {
         refined,
@@ -597,17 +589,6 @@ fn solve_site(
         hat,
         iterations,
     })
-}
-
-/// The RMS of the node values about their own least-squares plane, m.
-fn relief_of(surface: &SiteSurface<'_>, nodes: &[f64]) -> f64 {
-    let points: Vec<glam::DVec3> = (0..nodes.len())
-        .map(|i| {
-            let (n, e) = surface.grid().node_location(i);
-            glam::DVec3::new(n, e, nodes[i])
-        })
-        .collect();
-    wobble_fitness::fit_surface(&points, wobble_fitness::SurfaceKind::Plane).rms_m
 }
 
 /// The refinement's end point and its reduced normal matrix.
@@ -794,99 +775,5 @@ fn refine_site(
         evaluations: evaluations + 1,
         nodes,
         offsets,
-    })
-}
-
-impl SiteCalibration {
-    /// The `calibration.json` document: the site estimate, with
-    /// `seabed_surface` (the surface used: kind, cell size, smoothing
-    /// length, the ladder, the relief found, the line offsets and overlaps)
-    /// and `planes_estimate` (what a plane per line gives on the same
-    /// lines).
-    pub fn to_document(&self) -> wobble_survey::CalibrationDocument {
-        let mut doc = self.calibration.to_document();
-        let mut surface = serde_json::to_value(&self.surface).unwrap_or_default();
-        if let Some(map) = surface.as_object_mut() {
-            map.insert("kind".into(), "shared_grid".into());
-        }
-        doc.extra.insert("seabed_surface".into(), surface);
-        doc.extra.insert("observability".into(), self.observability.to_json());
-        let planes = self.planes.to_document();
-        doc.extra.insert(
-            "planes_estimate".into(),
-            serde_json::json!({
-                "parameters": planes.parameters,
-                "uncertainty_1sigma": planes.uncertainty_1sigma,
-            }),
-        );
-        doc
-    }
-}
-
-/// Whether one line's seabed has relief a plane cannot follow: the noise
-/// about the calibration's own surface (plane or quadric) against the noise
-/// about a flexible seabed surface of a few cells' smoothing length, both
-/// at the estimate. On flat ground they agree; over relief (or with errors
-/// the model does not hold) the plane's is larger, and the estimate's σ do
-/// not include the bias the relief causes.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Relief {
-    /// Noise estimate about the calibration's surface, m.
-    pub plane_noise_m: f64,
-    /// Noise estimate about the seabed surface, m.
-    pub surface_noise_m: f64,
-    /// Its smoothing length, m.
-    pub smoothing_m: f64,
-    /// RMS of that surface about its own best plane, m: the relief's size.
-    pub relief_m: f64,
-}
-
-/// `plane_noise / surface_noise` above this is relief.
-pub const RELIEF_RATIO: f64 = 1.2;
-
-impl Relief {
-    /// Whether relief was found.
-    pub fn found(&self) -> bool {
-        self.plane_noise_m > RELIEF_RATIO * self.surface_noise_m
-    }
-    /// The warning a user reads.
-    pub fn warning(&self) -> String {
-        format!(
-            "relief: the residuals about the fitted surface (σ {:.4} m) are {:.1}× the noise about a {:.1} m \
-             seabed surface ({:.4} m; relief {:.3} m RMS): over relief a plane turns the seabed into bias in \
-             the estimates, which their σ do not include. Run a reciprocal or crossing line over the same \
-             seabed and calibrate the lines together with --joint (one shared seabed surface)",
-            self.plane_noise_m,
-            self.plane_noise_m / self.surface_noise_m,
-            self.smoothing_m,
-            self.surface_noise_m,
-            self.relief_m
-        )
-    }
-}
-
-/// The relief check of a single line at its estimate (`None` if the
-/// surface cannot be built, e.g. too few soundings).
-pub(crate) fn relief_on_one_line(full: &FitnessEvaluator, cal: &Calibration) -> Option<Relief> {
-    // Cells of at least 4 m (a 16 m smoothing length): relief of 20 m and
-    // more is what biases a plane most, and finer cells would cost the
-    // line's calibration tens of bytes per sounding in the factorisation
-    // (2 m cells: +40 B; 4 m: +12 B on a 5·10⁵-sounding line).
-    let config = SeabedSurfaceConfig {
-        min_cell_m: 4.0,
-        ..SeabedSurfaceConfig::default()
-    };
-    let surface = SiteSurface::new(vec![full], &cal.parameters, &config).ok()?;
-    let smoothing_m = 4.0 * surface.grid().cell_m();
-    let estimate = surface.fit_surfaces(&cal.parameters, &[smoothing_m]).ok()?.remove(0);
-    let n = cal.soundings_used as f64;
-    let fitted = (cal.solved.len() + full.surface().terms()) as f64;
-    let plane_noise_m = cal.rms_after_m * (n / (n - fitted).max(1.0)).sqrt();
-    let surface_noise_m = estimate.noise_variance_m2(cal.solved.len())?.sqrt();
-    Some(Relief {
-        plane_noise_m,
-        surface_noise_m,
-        smoothing_m,
-        relief_m: relief_of(&surface, &estimate.surface),
     })
 }

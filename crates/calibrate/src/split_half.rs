@@ -14,10 +14,13 @@
 //! by default), the others are solved again and checked again, until every
 //! parameter left is supported or none is.
 
-use wobble_survey::{CalibrationDocument, Survey};
+use wobble_survey::Survey;
 
-use crate::calibrate::{CalibrateError, Calibration, CalibrationConfig, calibrate};
+use crate::calibrate::{Calibration, calibrate};
+use crate::config::CalibrationConfig;
+use crate::error::{CalibrateError, Insufficient};
 use crate::params::{Parameter, ParameterSet};
+use crate::warning::{Warning, WarningCode};
 
 /// One parameter compared between the halves (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -174,7 +177,7 @@ impl SplitHalf {
 
 impl SupportedCalibration {
     /// One warning per parameter not estimated, saying why.
-    pub fn warnings(&self) -> Vec<crate::Warning> {
+    pub fn warnings(&self) -> Vec<Warning> {
         self.checks
             .iter()
             .flat_map(|h| h.comparisons.iter().filter(|c| !c.consistent()))
@@ -188,8 +191,8 @@ impl SupportedCalibration {
                         SplitHalf::LIMIT_SIGMA
                     )
                 };
-                crate::Warning::new(
-                    crate::WarningCode::SplitHalfDisagrees,
+                Warning::new(
+                    WarningCode::SplitHalfDisagrees,
                     format!(
                         "{}: not estimated (held at no error): {why}; the line does not support this estimate",
                         c.parameter.cli_name()
@@ -197,28 +200,6 @@ impl SupportedCalibration {
                 )
             })
             .collect()
-    }
-
-    /// `calibration.json`: the final calibration's document with every check
-    /// (`split_half.checks`), the parameters not estimated
-    /// (`split_half.not_estimated`) and [`Self::warnings`] joined to its
-    /// warnings.
-    pub fn to_document(&self) -> CalibrationDocument {
-        let mut doc = self.calibration.to_document();
-        let checks: Vec<serde_json::Value> = self.checks.iter().map(SplitHalf::to_json).collect();
-        let dropped: Vec<&str> = self.dropped.iter().map(|p| p.file_key()).collect();
-        doc.extra.insert(
-            "split_half".into(),
-            serde_json::json!({"checks": checks, "not_estimated": dropped}),
-        );
-        let extra = self.warnings();
-        if let Some(serde_json::Value::Array(list)) = doc.extra.get_mut("warnings") {
-            list.extend(extra.iter().map(|w| serde_json::Value::from(w.message.clone())));
-        }
-        if let Some(serde_json::Value::Array(list)) = doc.extra.get_mut("warning_codes") {
-            list.extend(extra.iter().map(|w| serde_json::Value::from(w.code.as_str())));
-        }
-        doc
     }
 }
 
@@ -255,14 +236,11 @@ pub fn calibrate_supported(
             .collect();
         dropped.extend(inconsistent);
         if left.is_empty() {
-            let names: Vec<&str> = dropped.iter().map(|p| p.cli_name()).collect();
-            return Err(CalibrateError::InsufficientData(format!(
-                "the line supports none of the parameters: the first and second half of the line, \
-                 calibrated alone, disagree by more than {} combined σ (or end on a search bound) \
-                 for {}",
-                SplitHalf::LIMIT_SIGMA,
-                names.join(", ")
-            )));
+            return Err(Insufficient::NoneSupported {
+                limit_sigma: SplitHalf::LIMIT_SIGMA,
+                dropped,
+            }
+            .into());
         }
         solve = left.into_iter().fold(ParameterSet::none(), ParameterSet::with);
     }

@@ -400,18 +400,18 @@ fn calibrate_site_lines(
         args.out_installation.as_deref(),
     )?;
     let (per_line, inconsistent) = wobble_calibrate::per_line_checks(&surveys, config, &site.calibration);
+    print_per_line(&names, &per_line, &inconsistent, true);
     let mut doc = site.to_document();
-    add_per_line(&mut doc, &names, &per_line, &inconsistent, true);
+    wobble_calibrate::add_per_line(&mut doc, &names, &per_line, &inconsistent);
     doc.write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     println!("wrote {}", args.out.display());
     Ok(())
 }
 
-/// Prints each line's own calibration and the inconsistencies, and records
-/// them in `doc` (`lines`, `per_line`, `inconsistent`).
-fn add_per_line(
-    doc: &mut wobble_survey::CalibrationDocument,
+/// Prints each line's own calibration and the inconsistencies (the
+/// document records them with [`wobble_calibrate::add_per_line`]).
+fn print_per_line(
     names: &[String],
     per_line: &wobble_calibrate::PerLine,
     found: &[(usize, wobble_calibrate::Parameter, f64)],
@@ -429,7 +429,6 @@ fn add_per_line(
         "{:<40} {:>11} {:>11} {:>10} {:>9} {:>9}",
         "line", "latency ms", "roll scale", "yaw deg", "x m", "y m"
     );
-    let mut lines_json = Vec::new();
     for (name, r) in names.iter().zip(per_line) {
         match r {
             Ok(c) => {
@@ -443,26 +442,17 @@ fn add_per_line(
                     p.lever_arm_error_x_m,
                     p.lever_arm_error_y_m
                 );
-                lines_json.push(serde_json::json!({"line": name.clone(), "calibration": c.to_document()}));
             }
-            Err(e) => {
-                println!("{name:<40} cannot be calibrated alone: {e}");
-                lines_json.push(serde_json::json!({"line": name.clone(), "error": e}));
-            }
+            Err(e) => println!("{name:<40} cannot be calibrated alone: {e}"),
         }
     }
-    let mut inconsistent = Vec::new();
     for (line, p, z) in found {
         let name = &names[*line];
         println!(
             "warning: {name}: {} differs from the joint estimate by {z:+.1} σ",
             p.cli_name()
         );
-        inconsistent.push(serde_json::json!({"line": name, "parameter": p.file_key(), "sigma": z}));
     }
-    doc.extra.insert("lines".into(), names.to_vec().into());
-    doc.extra.insert("per_line".into(), lines_json.into());
-    doc.extra.insert("inconsistent".into(), inconsistent.into());
 }
 
 fn calibrate_joint_lines(
@@ -489,8 +479,8 @@ fn calibrate_joint_lines(
         surveys[0].installation(),
         args.out_installation.as_deref(),
     )?;
-    let mut doc = joint.joint.to_document();
-    add_per_line(&mut doc, &names, &joint.per_line, &joint.inconsistent, false);
+    print_per_line(&names, &joint.per_line, &joint.inconsistent, false);
+    let doc = joint.to_document(&names);
     doc.write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     println!("wrote {}", args.out.display());
