@@ -216,3 +216,106 @@ pub enum RefinementError {
     #[error("seabed surface: no hat matrix traces")]
     NoHatTraces,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The CLI's and Python's tests, and scripts, match on these sentences.
+    #[test]
+    fn messages_keep_their_text() {
+        let cases: Vec<(CalibrateError, &str)> = vec![
+            (
+                Insufficient::TooFewPings { pings: 12, needed: 50 }.into(),
+                "cannot calibrate: too few pings: 12 (at least 50 are needed, covering several roll periods)",
+            ),
+            (
+                Insufficient::TooShort {
+                    duration_s: 3.04,
+                    needed_s: 15.0,
+                }
+                .into(),
+                "cannot calibrate: the pings span only 3.0 s (at least 15 s, several roll periods, are needed)",
+            ),
+            (
+                Insufficient::TooLittleRoll {
+                    roll_std_deg: 0.123,
+                    needed_deg: 0.5,
+                }
+                .into(),
+                "cannot calibrate: too little motion: roll standard deviation 0.12° (at least 0.50° is needed to see wobble)",
+            ),
+            (
+                Insufficient::TooFewSoundings {
+                    selected: 150,
+                    needed: 200,
+                    flat_area: None,
+                }
+                .into(),
+                "cannot calibrate: only 150 soundings selected (at least 200 are needed)",
+            ),
+            (
+                Insufficient::TooFewSoundings {
+                    selected: 150,
+                    needed: 200,
+                    flat_area: Some(FlatAreaShortfall {
+                        soundings_kept: 150,
+                        soundings_before: 9000,
+                        cells_kept: 1,
+                        cells: 40,
+                        cell_size_m: 12.5,
+                        max_curvature_per_m: 0.002,
+                    }),
+                }
+                .into(),
+                "cannot calibrate: only 150 soundings selected (at least 200 are needed): the flat-area selection kept 150 of 9000 soundings (1 of 40 cells of 12.5 m have a curvature of at most 0.002 per metre); this seabed has too little flat area for it, so calibrate without it on the flattest stretch (--pings A:B) or on a flatter line",
+            ),
+            (
+                Insufficient::Line {
+                    line: 2,
+                    error: Box::new(
+                        Insufficient::TooFewSoundings {
+                            selected: 3,
+                            needed: 200,
+                            flat_area: None,
+                        }
+                        .into(),
+                    ),
+                }
+                .into(),
+                "cannot calibrate: line 2: cannot calibrate: only 3 soundings selected (at least 200 are needed)",
+            ),
+            (
+                Insufficient::NoneSupported {
+                    limit_sigma: 3.0,
+                    dropped: vec![Parameter::Latency, Parameter::RollScale],
+                }
+                .into(),
+                "cannot calibrate: the line supports none of the parameters: the first and second half of the line, calibrated alone, disagree by more than 3 combined σ (or end on a search bound) for latency, roll_scale",
+            ),
+            (
+                ConfigError::BoundsNotInterval(Parameter::LeverArmY).into(),
+                "invalid calibration settings: bounds of lever_arm_y are not an interval",
+            ),
+            (
+                ConfigError::NothingToSolve.into(),
+                "invalid calibration settings: no parameter to solve",
+            ),
+            (
+                RefinementError::SeabedSurface(SiteError::OffGrid).into(),
+                "least-squares refinement failed: seabed surface: a sounding left the seabed grid under the candidate",
+            ),
+            (
+                RefinementError::NoSolution.into(),
+                "least-squares refinement failed: the geometry has no solution near the candidate",
+            ),
+            (
+                CalibrateError::NoWobbleOnOneLine,
+                "no wobble error to solve on one line",
+            ),
+        ];
+        for (error, text) in cases {
+            assert_eq!(error.to_string(), text);
+        }
+    }
+}
