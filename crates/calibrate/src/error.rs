@@ -46,6 +46,9 @@ pub enum CalibrateError {
     },
 }
 
+// Written out rather than `#[from]`: that would also make the reason the
+// error's `source`, and a `{:#}` error chain (the CLI's and Python's) would
+// then print the reason twice.
 impl From<Insufficient> for CalibrateError {
     fn from(e: Insufficient) -> Self {
         Self::InsufficientData(e)
