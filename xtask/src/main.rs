@@ -2,6 +2,7 @@
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
+use std::path::PathBuf;
 
 #[derive(Parser)]
 #[command(name = "xtask", about = "wobble project automation")]
@@ -48,6 +49,34 @@ enum Command {
         #[arg(long, default_value_t = 40)]
         coverage_sites: usize,
     },
+    /// Run a measurement harness (docs/performance.md, the crates' READMEs).
+    Measure {
+        #[command(subcommand)]
+        harness: xtask::measure::Harness,
+    },
+    /// Compare the georeferencing of the real Kongsberg files with the
+    /// sonar's own soundings and print the tables of docs/validation.md.
+    ValidateFormats {
+        /// The sample-data directory (default: ../shared/data beside the workspace).
+        dir: Option<PathBuf>,
+        /// Also the mean differences per file.
+        #[arg(long)]
+        means: bool,
+        /// Also the tables of the diagnostic geometries.
+        #[arg(long)]
+        diagnostics: bool,
+        /// Also per-sector means and the differences fitted against across-track.
+        #[arg(long)]
+        breakdown: bool,
+        /// Also the mount-angle and timing sensitivity scans.
+        #[arg(long)]
+        mount_scan: bool,
+    },
+    /// Print the sound-speed profile of a vendor file as an interchange svp.csv.
+    SvpCsv {
+        /// A vendor file (.all, .kmall, .gsf) or any input `wobble` reads.
+        file: PathBuf,
+    },
 }
 
 fn main() -> Result<()> {
@@ -85,6 +114,24 @@ fn main() -> Result<()> {
             std::fs::write(&path, xtask::patch_test::splice(&text, &sections))?;
             println!("wrote the patch-test sections of {}", path.display());
         }
+        Command::Measure { harness } => xtask::measure::run(harness)?,
+        Command::ValidateFormats {
+            dir,
+            means,
+            diagnostics,
+            breakdown,
+            mount_scan,
+        } => {
+            let dir = dir.unwrap_or_else(xtask::validate_formats::default_data_dir);
+            let extras = xtask::validate_formats::Extras {
+                means,
+                diagnostics,
+                breakdown,
+                mount_scan,
+            };
+            xtask::validate_formats::run(&dir, extras);
+        }
+        Command::SvpCsv { file } => xtask::svp_csv::run(&file)?,
     }
     Ok(())
 }

@@ -436,7 +436,7 @@ fn solve(
         let result: SearchResult = match config.method {
             GlobalMethod::De => {
                 // 20 members suffice to find the basin (the refinement does the
-                // rest): measured with `examples/budget.rs` from far starts.
+                // rest): measured with `cargo xtask measure budget` from far starts.
                 let de = DifferentialEvolution::default().with_population_size(config.population.unwrap_or(20));
                 de.minimize(&problem, &mut rng, &termination, &mut observer)?
             }

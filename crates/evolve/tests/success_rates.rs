@@ -1,6 +1,6 @@
 //! Success rates over seeds `0..20` (`ChaCha8Rng::seed_from_u64`). The
 //! asserted thresholds sit slightly below the rates measured over 100 seeds
-//! by `cargo run -p wobble-evolve --release --example success_rates`
+//! by `cargo xtask measure success-rates`
 //! (see the crate README for the measured numbers).
 
 use rand::SeedableRng;

@@ -1,6 +1,6 @@
 //! A quick throughput check (the README number comes from
-//! `examples/throughput.rs` on ~100 MB): real `.all` datagrams repeated to
-//! 20 MB in memory, every datagram decoded.
+//! `cargo xtask measure formats-throughput` on ~100 MB): real `.all`
+//! datagrams repeated to 20 MB in memory, every datagram decoded.
 
 use std::io::Cursor;
 use std::time::Instant;

@@ -1,7 +1,7 @@
 //! Validation against the sonar: wobble's georeferencing of the raw range
 //! and angle beams of every `.all` / `.kmall` sample file, compared with the
 //! sonar's own XYZ 88 / `#MRZ` soundings (see `xyz_compare` and
-//! `docs/validation.md`, whose tables `examples/validate.rs` prints).
+//! `docs/validation.md`, whose tables `cargo xtask validate-formats` prints).
 //!
 //! The bounds are regression guards set just above today's figures (see
 //! the table in `docs/validation.md`): a sign, mount, head-mapping, ray

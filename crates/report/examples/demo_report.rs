@@ -2,10 +2,13 @@
 //! errors, calibrate, apply, report.
 //!
 //! ```text
-//! cargo run --release -p wobble-report --example demo_report -- OUT_DIR \
+//! cargo run --release -p wobble-report --example demo_report -- [OUT_DIR] \
 //!     [--case combined|none|sand|rough] [--pings N] [--seed S] [--resolution M]
 //!     [--ve EXAGGERATION] [--sun-elevation DEG] [--sun-azimuth DEG]
 //! ```
+//!
+//! Without `OUT_DIR`, the report goes to `wobble-demo-report` in the
+//! temporary directory (so that CI can run it with no arguments).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -73,7 +76,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             "-h" | "--help" => {
                 println!(
-                    "usage: demo_report OUT_DIR [--case combined|none|sand|rough] [--pings N] [--seed S] [--resolution M] [--ve X] [--sun-elevation DEG] [--sun-azimuth DEG]"
+                    "usage: demo_report [OUT_DIR] [--case combined|none|sand|rough] [--pings N] [--seed S] [--resolution M] [--ve X] [--sun-elevation DEG] [--sun-azimuth DEG]"
                 );
                 return Ok(());
             }
@@ -82,7 +85,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         k += 1;
     }
-    let dir = dir.ok_or("give an output directory")?;
+    let dir = dir.unwrap_or_else(|| std::env::temp_dir().join("wobble-demo-report"));
     let mut config = SimConfig {
         pings,
         seed,

@@ -1,7 +1,7 @@
 //! Comparison of wobble's georeferencing of the raw range and angle beams
 //! with the sonar's own soundings (`.all` XYZ 88, `.kmall` `#MRZ` x/y/z),
-//! shared by `tests/validation.rs` and `examples/validate.rs` (which prints
-//! the tables of `docs/validation.md`).
+//! shared by `tests/validation.rs` and `cargo xtask validate-formats` (which
+//! prints the tables of `docs/validation.md`).
 //!
 //! For every ping and beam of the survey that [`read_surveys`] makes of a
 //! file, the beam is georeferenced with the file's own attitude,
@@ -106,7 +106,7 @@ pub enum Geometry {
 }
 
 impl Geometry {
-    /// Every diagnostic variant, in the order the example prints them.
+    /// Every diagnostic variant, in the order `cargo xtask validate-formats` prints them.
     pub const DIAGNOSTICS: [Geometry; 11] = [
         Geometry::Straight,
         Geometry::ProfileSpeed,

@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """Floating-point operations per sounding of one fitness evaluation, counted
-from two callgrind runs of `fitness_throughput` that differ only in the
-number of evaluations (docs/performance.md, "This machine's limit").
+from two callgrind runs of `cargo xtask measure fitness-throughput` that
+differ only in the number of evaluations (docs/performance.md, "This
+machine's limit").
 
-    cargo build --release -p wobble-fitness --example fitness_throughput
-    B=target/release/examples/fitness_throughput
+    cargo build --release -p xtask
+    B=target/release/xtask
     for n in 2 6; do RAYON_NUM_THREADS=1 ONLY_EVALS=1 valgrind --tool=callgrind \
-        --dump-instr=yes --callgrind-out-file=/tmp/cg.$n $B 200 $n; done
-    python3 crates/fitness/examples/callgrind_ops.py $B /tmp/cg.2 /tmp/cg.6 4 SOUNDINGS
+        --dump-instr=yes --callgrind-out-file=/tmp/cg.$n $B measure fitness-throughput 200 $n; done
+    python3 xtask/src/measure/callgrind_ops.py $B /tmp/cg.2 /tmp/cg.6 4 SOUNDINGS
 
 (4 = the difference in evaluations; SOUNDINGS as the runs print.) Valgrind
 has no AVX-512, so the runs take the AVX2 path; the count of operations per

@@ -9,7 +9,7 @@
 //! second. `docs/performance.md` ("This machine's limit for the loop")
 //! turns these into a ceiling for the exact model.
 //!
-//! `cargo run --release -p wobble-fitness --example machine_peak -- [seconds]`
+//! `cargo xtask measure machine-peak [SECONDS]`
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -87,8 +87,8 @@ fn rate(work: Work, threads: usize, steps: usize) -> f64 {
     (threads * steps * CHAINS * width) as f64 / seconds
 }
 
-fn main() {
-    let seconds: f64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(1.0);
+/// Measures each kind of work for about `seconds` per run.
+pub fn run(seconds: f64) {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!(
         "instruction set: {:?}",

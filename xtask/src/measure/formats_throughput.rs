@@ -2,7 +2,7 @@
 //! 100 MB per format and decodes every datagram, from memory and from a
 //! temporary file (deleted afterwards).
 //!
-//! `cargo run --release -p wobble-formats --example throughput [-- MB]`
+//! `cargo xtask measure formats-throughput [MB]`
 
 use std::io::Cursor;
 use std::path::{Path, PathBuf};
@@ -13,7 +13,7 @@ use wobble_formats::gsf::GsfReader;
 use wobble_formats::kmall::KmallReader;
 use wobble_formats::xtf::{FILE_HEADER_LEN, XtfReader};
 
-const DATA_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+const DATA_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/data");
 
 fn files(sub: &str) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(Path::new(DATA_DIR).join(sub))
@@ -53,7 +53,7 @@ fn build(sub: &str, target: usize) -> Vec<u8> {
 }
 
 /// Decodes every datagram; returns (datagrams, warnings).
-fn run(sub: &str, src: impl std::io::Read + std::io::Seek) -> (u64, usize) {
+fn decode(sub: &str, src: impl std::io::Read + std::io::Seek) -> (u64, usize) {
     let mut n = 0u64;
     match sub {
         "all" => {
@@ -95,8 +95,8 @@ fn run(sub: &str, src: impl std::io::Read + std::io::Seek) -> (u64, usize) {
     }
 }
 
-fn main() {
-    let mb: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(100);
+/// Decodes about `mb` megabytes of each format, from memory and from a file.
+pub fn run(mb: usize) {
     if !Path::new(DATA_DIR).is_dir() {
         println!("note: {DATA_DIR} not found; nothing to measure");
         return;
@@ -108,9 +108,9 @@ fn main() {
         }
         let size = data.len() as f64 / 1e6;
         // Warm-up and memory run.
-        let _ = run(sub, Cursor::new(&data[..data.len().min(5_000_000)]));
+        let _ = decode(sub, Cursor::new(&data[..data.len().min(5_000_000)]));
         let t = Instant::now();
-        let (n, w) = run(sub, Cursor::new(&data[..]));
+        let (n, w) = decode(sub, Cursor::new(&data[..]));
         let mem = size / t.elapsed().as_secs_f64();
 
         let tmp = std::env::temp_dir().join(format!("wobble-formats-bench-{}.{sub}", std::process::id()));

@@ -1,4 +1,4 @@
-//! Peak memory of a calibration: `cargo run --release -p wobble-calibrate --example memory -- PINGS`.
+//! Peak memory of a calibration: `cargo xtask measure memory [PINGS [DIR]]`.
 //! Prints the peak resident set (VmHWM) after simulating and after calibrating.
 use wobble_calibrate::{CalibrationConfig, calibrate};
 use wobble_motion::ErrorParameters;
@@ -26,8 +26,10 @@ fn current_kb() -> u64 {
         .unwrap_or(0)
 }
 
-fn main() {
-    let pings: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(2000);
+/// Calibrates a simulated line of `pings` pings, or the interchange
+/// directory `dir` when given, and prints the resident memory before and
+/// the peak during the calibration.
+pub fn run(pings: usize, dir: Option<&std::path::Path>) {
     let errors = ErrorParameters {
         latency_s: 0.01,
         roll_scale: 1.02,
@@ -36,10 +38,10 @@ fn main() {
         lever_arm_error_y_m: 0.5,
         ..Default::default()
     };
-    // An interchange directory as the second argument is read instead of
-    // simulating (to compare a read survey with a simulated one).
-    let survey = match std::env::args().nth(2) {
-        Some(dir) => wobble_survey::interchange::read_survey_dir(std::path::Path::new(&dir)).expect("reads"),
+    // An interchange directory is read instead of simulating (to compare a
+    // read survey with a simulated one).
+    let survey = match dir {
+        Some(dir) => wobble_survey::interchange::read_survey_dir(dir).expect("reads"),
         None => {
             simulate(&SimConfig {
                 pings,

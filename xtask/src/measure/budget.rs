@@ -1,12 +1,13 @@
-//! Explores global-search budgets: `cargo run --release -p wobble-calibrate --example budget -- POP GENS SUBSAMPLE SEEDS`.
+//! Explores global-search budgets: `cargo xtask measure budget POP GENS SUBSAMPLE SEEDS`.
 use std::time::Instant;
 use wobble_calibrate::{CalibrationConfig, calibrate};
 use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, simulate};
 
-fn main() {
-    let a: Vec<usize> = std::env::args().skip(1).filter_map(|s| s.parse().ok()).collect();
-    let (pop, gens, sub, seeds) = (a[0], a[1], a[2], a[3]);
+/// Calibrates one simulated line `seeds` times with a global search of
+/// `pop` members, `gens` generations on `sub` soundings; prints each run's
+/// errors and the worst.
+pub fn run(pop: usize, gens: usize, sub: usize, seeds: usize) {
     let truth = ErrorParameters {
         latency_s: 0.040,
         roll_scale: 0.97,

@@ -2,7 +2,7 @@
 //! the sonar's own soundings on every `.all` and `.kmall` sample file and
 //! prints the tables of `docs/validation.md`.
 //!
-//! `cargo run --release -p wobble-formats --example validate [-- DATA_DIR] [--means] [--diagnostics] [--breakdown]`
+//! `cargo xtask validate-formats [DATA_DIR] [--means] [--diagnostics] [--breakdown] [--mount-scan]`
 //! (default data directory: `../shared/data` of the workspace). Without
 //! options: wobble's table and the interchange-midpoint table. `--means`
 //! adds the mean differences per file, `--diagnostics` the tables of the
@@ -17,27 +17,42 @@
 //! the attitude and navigation (sensitivity scans, not corrections: they say
 //! what size of angle or time a residual is equivalent to).
 
-#[path = "../tests/xyz_compare/mod.rs"]
+// The comparison is the one `wobble-formats`' validation test asserts on;
+// it is compiled here from beside that test so that the tables and the
+// regression bounds can never come from two copies.
+#[path = "../../crates/formats/tests/xyz_compare/mod.rs"]
 mod xyz_compare;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use xyz_compare::{Geometry, Row, breakdown, compare_dir, compare_dir_detailed, markdown, short_name};
 
-fn main() {
-    let mut dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"));
-    let (mut means, mut details, mut scan) = (false, false, false);
+/// What to print besides the two main tables.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Extras {
+    /// The mean differences per file.
+    pub means: bool,
+    /// The tables of the diagnostic geometries.
+    pub diagnostics: bool,
+    /// Per-sector means and the differences fitted against across-track.
+    pub breakdown: bool,
+    /// The mount-angle and timing sensitivity scans.
+    pub mount_scan: bool,
+}
+
+/// The default data directory: `../shared/data` beside the workspace.
+pub fn default_data_dir() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/data"))
+}
+
+/// Prints the tables for every sample file under `dir`.
+pub fn run(dir: &Path, extras: Extras) {
+    let (means, details, scan) = (extras.means, extras.breakdown, extras.mount_scan);
     let mut geometries = vec![Geometry::Wobble, Geometry::Midpoint];
-    for a in std::env::args().skip(1) {
-        match a.as_str() {
-            "--means" => means = true,
-            "--breakdown" => details = true,
-            "--mount-scan" => scan = true,
-            "--diagnostics" => geometries.extend(Geometry::DIAGNOSTICS),
-            _ => dir = PathBuf::from(a),
-        }
+    if extras.diagnostics {
+        geometries.extend(Geometry::DIAGNOSTICS);
     }
     for g in geometries {
-        let detailed = compare_dir_detailed(&dir, g);
+        let detailed = compare_dir_detailed(dir, g);
         let rows: Vec<_> = detailed.iter().map(|(r, _)| r.clone()).collect();
         println!("### {}\n", g.title());
         println!("{}", markdown(&rows));
@@ -74,7 +89,7 @@ fn main() {
         ];
         for (what, make, step, unit) in scans {
             let steps: Vec<i16> = (-4..=4).map(|k| step * k).collect();
-            let runs: Vec<Vec<Row>> = steps.iter().map(|&c| compare_dir(&dir, make(c))).collect();
+            let runs: Vec<Vec<Row>> = steps.iter().map(|&c| compare_dir(dir, make(c))).collect();
             println!(
                 "### scan: {what} changed — depth RMS m, share within target %, mean along / across differences m\n"
             );

@@ -2,7 +2,7 @@
 //! many seeds (the numbers quoted in the crate's README).
 //!
 //! ```text
-//! cargo run -p wobble-evolve --release --example success_rates [seeds]
+//! cargo xtask measure success-rates [SEEDS]
 //! ```
 //!
 //! Seeds are `0..seeds` (default 100) for `ChaCha8Rng::seed_from_u64`; the
@@ -52,8 +52,8 @@ fn measure<S: Strategy, P: Problem>(
     );
 }
 
-fn main() {
-    let seeds: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(100);
+/// Runs every strategy on every standard function over seeds `0..seeds`.
+pub fn run(seeds: u64) {
     for (vname, variant) in [
         ("rand/1/bin", DeVariant::Rand1Bin),
         ("best/1/bin", DeVariant::Best1Bin),

@@ -2,7 +2,7 @@
 //! resident memory of the process.
 //!
 //! ```text
-//! cargo run --release -p wobble-survey --example read_timing -- DIR [REPEATS [BLOCK_BYTES]]
+//! cargo xtask measure read-timing DIR [REPEATS [BLOCK_BYTES]]
 //! ```
 //!
 //! Prints one line per read: the beam count, seconds, the process's peak
@@ -22,18 +22,16 @@ fn peak_rss_mib() -> Option<f64> {
     Some(kib / 1024.0)
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut args = std::env::args().skip(1);
-    let dir = args.next().ok_or("usage: read_timing DIR [REPEATS [BLOCK_BYTES]]")?;
-    let repeats: usize = args.next().map(|r| r.parse()).transpose()?.unwrap_or(1);
+/// Reads `dir` `repeats` times (blocks of `block_bytes`, when given).
+pub fn run(dir: &std::path::Path, repeats: usize, block_bytes: Option<usize>) -> anyhow::Result<()> {
     let mut options = ReadOptions::default();
-    if let Some(bytes) = args.next() {
-        options.block_bytes = bytes.parse()?;
+    if let Some(bytes) = block_bytes {
+        options.block_bytes = bytes;
     }
     println!("peak RSS before reading: {:.1} MiB", peak_rss_mib().unwrap_or(f64::NAN));
     for _ in 0..repeats {
         let start = Instant::now();
-        let survey = read_survey_dir_with(std::path::Path::new(&dir), &options)?;
+        let survey = read_survey_dir_with(dir, &options)?;
         let seconds = start.elapsed().as_secs_f64();
         let beam_bytes = survey.beam_count() * std::mem::size_of::<wobble_survey::Beam>();
         println!(

@@ -1,4 +1,4 @@
-//! Measures fitness throughput: `cargo run --release -p wobble-fitness --example fitness_throughput -- [pings] [evals]`.
+//! Measures fitness throughput: `cargo xtask measure fitness-throughput [PINGS] [EVALS]`.
 //! Also times a five-parameter linearisation (`linearize`, as the
 //! refinement calls it: base plus five perturbations; with exact
 //! derivatives and with forward differences only), and an RMS evaluation of
@@ -58,10 +58,9 @@ fn survey(pings: usize) -> Survey {
     }
 }
 
-fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let pings: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(400);
-    let evals: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
+/// Times `evals` RMS evaluations of a line of `pings` pings, then the
+/// linearisations and the subsample (see the module docs).
+pub fn run(pings: usize, evals: usize) {
     let t = Instant::now();
     let survey = survey(pings);
     let (soundings, _) = select_soundings(&survey, &SelectionConfig::default());

@@ -1,12 +1,12 @@
-//! Coverage of the 1σ uncertainties: `cargo run --release -p wobble-calibrate --example coverage -- SEEDS PINGS`.
+//! Coverage of the 1σ uncertainties: `cargo xtask measure coverage [SEEDS] [PINGS]`.
 //! Simulates the combined case with fresh seeds and counts how often |estimate − truth| ≤ 1σ and ≤ 2σ.
 use wobble_calibrate::{CalibrationConfig, calibrate};
 use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, simulate};
 
-fn main() {
-    let a: Vec<usize> = std::env::args().skip(1).filter_map(|s| s.parse().ok()).collect();
-    let (seeds, pings) = (a.first().copied().unwrap_or(40), a.get(1).copied().unwrap_or(400));
+/// Counts, over `seeds` simulated lines of `pings` pings, how often each
+/// estimate lies within 1σ and 2σ of the truth.
+pub fn run(seeds: usize, pings: usize) {
     let truth = ErrorParameters::PAPER_COMBINED;
     let t = truth.to_array();
     let (mut one, mut two) = ([0usize; 5], [0usize; 5]);
