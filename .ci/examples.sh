@@ -12,11 +12,15 @@ not_held="wobble-cli wobble-python xtask wobble-testdata"
 plan=$(cargo metadata --no-deps --format-version 1 | python3 -c '
 import json, sys
 skip = set(sys.argv[1].split())
-missing = []
+missing, owner = [], {}
 for p in sorted(json.load(sys.stdin)["packages"], key=lambda p: p["name"]):
+    examples = sorted(t["name"] for t in p["targets"] if "example" in t["kind"])
+    for e in examples:
+        if e in owner:
+            sys.exit(f"examples: {e} is an example of both {owner[e]} and {p['name']}")
+        owner[e] = p["name"]
     if p["name"] in skip:
         continue
-    examples = sorted(t["name"] for t in p["targets"] if "example" in t["kind"])
     if not examples:
         missing.append(p["name"])
     for e in examples:
@@ -24,10 +28,15 @@ for p in sorted(json.load(sys.stdin)["packages"], key=lambda p: p["name"]):
 if missing:
     sys.exit("examples: library crates without an example: " + ", ".join(missing))
 ' "$not_held")
+# Run from the workspace root without `-p`: cargo finds the example among
+# the members and builds it with the workspace's features, so the build of
+# `cargo test --workspace --release` is reused (`-p CRATE` would resolve the
+# features of that crate alone and rebuild its dependencies). Hence the
+# names must be unique across the workspace, checked above.
 count=0
 while read -r package example; do
   echo "examples: $package --example $example"
-  cargo run --release --quiet -p "$package" --example "$example" </dev/null
+  cargo run --release --quiet --example "$example" </dev/null
   count=$((count + 1))
 done <<<"$plan"
 echo "examples: $count ran"

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let beside = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"));
     let data = std::env::var_os("WOBBLE_DATA").map_or(beside, PathBuf::from);
-    let sample = data.join("all/em2040_0077_20221109_123655_Belgica.all");
+    let sample = data.join("all/em2040_simon_7287506659992808476.all");
     let file = std::env::args().nth(1).map_or(sample, PathBuf::from);
     let ins = wobble_formats::inspect(&file)?;
     let sonar = ins.sonar_model.as_deref().unwrap_or("unknown sonar");
