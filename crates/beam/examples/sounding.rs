@@ -7,14 +7,19 @@
 use glam::DVec3;
 use wobble_beam::{ArrayPose, BeamObservation, RayModel, RayOrigin, SoundSpeedProfile, sounding_position};
 
+/// North, east, down of a position, m.
+fn ned(p: DVec3) -> String {
+    format!("{:7.3} {:7.3} {:7.3}", p.x, p.y, p.z)
+}
+
 fn main() -> Result<(), wobble_beam::GeometryError> {
-    // Level arrays 1 m apart, 2 m below the waterline: tx along the keel
-    // (x), rx across it (y).
-    let pose = |x: f64, axis: DVec3| ArrayPose {
-        centre_m: DVec3::new(x, 0.0, 2.0),
+    // Level arrays at one point 2 m below the waterline (so only the rays
+    // differ): tx along the keel (x), rx across it (y).
+    let pose = |axis: DVec3| ArrayPose {
+        centre_m: DVec3::new(0.0, 0.0, 2.0),
         axis,
     };
-    let (tx, rx) = (pose(0.5, DVec3::X), pose(-0.5, DVec3::Y));
+    let (tx, rx) = (pose(DVec3::X), pose(DVec3::Y));
     let profile = SoundSpeedProfile::new(vec![0.0, 20.0, 200.0], vec![1500.0, 1490.0, 1480.0])?;
     let straight = RayModel::Straight { sound_speed_ms: 1500.0 };
     let bent = RayModel::Profile {
@@ -24,19 +29,14 @@ fn main() -> Result<(), wobble_beam::GeometryError> {
     };
     println!("rx steer° | straight N E D (m)      | profile N E D (m)");
     for rx_deg in [0.0f64, 30.0, 60.0] {
-        let (tx_steer_rad, rx_steer_rad) = (0.0, rx_deg.to_radians());
         let beam = BeamObservation {
-            tx_steer_rad,
-            rx_steer_rad,
+            tx_steer_rad: 0.0,
+            rx_steer_rad: rx_deg.to_radians(),
             twtt_s: 0.1,
         };
         let a = sounding_position(&tx, &rx, &beam, &straight)?;
         let b = sounding_position(&tx, &rx, &beam, &bent)?;
-        let (a, b) = (
-            a.to_array().map(|v| format!("{v:7.3}")),
-            b.to_array().map(|v| format!("{v:7.3}")),
-        );
-        println!("{rx_deg:9.0} | {} | {}", a.join(" "), b.join(" "));
+        println!("{rx_deg:9.0} | {} | {}", ned(a), ned(b));
     }
     Ok(())
 }

@@ -1,12 +1,12 @@
-//! Measures success rates of the strategies on the standard functions over
-//! many seeds (the numbers quoted in the crate's README).
+//! Measures success rates of the strategies of `wobble-evolve` on the
+//! standard functions over many seeds (the numbers quoted in its README).
 //!
 //! ```text
 //! cargo xtask measure success-rates [SEEDS]
 //! ```
 //!
-//! Seeds are `0..seeds` (default 100) for `ChaCha8Rng::seed_from_u64`; the
-//! crate's tests use seeds `0..20` with the same settings.
+//! Seeds are `0..seeds` (default 100) for `ChaCha8Rng::seed_from_u64`;
+//! `wobble-evolve`'s tests use seeds `0..20` with the same settings.
 
 use std::time::Instant;
 
