@@ -14,17 +14,18 @@ import json, sys
 skip = set(sys.argv[1].split())
 missing, owner = [], {}
 for p in sorted(json.load(sys.stdin)["packages"], key=lambda p: p["name"]):
+    name = p["name"]
     examples = sorted(t["name"] for t in p["targets"] if "example" in t["kind"])
     for e in examples:
         if e in owner:
-            sys.exit(f"examples: {e} is an example of both {owner[e]} and {p['name']}")
-        owner[e] = p["name"]
-    if p["name"] in skip:
+            sys.exit(f"examples: {e} is an example of both {owner[e]} and {name}")
+        owner[e] = name
+    if name in skip:
         continue
     if not examples:
-        missing.append(p["name"])
+        missing.append(name)
     for e in examples:
-        print(p["name"], e)
+        print(name, e)
 if missing:
     sys.exit("examples: library crates without an example: " + ", ".join(missing))
 ' "$not_held")
