@@ -8,10 +8,8 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use wobble_formats::all::AllReader;
-use wobble_formats::gsf::GsfReader;
-use wobble_formats::kmall::KmallReader;
-use wobble_formats::xtf::{FILE_HEADER_LEN, XtfReader};
+use wobble_formats::xtf::{self, FILE_HEADER_LEN};
+use wobble_formats::{all, gsf, kmall};
 
 const DATA_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
 
@@ -57,7 +55,7 @@ fn run(sub: &str, src: impl std::io::Read + std::io::Seek) -> (u64, usize) {
     let mut n = 0u64;
     match sub {
         "all" => {
-            let Ok(mut r) = AllReader::new(src, "bench") else {
+            let Ok(mut r) = all::Reader::new(src, "bench") else {
                 return (0, 0);
             };
             while let Ok(Some(_)) = r.next_datagram() {
@@ -66,7 +64,7 @@ fn run(sub: &str, src: impl std::io::Read + std::io::Seek) -> (u64, usize) {
             (n, r.warnings().len())
         }
         "kmall" => {
-            let Ok(mut r) = KmallReader::new(src, "bench") else {
+            let Ok(mut r) = kmall::Reader::new(src, "bench") else {
                 return (0, 0);
             };
             while let Ok(Some(_)) = r.next_datagram() {
@@ -75,7 +73,7 @@ fn run(sub: &str, src: impl std::io::Read + std::io::Seek) -> (u64, usize) {
             (n, r.warnings().len())
         }
         "xtf" => {
-            let Ok(mut r) = XtfReader::new(src, "bench") else {
+            let Ok(mut r) = xtf::Reader::new(src, "bench") else {
                 return (0, 0);
             };
             while let Ok(Some(_)) = r.next_packet() {
@@ -84,7 +82,7 @@ fn run(sub: &str, src: impl std::io::Read + std::io::Seek) -> (u64, usize) {
             (n, r.warnings().len())
         }
         _ => {
-            let Ok(mut r) = GsfReader::new(src, "bench") else {
+            let Ok(mut r) = gsf::Reader::new(src, "bench") else {
                 return (0, 0);
             };
             while let Ok(Some(_)) = r.next_record() {
@@ -118,10 +116,10 @@ fn main() {
             Ok(()) => {
                 let t = Instant::now();
                 let r = match sub {
-                    "all" => AllReader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_datagram() {}),
-                    "kmall" => KmallReader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_datagram() {}),
-                    "xtf" => XtfReader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_packet() {}),
-                    _ => GsfReader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_record() {}),
+                    "all" => all::Reader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_datagram() {}),
+                    "kmall" => kmall::Reader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_datagram() {}),
+                    "xtf" => xtf::Reader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_packet() {}),
+                    _ => gsf::Reader::open(&tmp).map(|mut r| while let Ok(Some(_)) = r.next_record() {}),
                 };
                 let rate = size / t.elapsed().as_secs_f64();
                 let _ = std::fs::remove_file(&tmp);

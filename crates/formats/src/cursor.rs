@@ -74,6 +74,12 @@ impl<'a> Cursor<'a> {
     }
 
     /// The error for a field that does not fit in the remaining bytes.
+    ///
+    /// Cold and never inlined, so that the reads that may return it stay
+    /// small enough to inline into every decoder, whichever codegen unit
+    /// the decoder lands in.
+    #[cold]
+    #[inline(never)]
     pub(crate) fn short(&self, field: &'static str, needed: u64) -> FormatError {
         FormatError::Truncated {
             file: std::path::PathBuf::new(),

@@ -29,7 +29,7 @@ fn grow_exact(v: &mut Vec<u8>, n: usize) {
 
 /// How a framed datagram fared in [`Framing::verify`].
 #[derive(Debug)]
-pub(crate) enum Verdict {
+pub enum Verdict {
     /// Datagram is sound.
     Ok,
     /// Framing is sound (its length can be trusted) but the content is damaged:
@@ -39,8 +39,9 @@ pub(crate) enum Verdict {
     Resync(String),
 }
 
-/// The framing rules of one file format.
-pub(crate) trait Framing {
+/// The framing rules of one file format (public only so that
+/// [`crate::Decode`] can name it; not reachable from outside the crate).
+pub trait Framing {
     /// Bytes needed at a datagram start to decide its total length.
     const HEAD: usize;
     /// Name used in messages ("datagram" or "record").
@@ -164,6 +165,17 @@ impl<R: Read + Seek, F: Framing> FrameReader<R, F> {
 
     /// The next sound datagram as (offset, bytes), or `None` at the end.
     pub(crate) fn next_datagram(&mut self) -> Result<Option<(u64, &[u8])>, FormatError> {
+        Ok(self.advance()?.map(|offset| (offset, self.current())))
+    }
+
+    /// The bytes of the datagram [`FrameReader::advance`] last framed.
+    pub(crate) fn current(&self) -> &[u8] {
+        &self.buf
+    }
+
+    /// Frames the next sound datagram and returns its offset (its bytes are
+    /// then [`FrameReader::current`]), or `None` at the end.
+    pub(crate) fn advance(&mut self) -> Result<Option<u64>, FormatError> {
         loop {
             if self.done {
                 return Ok(None);
@@ -210,7 +222,7 @@ impl<R: Read + Seek, F: Framing> FrameReader<R, F> {
                     match self.framing.verify(&self.buf, pos) {
                         Verdict::Ok => {
                             self.pos = pos + l as u64;
-                            return Ok(Some((pos, &self.buf)));
+                            return Ok(Some(pos));
                         }
                         Verdict::Skip(msg) => {
                             self.warn(pos, format!("{msg}; {} skipped", F::UNIT));
@@ -234,7 +246,7 @@ impl<R: Read + Seek, F: Framing> FrameReader<R, F> {
                         format!("{reason}; skipped {} bytes to the next valid {}", found - pos, F::UNIT),
                     );
                     self.pos = found + l as u64;
-                    return Ok(Some((found, &self.buf)));
+                    return Ok(Some(found));
                 }
                 None => {
                     self.warn(

@@ -8,11 +8,10 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::all::{AllDatagram, AllReader, SensorDescriptor};
-use crate::gsf::{GsfReader, GsfRecord};
-use crate::kmall::{KmallDatagram, KmallReader};
-use crate::xtf::{Packet, XtfReader};
+use crate::all::SensorDescriptor;
+use crate::xtf::Packet;
 use crate::{FormatError, Warning};
+use crate::{all, gsf, kmall, xtf};
 
 /// A supported file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -363,7 +362,7 @@ fn model_name(code: u16) -> String {
 }
 
 fn inspect_all(path: &Path) -> Result<Inspection, FormatError> {
-    let mut r = AllReader::open(path)?;
+    let mut r = all::Reader::open(path)?;
     let mut ins = Inspection::new(path, Format::All, r.stream_len());
     let mut streams = Streams::default();
     let mut n_pings = std::collections::BTreeSet::new();
@@ -374,7 +373,7 @@ fn inspect_all(path: &Path) -> Result<Inspection, FormatError> {
         *ins.datagram_counts.entry(h.type_name()).or_default() += 1;
         ins.time(h.time());
         match d {
-            AllDatagram::RawRangeAngle(n) => {
+            all::Datagram::RawRangeAngle(n) => {
                 ins.sonar_model.get_or_insert_with(|| model_name(h.model));
                 n_pings.insert(h.counter);
                 ins.ping_time(h.time());
@@ -387,14 +386,14 @@ fn inspect_all(path: &Path) -> Result<Inspection, FormatError> {
                 );
                 extend(&mut ins.tx_sectors_per_ping, n.tx_sectors.len() as u32);
             }
-            AllDatagram::Xyz(x) => {
+            all::Datagram::Xyz(x) => {
                 ins.sonar_model.get_or_insert_with(|| model_name(h.model));
                 x_pings.insert(h.counter);
                 for b in x.beams.iter().filter(|b| b.is_valid()) {
                     extend(&mut ins.depth_range_m, b.depth_m + x.tx_transducer_depth_m);
                 }
             }
-            AllDatagram::Attitude(a) => {
+            all::Datagram::Attitude(a) => {
                 let desc = SensorDescriptor(a.sensor_descriptor);
                 streams.add(
                     "A",
@@ -404,7 +403,7 @@ fn inspect_all(path: &Path) -> Result<Inspection, FormatError> {
                     0,
                 );
             }
-            AllDatagram::NetworkAttitude(a) => {
+            all::Datagram::NetworkAttitude(a) => {
                 streams.add(
                     "n",
                     u32::from(a.sensor_descriptor),
@@ -413,7 +412,7 @@ fn inspect_all(path: &Path) -> Result<Inspection, FormatError> {
                     0,
                 );
             }
-            AllDatagram::SoundSpeedProfile(u) => ins.sound_speed_profiles.push(u.points.len() as u64),
+            all::Datagram::SoundSpeedProfile(u) => ins.sound_speed_profiles.push(u.points.len() as u64),
             _ => {}
         }
     }
@@ -429,7 +428,7 @@ fn inspect_all(path: &Path) -> Result<Inspection, FormatError> {
 }
 
 fn inspect_kmall(path: &Path) -> Result<Inspection, FormatError> {
-    let mut r = KmallReader::open(path)?;
+    let mut r = kmall::Reader::open(path)?;
     let mut ins = Inspection::new(path, Format::Kmall, r.stream_len());
     let mut streams = Streams::default();
     let mut pings = std::collections::BTreeSet::new();
@@ -439,7 +438,7 @@ fn inspect_kmall(path: &Path) -> Result<Inspection, FormatError> {
         *ins.datagram_counts.entry(h.versioned_name()).or_default() += 1;
         ins.time(h.time());
         match d {
-            KmallDatagram::Mrz(m) => {
+            kmall::Datagram::Mrz(m) => {
                 ins.sonar_model
                     .get_or_insert_with(|| format!("EM{}", h.echo_sounder_id));
                 pings.insert(m.common.ping_cnt);
@@ -461,15 +460,15 @@ fn inspect_kmall(path: &Path) -> Result<Inspection, FormatError> {
                     extend(&mut ins.depth_range_m, m.depth_below_waterline(s));
                 }
             }
-            KmallDatagram::Skm(s) => streams.add(
+            kmall::Datagram::Skm(s) => streams.add(
                 "#SKM",
                 u32::from(s.sensor_system),
                 None,
                 s.samples.iter().map(|x| x.time),
                 0,
             ),
-            KmallDatagram::Svp(s) => ins.sound_speed_profiles.push(s.points.len() as u64),
-            KmallDatagram::Iip(i) => {
+            kmall::Datagram::Svp(s) => ins.sound_speed_profiles.push(s.points.len() as u64),
+            kmall::Datagram::Iip(i) => {
                 if let Some(m) = i.model() {
                     ins.sonar_model = Some(m.to_string());
                 }
@@ -502,14 +501,14 @@ fn em_model_in(text: &str) -> Option<String> {
 }
 
 fn inspect_gsf(path: &Path) -> Result<Inspection, FormatError> {
-    let mut r = GsfReader::open(path)?;
+    let mut r = gsf::Reader::open(path)?;
     let mut ins = Inspection::new(path, Format::Gsf, r.stream_len());
     let mut streams = Streams::default();
     let mut sensor_model = None;
     while let Some(rec) = r.next_record()? {
         *ins.datagram_counts.entry(rec.header().name()).or_default() += 1;
         match rec {
-            GsfRecord::Ping(p) => {
+            gsf::Record::Ping(p) => {
                 sensor_model = sensor_model.or(p.sensor_id.and_then(crate::gsf::sensor_model));
                 ins.time(p.time);
                 ins.ping_time(p.time);
@@ -527,15 +526,15 @@ fn inspect_gsf(path: &Path) -> Result<Inspection, FormatError> {
                     extend(&mut ins.valid_beams_per_ping, valid);
                 }
             }
-            GsfRecord::Attitude(a) => {
+            gsf::Record::Attitude(a) => {
                 for s in &a.samples {
                     ins.time(s.time);
                 }
                 let nulls = a.samples.iter().filter(|s| s.has_null()).count() as u64;
                 streams.add("ATTITUDE", 0, None, a.samples.iter().map(|s| s.time), nulls);
             }
-            GsfRecord::Svp(s) => ins.sound_speed_profiles.push(s.points.len() as u64),
-            GsfRecord::Comment(c) if ins.sonar_model.is_none() => {
+            gsf::Record::Svp(s) => ins.sound_speed_profiles.push(s.points.len() as u64),
+            gsf::Record::Comment(c) if ins.sonar_model.is_none() => {
                 ins.sonar_model = em_model_in(&c.text);
             }
             _ => {}
@@ -563,7 +562,7 @@ fn centre_points(n: usize) -> std::ops::Range<usize> {
 }
 
 fn inspect_xtf(path: &Path) -> Result<Inspection, FormatError> {
-    let mut r = XtfReader::open(path)?;
+    let mut r = xtf::Reader::open(path)?;
     let mut ins = Inspection::new(path, Format::Xtf, r.stream_len());
     let mut streams = Streams::default();
     let mut pings = std::collections::BTreeSet::new();

@@ -34,11 +34,21 @@
 //! Every read goes through a bounds-checked cursor that returns
 //! [`FormatError`] instead of panicking, and counts read from a file are
 //! checked against the bytes actually present before anything is allocated.
-//! The streaming readers ([`all::AllReader`], [`kmall::KmallReader`],
-//! [`gsf::GsfReader`], [`xtf::XtfReader`]) read one datagram at a time into a reused buffer;
-//! damaged datagrams are skipped, damaged framing is re-synchronised, and a
-//! file ending mid-datagram ends the stream — each with a [`Warning`] —
-//! keeping everything read before.
+//! The streaming readers ([`all::Reader`], [`kmall::Reader`],
+//! [`gsf::Reader`], [`xtf::Reader`]) are one [`DatagramReader`] over each
+//! format's framing and [`Decode`]r. They read one datagram at a time into a
+//! reused buffer; damaged datagrams are skipped, damaged framing is
+//! re-synchronised, and a file ending mid-datagram ends the stream — each
+//! with a [`Warning`] — keeping everything read before.
+//!
+//! # Naming
+//!
+//! Types are named by their module, without a format prefix:
+//! [`all::Header`], [`all::Datagram`], [`all::Reader`], [`all::File`],
+//! [`kmall::Datagram`], [`gsf::Record`], [`gsf::Attitude`],
+//! [`xtf::Packet`] …; each format module is laid out the same way
+//! (`datagrams.rs` the typed structs, `decode.rs` the framing and decoding,
+//! `file.rs` the whole-file grouping).
 //!
 //! # Dependencies
 //!
@@ -57,6 +67,7 @@ mod any;
 mod cursor;
 mod error;
 mod framing;
+mod reader;
 
 pub mod all;
 pub mod gsf;
@@ -68,6 +79,7 @@ pub mod xtf;
 pub use any::{HeadRead, Heads, InputError, read_any, read_any_heads, read_any_heads_in, read_any_heads_with};
 pub use error::{FormatError, Warning};
 pub use inspect::{AttitudeStream, Format, Inspection, Range, detect_format, inspect};
+pub use reader::{DatagramReader, Decode};
 pub use survey::{
     AllSurveyReader, ArraySoundSpeed, GsfSurveyReader, KmallSurveyReader, RayOrigin, ReadOptions, SurveyRead,
     XtfSurveyReader, read_survey, read_survey_head, read_survey_with, read_surveys,

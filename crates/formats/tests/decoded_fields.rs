@@ -4,9 +4,8 @@
 
 use std::path::PathBuf;
 
-use wobble_formats::all::{AllFile, SensorDescriptor};
-use wobble_formats::gsf::GsfFile;
-use wobble_formats::kmall::KmallFile;
+use wobble_formats::all::{self, SensorDescriptor};
+use wobble_formats::{gsf, kmall};
 
 fn file(rel: &str) -> Option<PathBuf> {
     wobble_testdata::sample(rel)
@@ -17,7 +16,7 @@ fn all_dual_rx_belgica() {
     let Some(p) = file("all/em2040_0077_20221109_123655_Belgica.all") else {
         return;
     };
-    let f = AllFile::read(&p).expect("read");
+    let f = all::File::read(&p).expect("read");
     assert!(f.warnings.is_empty(), "{:?}", f.warnings);
     let inst = f.installation_parameters().expect("I datagram");
     assert_eq!(inst.transducer_configuration(), Some(3));
@@ -79,7 +78,7 @@ fn all_sectors_and_delays_em710() {
     let Some(p) = file("all/em710_g_-7041029013895133878.all") else {
         return;
     };
-    let f = AllFile::read(&p).expect("read");
+    let f = all::File::read(&p).expect("read");
     for n in &f.raw_range_angle {
         assert_eq!(n.tx_sectors.len(), 3);
         // Sectors fire at different times and with different tilts.
@@ -102,7 +101,7 @@ fn kmall_mrz_versions_and_sections() {
         let Some(p) = file(rel) else {
             return;
         };
-        let f = KmallFile::read(&p).expect("read");
+        let f = kmall::File::read(&p).expect("read");
         assert!(f.warnings.is_empty(), "{rel}: {:?}", f.warnings);
         for m in &f.mrz {
             assert_eq!(m.header.version, version, "{rel}");
@@ -131,7 +130,7 @@ fn kmall_extra_detections_skm_iip() {
     let Some(p) = file("kmall/em2040p_eg_-7360358516350552537.kmall") else {
         return;
     };
-    let f = KmallFile::read(&p).expect("read");
+    let f = kmall::File::read(&p).expect("read");
     for m in &f.mrz {
         let n_extra = usize::from(m.rx_info.num_extra_detections);
         assert_eq!(m.soundings.len(), 512 + n_extra);
@@ -161,7 +160,7 @@ fn kmall_extra_detections_skm_iip() {
     let Some(p) = file("kmall/em2042_OS01_-6133896825737735245.kmall") else {
         return;
     };
-    let f = KmallFile::read(&p).expect("read");
+    let f = kmall::File::read(&p).expect("read");
     assert_eq!(f.skm[0].sensor_input_format, 1);
     assert_eq!(f.skm[0].sensor_data_contents, 127);
     let att = f.attitude_stream(0);
@@ -176,7 +175,7 @@ fn gsf_ping_arrays_and_attitude() {
     let Some(p) = file("gsf/em302_GSF3_08_test_file.gsf") else {
         return;
     };
-    let f = GsfFile::read(&p).expect("read");
+    let f = gsf::File::read(&p).expect("read");
     assert_eq!(f.version.as_deref(), Some("GSF-v03.06"));
     for ping in &f.pings {
         let n = usize::from(ping.number_beams);

@@ -19,7 +19,7 @@ mod xyz_compare;
 
 use std::path::Path;
 use wobble_fitness::reference::georeference_record;
-use wobble_formats::kmall::KmallFile;
+use wobble_formats::kmall;
 use wobble_formats::read_surveys;
 use wobble_motion::ErrorParameters;
 
@@ -34,7 +34,7 @@ struct Distances {
 /// The comparison of `path`'s first RX head; `None` without an
 /// installation (#IIP) to georeference with.
 fn distances(path: &Path) -> Option<Distances> {
-    let file = KmallFile::read(path).ok()?;
+    let file = kmall::File::read(path).ok()?;
     let reads = read_surveys(path, &xyz_compare::options()).ok()?;
     let read = reads.first()?;
     let survey = &read.survey;

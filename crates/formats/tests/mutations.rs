@@ -19,10 +19,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::Rng;
 use wobble_formats::Format;
-use wobble_formats::all::AllReader;
-use wobble_formats::gsf::GsfReader;
-use wobble_formats::kmall::KmallReader;
-use wobble_formats::xtf::XtfReader;
+use wobble_formats::{all, gsf, kmall, xtf};
 
 /// Forwards to [`System`], recording the largest single request.
 struct PeakAlloc;
@@ -87,10 +84,10 @@ fn read(format: Format, data: &[u8]) -> Outcome {
         }};
     }
     match format {
-        Format::All => drain!(AllReader::new(src, name), next_datagram),
-        Format::Kmall => drain!(KmallReader::new(src, name), next_datagram),
-        Format::Gsf => drain!(GsfReader::new(src, name), next_record),
-        Format::Xtf => drain!(XtfReader::new(src, name), next_packet),
+        Format::All => drain!(all::Reader::new(src, name), next_datagram),
+        Format::Kmall => drain!(kmall::Reader::new(src, name), next_datagram),
+        Format::Gsf => drain!(gsf::Reader::new(src, name), next_record),
+        Format::Xtf => drain!(xtf::Reader::new(src, name), next_packet),
         other => panic!("{other}: a format this test does not know; add its reader"),
     }
 }
@@ -316,7 +313,7 @@ fn decoders_survive_damaged_datagrams() {
         let clean = std::fs::read(path).expect("read sample");
         let bounds = boundaries(format, &clean);
         let mut rng = Rng(0xdec0_de00 + fi as u64);
-        let mut gsf = wobble_formats::gsf::GsfDecoder::new();
+        let mut gsf = wobble_formats::gsf::Decoder::new();
         for (i, &start) in bounds.iter().enumerate() {
             let start = start as usize;
             let end = bounds.get(i + 1).map_or(clean.len(), |&e| e as usize);

@@ -99,7 +99,7 @@ fn all_attitude_signs_and_active_sensor() {
     let Some(p) = file("all/em2040_0077_20221109_123655_Belgica.all") else {
         return;
     };
-    let f = wobble_formats::all::AllFile::read(&p).expect("read");
+    let f = wobble_formats::all::File::read(&p).expect("read");
     let raw = f.active_attitude();
     let (s, _) = read_survey_with(&p, &extrapolated()).expect("read");
     let att = s.attitude();

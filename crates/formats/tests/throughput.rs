@@ -5,7 +5,7 @@
 use std::io::Cursor;
 use std::time::Instant;
 
-use wobble_formats::all::AllReader;
+use wobble_formats::all;
 
 #[test]
 fn all_reader_streams_fast() {
@@ -24,11 +24,11 @@ fn all_reader_streams_fast() {
         data.extend_from_slice(&unit);
     }
     let t = Instant::now();
-    let mut r = AllReader::new(Cursor::new(&data[..]), "bench").expect("reader");
+    let mut r = all::Reader::new(Cursor::new(&data[..]), "bench").expect("reader");
     let mut n = 0u64;
     let mut beams = 0u64;
     while let Some(d) = r.next_datagram().expect("in-memory read") {
-        if let wobble_formats::all::AllDatagram::RawRangeAngle(x) = &d {
+        if let wobble_formats::all::Datagram::RawRangeAngle(x) = &d {
             beams += x.beams.len() as u64;
         }
         n += 1;
@@ -66,7 +66,7 @@ fn xtf_reader_streams_fast() {
             data.extend_from_slice(packets);
         }
         let t = Instant::now();
-        let mut r = wobble_formats::xtf::XtfReader::new(Cursor::new(&data[..]), "bench").expect("reader");
+        let mut r = wobble_formats::xtf::Reader::new(Cursor::new(&data[..]), "bench").expect("reader");
         let (mut n, mut points) = (0u64, 0u64);
         while let Some(packet) = r.next_packet().expect("in-memory read") {
             if let wobble_formats::xtf::Packet::Bathy(b) = &packet {

@@ -4,7 +4,7 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    if let Ok(mut r) = wobble_formats::kmall::KmallReader::new(std::io::Cursor::new(data), "fuzz") {
+    if let Ok(mut r) = wobble_formats::kmall::Reader::new(std::io::Cursor::new(data), "fuzz") {
         while let Ok(Some(_)) = r.next_datagram() {}
         assert!(r.buffer_capacity() <= data.len().max(8));
     }

@@ -5,7 +5,7 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    if let Ok(mut r) = wobble_formats::xtf::XtfReader::new(std::io::Cursor::new(data), "fuzz") {
+    if let Ok(mut r) = wobble_formats::xtf::Reader::new(std::io::Cursor::new(data), "fuzz") {
         while let Ok(Some(_)) = r.next_packet() {}
         assert!(r.buffer_capacity() <= data.len().max(8));
     }

@@ -32,15 +32,15 @@ use super::common::{
 };
 use super::{ReadOptions, SurveyRead, survey_error};
 use crate::FormatError;
-use crate::all::{AllFile, SensorDescriptor};
+use crate::all::{self, SensorDescriptor};
 
 pub(super) fn read(path: &Path, options: &ReadOptions, head: Option<u8>) -> Result<Vec<SurveyRead>, FormatError> {
-    let file = AllFile::read(path)?;
+    let file = all::File::read(path)?;
     surveys(&file, options, head).map_err(|reason| survey_error(path, reason))
 }
 
 /// The RX heads of the file: (head number 1-based, serial), in head order.
-pub(crate) fn rx_heads(file: &AllFile) -> Vec<(u8, u16)> {
+pub(crate) fn rx_heads(file: &all::File) -> Vec<(u8, u16)> {
     let inst = file.installation_parameters();
     let mut heads: Vec<(u8, u16)> = file
         .rx_serials()
@@ -59,7 +59,7 @@ pub(crate) fn rx_heads(file: &AllFile) -> Vec<(u8, u16)> {
 }
 
 /// Converts `file`: every RX head (`head` = `None`) or one.
-pub(crate) fn surveys(file: &AllFile, options: &ReadOptions, head: Option<u8>) -> Result<Vec<SurveyRead>, String> {
+pub(crate) fn surveys(file: &all::File, options: &ReadOptions, head: Option<u8>) -> Result<Vec<SurveyRead>, String> {
     let heads = rx_heads(file);
     if heads.is_empty() {
         return Err("no raw range and angle 78 (N) datagrams".into());
@@ -101,7 +101,7 @@ pub(crate) fn surveys(file: &AllFile, options: &ReadOptions, head: Option<u8>) -
 }
 
 fn convert(
-    file: &AllFile,
+    file: &all::File,
     options: &ReadOptions,
     head: u8,
     serial: u16,

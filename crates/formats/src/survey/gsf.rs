@@ -32,14 +32,14 @@ use super::common::{
 };
 use super::{ReadOptions, SurveyRead, survey_error};
 use crate::FormatError;
-use crate::gsf::GsfFile;
+use crate::gsf;
 
 pub(super) fn read(path: &Path, options: &ReadOptions) -> Result<SurveyRead, FormatError> {
-    let file = GsfFile::read(path)?;
+    let file = gsf::File::read(path)?;
     convert(&file, options).map_err(|reason| survey_error(path, reason))
 }
 
-pub(crate) fn convert(file: &GsfFile, options: &ReadOptions) -> Result<SurveyRead, String> {
+pub(crate) fn convert(file: &gsf::File, options: &ReadOptions) -> Result<SurveyRead, String> {
     let mut warnings: Vec<String> = file.warnings.iter().map(|w| w.to_string()).collect();
     warnings.push(
         "GSF carries no installation: arrays assumed level at the reference point, beam angles taken \

@@ -32,10 +32,10 @@ use super::common::{
 };
 use super::{ReadOptions, SurveyRead, survey_error};
 use crate::FormatError;
-use crate::kmall::{Iip, KmallFile};
+use crate::kmall::{self, Iip};
 
 pub(super) fn read(path: &Path, options: &ReadOptions, head: Option<u8>) -> Result<Vec<SurveyRead>, FormatError> {
-    let file = KmallFile::read(path)?;
+    let file = kmall::File::read(path)?;
     surveys(&file, options, head).map_err(|reason| survey_error(path, reason))
 }
 
@@ -84,7 +84,7 @@ fn motion_sensor(iip: &Iip) -> (DVec3, [f64; 3]) {
     (DVec3::ZERO, [0.0; 3])
 }
 
-pub(crate) fn surveys(file: &KmallFile, options: &ReadOptions, head: Option<u8>) -> Result<Vec<SurveyRead>, String> {
+pub(crate) fn surveys(file: &kmall::File, options: &ReadOptions, head: Option<u8>) -> Result<Vec<SurveyRead>, String> {
     if file.mrz.is_empty() {
         return Err("no #MRZ datagrams".into());
     }
@@ -136,7 +136,7 @@ struct Converted {
 }
 
 fn convert(
-    file: &KmallFile,
+    file: &kmall::File,
     options: &ReadOptions,
     rx_ind: u8,
     warnings: &mut Vec<String>,

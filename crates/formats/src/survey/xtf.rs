@@ -45,13 +45,13 @@ use wobble_survey::{BeamRecord, InstallationPatch, Ping, Survey};
 use super::common::{Fix, NavigationOptions, RawAttitude, attitude_series, keep_covered_pings, median, navigation};
 use super::{ReadOptions, SurveyRead, survey_error};
 use crate::FormatError;
-use crate::xtf::{FileHeader, XtfFile};
+use crate::xtf::{self, FileHeader};
 
 /// `NavUnits` of geographic coordinates (degrees).
 const NAV_UNITS_LAT_LON: u16 = 3;
 
 pub(super) fn read(path: &Path, options: &ReadOptions) -> Result<SurveyRead, FormatError> {
-    let file = XtfFile::read(path)?;
+    let file = xtf::File::read(path)?;
     convert(&file, options).map_err(|reason| survey_error(path, reason))
 }
 
@@ -92,7 +92,7 @@ pub(crate) fn header_installation(header: Option<&FileHeader>) -> InstallationPa
     }
 }
 
-pub(crate) fn convert(file: &XtfFile, options: &ReadOptions) -> Result<SurveyRead, String> {
+pub(crate) fn convert(file: &xtf::File, options: &ReadOptions) -> Result<SurveyRead, String> {
     let mut warnings: Vec<String> = file.warnings.iter().map(|w| w.to_string()).collect();
     if file.bathy.is_empty() {
         return Err("no R2Sonic bathymetry packets (XTF types 65 and 68)".into());
@@ -262,10 +262,10 @@ mod tests {
     use crate::xtf::tests::{attitude_packet, bathy_packet, file_header, position_packet};
     use crate::xtf::{decode_file_header, decode_packet};
 
-    fn file(header: &[u8]) -> XtfFile {
-        let mut f = XtfFile {
+    fn file(header: &[u8]) -> xtf::File {
+        let mut f = xtf::File {
             file_header: Some(decode_file_header(header).expect("header")),
-            ..XtfFile::default()
+            ..xtf::File::default()
         };
         for p in [
             attitude_packet(908, 0.2),

@@ -3,6 +3,7 @@
 use std::io::Cursor as Io;
 
 use super::*;
+use crate::Warning;
 
 /// A 14-byte packet header followed by `body`, `NumBytesThisRecord`
 /// filled in (padded to `pad_to` bytes when given).
@@ -102,7 +103,7 @@ fn file(channels: u16, extra_blocks: usize) -> Vec<u8> {
 }
 
 fn read_all(data: &[u8]) -> (Vec<Packet>, Vec<Warning>, Option<FileHeader>) {
-    let mut r = XtfReader::new(Io::new(data), "test").expect("in-memory reader");
+    let mut r = Reader::new(Io::new(data), "test").expect("in-memory reader");
     let mut out = Vec::new();
     while let Some(p) = r.next_packet().expect("in-memory read") {
         out.push(p);
@@ -317,7 +318,7 @@ fn xtf_file_groups_packets() {
     std::fs::create_dir_all(&dir).expect("dir");
     let p = dir.join("t.xtf");
     std::fs::write(&p, file(1, 0)).expect("write");
-    let f = XtfFile::read(&p).expect("read");
+    let f = File::read(&p).expect("read");
     let _ = std::fs::remove_dir_all(&dir);
     assert_eq!(f.attitude.len(), 2);
     assert_eq!(f.raw_positions.len(), 1);

@@ -32,9 +32,8 @@ use std::path::Path;
 use glam::DVec3;
 use wobble_beam::{ArrayPose, BeamObservation, RayOrigin, acoustic_centre_m, single_apex_direction, sounding_position};
 use wobble_fitness::reference::{georeference_record, ray_model};
-use wobble_formats::all::AllFile;
-use wobble_formats::kmall::KmallFile;
 use wobble_formats::survey::{ArraySoundSpeed, ReadOptions, read_surveys};
+use wobble_formats::{all, kmall};
 use wobble_frames::Attitude;
 use wobble_motion::ErrorParameters;
 use wobble_survey::{BeamRecord, Survey};
@@ -680,7 +679,7 @@ fn skipped(file: &str, why: String) -> Detailed {
 /// Compares every RX head of a `.all` file with its XYZ 88.
 pub fn compare_all(path: &Path, g: Geometry) -> Detailed {
     let file_name = name(path);
-    let file = match AllFile::read(path) {
+    let file = match all::File::read(path) {
         Ok(f) => f,
         Err(e) => return skipped(&file_name, e.to_string()),
     };
@@ -723,7 +722,7 @@ pub fn compare_all(path: &Path, g: Geometry) -> Detailed {
         let mut tx_depth_max = 0.0f64;
         for ping in survey.pings() {
             let counter = (ping.ping % 65_536) as u16;
-            let by_head = |h: &wobble_formats::all::AllHeader| h.counter == counter && h.serial == serial;
+            let by_head = |h: &wobble_formats::all::Header| h.counter == counter && h.serial == serial;
             let (Some(n), Some(x)) = (
                 file.raw_range_angle.iter().find(|n| by_head(&n.header)),
                 file.xyz.iter().find(|x| by_head(&x.header)),
@@ -780,7 +779,7 @@ pub fn compare_all(path: &Path, g: Geometry) -> Detailed {
 /// Compares every RX transducer of a `.kmall` file with its `#MRZ` x/y/z.
 pub fn compare_kmall(path: &Path, g: Geometry) -> Detailed {
     let file_name = name(path);
-    let file = match KmallFile::read(path) {
+    let file = match kmall::File::read(path) {
         Ok(f) => f,
         Err(e) => return skipped(&file_name, e.to_string()),
     };

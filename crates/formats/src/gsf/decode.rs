@@ -1,156 +1,19 @@
-//! Generic Sensor Format (GSF, Leidos/SAIC spec 98-16, versions 2.x–3.x).
-//!
-//! All numbers are big-endian. Every record is
-//! `u32 data size | u32 id (bit 31: checksum present; bits 0–21: record type) |
-//! [u32 checksum] | data`, the data padded to a multiple of four bytes.
-//! [`GsfReader`] checks the size against the bytes left and the checksum when
-//! present, skips damaged records with a [`Warning`] and re-synchronises
-//! after damaged framing.
-//!
-//! Swath bathymetry pings hold beam arrays as subrecords scaled by the
-//! scale-factor subrecord (id 100); scale factors carry over from ping to
-//! ping, so decoding is stateful ([`GsfDecoder`]). Values are returned in
-//! engineering units as GSF defines them: metres, seconds, degrees;
-//! `value = raw / multiplier − offset`.
-//!
-//! Decoded: `HEADER`, `SWATH_BATHYMETRY_PING`, `SOUND_VELOCITY_PROFILE`,
-//! `ATTITUDE`, `COMMENT`. Other records are framed, checked and counted.
+//! GSF bytes to records: the framing rules (size, id, optional checksum,
+//! the record's own counts) and the stateful [`Decoder`].
 
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::{BufReader, Read, Seek};
-use std::path::{Path, PathBuf};
+use std::io::{Read, Seek};
+use std::path::Path;
 
-use serde::Serialize;
-
+use super::datagrams::*;
+use super::{record, subrecord};
+use crate::FormatError;
 use crate::cursor::{Cursor, Endian};
-use crate::framing::{FrameReader, Framing, Verdict};
-use crate::{FormatError, Warning};
-
-/// GSF record type ids.
-pub mod record {
-    /// File header (version string).
-    pub const HEADER: u32 = 1;
-    /// Swath bathymetry ping.
-    pub const SWATH_BATHYMETRY_PING: u32 = 2;
-    /// Sound velocity profile.
-    pub const SOUND_VELOCITY_PROFILE: u32 = 3;
-    /// Processing parameters.
-    pub const PROCESSING_PARAMETERS: u32 = 4;
-    /// Sensor parameters.
-    pub const SENSOR_PARAMETERS: u32 = 5;
-    /// Comment.
-    pub const COMMENT: u32 = 6;
-    /// History.
-    pub const HISTORY: u32 = 7;
-    /// Navigation error (obsolete).
-    pub const NAVIGATION_ERROR: u32 = 8;
-    /// Swath bathymetry summary.
-    pub const SWATH_BATHY_SUMMARY: u32 = 9;
-    /// Single-beam ping.
-    pub const SINGLE_BEAM_PING: u32 = 10;
-    /// Horizontal/vertical navigation error.
-    pub const HV_NAVIGATION_ERROR: u32 = 11;
-    /// Attitude.
-    pub const ATTITUDE: u32 = 12;
-}
-
-/// Swath bathymetry ping subrecord (beam array) ids.
-pub mod subrecord {
-    /// Depth, m.
-    pub const DEPTH: u8 = 1;
-    /// Across-track distance, m (positive starboard).
-    pub const ACROSS_TRACK: u8 = 2;
-    /// Along-track distance, m (positive forward).
-    pub const ALONG_TRACK: u8 = 3;
-    /// Two-way travel time, s.
-    pub const TRAVEL_TIME: u8 = 4;
-    /// Beam angle, degrees (across-track, re vertical).
-    pub const BEAM_ANGLE: u8 = 5;
-    /// Mean calibrated amplitude, dB.
-    pub const MEAN_CAL_AMPLITUDE: u8 = 6;
-    /// Mean relative amplitude.
-    pub const MEAN_REL_AMPLITUDE: u8 = 7;
-    /// Echo width.
-    pub const ECHO_WIDTH: u8 = 8;
-    /// Quality factor.
-    pub const QUALITY_FACTOR: u8 = 9;
-    /// Receive heave, m.
-    pub const RECEIVE_HEAVE: u8 = 10;
-    /// Nominal depth, m.
-    pub const NOMINAL_DEPTH: u8 = 14;
-    /// Quality flags (bit-packed, not decoded).
-    pub const QUALITY_FLAGS: u8 = 15;
-    /// Beam flags (one byte per beam, 0 = unflagged).
-    pub const BEAM_FLAGS: u8 = 16;
-    /// Signal to noise.
-    pub const SIGNAL_TO_NOISE: u8 = 17;
-    /// Beam angle forward, degrees.
-    pub const BEAM_ANGLE_FORWARD: u8 = 18;
-    /// Vertical error, m.
-    pub const VERTICAL_ERROR: u8 = 19;
-    /// Horizontal error, m.
-    pub const HORIZONTAL_ERROR: u8 = 20;
-    /// Intensity series (not decoded).
-    pub const INTENSITY_SERIES: u8 = 21;
-    /// Transmit sector number.
-    pub const SECTOR_NUMBER: u8 = 22;
-    /// Detection info.
-    pub const DETECTION_INFO: u8 = 23;
-    /// Incident beam adjustment, degrees.
-    pub const INCIDENT_BEAM_ADJ: u8 = 24;
-    /// System cleaning.
-    pub const SYSTEM_CLEANING: u8 = 25;
-    /// Doppler correction.
-    pub const DOPPLER_CORRECTION: u8 = 26;
-    /// Sonar vertical uncertainty.
-    pub const SONAR_VERT_UNCERT: u8 = 27;
-    /// Sonar horizontal uncertainty.
-    pub const SONAR_HORZ_UNCERT: u8 = 28;
-    /// Detection window.
-    pub const DETECTION_WINDOW: u8 = 29;
-    /// Mean absorption coefficient.
-    pub const MEAN_ABS_COEF: u8 = 30;
-    /// TVG, dB.
-    pub const TVG: u8 = 31;
-    /// Scale factors.
-    pub const SCALE_FACTORS: u8 = 100;
-}
-
-/// The sonar model a ping's sensor-specific subrecord id names, for the
-/// Kongsberg ids of GSF's `gsf.h` (`GSF_SWATH_BATHY_SUBRECORD_EM710_SPECIFIC`
-/// = 133 and its neighbours); `None` for the others.
-pub fn sensor_model(sensor_id: u8) -> Option<&'static str> {
-    match sensor_id {
-        133 => Some("EM710"),
-        134 => Some("EM302"),
-        135 => Some("EM122"),
-        149 => Some("EM2040"),
-        _ => None,
-    }
-}
+use crate::framing::{self, Verdict};
+use crate::reader::{Decode, Start};
 
 /// Highest beam-array subrecord id.
 const MAX_ARRAY_ID: u8 = 31;
-
-/// Name of a record type as in the GSF specification, e.g. `"ATTITUDE"`.
-pub fn record_name(id: u32) -> String {
-    match id {
-        record::HEADER => "HEADER".into(),
-        record::SWATH_BATHYMETRY_PING => "SWATH_BATHYMETRY_PING".into(),
-        record::SOUND_VELOCITY_PROFILE => "SOUND_VELOCITY_PROFILE".into(),
-        record::PROCESSING_PARAMETERS => "PROCESSING_PARAMETERS".into(),
-        record::SENSOR_PARAMETERS => "SENSOR_PARAMETERS".into(),
-        record::COMMENT => "COMMENT".into(),
-        record::HISTORY => "HISTORY".into(),
-        record::NAVIGATION_ERROR => "NAVIGATION_ERROR".into(),
-        record::SWATH_BATHY_SUMMARY => "SWATH_BATHY_SUMMARY".into(),
-        record::SINGLE_BEAM_PING => "SINGLE_BEAM_PING".into(),
-        record::HV_NAVIGATION_ERROR => "HV_NAVIGATION_ERROR".into(),
-        record::ATTITUDE => "ATTITUDE".into(),
-        other => format!("RECORD_{other}"),
-    }
-}
 
 fn label(id: u32) -> &'static str {
     match id {
@@ -163,222 +26,11 @@ fn label(id: u32) -> &'static str {
     }
 }
 
-/// The framing of one GSF record.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct GsfRecordHeader {
-    /// Byte offset of the record in the file.
-    pub offset: u64,
-    /// Data size in bytes (padding included, checksum excluded).
-    pub data_size: u32,
-    /// Record type id (see [`record`]).
-    pub record_id: u32,
-    /// A checksum was stored.
-    pub has_checksum: bool,
-}
-
-impl GsfRecordHeader {
-    /// Record type name, e.g. `"SWATH_BATHYMETRY_PING"`.
-    pub fn name(&self) -> String {
-        record_name(self.record_id)
-    }
-}
-
-/// Scale factor of one beam array.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ScaleFactor {
-    /// Compression flag byte (high nibble field size, low nibble compression).
-    pub compression_flag: u8,
-    /// Multiplier.
-    pub multiplier: f64,
-    /// Offset.
-    pub offset: f64,
-}
-
-/// A swath bathymetry ping.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SwathPing {
-    /// Record framing.
-    pub record: GsfRecordHeader,
-    /// Ping time, s since epoch.
-    pub time: f64,
-    /// Latitude, degrees.
-    pub latitude_deg: f64,
-    /// Longitude, degrees.
-    pub longitude_deg: f64,
-    /// Number of beams.
-    pub number_beams: u16,
-    /// Centre beam index.
-    pub center_beam: u16,
-    /// Ping flags (bit 0: ignore ping).
-    pub ping_flags: u16,
-    /// Tide corrector, m.
-    pub tide_corrector_m: f64,
-    /// Depth corrector, m.
-    pub depth_corrector_m: f64,
-    /// Heading, degrees.
-    pub heading_deg: f64,
-    /// Pitch, degrees.
-    pub pitch_deg: f64,
-    /// Roll, degrees.
-    pub roll_deg: f64,
-    /// Heave, m.
-    pub heave_m: f64,
-    /// Course, degrees.
-    pub course_deg: f64,
-    /// Speed, knots.
-    pub speed_knots: f64,
-    /// Ellipsoid height, m (GSF 3.x).
-    pub height_m: Option<f64>,
-    /// Ellipsoid/datum separation, m (GSF 3.x).
-    pub sep_m: Option<f64>,
-    /// GPS tide corrector, m (GSF 3.x).
-    pub gps_tide_corrector_m: Option<f64>,
-    /// Scaled beam arrays by subrecord id (see [`subrecord`]), one value per beam.
-    pub arrays: BTreeMap<u8, Vec<f64>>,
-    /// Beam flags, one per beam (0 = unflagged).
-    pub beam_flags: Option<Vec<u8>>,
-    /// Sensor-specific subrecord id, if any (content not decoded).
-    pub sensor_id: Option<u8>,
-}
-
-impl SwathPing {
-    /// Beam array `id`.
-    pub fn array(&self, id: u8) -> Option<&[f64]> {
-        self.arrays.get(&id).map(Vec::as_slice)
-    }
-    /// Depths, m.
-    pub fn depth(&self) -> Option<&[f64]> {
-        self.array(subrecord::DEPTH)
-    }
-    /// Across-track distances, m.
-    pub fn across_track(&self) -> Option<&[f64]> {
-        self.array(subrecord::ACROSS_TRACK)
-    }
-    /// Along-track distances, m.
-    pub fn along_track(&self) -> Option<&[f64]> {
-        self.array(subrecord::ALONG_TRACK)
-    }
-    /// Two-way travel times, s.
-    pub fn travel_time(&self) -> Option<&[f64]> {
-        self.array(subrecord::TRAVEL_TIME)
-    }
-    /// Across-track beam angles, degrees.
-    pub fn beam_angle(&self) -> Option<&[f64]> {
-        self.array(subrecord::BEAM_ANGLE)
-    }
-    /// Forward beam angles, degrees.
-    pub fn beam_angle_forward(&self) -> Option<&[f64]> {
-        self.array(subrecord::BEAM_ANGLE_FORWARD)
-    }
-    /// Transmit sector numbers.
-    pub fn sector_number(&self) -> Option<&[f64]> {
-        self.array(subrecord::SECTOR_NUMBER)
-    }
-    /// Beam `i` is unflagged (no beam flags, or flag 0).
-    pub fn is_unflagged(&self, i: usize) -> bool {
-        self.beam_flags.as_ref().is_none_or(|f| f.get(i).copied() == Some(0))
-    }
-}
-
-/// One attitude sample; `None` where the file holds the null value
-/// (99.0 for pitch, roll and heave; 361.0 and above for heading).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct GsfAttitudeSample {
-    /// Sample time, s since epoch.
-    pub time: f64,
-    /// Pitch, degrees.
-    pub pitch_deg: Option<f64>,
-    /// Roll, degrees.
-    pub roll_deg: Option<f64>,
-    /// Heave, m.
-    pub heave_m: Option<f64>,
-    /// Heading, degrees.
-    pub heading_deg: Option<f64>,
-}
-
-impl GsfAttitudeSample {
-    /// Any field holds the null value.
-    pub fn has_null(&self) -> bool {
-        self.pitch_deg.is_none() || self.roll_deg.is_none() || self.heave_m.is_none() || self.heading_deg.is_none()
-    }
-}
-
-/// An `ATTITUDE` record.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct GsfAttitude {
-    /// Record framing.
-    pub record: GsfRecordHeader,
-    /// Base time, s since epoch.
-    pub base_time: f64,
-    /// Samples.
-    pub samples: Vec<GsfAttitudeSample>,
-}
-
-/// A `SOUND_VELOCITY_PROFILE` record.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct GsfSvp {
-    /// Record framing.
-    pub record: GsfRecordHeader,
-    /// Observation time, s since epoch.
-    pub observation_time: f64,
-    /// Time the profile was applied, s since epoch.
-    pub application_time: f64,
-    /// Latitude, degrees.
-    pub latitude_deg: f64,
-    /// Longitude, degrees.
-    pub longitude_deg: f64,
-    /// (depth m, sound speed m/s) pairs.
-    pub points: Vec<(f64, f64)>,
-}
-
-/// A `COMMENT` record.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct GsfComment {
-    /// Record framing.
-    pub record: GsfRecordHeader,
-    /// Comment time, s since epoch.
-    pub time: f64,
-    /// Text.
-    pub text: String,
-}
-
-/// A decoded GSF record.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[non_exhaustive]
-pub enum GsfRecord {
-    /// `HEADER`: the version string, e.g. `"GSF-v03.06"`.
-    Header(GsfRecordHeader, String),
-    /// `SWATH_BATHYMETRY_PING`.
-    Ping(Box<SwathPing>),
-    /// `ATTITUDE`.
-    Attitude(GsfAttitude),
-    /// `SOUND_VELOCITY_PROFILE`.
-    Svp(GsfSvp),
-    /// `COMMENT`.
-    Comment(GsfComment),
-    /// Any other record: framed and checked, not decoded.
-    Other(GsfRecordHeader),
-}
-
-impl GsfRecord {
-    /// The record framing.
-    pub fn header(&self) -> &GsfRecordHeader {
-        match self {
-            GsfRecord::Header(h, _) => h,
-            GsfRecord::Ping(p) => &p.record,
-            GsfRecord::Attitude(a) => &a.record,
-            GsfRecord::Svp(s) => &s.record,
-            GsfRecord::Comment(c) => &c.record,
-            GsfRecord::Other(h) => h,
-        }
-    }
-}
-
 /// GSF framing rules.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct GsfFraming;
+pub struct Framing;
 
-impl Framing for GsfFraming {
+impl framing::Framing for Framing {
     const HEAD: usize = 8;
     const UNIT: &'static str = "record";
 
@@ -490,7 +142,7 @@ fn structure_fits(record_id: u32, data: &[u8]) -> Result<(), String> {
 /// Stateful GSF record decoder (scale factors and the file version carry
 /// over between records).
 #[derive(Debug, Clone, Default)]
-pub struct GsfDecoder {
+pub struct Decoder {
     major_version: Option<u32>,
     scales: BTreeMap<u8, ScaleFactor>,
 }
@@ -515,7 +167,7 @@ fn signed_array(id: u8) -> bool {
     )
 }
 
-impl GsfDecoder {
+impl Decoder {
     /// A decoder for a new file.
     pub fn new() -> Self {
         Self::default()
@@ -527,7 +179,7 @@ impl GsfDecoder {
     }
 
     /// Decodes one complete, framed record (`rec` starts at its size field).
-    pub fn decode(&mut self, rec: &[u8], offset: u64) -> Result<GsfRecord, FormatError> {
+    pub fn decode(&mut self, rec: &[u8], offset: u64) -> Result<Record, FormatError> {
         let id = rec
             .get(4..8)
             .and_then(|b| b.first_chunk::<4>())
@@ -541,7 +193,7 @@ impl GsfDecoder {
         if has_checksum {
             c.skip(4, "checksum")?;
         }
-        let header = GsfRecordHeader {
+        let header = RecordHeader {
             offset,
             data_size,
             record_id,
@@ -557,27 +209,27 @@ impl GsfDecoder {
                     .strip_prefix("GSF-v")
                     .and_then(|s| s.split('.').next())
                     .and_then(|s| s.parse().ok());
-                GsfRecord::Header(header, v)
+                Record::Header(header, v)
             }
-            record::SWATH_BATHYMETRY_PING => GsfRecord::Ping(Box::new(self.ping(header, &mut d)?)),
-            record::ATTITUDE => GsfRecord::Attitude(attitude(header, &mut d)?),
-            record::SOUND_VELOCITY_PROFILE => GsfRecord::Svp(svp(header, &mut d)?),
+            record::SWATH_BATHYMETRY_PING => Record::Ping(Box::new(self.ping(header, &mut d)?)),
+            record::ATTITUDE => Record::Attitude(attitude(header, &mut d)?),
+            record::SOUND_VELOCITY_PROFILE => Record::Svp(svp(header, &mut d)?),
             record::COMMENT => {
                 let t = time(&mut d, "comment time")?;
                 let n = d.u32("comment length")? as usize;
                 let raw = d.bytes(n.min(d.remaining()), "comment")?;
                 let end = raw.iter().position(|&b| b == 0).unwrap_or(raw.len());
-                GsfRecord::Comment(GsfComment {
+                Record::Comment(Comment {
                     record: header,
                     time: t,
                     text: String::from_utf8_lossy(raw.get(..end).unwrap_or(raw)).to_string(),
                 })
             }
-            _ => GsfRecord::Other(header),
+            _ => Record::Other(header),
         })
     }
 
-    fn ping(&mut self, record: GsfRecordHeader, d: &mut Cursor<'_>) -> Result<SwathPing, FormatError> {
+    fn ping(&mut self, record: RecordHeader, d: &mut Cursor<'_>) -> Result<SwathPing, FormatError> {
         let t = time(d, "ping time")?;
         let longitude_deg = f64::from(d.i32("longitude")?) / 1e7;
         let latitude_deg = f64::from(d.i32("latitude")?) / 1e7;
@@ -722,7 +374,7 @@ fn null_or(v: f64, null: f64) -> Option<f64> {
     (v < null - 1e-9).then_some(v)
 }
 
-fn attitude(record: GsfRecordHeader, d: &mut Cursor<'_>) -> Result<GsfAttitude, FormatError> {
+fn attitude(record: RecordHeader, d: &mut Cursor<'_>) -> Result<Attitude, FormatError> {
     let base_time = time(d, "base time")?;
     let n = usize::from(d.u16("number of measurements")?);
     d.check_count(n, 10, "attitude measurements")?;
@@ -733,7 +385,7 @@ fn attitude(record: GsfRecordHeader, d: &mut Cursor<'_>) -> Result<GsfAttitude, 
         let roll = f64::from(d.i16("roll")?) / 100.0;
         let heave = f64::from(d.i16("heave")?) / 100.0;
         let heading = f64::from(d.u16("heading")?) / 100.0;
-        samples.push(GsfAttitudeSample {
+        samples.push(AttitudeSample {
             time: base_time + dt,
             pitch_deg: null_or(pitch, 99.0),
             roll_deg: null_or(roll, 99.0),
@@ -741,14 +393,14 @@ fn attitude(record: GsfRecordHeader, d: &mut Cursor<'_>) -> Result<GsfAttitude, 
             heading_deg: null_or(heading, 361.0),
         });
     }
-    Ok(GsfAttitude {
+    Ok(Attitude {
         record,
         base_time,
         samples,
     })
 }
 
-fn svp(record: GsfRecordHeader, d: &mut Cursor<'_>) -> Result<GsfSvp, FormatError> {
+fn svp(record: RecordHeader, d: &mut Cursor<'_>) -> Result<Svp, FormatError> {
     let observation_time = time(d, "observation time")?;
     let application_time = time(d, "application time")?;
     let longitude_deg = f64::from(d.i32("longitude")?) / 1e7;
@@ -761,7 +413,7 @@ fn svp(record: GsfRecordHeader, d: &mut Cursor<'_>) -> Result<GsfSvp, FormatErro
         let ss = f64::from(d.u32("sound speed")?) / 100.0;
         points.push((depth, ss));
     }
-    Ok(GsfSvp {
+    Ok(Svp {
         record,
         observation_time,
         application_time,
@@ -771,147 +423,25 @@ fn svp(record: GsfRecordHeader, d: &mut Cursor<'_>) -> Result<GsfSvp, FormatErro
     })
 }
 
-/// Streaming GSF reader over any seekable byte source.
-#[derive(Debug)]
-pub struct GsfReader<R> {
-    frames: FrameReader<R, GsfFraming>,
-    decoder: GsfDecoder,
-}
+impl Decode for Decoder {
+    type Datagram = Record;
+    type Framing = Framing;
 
-impl GsfReader<BufReader<File>> {
-    /// Opens a file with a 256 KiB buffered reader.
-    pub fn open(path: impl AsRef<Path>) -> Result<Self, FormatError> {
-        let path = path.as_ref();
-        let f = File::open(path).map_err(|e| FormatError::io(path, 0, e))?;
-        GsfReader::new(BufReader::with_capacity(256 * 1024, f), path)
-    }
-}
-
-impl<R: Read + Seek> GsfReader<R> {
-    /// Wraps a seekable source; `name` is used in errors.
-    pub fn new(inner: R, name: impl AsRef<Path>) -> Result<Self, FormatError> {
-        Ok(GsfReader {
-            frames: FrameReader::new(inner, GsfFraming, name.as_ref())?,
-            decoder: GsfDecoder::new(),
-        })
+    fn start<R: Read + Seek>(_inner: &mut R, _file: &Path) -> Result<Start<Self>, FormatError> {
+        Ok(Start::new(Framing, Decoder::new()))
     }
 
-    /// The next framed record as (offset, bytes), or `None` at the end.
-    pub fn next_raw(&mut self) -> Result<Option<(u64, &[u8])>, FormatError> {
-        self.frames.next_datagram()
-    }
-
-    /// The next decoded record, or `None` at the end. A record whose content
-    /// does not decode is skipped with a warning.
-    pub fn next_record(&mut self) -> Result<Option<GsfRecord>, FormatError> {
-        loop {
-            let res = match self.frames.next_datagram()? {
-                None => return Ok(None),
-                Some((offset, rec)) => self.decoder.decode(rec, offset),
-            };
-            match res {
-                Ok(r) => return Ok(Some(r)),
-                Err(e) => {
-                    let e = e.with_file(self.frames.file());
-                    let off = e.offset().unwrap_or(0);
-                    self.frames.warn(off, format!("{e}; record skipped"));
-                }
-            }
-        }
-    }
-
-    /// Warnings collected so far.
-    pub fn warnings(&self) -> &[Warning] {
-        self.frames.warnings()
-    }
-
-    /// Moves the collected warnings out.
-    pub fn take_warnings(&mut self) -> Vec<Warning> {
-        self.frames.take_warnings()
-    }
-
-    /// Size of the underlying stream in bytes.
-    pub fn stream_len(&self) -> u64 {
-        self.frames.len()
-    }
-
-    /// Largest buffer capacity used so far, bytes (never more than the stream size).
-    pub fn buffer_capacity(&self) -> usize {
-        self.frames.buffer_capacity()
-    }
-}
-
-impl<R: Read + Seek> Iterator for GsfReader<R> {
-    type Item = Result<GsfRecord, FormatError>;
-
-    fn next(&mut self) -> Option<Self::Item> {
-        self.next_record().transpose()
-    }
-}
-
-/// Every decoded record of a GSF file, grouped by type.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct GsfFile {
-    /// File read.
-    pub path: PathBuf,
-    /// Version string from `HEADER`.
-    pub version: Option<String>,
-    /// Pings.
-    pub pings: Vec<SwathPing>,
-    /// Attitude records.
-    pub attitude: Vec<GsfAttitude>,
-    /// Sound velocity profiles.
-    pub svp: Vec<GsfSvp>,
-    /// Comments.
-    pub comments: Vec<GsfComment>,
-    /// Framing of the records not decoded.
-    pub other: Vec<GsfRecordHeader>,
-    /// Record counts by name.
-    pub counts: BTreeMap<String, u64>,
-    /// What the reader skipped or recovered from.
-    pub warnings: Vec<Warning>,
-}
-
-impl GsfFile {
-    /// Reads a whole file.
-    pub fn read(path: impl AsRef<Path>) -> Result<Self, FormatError> {
-        let path = path.as_ref();
-        let mut r = GsfReader::open(path)?;
-        let mut out = GsfFile {
-            path: path.to_path_buf(),
-            ..GsfFile::default()
-        };
-        while let Some(rec) = r.next_record()? {
-            out.push(rec);
-        }
-        out.warnings = r.take_warnings();
-        Ok(out)
-    }
-
-    /// Adds one record.
-    pub fn push(&mut self, r: GsfRecord) {
-        *self.counts.entry(r.header().name()).or_default() += 1;
-        match r {
-            GsfRecord::Header(_, v) => self.version = Some(v),
-            GsfRecord::Ping(p) => self.pings.push(*p),
-            GsfRecord::Attitude(a) => self.attitude.push(a),
-            GsfRecord::Svp(s) => self.svp.push(s),
-            GsfRecord::Comment(c) => self.comments.push(c),
-            GsfRecord::Other(h) => self.other.push(h),
-        }
-    }
-
-    /// Time-sorted attitude samples of all records.
-    pub fn attitude_samples(&self) -> Vec<GsfAttitudeSample> {
-        let mut v: Vec<GsfAttitudeSample> = self.attitude.iter().flat_map(|a| a.samples.iter().copied()).collect();
-        v.sort_by(|a, b| a.time.total_cmp(&b.time));
-        v
+    fn decode(&mut self, dgm: &[u8], offset: u64, _framing: &Framing) -> Result<Record, FormatError> {
+        // The inherent `Decoder::decode` (public, for records framed elsewhere).
+        Decoder::decode(self, dgm, offset)
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::Reader;
     use super::*;
+    use crate::Warning;
     use std::io::Cursor as Bytes;
 
     /// One GSF record: size, id (no checksum), data padded to four bytes.
@@ -937,8 +467,8 @@ mod tests {
         record(record::ATTITUDE, &d)
     }
 
-    fn records(data: Vec<u8>) -> (Vec<GsfRecord>, Vec<Warning>) {
-        let mut r = GsfReader::new(Bytes::new(data), "test.gsf").expect("in memory");
+    fn records(data: Vec<u8>) -> (Vec<Record>, Vec<Warning>) {
+        let mut r = Reader::new(Bytes::new(data), "test.gsf").expect("in memory");
         let mut out = Vec::new();
         while let Some(rec) = r.next_record().expect("memory reads") {
             out.push(rec);
