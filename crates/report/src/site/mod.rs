@@ -7,9 +7,21 @@
 //! the residuals about it before and after as maps of the RMS residual per
 //! cell (one colour scale) and as a histogram, the RMS of each line, the
 //! parameter table, and each line's own shaded relief before and after.
+//!
+//! Here the report's files, its input and summary and the two entry points;
+//! in submodules the settings read from `calibration.json` (`settings`),
+//! the surface refitted to the lines (`fit`), the grids drawn from it
+//! (`grids`) and each line's soundings (`lines`).
+
+mod fit;
+mod grids;
+mod lines;
+mod settings;
+
+pub use settings::{RecordedSettings, SiteSurfaceSettings};
 
 use crate::diagnostics::{quantile, shared_edges};
-use crate::grid::{Grid, GridFrame, GridGeometry, MAX_GRID_SIDE};
+use crate::grid::{GridFrame, GridGeometry};
 use crate::grid_files::{grid_crs, resampled_in};
 use crate::html::{Figure, Picture};
 use crate::input::{ReportError, ReportInput, ReportOptions, change_percent};
@@ -18,14 +30,15 @@ use crate::relief::render_relief_png;
 use crate::report::{REPORT_FILES, histogram_svg, relief_maps, relief_style};
 use crate::write::{ReportFile, commit_files};
 use crate::{line_heading_rad, render_relief_compare_png};
+use fit::{fit, rms_of};
 use glam::DVec3;
+use grids::{map_summary, rms_grid, surface_grid};
+use lines::{line_soundings, prepare};
 use serde::{Deserialize, Serialize};
-use std::collections::HashSet;
 use std::path::Path;
-use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteError, SiteSurface};
-use wobble_fitness::{FitnessEvaluator, SelectionConfig, SurfaceKind, fit_surface, select_soundings};
+use wobble_fitness::{FitnessEvaluator, SurfaceKind, fit_surface};
 use wobble_motion::ErrorParameters;
-use wobble_survey::{CalibrationDocument, ParameterValues, Survey};
+use wobble_survey::Survey;
 
 /// The files of a site report with fixed names (each line adds
 /// [`site_line_relief_file`]; the surface grid is written in one of its two
@@ -52,115 +65,6 @@ fn is_line_relief_file(name: &str) -> bool {
     name.strip_prefix("line")
         .and_then(|rest| rest.strip_suffix("_relief_compare.png"))
         .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
-}
-
-/// How the shared seabed surface is rebuilt.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SiteSurfaceSettings {
-    /// Cell size, m (`None`: chosen from the sounding density, as
-    /// `wobble calibrate` does).
-    pub cell_m: Option<f64>,
-    /// Smoothing length, m (`None`: four cells).
-    pub smoothing_m: Option<f64>,
-    /// The parameters the grid's extent is laid out at first: the
-    /// calibration lays it out at a plane per line's estimate
-    /// (`planes_estimate`); `None`: at the parameters being fitted.
-    pub layout_parameters: Option<ErrorParameters>,
-    /// Whether the cell size and smoothing length come from the
-    /// calibration's `seabed_surface`.
-    pub from_calibration: bool,
-    /// The grid's pad, the line offsets, the latency margin and the
-    /// sounding selection the calibration used (`seabed_surface.pad_m`,
-    /// `line_offsets`, `latency_margin_s`, `selection`), where it records
-    /// them (`None`: `wobble calibrate`'s defaults).
-    pub recorded: RecordedSettings,
-}
-
-/// What a site calibration records of how its surface was set up, beyond
-/// the cell size and smoothing length (each `None` where not recorded).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct RecordedSettings {
-    /// Pad around the data, m.
-    pub pad_m: Option<f64>,
-    /// Whether line offsets were fitted.
-    pub line_offsets: Option<bool>,
-    /// Latency margin of the prepared soundings, s.
-    pub latency_margin_s: Option<f64>,
-    /// The sounding selection.
-    pub selection: Option<SelectionConfig>,
-}
-
-impl SiteSurfaceSettings {
-    /// The settings a `calibration.json` records: `seabed_surface.cell_m`
-    /// and `smoothing_m` (which must be positive numbers when the section
-    /// is there; its `kind`, when given, must be `shared_grid`) and
-    /// `planes_estimate.parameters`. A document without `seabed_surface`
-    /// (a joint calibration with a plane per line) gives the defaults.
-    pub fn from_calibration(doc: &CalibrationDocument) -> Result<Self, ReportError> {
-        let layout_parameters = doc
-            .extra
-            .get("planes_estimate")
-            .and_then(|p| p.get("parameters"))
-            .and_then(|v| serde_json::from_value::<ParameterValues>(v.clone()).ok())
-            .map(ErrorParameters::from)
-            .filter(|p| p.to_array().iter().all(|v| v.is_finite()));
-        let Some(surface) = doc.extra.get("seabed_surface") else {
-            return Ok(Self {
-                cell_m: None,
-                smoothing_m: None,
-                layout_parameters,
-                from_calibration: false,
-                recorded: RecordedSettings::default(),
-            });
-        };
-        let bad = |m: String| ReportError::Input(format!("calibration seabed_surface: {m}"));
-        let fields = surface.as_object().ok_or_else(|| bad("is not an object".into()))?;
-        if let Some(kind) = fields.get("kind") {
-            if kind.as_str() != Some("shared_grid") {
-                return Err(bad(format!("kind {kind} is not \"shared_grid\", the only one known")));
-            }
-        }
-        let positive = |key: &str| -> Result<f64, ReportError> {
-            match fields.get(key) {
-                None => Err(bad(format!("{key} is missing"))),
-                Some(v) => match v.as_f64() {
-                    Some(x) if x.is_finite() && x > 0.0 => Ok(x),
-                    _ => Err(bad(format!("{key} = {v} is not a positive number of metres"))),
-                },
-            }
-        };
-        let optional_positive = |key: &str| -> Result<Option<f64>, ReportError> {
-            if fields.get(key).is_none() {
-                return Ok(None);
-            }
-            positive(key).map(Some)
-        };
-        let line_offsets = match fields.get("line_offsets") {
-            None => None,
-            Some(v) => Some(
-                v.as_bool()
-                    .ok_or_else(|| bad(format!("line_offsets = {v} is not true or false")))?,
-            ),
-        };
-        let selection = match fields.get("selection") {
-            None => None,
-            Some(v) => {
-                Some(serde_json::from_value::<SelectionConfig>(v.clone()).map_err(|e| bad(format!("selection: {e}")))?)
-            }
-        };
-        Ok(Self {
-            cell_m: Some(positive("cell_m")?),
-            smoothing_m: Some(positive("smoothing_m")?),
-            layout_parameters,
-            from_calibration: true,
-            recorded: RecordedSettings {
-                pad_m: optional_positive("pad_m")?,
-                line_offsets,
-                latency_margin_s: optional_positive("latency_margin_s")?,
-                selection,
-            },
-        })
-    }
 }
 
 /// One line of a site.
@@ -286,226 +190,6 @@ pub struct SiteReportSummary {
     pub surface_grid_epsg: Option<u32>,
     /// Files written, by name.
     pub files: Vec<String>,
-}
-
-/// A surface fitted to the lines at one set of parameters, with what the
-/// report needs of it (the site surface itself borrows the evaluators).
-struct Fit {
-    cell_m: f64,
-    smoothing_m: f64,
-    density_per_m2: f64,
-    /// (north, east, depth) of every node, m.
-    nodes: Vec<[f64; 3]>,
-    offsets_m: Vec<f64>,
-    overlap: Vec<f64>,
-    /// Per line: (north, east, residual) of each sounding, m.
-    residuals: Vec<Vec<[f64; 3]>>,
-}
-
-fn site_error(what: &str, e: &SiteError) -> ReportError {
-    ReportError::Input(format!("the seabed surface cannot be fitted {what}: {e}"))
-}
-
-/// The surface fitted at `params`, its grid laid out at the first of
-/// `layouts` under which every sounding stays on the grid.
-fn fit(
-    evaluators: &[&FitnessEvaluator],
-    layouts: &[ErrorParameters],
-    params: &ErrorParameters,
-    cell_m: Option<f64>,
-    smoothing_m: Option<f64>,
-    recorded: &RecordedSettings,
-    what: &str,
-) -> Result<Fit, ReportError> {
-    let mut last = SiteError::NoSoundings;
-    for layout in layouts {
-        let defaults = SeabedSurfaceConfig::default();
-        let config = SeabedSurfaceConfig {
-            cell_m,
-            pad_m: recorded.pad_m.unwrap_or(defaults.pad_m),
-            line_offsets: recorded.line_offsets.unwrap_or(defaults.line_offsets),
-            ..defaults
-        };
-        let surface = match SiteSurface::new(evaluators.to_vec(), layout, &config) {
-            Ok(s) => s,
-            Err(e @ (SiteError::OffGrid | SiteError::Unsolvable)) => {
-                last = e;
-                continue;
-            }
-            Err(e) => return Err(site_error(what, &e)),
-        };
-        let smoothing = smoothing_m.unwrap_or(4.0 * surface.grid().cell_m());
-        let attempt = surface.fit_surfaces(params, &[smoothing]).and_then(|estimates| {
-            let estimate = estimates.into_iter().next().ok_or(SiteError::NoSoundings)?;
-            let residuals = surface.residuals(params, &estimate)?;
-            Ok((estimate, residuals))
-        });
-        let (estimate, residuals) = match attempt {
-            Ok(r) => r,
-            Err(e @ (SiteError::OffGrid | SiteError::Unsolvable)) => {
-                last = e;
-                continue;
-            }
-            Err(e) => return Err(site_error(what, &e)),
-        };
-        let grid = surface.grid();
-        let nodes = (0..grid.nodes())
-            .map(|i| {
-                let (n, e) = grid.node_location(i);
-                [n, e, estimate.surface[i]]
-            })
-            .collect();
-        return Ok(Fit {
-            cell_m: grid.cell_m(),
-            smoothing_m: smoothing,
-            density_per_m2: surface.density_per_m2(),
-            nodes,
-            offsets_m: estimate.offsets_m.clone(),
-            overlap: surface.line_overlap().to_vec(),
-            residuals,
-        });
-    }
-    Err(site_error(what, &last))
-}
-
-fn rms_of(points: &[[f64; 3]]) -> f64 {
-    let (sum, n) = points
-        .iter()
-        .filter(|p| p[2].is_finite())
-        .fold((0.0, 0usize), |(s, n), p| (s + p[2] * p[2], n + 1));
-    if n == 0 { f64::NAN } else { (sum / n as f64).sqrt() }
-}
-
-/// The surface's nodes next to a cell holding a sounding of `data`, as a
-/// grid with one cell per node (coarsened by whole blocks of nodes if a
-/// side would exceed [`MAX_GRID_SIDE`]); the pad nodes around the data,
-/// which only the penalty sets, are left out.
-fn surface_grid(fit: &Fit, data: &[Vec<[f64; 3]>]) -> Result<Grid, ReportError> {
-    let cell = fit.cell_m;
-    let key = |v: f64| (v / cell).floor() as i64;
-    let occupied: HashSet<(i64, i64)> = data
-        .iter()
-        .flatten()
-        .filter(|p| p[0].is_finite() && p[1].is_finite())
-        .map(|p| (key(p[0]), key(p[1])))
-        .collect();
-    // Node lattice indices (row along north, column along east): the
-    // grid's origin is a multiple of the cell size.
-    let shown: Vec<(i64, i64, f64)> = fit
-        .nodes
-        .iter()
-        .filter(|p| p[2].is_finite())
-        .map(|p| ((p[0] / cell).round() as i64, (p[1] / cell).round() as i64, p[2]))
-        .filter(|&(r, c, _)| {
-            [(r - 1, c - 1), (r - 1, c), (r, c - 1), (r, c)]
-                .iter()
-                .any(|k| occupied.contains(k))
-        })
-        .collect();
-    let (Some(r0), Some(r1), Some(c0), Some(c1)) = (
-        shown.iter().map(|s| s.0).min(),
-        shown.iter().map(|s| s.0).max(),
-        shown.iter().map(|s| s.1).min(),
-        shown.iter().map(|s| s.1).max(),
-    ) else {
-        return Err(ReportError::Input(
-            "the seabed surface has no node near a sounding".into(),
-        ));
-    };
-    let side = ((r1 - r0).max(c1 - c0) + 1) as usize;
-    let block = side.div_ceil(MAX_GRID_SIDE).max(1);
-    let nx = (c1 - c0) as usize / block + 1;
-    let ny = (r1 - r0) as usize / block + 1;
-    let geometry = GridGeometry {
-        frame: GridFrame::EastNorth,
-        x0_m: (c0 as f64 - 0.5) * cell,
-        y0_m: (r0 as f64 - 0.5) * cell,
-        cell_m: cell * block as f64,
-        nx,
-        ny,
-    };
-    let mut sum = vec![0.0; nx * ny];
-    let mut counts = vec![0u32; nx * ny];
-    for (r, c, v) in shown {
-        let k = ((r - r0) as usize / block) * nx + (c - c0) as usize / block;
-        sum[k] += v;
-        counts[k] += 1;
-    }
-    let values = sum
-        .iter()
-        .zip(&counts)
-        .map(|(s, &n)| if n > 0 { s / f64::from(n) } else { f64::NAN })
-        .collect();
-    Ok(Grid {
-        geometry,
-        values,
-        counts,
-    })
-}
-
-/// The RMS residual per cell of `geometry` (cells with fewer than `min`
-/// soundings empty).
-fn rms_grid(points: &[[f64; 3]], geometry: GridGeometry, min: usize) -> Grid {
-    let squared: Vec<[f64; 3]> = points.iter().map(|p| [p[0], p[1], p[2] * p[2]]).collect();
-    let mut grid = Grid::from_points(&squared, geometry);
-    for (v, &n) in grid.values.iter_mut().zip(&grid.counts) {
-        *v = if (n as usize) >= min.max(1) { v.sqrt() } else { f64::NAN };
-    }
-    grid
-}
-
-fn map_summary(grid: &Grid) -> ResidualMapSummary {
-    let values: Vec<f64> = grid.values.iter().copied().filter(|v| v.is_finite()).collect();
-    ResidualMapSummary {
-        cells: values.len(),
-        median_m: quantile(&values, 0.5),
-        p95_m: quantile(&values, 0.95),
-    }
-}
-
-/// The latency bound of `wobble calibrate`'s defaults, s.
-const CALIBRATE_LATENCY_BOUND_S: f64 = 0.05;
-
-fn prepare(
-    line: &SiteLine<'_>,
-    index: usize,
-    params: &ErrorParameters,
-    recorded: &RecordedSettings,
-) -> Result<FitnessEvaluator, ReportError> {
-    // The soundings the calibration used: its recorded selection and
-    // latency margin, or `wobble calibrate`'s defaults (the default
-    // selection, less those whose transmit or receive time within the
-    // latency bound, ±50 ms or the calibrated latency if larger, plus 1 ms
-    // leaves the attitude record); so the surface is the calibration's.
-    let margin = recorded
-        .latency_margin_s
-        .unwrap_or_else(|| params.latency_s.abs().max(CALIBRATE_LATENCY_BOUND_S) + 1e-3);
-    let default_selection = SelectionConfig::default();
-    let selection = recorded.selection.as_ref().unwrap_or(&default_selection);
-    let (soundings, _) = select_soundings(line.survey, selection);
-    FitnessEvaluator::from_selection(line.survey, soundings, SurfaceKind::Plane, margin)
-        .map_err(|e| ReportError::Input(format!("line {} ({}): {e}", index + 1, line.name)))
-}
-
-/// What a line's own shaded relief shows: its soundings before and after
-/// correction (those with a solution under both), with their ping numbers.
-fn line_soundings(
-    line: &SiteLine<'_>,
-    evaluator: &FitnessEvaluator,
-    params: &ErrorParameters,
-) -> (Vec<[f64; 3]>, Vec<[f64; 3]>, Vec<u64>) {
-    let before = evaluator.positions(&ErrorParameters::NONE);
-    let after = evaluator.positions(params);
-    let pings = line.survey.pings();
-    let mut out = (Vec::new(), Vec::new(), Vec::new());
-    for ((s, b), a) in evaluator.soundings().iter().zip(before).zip(after) {
-        if let (Some(b), Some(a), Some(p)) = (b, a, pings.get(s.ping as usize)) {
-            out.0.push(b.to_array());
-            out.1.push(a.to_array());
-            out.2.push(p.ping);
-        }
-    }
-    out
 }
 
 /// Builds every file of the site report in memory, with its numbers.
@@ -830,100 +514,5 @@ mod tests {
         assert!(!is_line_relief_file("line_relief_compare.png"));
         assert!(!is_line_relief_file("linex_relief_compare.png"));
         assert!(!is_line_relief_file("relief_compare.png"));
-    }
-
-    fn doc(extra: serde_json::Value) -> CalibrationDocument {
-        let mut v = serde_json::json!({
-            "format": "wobble-calibration/1",
-            "parameters": {"latency_s": 0.0, "roll_scale": 1.0, "yaw_misalignment_deg": 0.0,
-                           "lever_arm_error_x_m": 0.0, "lever_arm_error_y_m": 0.0}
-        });
-        if let (Some(m), Some(e)) = (v.as_object_mut(), extra.as_object()) {
-            m.extend(e.clone());
-        }
-        serde_json::from_value(v).expect("document")
-    }
-
-    #[test]
-    fn settings_from_the_calibration() {
-        let s = SiteSurfaceSettings::from_calibration(&doc(serde_json::json!({}))).expect("plain");
-        assert!(!s.from_calibration && s.cell_m.is_none() && s.layout_parameters.is_none());
-        let s = SiteSurfaceSettings::from_calibration(&doc(serde_json::json!({
-            "seabed_surface": {"kind": "shared_grid", "cell_m": 0.75, "smoothing_m": 3.0},
-            "planes_estimate": {"parameters": {"latency_s": 0.01, "roll_scale": 1.0, "yaw_misalignment_deg": 1.0,
-                                "lever_arm_error_x_m": 0.0, "lever_arm_error_y_m": 0.0}}
-        })))
-        .expect("site");
-        assert_eq!((s.cell_m, s.smoothing_m), (Some(0.75), Some(3.0)));
-        assert!(s.from_calibration);
-        assert_eq!(s.layout_parameters.map(|p| p.latency_s), Some(0.01));
-        for bad in [
-            serde_json::json!({"seabed_surface": {"kind": "shared_grid", "cell_m": -1.0, "smoothing_m": 3.0}}),
-            serde_json::json!({"seabed_surface": {"kind": "shared_grid", "cell_m": "x", "smoothing_m": 3.0}}),
-            serde_json::json!({"seabed_surface": {"kind": "shared_grid", "cell_m": 1.0}}),
-            serde_json::json!({"seabed_surface": {"kind": "tin", "cell_m": 1.0, "smoothing_m": 3.0}}),
-            serde_json::json!({"seabed_surface": 3}),
-        ] {
-            let e = SiteSurfaceSettings::from_calibration(&doc(bad.clone())).expect_err("refused");
-            assert!(e.to_string().contains("seabed_surface"), "{bad}: {e}");
-        }
-    }
-}
-
-#[cfg(test)]
-mod recorded_tests {
-    use super::*;
-
-    fn doc(surface: serde_json::Value) -> CalibrationDocument {
-        serde_json::from_value(serde_json::json!({
-            "format": "wobble-calibration/1",
-            "parameters": {"latency_s": 0.0, "roll_scale": 1.0, "yaw_misalignment_deg": 0.0,
-                           "lever_arm_error_x_m": 0.0, "lever_arm_error_y_m": 0.0},
-            "seabed_surface": surface,
-        }))
-        .expect("document")
-    }
-
-    /// The pad, line offsets, latency margin and selection a calibration
-    /// records are read back; absent, they are the defaults; malformed, an
-    /// error that names the field.
-    #[test]
-    fn recorded_settings_are_read_back() {
-        let selection = serde_json::to_value(SelectionConfig {
-            max_across_track_m: Some(40.0),
-            ..SelectionConfig::default()
-        })
-        .expect("serialises");
-        let s = SiteSurfaceSettings::from_calibration(&doc(serde_json::json!({
-            "kind": "shared_grid", "cell_m": 1.0, "smoothing_m": 2.0, "pad_m": 5.0,
-            "line_offsets": false, "latency_margin_s": 0.2, "selection": selection,
-        })))
-        .expect("settings");
-        assert_eq!(s.recorded.pad_m, Some(5.0));
-        assert_eq!(s.recorded.line_offsets, Some(false));
-        assert_eq!(s.recorded.latency_margin_s, Some(0.2));
-        assert_eq!(s.recorded.selection.and_then(|c| c.max_across_track_m), Some(40.0));
-        let plain = SiteSurfaceSettings::from_calibration(&doc(serde_json::json!({
-            "kind": "shared_grid", "cell_m": 1.0, "smoothing_m": 2.0,
-        })))
-        .expect("settings");
-        assert_eq!(plain.recorded, RecordedSettings::default());
-        for (bad, field) in [
-            (
-                serde_json::json!({"cell_m": 1.0, "smoothing_m": 2.0, "pad_m": -1.0}),
-                "pad_m",
-            ),
-            (
-                serde_json::json!({"cell_m": 1.0, "smoothing_m": 2.0, "line_offsets": 3}),
-                "line_offsets",
-            ),
-            (
-                serde_json::json!({"cell_m": 1.0, "smoothing_m": 2.0, "selection": 7}),
-                "selection",
-            ),
-        ] {
-            let e = SiteSurfaceSettings::from_calibration(&doc(bad)).expect_err("refused");
-            assert!(e.to_string().contains(field), "{e}");
-        }
     }
 }

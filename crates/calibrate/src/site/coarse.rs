@@ -1,0 +1,86 @@
+//! The subsample a large site is refined on first, so that the whole
+//! site's refinement starts near its minimum.
+
+use super::SiteOptions;
+use super::refinement::refine_site;
+use crate::calibrate::{ProgressEvent, random_runs};
+use crate::config::CalibrationConfig;
+use crate::params::ParameterSet;
+use wobble_fitness::FitnessEvaluator;
+use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteSurface};
+use wobble_motion::ErrorParameters;
+use wobble_survey::Survey;
+
+/// One in this many soundings make the subsample.
+const COARSE_FRACTION: usize = 4;
+
+/// A subsample of a large site, on cells twice the size: its refinement
+/// converges in the same few steps as the whole site's at a fraction of
+/// their cost (positions, derivatives and sparse sums of a quarter of the
+/// soundings; a factorisation of a quarter of the nodes), so that the
+/// whole site starts within about its σ of its minimum and needs only the
+/// last steps. The subsample's evaluators and surface are made when used
+/// and dropped before the whole site's refinement, so they add nothing to
+/// its peak memory.
+pub(super) struct CoarseSite<'a> {
+    surveys: &'a [Survey],
+    lines: &'a [FitnessEvaluator],
+    /// Each line's subsample.
+    subsets: Vec<Vec<wobble_fitness::SoundingIndex>>,
+    surface: SeabedSurfaceConfig,
+}
+
+impl<'a> CoarseSite<'a> {
+    /// The subsample plan for a site of `soundings` on `cell_m` cells, or
+    /// `None` for a site small enough to refine whole.
+    pub(super) fn plan(
+        surveys: &'a [Survey],
+        lines: &'a [FitnessEvaluator],
+        soundings: usize,
+        cell_m: f64,
+        options: &SiteOptions,
+        config: &CalibrationConfig,
+    ) -> Option<Self> {
+        if soundings <= options.subsample_above {
+            return None;
+        }
+        let subsets = lines
+            .iter()
+            .enumerate()
+            .map(|(l, line)| random_runs(line, line.len() / COARSE_FRACTION, 8, config.seed ^ (l as u64 + 1)))
+            .collect::<Option<Vec<_>>>()?;
+        Some(Self {
+            surveys,
+            lines,
+            subsets,
+            surface: SeabedSurfaceConfig {
+                cell_m: Some(2.0 * cell_m),
+                ..options.surface
+            },
+        })
+    }
+
+    /// `set` refined on the subsample from `start` at `smoothing_m`, or
+    /// `None` when the subsample cannot be refined (the whole site then
+    /// starts from `start`).
+    pub(super) fn refine(
+        &self,
+        set: &ParameterSet,
+        start: &ErrorParameters,
+        smoothing_m: f64,
+        config: &CalibrationConfig,
+        progress: &mut dyn FnMut(ProgressEvent),
+    ) -> Option<ErrorParameters> {
+        let evaluators = self
+            .lines
+            .iter()
+            .zip(self.surveys)
+            .zip(&self.subsets)
+            .map(|((line, survey), subset)| line.subset(survey, subset).ok())
+            .collect::<Option<Vec<_>>>()?;
+        let surface = SiteSurface::new(evaluators.iter().collect(), start, &self.surface).ok()?;
+        refine_site(&surface, set, start, smoothing_m, None, config, progress)
+            .ok()
+            .map(|r| r.parameters)
+    }
+}
