@@ -14,7 +14,7 @@ use std::path::Path;
 
 /// Writes `survey` (and `truth`, if given, as `truth.json`) into the
 /// directory `dir`, creating it if needed. Angles are written in degrees,
-/// chosen so that reading the directory back with [`read_survey_dir`] gives
+/// chosen so that reading the directory back with [`read_survey_dir`](super::read_survey_dir) gives
 /// a survey equal to `survey`, every `f64` bit for bit (see
 /// [`degrees_for_file`] for the rare angle that cannot be).
 ///
