@@ -38,7 +38,7 @@ use crate::warning::{Warning, WarningCode};
 use coarse::CoarseSite;
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, Side};
-use ladder::solve_site;
+use ladder::{SiteSolution, solve_site};
 use smoothing_check::smoothing_check;
 use wobble_fitness::FitnessEvaluator;
 use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteError, SiteSurface};

@@ -10,7 +10,7 @@ use crate::params::ParameterSet;
 use crate::refine::{perturbations, steps};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, Side};
-use wobble_fitness::seabed::SiteSurface;
+use wobble_fitness::seabed::{SiteError, SiteSurface};
 use wobble_motion::ErrorParameters;
 
 /// The refinement's end point and its reduced normal matrix.
