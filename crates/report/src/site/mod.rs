@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 use wobble_fitness::{FitnessEvaluator, SurfaceKind, fit_surface};
 use wobble_motion::ErrorParameters;
-use wobble_survey::Survey;
+use wobble_survey::{CalibrationDocument, Survey};
 
 /// The files of a site report with fixed names (each line adds
 /// [`site_line_relief_file`]; the surface grid is written in one of its two
