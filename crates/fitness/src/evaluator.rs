@@ -18,7 +18,7 @@
 //! `sums` keeps the running normal-equation sums behind the RMS, and
 //! `linearize` and `jacobian` the derivatives behind Gauss–Newton steps.
 
-use crate::kernel::AttitudeTable;
+use crate::attitude_table::AttitudeTable;
 use crate::selection::{SelectionConfig, SoundingIndex, SoundingRuns, select_soundings};
 use crate::surface::{SurfaceKind, fit_surface};
 use glam::DVec3;

@@ -28,14 +28,15 @@
 //! assert!(rms_m.is_finite() && rms_m >= 0.0);
 //! ```
 
+mod attitude_table;
 mod evaluator;
-mod kernel;
-mod lanes;
 mod profile_lanes;
 pub mod quality;
 pub mod reference;
 pub mod seabed;
 mod selection;
+mod series;
+mod straight_lanes;
 mod surface;
 
 pub use evaluator::{FitnessError, FitnessEvaluator, Linearization, MAX_LINEARIZED, SoundingJacobian, Unsolvable};

@@ -14,8 +14,8 @@
 //!   cancellation-free forms reach exactly (`q = 0`, `e^{gτ} = 1`), where
 //!   the library takes a branch of its own;
 //! - `ln(1 + q)/q` as `(2/(2 + q))·atanh(s)/s`, `s = q/(2 + q)`, and
-//!   `(e^x − 1)/x`, by series ([`atanh_over_x_series`],
-//!   [`exp_m1_over_x_series`]) within a few ulp of libm's `atanh`, `ln_1p`
+//!   `(e^x − 1)/x`, by series ([`atanh_over_x_series`](crate::series::atanh_over_x_series),
+//!   [`exp_m1_over_x_series`](crate::series::exp_m1_over_x_series)) within a few ulp of libm's `atanh`, `ln_1p`
 //!   and `exp_m1` (property-tested), with `s` formed from the layer's
 //!   speeds so that a layer costs one square root and two divisions; and
 //!   `cos β` at a layer's top is the one computed at the bottom of the
@@ -28,85 +28,9 @@
 //! caller recomputes it on the scalar path (the library), which also
 //! reports what went wrong.
 
-use crate::lanes::{BlockOutputs, EXACT_PARAMETERS, LANES, Lanes};
+use crate::series::{ATANH_SERIES_MAX, EXP_M1_SERIES_MAX, atanh_over_x_series, exp_m1_over_x_series};
+use crate::straight_lanes::{BlockOutputs, EXACT_PARAMETERS, LANES, Lanes};
 use wobble_beam::{RayOrigin, SoundSpeedProfile};
-
-/// Largest `|q|` for [`ln_1p_over_x_series`] (`|s| ≤ 1/9` there).
-#[cfg(test)]
-const LN_1P_SERIES_MAX: f64 = 0.2;
-
-/// Largest `|x|` for [`exp_m1_over_x_series`] (its truncation error there is
-/// below 2^-55).
-pub(crate) const EXP_M1_SERIES_MAX: f64 = 0.1;
-
-/// Largest `|s|` for [`atanh_over_x_series`] (the first term it leaves out,
-/// `s¹⁸/19`, is below 2^-60 there).
-pub(crate) const ATANH_SERIES_MAX: f64 = 1.0 / 9.0;
-
-/// `atanh(s)/s = 1 + s²/3 + s⁴/5 + … + s¹⁶/17` for `|s| ≤`
-/// [`ATANH_SERIES_MAX`], from `s²`: polynomial arithmetic, so that a lane
-/// loop vectorises.
-#[inline(always)]
-pub(crate) fn atanh_over_x_series(s2: f64) -> f64 {
-    // Horner in s², smallest terms first.
-    let mut poly = 1.0 / 17.0;
-    poly = poly * s2 + 1.0 / 15.0;
-    poly = poly * s2 + 1.0 / 13.0;
-    poly = poly * s2 + 1.0 / 11.0;
-    poly = poly * s2 + 1.0 / 9.0;
-    poly = poly * s2 + 1.0 / 7.0;
-    poly = poly * s2 + 1.0 / 5.0;
-    poly = poly * s2 + 1.0 / 3.0;
-    1.0 + poly * s2
-}
-
-/// `ln(1 + q)/q` for `|q| ≤` [`LN_1P_SERIES_MAX`] (so that
-/// `|s| ≤` [`ATANH_SERIES_MAX`]), by `ln(1 + q) = 2 atanh(s)`,
-/// `s = q/(2 + q)`: `ln(1 + q)/q = (2/(2 + q))·atanh(s)/s`. (The trace
-/// forms `s` directly, which saves a division; this is the form tested
-/// against libm.)
-#[cfg(test)]
-fn ln_1p_over_x_series(q: f64) -> f64 {
-    let inv = 1.0 / (2.0 + q);
-    let s = q * inv;
-    2.0 * inv * atanh_over_x_series(s * s)
-}
-
-/// `(e^x − 1)/x` for `|x| ≤` [`EXP_M1_SERIES_MAX`], by its Taylor series
-/// `Σ xⁿ/(n + 1)!` to `n = 12` (the first term left out is below 2^-70).
-#[inline(always)]
-pub(crate) fn exp_m1_over_x_series(x: f64) -> f64 {
-    // 1/(n + 1)! for n = 0..=12.
-    const C: [f64; 13] = [
-        1.0,
-        1.0 / 2.0,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5040.0,
-        1.0 / 40320.0,
-        1.0 / 362880.0,
-        1.0 / 3628800.0,
-        1.0 / 39916800.0,
-        1.0 / 479001600.0,
-        1.0 / 6227020800.0,
-    ];
-    let mut poly = C[12];
-    poly = poly * x + C[11];
-    poly = poly * x + C[10];
-    poly = poly * x + C[9];
-    poly = poly * x + C[8];
-    poly = poly * x + C[7];
-    poly = poly * x + C[6];
-    poly = poly * x + C[5];
-    poly = poly * x + C[4];
-    poly = poly * x + C[3];
-    poly = poly * x + C[2];
-    poly = poly * x + C[1];
-    // The last step without adding 1 first, so that small x keeps its bits.
-    1.0 + poly * x
-}
 
 /// A profile laid out as the layers the trace walks: layer `k` is the one
 /// whose bottom is profile point `k` (the library's "next point below"),
@@ -228,7 +152,7 @@ pub(crate) struct LaunchInputs {
 }
 
 /// How each lane's poses move with the parameters that have exact
-/// derivatives (Δx, Δy, κ, ρ: the order of `lanes::Derivatives`): for
+/// derivatives (Δx, Δy, κ, ρ: the order of `straight_lanes::Derivatives`): for
 /// each, the rates of the tx centre, tx axis, rx centre and rx axis (x, y,
 /// z), as `wobble_beam::PoseTangent` has them.
 #[derive(Debug, Clone, Copy, Default)]
@@ -663,11 +587,6 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// Units in the last place between `a` and `b`.
-    fn ulps(a: f64, b: f64) -> f64 {
-        ((a - b) / (f64::EPSILON * b.abs())).abs()
-    }
-
     /// Runs of equal speeds become one layer each (and the constant speed
     /// above the first point joins a run that starts there).
     #[test]
@@ -703,36 +622,6 @@ mod tests {
     }
 
     proptest! {
-        #[test]
-        fn ln_1p_series_is_within_a_few_ulp_of_libm(q in -LN_1P_SERIES_MAX..LN_1P_SERIES_MAX) {
-            prop_assume!(q != 0.0);
-            let libm = q.ln_1p() / q;
-            prop_assert!(ulps(ln_1p_over_x_series(q), libm) <= 4.0, "{q}: {} vs {libm}", ln_1p_over_x_series(q));
-        }
-
-        #[test]
-        fn ln_1p_series_is_within_a_few_ulp_near_zero(e in -300.0f64..0.0, negative in proptest::bool::ANY) {
-            let q = LN_1P_SERIES_MAX * 10f64.powf(e) * if negative { -1.0 } else { 1.0 };
-            let libm = q.ln_1p() / q;
-            prop_assert!(ulps(ln_1p_over_x_series(q), libm) <= 4.0, "{q}");
-        }
-
-        #[test]
-        fn atanh_series_is_within_a_few_ulp_of_libm(s in -ATANH_SERIES_MAX..ATANH_SERIES_MAX) {
-            prop_assume!(s != 0.0);
-            let libm = s.atanh() / s;
-            prop_assert!(ulps(atanh_over_x_series(s * s), libm) <= 4.0, "{s}");
-        }
-
-        #[test]
-        fn exp_m1_series_is_within_a_few_ulp_of_libm(x in -EXP_M1_SERIES_MAX..EXP_M1_SERIES_MAX) {
-            prop_assume!(x != 0.0);
-            let libm = x.exp_m1() / x;
-            prop_assert!(ulps(exp_m1_over_x_series(x), libm) <= 4.0, "{x}");
-            // And e^x = 1 + x·series.
-            prop_assert!(ulps(1.0 + x * exp_m1_over_x_series(x), x.exp()) <= 2.0, "{x}");
-        }
-
         /// The lockstep trace equals the library's, lane by lane, through
         /// profiles with gradient and constant layers, and flags exactly
         /// nothing on ordinary rays.

@@ -25,7 +25,8 @@
 //! ([`Derivatives`]), and the poses of arrays alone ([`pose_block`], for the
 //! transmit events and for rays through a profile).
 
-use crate::kernel::{ASIN_POLY_MAX, AttitudeRow, SMALL_ANGLE_RAD, asin_poly, sin_cos_taylor};
+use crate::attitude_table::AttitudeRow;
+use crate::series::{ASIN_POLY_MAX, SMALL_ANGLE_RAD, asin_poly, sin_cos_taylor};
 use glam::DVec3;
 
 /// Soundings per block.

@@ -7,8 +7,10 @@
 use super::context::Context;
 use super::prepare::Rays;
 use super::{CHUNK, FitnessEvaluator};
-use crate::lanes::{BlockInputs, BlockOutputs, Derivatives, LANES, PoseDerivatives, pose_block, straight_block};
 use crate::profile_lanes::{LaunchInputs, LaunchTangents};
+use crate::straight_lanes::{
+    BlockInputs, BlockOutputs, Derivatives, LANES, PoseDerivatives, pose_block, straight_block,
+};
 use glam::DVec3;
 use wobble_beam::sounding_position_from_sines;
 
@@ -342,7 +344,7 @@ impl FitnessEvaluator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::Candidate;
+    use crate::attitude_table::Candidate;
     use crate::selection::{SelectionConfig, select_soundings};
     use crate::surface::SurfaceKind;
     use wobble_motion::ErrorParameters;

@@ -7,7 +7,7 @@
 
 use super::sums::Accumulator;
 use super::{CHUNK, FitnessError, FitnessEvaluator, Unsolvable};
-use crate::lanes::{BlockOutputs, LANES};
+use crate::straight_lanes::{BlockOutputs, LANES};
 use crate::surface::solve_spd;
 use glam::DVec3;
 use rayon::prelude::*;

@@ -6,8 +6,10 @@
 use super::FitnessEvaluator;
 use super::blocks::dispatch;
 use super::prepare::Rays;
-use crate::kernel::Candidate;
-use crate::lanes::{BlockConstants, BlockInputs, BlockOutputs, LANES, PoseDerivatives, boresight_axes, pose_block};
+use crate::attitude_table::Candidate;
+use crate::straight_lanes::{
+    BlockConstants, BlockInputs, BlockOutputs, LANES, PoseDerivatives, boresight_axes, pose_block,
+};
 use glam::DVec3;
 use wobble_beam::{ArrayPose, RayModel};
 use wobble_motion::ErrorParameters;

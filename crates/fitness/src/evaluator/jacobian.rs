@@ -7,7 +7,7 @@ use super::blocks::{BlockPositions, dispatch};
 use super::context::Context;
 use super::linearize::{MAX_LINEARIZED, single_perturbation};
 use super::{CHUNK, FitnessEvaluator};
-use crate::lanes::{BlockOutputs, Derivatives, EXACT_PARAMETERS, LANES};
+use crate::straight_lanes::{BlockOutputs, Derivatives, EXACT_PARAMETERS, LANES};
 use glam::DVec3;
 use rayon::prelude::*;
 use wobble_motion::ErrorParameters;

@@ -6,7 +6,7 @@
 use super::blocks::{BlockPositions, dispatch};
 use super::context::Context;
 use super::{CHUNK, FitnessEvaluator};
-use crate::lanes::{BlockOutputs, Derivatives, EXACT_PARAMETERS, LANES};
+use crate::straight_lanes::{BlockOutputs, Derivatives, EXACT_PARAMETERS, LANES};
 use crate::surface::solve_spd;
 use rayon::prelude::*;
 use wobble_motion::ErrorParameters;
@@ -67,7 +67,7 @@ impl LinearSums {
 /// Which parameter with an exact derivative (0: lever-arm error x, 1:
 /// lever-arm error y, 2: yaw misalignment, 3: roll scale, 4: latency, and
 /// when `site_exact` (straight rays) 5–8: boresight roll, pitch, heading and
-/// the surface sound speed error; the order of `lanes::Derivatives`)
+/// the surface sound speed error; the order of `straight_lanes::Derivatives`)
 /// `perturbed` moves by `step` (up to the rounding of the sum) with
 /// everything else as in `base`, if that is all it does.
 pub(super) fn single_perturbation(
@@ -136,7 +136,7 @@ impl FitnessEvaluator {
         // Perturbations of one parameter alone (a lever-arm error, the yaw
         // misalignment, the roll scale or the latency) are differentiated
         // exactly (straight rays: see
-        // `lanes::straight_block`; profile rays: `Self::profile_block`), so
+        // `straight_lanes::straight_block`; profile rays: `Self::profile_block`), so
         // they cost no georeferencing of their own.
         let exact: Vec<Option<usize>> = perturbed
             .iter()

@@ -4,7 +4,7 @@
 //! record, all computed once and independent of the candidate.
 
 use super::{FitnessError, FitnessEvaluator};
-use crate::kernel::AttitudeTable;
+use crate::attitude_table::AttitudeTable;
 use crate::profile_lanes::Layers;
 use crate::selection::{SoundingIndex, SoundingRuns};
 use crate::surface::SurfaceKind;

@@ -6,7 +6,7 @@
 use super::blocks::{BlockPositions, dispatch};
 use super::context::Context;
 use super::{CHUNK, FitnessEvaluator};
-use crate::lanes::LANES;
+use crate::straight_lanes::LANES;
 use crate::surface::solve_spd;
 use rayon::prelude::*;
 use wobble_motion::ErrorParameters;

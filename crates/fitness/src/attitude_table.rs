@@ -1,25 +1,25 @@
-//! The inner loop of the prepared evaluator: corrected attitude and array
-//! poses at arbitrary times, without a transcendental call per sounding
-//! where an exact identity avoids it.
+//! The attitude table of the prepared evaluator: the recorded attitude laid
+//! out per sample, and the corrected attitude at arbitrary times, without a
+//! transcendental call per sounding where an exact identity avoids it.
 //!
 //! Per attitude sample the sines and cosines of the recorded roll, pitch and
 //! heading are stored once (they do not depend on the candidate). At a time
 //! between samples `i` and `i+1` the recorded angle is `x_i + δ`, with
 //! `δ = w·(x_{i+1} − x_i)` small, so `sin(x_i + δ) = sin x_i cos δ + cos x_i sin δ`
-//! with short Taylor series for `sin δ`, `cos δ` (exact to ~1e-22 for
-//! |δ| ≤ 0.05 rad; larger steps fall back to the library functions). The
+//! with short Taylor series for `sin δ`, `cos δ` (in `series`: exact to
+//! ~1e-22 for |δ| ≤ 0.05 rad; larger steps fall back to the library
+//! functions). The
 //! yaw-misalignment inverse (Eq 3 transposed) acts on the sines directly and
 //! `cos p = √(1 − sin²p)`; only a roll scale ≠ 1 needs one `asin`.
 
+use crate::series::{SMALL_ANGLE_RAD, sin_cos_taylor};
 use glam::{DMat3, DVec3};
 use wobble_motion::{AttitudeSeries, ErrorParameters};
-
-const SMALL: f64 = 0.05;
 
 /// sin and cos of a small angle by Taylor series, else the library.
 #[inline(always)]
 fn sin_cos_small(d: f64) -> (f64, f64) {
-    if d.abs() > SMALL {
+    if d.abs() > SMALL_ANGLE_RAD {
         return d.sin_cos();
     }
     sin_cos_taylor(d)
@@ -160,71 +160,6 @@ impl AttitudeTable {
     }
 }
 
-/// Largest |sin r₁| for which [`asin_poly`] is used.
-pub(crate) const ASIN_POLY_MAX: f64 = 0.5;
-const ASIN_TERMS: usize = 26;
-/// Maclaurin coefficients of asin(s)/s in s²: c₀ = 1,
-/// cₙ = cₙ₋₁ · (2n − 1)² / (2n (2n + 1)).
-const ASIN_COEFFICIENTS: [f64; ASIN_TERMS] = {
-    let mut c = [0.0; ASIN_TERMS];
-    c[0] = 1.0;
-    let mut n = 1;
-    while n < ASIN_TERMS {
-        let k = n as f64;
-        c[n] = c[n - 1] * (2.0 * k - 1.0) * (2.0 * k - 1.0) / (2.0 * k * (2.0 * k + 1.0));
-        n += 1;
-    }
-    c
-};
-
-/// asin by its Maclaurin series (Horner in s², no branch, so that it
-/// vectorises); for |s| ≤ [`ASIN_POLY_MAX`] the truncation error is below
-/// 1e-18 (the next term is c₂₆·0.25²⁶ ≈ 5e-19).
-#[inline(always)]
-pub(crate) fn asin_poly(s: f64) -> f64 {
-    // Estrin's scheme in t = s² (written out, no loop, so that callers'
-    // lane loops stay innermost): a dependency chain of five levels instead
-    // of Horner's twenty-five.
-    const C: [f64; ASIN_TERMS] = ASIN_COEFFICIENTS;
-    let t = s * s;
-    let t2 = t * t;
-    let t4 = t2 * t2;
-    let t8 = t4 * t4;
-    let t16 = t8 * t8;
-    let pair = |i: usize| C[i] + C[i + 1] * t;
-    let quad = |i: usize| pair(i) + pair(i + 2) * t2;
-    let oct = |i: usize| quad(i) + quad(i + 4) * t4;
-    // Terms 0..16, then 16..24 and 24..26.
-    let low = oct(0) + oct(8) * t8;
-    let high = oct(16) + pair(24) * t8;
-    let acc = low + high * t16;
-    s * acc
-}
-
-/// Taylor sin and cos of a small angle, with no branch (callers check
-/// |d| ≤ [`SMALL`] themselves).
-#[inline(always)]
-pub(crate) fn sin_cos_taylor(d: f64) -> (f64, f64) {
-    // Horner in d² with the factorials' reciprocals (multiplications only:
-    // a division per term would dominate the vectorised kernel).
-    const S3: f64 = -1.0 / 6.0;
-    const S5: f64 = 1.0 / 120.0;
-    const S7: f64 = -1.0 / 5040.0;
-    const S9: f64 = 1.0 / 362_880.0;
-    const C2: f64 = -1.0 / 2.0;
-    const C4: f64 = 1.0 / 24.0;
-    const C6: f64 = -1.0 / 720.0;
-    const C8: f64 = 1.0 / 40_320.0;
-    const C10: f64 = -1.0 / 3_628_800.0;
-    let d2 = d * d;
-    let s = d + d * d2 * (S3 + d2 * (S5 + d2 * (S7 + d2 * S9)));
-    let c = 1.0 + d2 * (C2 + d2 * (C4 + d2 * (C6 + d2 * (C8 + d2 * C10))));
-    (s, c)
-}
-
-/// The largest angle step [`sin_cos_taylor`] is exact for.
-pub(crate) const SMALL_ANGLE_RAD: f64 = SMALL;
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -264,12 +199,6 @@ mod tests {
             prop_assert!((m.y_axis - r.y_axis).length() < 1e-14);
             prop_assert!((m.z_axis - r.z_axis).length() < 1e-14);
             prop_assert!((heave - reference.heave_m).abs() < 1e-14);
-        }
-
-        #[test]
-        fn asin_series_is_exact(s in -ASIN_POLY_MAX..ASIN_POLY_MAX) {
-            let exact = s.asin();
-            prop_assert!((asin_poly(s) - exact).abs() <= 4.0 * f64::EPSILON * exact.abs().max(1e-300), "{} vs {}", asin_poly(s), exact);
         }
 
         #[test]
