@@ -1,15 +1,15 @@
 //! Where a straight ray meets the seabed: a bracket, then bisection to
-//! 1e-12 of the bracket, as the simulator has always found it, with the
+//! 1e-12 of the bracket (whose bits the fixtures depend on), with the
 //! sign of the ray's height above the seabed proven instead of evaluated
 //! wherever that can be done.
 //!
 //! The bisection's answer depends only on whether each `f(s)` it evaluates
 //! (the ray's depth minus the seabed's, rounded as the code computes it)
 //! is negative. About fifty evaluations per beam, each with a sine per
-//! seabed sinusoid, were most of the simulator's time; but nearly all of
-//! them are far from the root, where the sign is certain. [`KnownSigns`]
-//! proves it there, so that the bisection takes exactly the steps it
-//! always took and ends on the same bits, and evaluates `f` only close to
+//! seabed sinusoid, would be most of the simulator's time; but nearly all
+//! of them are far from the root, where the sign is certain. [`KnownSigns`]
+//! proves it there, so that the bisection takes exactly the steps of the
+//! plain bisection and ends on the same bits, and evaluates `f` only close to
 //! the root (about ten evaluations instead of fifty).
 //!
 //! The proof. Let `F` be `f` in exact arithmetic (the seabed's prepared
@@ -336,7 +336,8 @@ mod tests {
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    /// The simulator's intersection before signs were proven, verbatim.
+    /// The plain bisection, every sign evaluated: what the proven signs
+    /// must reproduce bit for bit.
     fn evaluated_everywhere(seabed: &SeabedDepth<'_>, offset_m: f64, origin: DVec3, dir: DVec3) -> Option<DVec3> {
         let f = |s: f64| {
             let p = origin + s * dir;

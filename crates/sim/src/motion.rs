@@ -38,8 +38,8 @@ pub struct VesselMotion {
     /// Speed over ground, m/s.
     pub speed_ms: f64,
     /// (north, east) of the reference point at t = 0, m. Left out of the
-    /// JSON form at the origin, where every line started before lines could
-    /// be placed, so that their `truth.json` is unchanged.
+    /// JSON form at the origin (the default), so that a line that starts
+    /// there has the `truth.json` of a motion without a start.
     #[serde(default, skip_serializing_if = "at_origin")]
     pub start_m: (f64, f64),
 }

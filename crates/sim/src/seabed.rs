@@ -42,7 +42,7 @@ impl Undulation {
 /// An [`Undulation`] with the parts of its depth that do not depend on the
 /// point worked out once: the wavenumber and the wave vector's cosine and
 /// sine. The simulator evaluates the seabed some fifty times per beam, and
-/// these were half of each evaluation's cost. [`Undulation`]'s own depth is
+/// these would be half of each evaluation's cost. [`Undulation`]'s own depth is
 /// this same code, so the two give the same bits.
 #[derive(Debug, Clone, Copy)]
 struct PreparedUndulation {
@@ -382,7 +382,7 @@ pub enum Seabed {
     },
     /// A plane plus sinusoids plus banks. A seabed without banks is
     /// [`Seabed::Undulating`] (or [`Seabed::Plane`]), so that its
-    /// `truth.json` reads as it always has.
+    /// `truth.json` has no `banks` and reads as one of those kinds.
     Relief {
         /// Depth at the origin away from the banks, m.
         depth_m: f64,

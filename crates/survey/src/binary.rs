@@ -1,24 +1,23 @@
 //! Compact binary surveys (`.wbs`: bincode 2 with serde), kept behind this
 //! one module so that a move to another encoding is one change.
 //!
-//! Two versions, told apart by the 8-byte magic:
+//! Three versions, told apart by the 8-byte magic:
 //!
 //! * `WOBBLE1\n` + the bincode of the [`Survey`] — every survey whose ray
-//!   origin is the interchange midpoint ([`RayOrigin::Midpoint`]), byte for
-//!   byte as written before the ray origin existed;
+//!   origin is the interchange midpoint ([`RayOrigin::Midpoint`]) and whose
+//!   transmit sectors have no phase centres of their own;
 //! * `WOBBLE2\n` + the same bytes + the bincode of the [`RayOrigin`] — a
 //!   survey with another origin (the vendor readers' bistatic offset start).
 //!   Older readers refuse it ("bad magic") instead of tracing its rays from
-//!   the wrong origin.
-//!
+//!   the wrong origin;
 //! * `WOBBLE3\n` + the same bytes + the bincode of the [`RayOrigin`] and
 //!   of the [`TxSectorOffsets`] — a survey whose transmit sectors leave
 //!   from their own phase centres. Older readers refuse it.
 //!
-//! A version-1 file therefore reads as a midpoint survey, which is what
-//! every survey was when version 1 was the only one, and versions 1 and 2
-//! as surveys without sector offsets. Each survey is written in the lowest
-//! version that holds it, so files of the older kinds keep their bytes.
+//! A version-1 file therefore reads as a midpoint survey (it has no place
+//! for another origin), and versions 1 and 2 as surveys without sector
+//! offsets. Each survey is written in the lowest version that holds it, so
+//! a survey that needs no later version has the bytes of version 1.
 
 use crate::{Survey, SurveyError, TxSectorOffsets};
 use std::path::Path;

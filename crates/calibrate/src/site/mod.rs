@@ -209,8 +209,8 @@ pub fn calibrate_site(
     let start = planes.parameters;
     let coarse = CoarseSite::plan(surveys, &lines, surface.soundings(), cell_m, options, config);
     // What the lines can determine, from the information at the start
-    // (only when site errors are asked for: the five alone are solved as
-    // they always were).
+    // (only when site errors are asked for: a request of the five alone is
+    // solved as asked).
     let (mut set, mut left_out) = if requested.has_site() {
         match site_information(&surface, &requested, &start, first_length)? {
             Some((matrix, noise)) => {

@@ -113,8 +113,8 @@ impl LineGeometry<'_> {
         let mut soundings = Vec::with_capacity(draws.len());
         // Every beam of a sector has the sector's transmit time, so one pose
         // and one heading serve them all. Each is worked out at its sector's
-        // first beam that is not dropped, as it always was: a sector whose
-        // beams all drop never asks for it (nor fails on it).
+        // first beam that is not dropped, so that a sector whose beams all
+        // drop never asks for it (nor fails on it).
         let mut tx_poses: Vec<Option<(Pose, f64, f64)>> = vec![None; sonar.sectors.max(1)];
         for (beam_index, draw) in draws.iter().enumerate() {
             let Some(epsilon) = *draw else {

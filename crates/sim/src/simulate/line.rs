@@ -41,8 +41,8 @@ pub(crate) struct PreparedLine {
     navigation: Navigation,
     noise: Normal<f64>,
     /// The recorded attitude, or why the errors could not be injected:
-    /// reported only after the pings, as it always was (an error of a ping
-    /// comes first).
+    /// reported only after the pings, so that an error of a ping is the
+    /// one reported.
     recorded_attitude: Result<AttitudeSeries, wobble_motion::MotionError>,
 }
 
@@ -218,10 +218,10 @@ impl PreparedLine {
         let mut draws = Vec::with_capacity(PINGS_PER_BLOCK.min(config.pings) * beams_per_ping);
         for first in (0..config.pings).step_by(PINGS_PER_BLOCK) {
             let block = first..(first + PINGS_PER_BLOCK).min(config.pings);
-            // Every random number for every beam, in the order they have
-            // always been drawn (noise, then dropout, beam after beam, ping
-            // after ping), so that dropouts do not shift the noise of the
-            // others and a seed keeps its survey.
+            // Every random number for every beam, in one fixed order (noise,
+            // then dropout, beam after beam, ping after ping), so that
+            // dropouts do not shift the noise of the others and a seed
+            // keeps its survey.
             draws.clear();
             for _ in 0..block.len() * beams_per_ping {
                 let epsilon = noise.sample(&mut rng);
