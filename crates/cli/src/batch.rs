@@ -8,7 +8,8 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-use wobble_calibrate::{CalibrationConfig, calibrate_owned};
+use wobble_app::CalibrateOptions;
+use wobble_calibrate::calibrate_owned;
 use wobble_survey::interchange;
 
 /// Arguments of `wobble batch`.
@@ -24,7 +25,7 @@ pub struct BatchArgs {
     #[arg(long)]
     pub jobs: Option<usize>,
     /// Seed of each line's global search.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = CalibrateOptions::default().seed)]
     pub seed: u64,
     #[command(flatten)]
     pub installation: crate::input::InstallationArg,
@@ -142,10 +143,11 @@ pub fn batch(args: BatchArgs) -> Result<()> {
     let total = lines.len();
     let started = Instant::now();
     eprintln!("calibrating {total} lines, {jobs} at a time");
-    let config = CalibrationConfig {
+    let config = CalibrateOptions {
         seed: args.seed,
-        ..CalibrationConfig::default()
-    };
+        ..CalibrateOptions::default()
+    }
+    .config()?;
     let results: Vec<LineResult> = pool.install(|| {
         lines
             .par_iter()

@@ -63,34 +63,27 @@ pub fn read_heads(
     read_heads_in(path, heads, installation, &mut None)
 }
 
-/// [`read_heads`] in a shared local frame: a vendor file is read with the
-/// origin in `origin_deg` (latitude, longitude) when it holds one, and sets
-/// it from its own first fix when it does not, so every vendor file of one
-/// command lands in the frame of the first (the lines of a site must
-/// overlap in one frame).
+/// [`read_heads`] in a shared local frame (see [`wobble_app::read_heads_in`]:
+/// every vendor file of one command lands in the frame of the first).
 pub fn read_heads_in(
     path: &Path,
     heads: wobble_formats::Heads,
     installation: &InstallationPatch,
     origin_deg: &mut Option<(f64, f64)>,
 ) -> Result<Vec<(String, Survey)>> {
-    let reads = wobble_formats::read_any_heads_in(path, heads, installation, *origin_deg)?;
-    if origin_deg.is_none() {
-        *origin_deg = reads.iter().find_map(|r| r.origin_deg);
-    }
-    let several = reads.len() > 1 || heads != wobble_formats::Heads::One(1);
+    let reads = wobble_app::read_heads_in(path, heads, installation, origin_deg)?;
     Ok(reads
         .into_iter()
         .map(|r| {
-            for w in &r.warnings {
-                eprintln!("warning: {w}");
-            }
-            let name = if several {
-                format!("{} (head {})", path.display(), r.rx_head)
-            } else {
-                path.display().to_string()
-            };
-            (name, r.survey)
+            print_warnings(&r.warnings);
+            (r.name, r.survey)
         })
         .collect())
+}
+
+/// A reader's warnings, on stderr.
+pub fn print_warnings(warnings: &[String]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
 }

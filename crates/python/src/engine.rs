@@ -1,34 +1,15 @@
-//! The Rust side of the bindings, free of Python: reading any input,
-//! simulating, calibrating and applying, with errors as `anyhow` chains
+//! The Rust side of the bindings, free of Python: the application layer's
+//! runs (`wobble_app`, shared with the CLI) with their results as the
+//! module returns them, pickling of surveys, and errors as `anyhow` chains
 //! worded as the CLI words them (`wobble` prints `error: {e:#}`; the Python
 //! module raises `WobbleError` with the same `{e:#}` text).
 
-use anyhow::{Context, Result, bail};
-use std::path::Path;
-use wobble_calibrate::{CalibrationConfig, GlobalMethod, ParameterSet, apply_calibration};
-use wobble_fitness::{SelectionConfig, SurfaceKind};
+use anyhow::{Context, Result};
+use std::borrow::Cow;
+use std::path::{Path, PathBuf};
+use wobble_app::{CalibrateOptions, LineOptions, SiteSimulationOptions};
 use wobble_motion::{AttitudeSeries, ErrorParameters};
-use wobble_sim::{SimConfig, SonarKind};
-use wobble_survey::{Survey, binary, interchange};
-
-/// The parameters `calibrate` solves unless told otherwise (the CLI's default).
-pub const DEFAULT_SOLVE: &str = "latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y";
-/// What `calibrate_site` solves by default, as `wobble calibrate --joint` on
-/// a site: all nine, leaving out what the lines cannot determine.
-pub const DEFAULT_SITE_SOLVE: &str = "site";
-
-/// The patch-test errors a simulation injects (interchange §3b).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct SiteErrors {
-    /// Boresight roll, degrees.
-    pub boresight_roll_deg: f64,
-    /// Boresight pitch, degrees.
-    pub boresight_pitch_deg: f64,
-    /// Boresight heading, degrees.
-    pub boresight_heading_deg: f64,
-    /// Surface sound speed error, m/s.
-    pub sss_error_m_per_s: f64,
-}
+use wobble_survey::{Survey, binary};
 
 /// Reads an interchange directory, a binary (`.wbs`) survey, or a Kongsberg
 /// `.all` / `.kmall` or GSF file, exactly as `wobble calibrate` does (both
@@ -40,13 +21,9 @@ pub struct SiteErrors {
 pub fn read_survey_head(path: &Path, head: u8, installation: Option<&Path>) -> Result<(Survey, Vec<String>)> {
     let patch = match installation {
         None => wobble_survey::InstallationPatch::default(),
-        Some(p) => wobble_survey::interchange::read_installation_patch(p)
-            .with_context(|| format!("reading installation {}", p.display()))?,
+        Some(p) => wobble_app::read_installation(p)?,
     };
-    let read = wobble_formats::read_any_heads_with(path, wobble_formats::Heads::One(head), &patch)?
-        .pop()
-        .context("no survey read")?;
-    Ok((read.survey, read.warnings))
+    Ok(wobble_app::read_line(path, head, &patch)?)
 }
 
 /// A survey as bytes (the `.wbs` encoding), for pickling.
@@ -71,214 +48,22 @@ pub fn time_span(survey: &Survey) -> Option<(f64, f64)> {
     (lo <= hi).then_some((lo, hi))
 }
 
-/// The options of `wobble simulate`, with the CLI's defaults.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SimulateOptions {
-    /// Random seed.
-    pub seed: u64,
-    /// Number of pings.
-    pub pings: usize,
-    /// Injected latency, ms.
-    pub latency_ms: f64,
-    /// Injected roll scale.
-    pub roll_scale: f64,
-    /// Injected yaw misalignment, degrees.
-    pub yaw_deg: f64,
-    /// Injected lever-arm error x, m.
-    pub lever_dx: f64,
-    /// Injected lever-arm error y, m.
-    pub lever_dy: f64,
-    /// Beams per ping (`None`: the sonar's default).
-    pub beams: Option<usize>,
-    /// Nominal depth, m (`None`: the sonar's default).
-    pub depth_m: Option<f64>,
-    /// Seabed slope, degrees.
-    pub slope_deg: f64,
-    /// Seabed roughness amplitude, m.
-    pub roughness_m: f64,
-    /// `em2040` or `em1002`.
-    pub sonar: String,
-    /// Trace rays through a sound-speed profile.
-    pub svp: bool,
-    /// Depth noise, 1σ, as a fraction of depth.
-    pub noise_fraction: f64,
-    /// Patch-test errors.
-    pub site_errors: SiteErrors,
-}
-
-impl Default for SimulateOptions {
-    fn default() -> Self {
-        Self {
-            seed: 1,
-            pings: 400,
-            latency_ms: 10.0,
-            roll_scale: 1.02,
-            yaw_deg: 2.0,
-            lever_dx: 0.5,
-            lever_dy: 0.5,
-            beams: None,
-            depth_m: None,
-            slope_deg: 0.0,
-            roughness_m: 0.0,
-            sonar: "em2040".into(),
-            svp: false,
-            noise_fraction: 0.0003,
-            site_errors: SiteErrors::default(),
-        }
-    }
-}
-
-impl SimulateOptions {
-    /// The simulator's configuration, built as `wobble simulate` builds it.
-    pub fn config(&self) -> Result<SimConfig> {
-        let sonar = match self.sonar.to_ascii_lowercase().as_str() {
-            "em2040" => SonarKind::Em2040,
-            "em1002" => SonarKind::Em1002,
-            other => bail!("unknown sonar `{other}` (expected em2040 or em1002)"),
-        };
-        Ok(SimConfig {
-            seed: self.seed,
-            sonar,
-            pings: self.pings,
-            beams: self.beams,
-            depth_m: self.depth_m,
-            slope_deg: self.slope_deg,
-            roughness_m: self.roughness_m,
-            svp: self.svp,
-            depth_noise_fraction: self.noise_fraction,
-            errors: ErrorParameters {
-                latency_s: self.latency_ms * 1e-3,
-                roll_scale: self.roll_scale,
-                yaw_misalignment_rad: self.yaw_deg.to_radians(),
-                lever_arm_error_x_m: self.lever_dx,
-                lever_arm_error_y_m: self.lever_dy,
-                boresight_roll_rad: self.site_errors.boresight_roll_deg.to_radians(),
-                boresight_pitch_rad: self.site_errors.boresight_pitch_deg.to_radians(),
-                boresight_heading_rad: self.site_errors.boresight_heading_deg.to_radians(),
-                surface_sound_speed_error_m_per_s: self.site_errors.sss_error_m_per_s,
-            },
-            ..SimConfig::default()
-        })
-    }
-}
-
 /// `wobble simulate`: simulates a line and writes it, with `truth.json`, as
-/// an interchange directory. Returns (pings, soundings).
-pub fn simulate(outdir: &Path, options: &SimulateOptions) -> Result<(usize, usize)> {
-    let sim = wobble_sim::simulate(&options.config()?).context("simulating")?;
-    interchange::write_survey_dir(outdir, &sim.survey, Some(&sim.truth))
-        .with_context(|| format!("writing {}", outdir.display()))?;
-    Ok((sim.survey.pings().len(), sim.survey.beam_count()))
+/// an interchange directory. Returns the warnings of reading the input its
+/// installation was taken from.
+pub fn simulate(outdir: &Path, options: &LineOptions) -> Result<Vec<String>> {
+    let line = options.config()?;
+    line.simulate(outdir)?;
+    Ok(line.warnings)
 }
 
-/// `wobble simulate-site`: a calibration site of `lines` lines over one
-/// seabed (`pattern` "reciprocal", "cross" or "star"), with the line
-/// options of `options` and, when `sand_waves` is given, sand waves of
-/// (amplitude m, wavelength m, crest direction degrees from north); written
-/// as `wobble simulate-site` writes it. Returns the line directories.
-pub fn simulate_site(
-    outdir: &Path,
-    options: &SimulateOptions,
-    pattern: &str,
-    lines: usize,
-    sand_waves: Option<(f64, f64, f64)>,
-) -> Result<Vec<std::path::PathBuf>> {
-    let pattern = match pattern {
-        "reciprocal" => wobble_sim::SitePattern::Reciprocal,
-        "cross" => wobble_sim::SitePattern::Cross,
-        "star" => wobble_sim::SitePattern::Star,
-        other => bail!("unknown pattern `{other}` (expected reciprocal, cross or star)"),
-    };
-    let mut line = options.config()?;
-    if let Some((amplitude_m, wavelength_m, crests_deg)) = sand_waves {
-        line.sand_waves = Some((amplitude_m, wavelength_m));
-        line.sand_wave_crest_direction_rad = Some(crests_deg.to_radians());
-    }
-    let site = wobble_sim::simulate_site(&wobble_sim::SiteConfig {
-        pattern,
-        lines,
-        seed: options.seed,
-        line,
-        ..wobble_sim::SiteConfig::default()
-    })
-    .context("simulating the site")?;
-    wobble_sim::write_site(outdir, &site)?;
-    Ok((0..site.lines.len())
-        .map(|i| outdir.join(wobble_sim::line_name(i)))
-        .collect())
-}
-
-/// The options of `wobble calibrate` (one line), with the CLI's defaults.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CalibrateOptions {
-    /// `de`, `ga` or `none`.
-    pub method: String,
-    /// Seed of the global search.
-    pub seed: u64,
-    /// Comma-separated parameters to solve.
-    pub solve: String,
-    /// `plane` or `quadric`.
-    pub surface: String,
-    /// Ping positions `A..B` to use.
-    pub pings: Option<(usize, usize)>,
-    /// Equal numbers of port and starboard beams per ping.
-    pub symmetric: bool,
-    /// Automatic flat-area selection.
-    pub flat_area: bool,
-    /// Estimate only what both halves of the line support (`--split-half`).
-    pub split_half: bool,
-}
-
-impl Default for CalibrateOptions {
-    fn default() -> Self {
-        Self {
-            method: "de".into(),
-            seed: 1,
-            solve: DEFAULT_SOLVE.into(),
-            surface: "plane".into(),
-            pings: None,
-            symmetric: false,
-            flat_area: false,
-            split_half: false,
-        }
-    }
-}
-
-impl CalibrateOptions {
-    /// The calibration's configuration, built as `wobble calibrate` builds it.
-    pub fn config(&self) -> Result<CalibrationConfig> {
-        let method: GlobalMethod = self
-            .method
-            .parse()
-            .map_err(|e: String| anyhow::anyhow!("invalid method `{}`: {e}", self.method))?;
-        let solve: ParameterSet = self
-            .solve
-            .parse()
-            .map_err(|e: String| anyhow::anyhow!("invalid solve `{}`: {e}", self.solve))?;
-        let surface = match self.surface.as_str() {
-            "plane" => SurfaceKind::Plane,
-            "quadric" => SurfaceKind::Quadric,
-            other => bail!("invalid surface `{other}`: expected plane or quadric"),
-        };
-        if let Some((a, b)) = self.pings {
-            if b <= a {
-                bail!("invalid pings `{a}:{b}`: B must be greater than A");
-            }
-        }
-        Ok(CalibrationConfig {
-            solve,
-            method,
-            seed: self.seed,
-            surface,
-            selection: SelectionConfig {
-                ping_range: self.pings,
-                symmetric: self.symmetric,
-                flat_area: self.flat_area.then(Default::default),
-                ..SelectionConfig::default()
-            },
-            ..CalibrationConfig::default()
-        })
-    }
+/// `wobble simulate-site`: a calibration site over one seabed, written as
+/// `wobble simulate-site` writes it. Returns the line directories and the
+/// warnings of reading the input its installation was taken from.
+pub fn simulate_site(outdir: &Path, options: &SiteSimulationOptions) -> Result<(Vec<PathBuf>, Vec<String>)> {
+    let run = options.config()?;
+    let site = run.simulate(outdir)?;
+    Ok((wobble_app::line_dirs(outdir, &site), run.warnings))
 }
 
 /// Calibrates one line as `wobble calibrate LINE` does and returns the
@@ -287,47 +72,17 @@ impl CalibrateOptions {
 /// With `options.split_half`, as `wobble calibrate --split-half`: only the
 /// parameters both halves of the line support are estimated.
 pub fn calibrate(survey: &Survey, label: &str, options: &CalibrateOptions) -> Result<String> {
-    let config = options.config()?;
-    let doc = if options.split_half {
-        wobble_calibrate::calibrate_supported(survey, &config)
-            .with_context(|| format!("calibrating {label} with the split-half check"))?
-            .to_document()
-    } else {
-        wobble_calibrate::calibrate(survey, &config, &mut |_| {})
-            .with_context(|| format!("calibrating {label}"))?
-            .to_document()
-    };
-    serde_json::to_string(&doc).context("encoding the calibration")
+    let line = wobble_app::calibrate_line(Cow::Borrowed(survey), label, options, &mut |_| {})?;
+    serde_json::to_string(&line.to_document()).context("encoding the calibration")
 }
 
 /// Calibrates the lines of a site as `wobble calibrate L1 L2 … --joint`
-/// does with the shared seabed surface (`cell_m`, `smoothing_m` as
-/// `--cell-m`, `--smoothing-m`) and returns the document as JSON text,
-/// with the lines' labels in `lines` (without the CLI's per-line checks).
-pub fn calibrate_site(
-    surveys: &[Survey],
-    labels: &[String],
-    options: &CalibrateOptions,
-    cell_m: Option<f64>,
-    smoothing_m: Option<f64>,
-) -> Result<String> {
-    let config = options.config()?;
-    for (name, v) in [("cell_m", cell_m), ("smoothing_m", smoothing_m)] {
-        if let Some(v) = v {
-            if !(v.is_finite() && v > 0.0) {
-                bail!("invalid {name} `{v}`: expected a positive number of metres");
-            }
-        }
-    }
-    let site = wobble_calibrate::SiteOptions {
-        surface: wobble_fitness::seabed::SeabedSurfaceConfig {
-            cell_m,
-            ..Default::default()
-        },
-        smoothing_m,
-        ..Default::default()
-    };
-    let result = wobble_calibrate::calibrate_site(surveys, &config, &site, &mut |_| {})
+/// does with the shared seabed surface and returns the document as JSON
+/// text, with the lines' labels in `lines` (without the CLI's per-line
+/// checks).
+pub fn calibrate_site(surveys: &[Survey], labels: &[String], options: &CalibrateOptions) -> Result<String> {
+    let config = options.site_config()?;
+    let result = wobble_calibrate::calibrate_site(surveys, &config, &options.site_options(), &mut |_| {})
         .with_context(|| format!("calibrating the site {}", labels.join(", ")))?;
     let mut doc = result.to_document();
     doc.extra.insert("lines".into(), labels.to_vec().into());
@@ -354,15 +109,12 @@ pub struct Columns {
 /// `wobble apply`: every sounding georeferenced with `params` applied.
 /// Fails, as the CLI does, when no sounding could be corrected.
 pub fn apply(survey: &Survey, params: &ErrorParameters) -> Result<Columns> {
-    let (soundings, skipped) = apply_calibration(survey, params);
-    if soundings.is_empty() {
-        bail!("no sounding could be corrected");
-    }
+    let corrected = wobble_app::corrected_soundings(survey, params)?;
     let mut c = Columns {
-        skipped,
+        skipped: corrected.skipped,
         ..Columns::default()
     };
-    for s in &soundings {
+    for s in &corrected.soundings {
         c.ping.push(s.ping);
         c.beam.push(s.beam);
         c.north_m.push(s.north_m);
@@ -374,7 +126,7 @@ pub fn apply(survey: &Survey, params: &ErrorParameters) -> Result<Columns> {
 
 /// The CLI's warning for soundings `apply` left out.
 pub fn skipped_warning(skipped: usize) -> String {
-    format!("{skipped} soundings could not be corrected (outside the attitude record or no geometric solution)")
+    wobble_app::skipped_warning(skipped)
 }
 
 #[cfg(test)]
@@ -383,47 +135,14 @@ mod tests {
 
     fn small_line(dir: &Path, pings: usize) -> std::path::PathBuf {
         let out = dir.join("line");
-        let options = SimulateOptions {
+        let options = LineOptions {
             pings,
             beams: Some(32),
-            ..SimulateOptions::default()
+            ..LineOptions::default()
         };
-        let (p, s) = simulate(&out, &options).expect("simulate");
-        assert_eq!(p, pings);
-        assert!(s > 0);
+        let warnings = simulate(&out, &options).expect("simulate");
+        assert!(warnings.is_empty());
         out
-    }
-
-    #[test]
-    fn defaults_are_the_cli_defaults() {
-        let sim = SimulateOptions::default().config().expect("config");
-        assert_eq!(sim.seed, 1);
-        assert_eq!(sim.pings, 400);
-        assert_eq!(sim.errors.latency_s, 0.010);
-        assert_eq!(sim.errors.roll_scale, 1.02);
-        assert_eq!(sim.errors.yaw_misalignment_rad, 2f64.to_radians());
-        assert_eq!(sim.sonar, SonarKind::Em2040);
-        let cal = CalibrateOptions::default().config().expect("config");
-        assert_eq!(cal, CalibrationConfig::default());
-    }
-
-    #[test]
-    fn bad_options_are_refused_with_the_parsers_words() {
-        let bad = |f: fn(&mut CalibrateOptions)| {
-            let mut o = CalibrateOptions::default();
-            f(&mut o);
-            format!("{:#}", o.config().expect_err("bad option"))
-        };
-        assert!(bad(|o| o.method = "sa".into()).contains("unknown method `sa` (expected de, ga or none)"));
-        assert!(bad(|o| o.solve = "latency,pitch".into()).contains("unknown parameter `pitch`"));
-        assert!(bad(|o| o.solve = String::new()).contains("no parameter to solve"));
-        assert!(bad(|o| o.surface = "cubic".into()).contains("expected plane or quadric"));
-        assert!(bad(|o| o.pings = Some((5, 5))).contains("B must be greater than A"));
-        let sonar = SimulateOptions {
-            sonar: "em712".into(),
-            ..SimulateOptions::default()
-        };
-        assert!(format!("{:#}", sonar.config().expect_err("bad sonar")).contains("unknown sonar `em712`"));
     }
 
     #[test]

@@ -8,9 +8,13 @@
 //! - `read_survey(path) -> Survey`: an interchange directory, a `.wbs`
 //!   survey, or a Kongsberg `.all` / `.kmall` or GSF file (as the CLI reads
 //!   them);
-//! - `simulate(outdir, *, seed=1, pings=400, ...) -> str`: `wobble simulate`;
-//! - `calibrate(survey_or_path, *, method="de", seed=1, solve=..., surface="plane") -> dict`:
-//!   `wobble calibrate`, returning the `calibration.json` document;
+//! - `simulate(outdir, **options) -> str`: `wobble simulate`, and
+//!   `simulate_site(outdir, **options) -> list[str]`: `wobble
+//!   simulate-site`;
+//! - `calibrate(survey_or_path, **options) -> dict`: `wobble calibrate`,
+//!   returning the `calibration.json` document, and
+//!   `calibrate_site(surveys, **options) -> dict`: `wobble calibrate
+//!   --joint` on a site;
 //! - `apply(survey_or_path, calibration) -> dict` of NumPy arrays (`ping`,
 //!   `beam`, `north_m`, `east_m`, `depth_m`): `wobble apply`;
 //! - `WobbleError` (a `ValueError`) carries the CLI's error text.
@@ -20,11 +24,17 @@
 //! parallel. Functions and `Survey` objects pickle, so Dask and
 //! `multiprocessing` can ship them to other processes.
 //!
-//! May depend on: every wobble library crate (like the CLI, it is a face of
-//! the workspace and holds no algorithms), `pyo3`, `numpy`, `anyhow`,
-//! `serde_json`.
+//! The keyword options are those of the application layer's option structs
+//! (`wobble-app`, shared with the CLI), each keyword a field of the same
+//! name with the struct's default (`options.rs`), so the module and the
+//! CLI have the same options, built alike.
+//!
+//! May depend on: `wobble-app` and every wobble library crate (like the
+//! CLI, it is a face of the workspace and holds no algorithms), `pyo3`,
+//! `numpy`, `anyhow`, `serde_json`.
 
 mod engine;
+mod options;
 
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyUserWarning, PyValueError};
@@ -224,118 +234,54 @@ fn read_survey(py: Python<'_>, path: PathBuf, head: u8, installation: Option<Pat
 
 /// Simulates a survey line with known wobble errors into the interchange
 /// directory `outdir` (with `truth.json`), as `wobble simulate` does, and
-/// returns `outdir` as a string. Options as the CLI's: `latency_ms` (attitude
-/// late by this much), `roll_scale`, `yaw_deg`, `lever_dx` / `lever_dy` (m),
-/// `beams` and `depth_m` (None: the sonar's default), `slope_deg`,
-/// `roughness_m`, `sonar` ("em2040" or "em1002"), `svp`, `noise_fraction`.
+/// returns `outdir` as a string. The keywords are the CLI's options with
+/// `_` for `-`, their defaults the CLI's: `seed=1`, `pings=400`, the
+/// injected errors `latency_ms=10.0` (attitude late by this much),
+/// `roll_scale=1.02`, `yaw_deg=2.0`, `lever_dx=0.5`, `lever_dy=0.5` (m)
+/// and the patch test's `boresight_roll_deg`, `boresight_pitch_deg`,
+/// `boresight_heading_deg`, `sss_error_m_per_s` (0); `beams` and `depth_m`
+/// (None: the sonar's), `sonar` ("em2040" or "em1002"), `svp`,
+/// `noise_fraction=0.0003`; the seabed `slope_deg`, `roughness_m`,
+/// `sand_waves` (amplitude m, wavelength m[, crest direction ° from
+/// north]), `bank` (height m, width m[, crest direction °]),
+/// `seabed_seed`; the line `heading_deg=30.0`, `speed_ms=4.0`,
+/// `motion_scale=1.0`, `line_centre` (north m, east m), `origin` (latitude,
+/// longitude), `max_steer_deg=90.0`; `installation_from` (an input whose
+/// installation is taken, RX head `head=1`) and `installation` (an
+/// installation.json over it). Reader warnings are `UserWarning`s.
 #[pyfunction]
-#[pyo3(signature = (
-    outdir, *, seed=1, pings=400, latency_ms=10.0, roll_scale=1.02, yaw_deg=2.0, lever_dx=0.5, lever_dy=0.5,
-    beams=None, depth_m=None, slope_deg=0.0, roughness_m=0.0, sonar="em2040", svp=false, noise_fraction=0.0003
-))]
-#[allow(
-    clippy::too_many_arguments,
-    reason = "one keyword argument per `wobble simulate` option"
-)]
-fn simulate(
-    py: Python<'_>,
-    outdir: PathBuf,
-    seed: u64,
-    pings: usize,
-    latency_ms: f64,
-    roll_scale: f64,
-    yaw_deg: f64,
-    lever_dx: f64,
-    lever_dy: f64,
-    beams: Option<usize>,
-    depth_m: Option<f64>,
-    slope_deg: f64,
-    roughness_m: f64,
-    sonar: &str,
-    svp: bool,
-    noise_fraction: f64,
-) -> PyResult<String> {
-    let options = engine::SimulateOptions {
-        seed,
-        pings,
-        latency_ms,
-        roll_scale,
-        yaw_deg,
-        lever_dx,
-        lever_dy,
-        beams,
-        depth_m,
-        slope_deg,
-        roughness_m,
-        sonar: sonar.to_owned(),
-        svp,
-        noise_fraction,
-        site_errors: engine::SiteErrors::default(),
-    };
-    py.detach(|| engine::simulate(&outdir, &options)).map_err(wobble_err)?;
+#[pyo3(signature = (outdir, **options))]
+fn simulate(py: Python<'_>, outdir: PathBuf, options: Option<&Bound<'_, PyDict>>) -> PyResult<String> {
+    let kw = options::Kwargs::new(py, "simulate", options)?;
+    let options = options::line_options(&kw)?;
+    kw.finish()?;
+    let warnings = py.detach(|| engine::simulate(&outdir, &options)).map_err(wobble_err)?;
+    for w in &warnings {
+        warn(py, w)?;
+    }
     Ok(outdir.display().to_string())
 }
 
 /// Simulates a calibration site, as `wobble simulate-site OUTDIR` does:
-/// `lines` lines through one centre over one seabed (`pattern`
-/// "reciprocal", "cross" or "star"), each an interchange directory
-/// `OUTDIR/lineK` with its own truth.json, and the site's truth.json in
-/// OUTDIR. `sand_waves` is an optional (amplitude m, wavelength m, crest
-/// direction degrees clockwise from north); `boresight_roll_deg`,
-/// `boresight_pitch_deg`, `boresight_heading_deg` and `sss_error_m_per_s`
-/// the patch-test errors (interchange §3b, as `--boresight-roll-deg` ...);
-/// the other options are those of `simulate`. Returns the line directories, ready for `calibrate_site`.
+/// `lines=2` lines through one centre over one seabed (`pattern`
+/// "reciprocal", "cross" or "star"), `turn_s=60.0` seconds apart, each an
+/// interchange directory `OUTDIR/lineK` with its own truth.json, and the
+/// site's truth.json in OUTDIR. The other keywords are those of
+/// `simulate`: `seed` is the site's, `heading_deg` the first line's,
+/// `line_centre` the point every line passes at its middle ping. Returns
+/// the line directories, ready for `calibrate_site`.
 #[pyfunction]
-#[pyo3(signature = (
-    outdir, *, pattern="reciprocal", lines=2, seed=1, pings=400, latency_ms=10.0, roll_scale=1.02, yaw_deg=2.0,
-    lever_dx=0.5, lever_dy=0.5, roughness_m=0.0, sand_waves=None, slope_deg=0.0, boresight_roll_deg=0.0,
-    boresight_pitch_deg=0.0, boresight_heading_deg=0.0, sss_error_m_per_s=0.0
-))]
-#[allow(
-    clippy::too_many_arguments,
-    reason = "one keyword argument per `wobble simulate-site` option"
-)]
-fn simulate_site(
-    py: Python<'_>,
-    outdir: PathBuf,
-    pattern: &str,
-    lines: usize,
-    seed: u64,
-    pings: usize,
-    latency_ms: f64,
-    roll_scale: f64,
-    yaw_deg: f64,
-    lever_dx: f64,
-    lever_dy: f64,
-    roughness_m: f64,
-    sand_waves: Option<(f64, f64, f64)>,
-    slope_deg: f64,
-    boresight_roll_deg: f64,
-    boresight_pitch_deg: f64,
-    boresight_heading_deg: f64,
-    sss_error_m_per_s: f64,
-) -> PyResult<Vec<String>> {
-    let options = engine::SimulateOptions {
-        seed,
-        pings,
-        latency_ms,
-        roll_scale,
-        yaw_deg,
-        lever_dx,
-        lever_dy,
-        roughness_m,
-        slope_deg,
-        site_errors: engine::SiteErrors {
-            boresight_roll_deg,
-            boresight_pitch_deg,
-            boresight_heading_deg,
-            sss_error_m_per_s,
-        },
-        ..engine::SimulateOptions::default()
-    };
-    let dirs = py
-        .detach(|| engine::simulate_site(&outdir, &options, pattern, lines, sand_waves))
+#[pyo3(signature = (outdir, **options))]
+fn simulate_site(py: Python<'_>, outdir: PathBuf, options: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
+    let kw = options::Kwargs::new(py, "simulate_site", options)?;
+    let options = options::site_simulation_options(&kw)?;
+    kw.finish()?;
+    let (dirs, warnings) = py
+        .detach(|| engine::simulate_site(&outdir, &options))
         .map_err(wobble_err)?;
+    for w in &warnings {
+        warn(py, w)?;
+    }
     Ok(dirs.iter().map(|d| d.display().to_string()).collect())
 }
 
@@ -343,47 +289,27 @@ fn simulate_site(
 /// does, and returns the `calibration.json` document as a dict
 /// (`parameters`, `uncertainty_1sigma`, `rms_before_m`, `rms_after_m`,
 /// `soundings_used`, `evaluations`, `solved`, `correlation`, `warnings`,
-/// `method`, `motion`). `survey_or_path` is a `Survey` or a path to read;
-/// `method` is "de", "ga" or "none"; `solve` a comma-separated subset of
-/// latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y; `surface`
-/// "plane" or "quadric"; `pings` an optional `(A, B)` range of ping
-/// positions; `split_half=True` estimates only the parameters whose
-/// halves of the line agree, as `--split-half` (its checks are in the
-/// result's `split_half`). Same inputs and seed, same result as the CLI,
-/// bit for bit. Runs without the GIL.
+/// `method`, `motion`). `survey_or_path` is a `Survey` or a path to read.
+/// Keywords, as the CLI's options: `method` "de" (default), "ga" or "none";
+/// `seed=1`; `solve` a comma-separated subset of
+/// latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y (default:
+/// all five); `surface` "plane" (default) or "quadric"; the selection
+/// `pings` (an `(A, B)` range of ping positions), `symmetric`, `flat_area`,
+/// `max_across_m` (|across-track| at most, m), `beam_angles` (`(MIN, MAX)`
+/// |steering|, degrees); `split_half=True` estimates only the parameters
+/// whose halves of the line agree, as `--split-half` (its checks are in
+/// the result's `split_half`). Same inputs and seed, same result as the
+/// CLI, bit for bit. Runs without the GIL.
 #[pyfunction]
-#[pyo3(signature = (
-    survey_or_path, *, method="de", seed=1, solve=engine::DEFAULT_SOLVE, surface="plane", pings=None,
-    symmetric=false, flat_area=false, split_half=false
-))]
-#[allow(
-    clippy::too_many_arguments,
-    reason = "one keyword argument per `wobble calibrate` option"
-)]
+#[pyo3(signature = (survey_or_path, **options))]
 fn calibrate<'py>(
     py: Python<'py>,
     survey_or_path: &Bound<'py, PyAny>,
-    method: &str,
-    seed: u64,
-    solve: &str,
-    surface: &str,
-    pings: Option<(usize, usize)>,
-    symmetric: bool,
-    flat_area: bool,
-    split_half: bool,
+    options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let options = engine::CalibrateOptions {
-        method: method.to_owned(),
-        seed,
-        solve: solve.to_owned(),
-        surface: surface.to_owned(),
-        pings,
-        symmetric,
-        flat_area,
-        split_half,
-    };
-    // Refuse bad options before reading a large file.
-    options.config().map_err(wobble_err)?;
+    let kw = options::Kwargs::new(py, "calibrate", options)?;
+    let options = options::calibrate_options(&kw, false)?;
+    kw.finish()?;
     let (survey, label) = survey_arg(py, survey_or_path)?;
     let json = py
         .detach(|| engine::calibrate(&survey, &label, &options))
@@ -394,32 +320,25 @@ fn calibrate<'py>(
 /// Calibrates the lines of a calibration site with one shared seabed
 /// surface, as `wobble calibrate L1 L2 … --joint` does for lines over one
 /// seabed: `surveys` is a list of `wobble.Survey`s or paths (two or more,
-/// overlapping); `cell_m` and `smoothing_m` as `--cell-m` and
+/// overlapping). Keywords: `method`, `seed`, the selection (`pings`,
+/// `symmetric`, `flat_area`, `max_across_m`, `beam_angles`) as
+/// `calibrate`'s; `solve` (default "site": all nine, leaving out what the
+/// lines cannot determine); `cell_m` and `smoothing_m` as `--cell-m` and
 /// `--smoothing-m` (default: chosen from the data). Returns the
 /// calibration.json document with `seabed_surface` (cell size, smoothing
 /// length, relief, line overlaps and offsets) and `planes_estimate` (what a
 /// plane per line says). Raises `WobbleError` for one line or lines that do
 /// not overlap. Runs without the GIL.
 #[pyfunction]
-#[pyo3(signature = (
-    surveys, *, method="de", seed=1, solve=engine::DEFAULT_SITE_SOLVE, cell_m=None, smoothing_m=None
-))]
+#[pyo3(signature = (surveys, **options))]
 fn calibrate_site<'py>(
     py: Python<'py>,
     surveys: Vec<Bound<'py, PyAny>>,
-    method: &str,
-    seed: u64,
-    solve: &str,
-    cell_m: Option<f64>,
-    smoothing_m: Option<f64>,
+    options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let options = engine::CalibrateOptions {
-        method: method.to_owned(),
-        seed,
-        solve: solve.to_owned(),
-        ..engine::CalibrateOptions::default()
-    };
-    options.config().map_err(wobble_err)?;
+    let kw = options::Kwargs::new(py, "calibrate_site", options)?;
+    let options = options::calibrate_options(&kw, true)?;
+    kw.finish()?;
     let mut lines = Vec::with_capacity(surveys.len());
     let mut labels = Vec::with_capacity(surveys.len());
     for s in &surveys {
@@ -430,7 +349,7 @@ fn calibrate_site<'py>(
     let json = py
         .detach(|| {
             let owned: Vec<wobble_survey::Survey> = lines.iter().map(|s| (**s).clone()).collect();
-            engine::calibrate_site(&owned, &labels, &options, cell_m, smoothing_m)
+            engine::calibrate_site(&owned, &labels, &options)
         })
         .map_err(wobble_err)?;
     py.import("json")?.call_method1("loads", (json,))

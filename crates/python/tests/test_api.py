@@ -303,6 +303,122 @@ def test_calibrate_site_matches_the_cli():
         assert "at least two lines" in str(e), str(e)
 
 
+def same_files(ours, theirs, what):
+    """Every file under `ours` has the bytes of the one under `theirs`."""
+    names = sorted(p.relative_to(ours) for p in Path(ours).rglob("*") if p.is_file())
+    assert names == sorted(p.relative_to(theirs) for p in Path(theirs).rglob("*") if p.is_file()), what
+    for name in names:
+        assert (Path(ours) / name).read_bytes() == (Path(theirs) / name).read_bytes(), f"{what}: {name} differs"
+
+
+def test_simulate_takes_every_line_option_of_the_cli():
+    tmp = workdir("simulate_options")
+    wobble.simulate(
+        tmp / "py", seed=4, pings=40, beams=32, sand_waves=(0.2, 20.0), bank=(0.5, 30.0, 10.0), seabed_seed=5,
+        line_centre=(10.0, -5.0), origin=(50.5, 3.2), heading_deg=45.0, speed_ms=3.0, motion_scale=1.2,
+        max_steer_deg=70.0, boresight_roll_deg=0.3, boresight_heading_deg=-0.4, sss_error_m_per_s=2.0,
+    )
+    cli(
+        "simulate", tmp / "cli", "--seed", 4, "--pings", 40, "--beams", 32, "--sand-waves", "0.2,20",
+        "--bank", "0.5,30,10", "--seabed-seed", 5, "--line-centre=10,-5", "--origin", "50.5,3.2",
+        "--heading-deg", 45, "--speed-ms", 3, "--motion-scale", 1.2, "--max-steer-deg", 70,
+        "--boresight-roll-deg", 0.3, "--boresight-heading-deg=-0.4", "--sss-error-m-per-s", 2,
+    )
+    same_files(tmp / "py", tmp / "cli", "simulate with the new options")
+    assert (tmp / "py" / "origin.json").exists()
+    truth = json.loads((tmp / "py" / "truth.json").read_text())
+    assert truth["parameters"]["surface_sound_speed_error_m_per_s"] == 2.0, truth["parameters"]
+
+
+def test_simulate_takes_an_installation_from_an_input():
+    tmp = workdir("simulate_installation")
+    fixture = REPO / "fixtures" / "combined.wbs"
+    inst = tmp / "installation.json"
+    inst.write_text('{"format": "wobble-interchange/1", "ref_below_waterline_m": 0.3}')
+    wobble.simulate(tmp / "py", pings=30, installation_from=fixture, installation=inst)
+    cli("simulate", tmp / "cli", "--pings", 30, "--installation-from", fixture, "--installation", inst)
+    same_files(tmp / "py", tmp / "cli", "simulate with installation_from")
+    try:
+        wobble.simulate(tmp / "none", installation_from=tmp / "no-such-input")
+        raise AssertionError("no error")
+    except wobble.WobbleError as e:
+        p = cli("simulate", tmp / "none", "--installation-from", tmp / "no-such-input", check=False)
+        assert p.stderr.strip() == f"error: {e}", (p.stderr, str(e))
+
+
+def test_simulate_site_takes_every_option_of_the_cli():
+    tmp = workdir("simulate_site_options")
+    dirs = wobble.simulate_site(
+        tmp / "py", pattern="star", lines=3, pings=30, beams=24, sonar="em1002", turn_s=30.0, svp=True,
+        noise_fraction=0.0005, depth_m=60.0, heading_deg=10.0,
+    )
+    assert [Path(d).name for d in dirs] == ["line1", "line2", "line3"], dirs
+    cli(
+        "simulate-site", tmp / "cli", "--pattern", "star", "--lines", 3, "--pings", 30, "--beams", 24,
+        "--sonar", "em1002", "--turn-s", 30, "--svp", "--noise-fraction", 0.0005, "--depth-m", 60,
+        "--heading-deg", 10,
+    )
+    same_files(tmp / "py", tmp / "cli", "simulate_site with the new options")
+
+
+def test_calibrate_takes_the_selection_options_of_the_cli():
+    out = workdir("selection") / "cli.json"
+    cli(
+        "calibrate", line(), "--beam-angles", "10:60", "--max-across-m", 40, "--pings", "20:180",
+        "--method", "none", "--out", out, "--quiet",
+    )
+    want = json.loads(Path(out).read_text())
+    got = wobble.calibrate(line(), beam_angles=(10.0, 60.0), max_across_m=40.0, pings=(20, 180), method="none")
+    assert_same_calibration(got, want, "beam_angles, max_across_m")
+    assert got["soundings_used"] < wobble.calibrate(line(), method="none")["soundings_used"]
+    try:
+        wobble.calibrate(line(), beam_angles=(60.0, 10.0))
+        raise AssertionError("no error")
+    except wobble.WobbleError as e:
+        assert "need 0 ≤ MIN < MAX ≤ 90" in str(e), str(e)
+
+
+def test_calibrate_site_takes_the_selection_options_of_the_cli():
+    site = workdir("site_selection")
+    lines = wobble.simulate_site(site, pings=120, beams=64, sand_waves=(0.2, 25.0, 100.0))
+    out = site / "cli.json"
+    solve = "latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y"
+    cli("calibrate", *lines, "--joint", "--symmetric", "--beam-angles", "5:65", "--method", "none",
+        "--solve", solve, "--out", out, "--quiet")
+    want = json.loads(Path(out).read_text())
+    got = wobble.calibrate_site(lines, symmetric=True, beam_angles=(5.0, 65.0), method="none", solve=solve)
+    for key, w in want["parameters"].items():
+        assert rel_close(got["parameters"][key], w), f"site: {key} = {got['parameters'][key]!r}, the CLI says {w!r}"
+    assert got["soundings_used"] == want["soundings_used"]
+
+
+def test_unknown_or_mistyped_options_are_type_errors():
+    tmp = workdir("bad_options")
+    for call, words in [
+        (lambda: wobble.simulate(tmp / "x", pingz=3), "simulate() got an unexpected keyword argument 'pingz'"),
+        (lambda: wobble.simulate(tmp / "x", pings="many"), "argument 'pings'"),
+        (lambda: wobble.simulate_site(tmp / "x", split_half=True), "unexpected keyword argument 'split_half'"),
+        (lambda: wobble.calibrate(line(), cell_m=2.0), "calibrate() got an unexpected keyword argument 'cell_m'"),
+        (lambda: wobble.calibrate_site([line(), line()], surface="plane"), "unexpected keyword argument 'surface'"),
+    ]:
+        try:
+            call()
+            raise AssertionError(f"no error, expected {words}")
+        except TypeError as e:
+            assert words in str(e), str(e)
+    for call, words in [
+        (lambda: wobble.simulate(tmp / "x", sonar="em712"), "unknown sonar `em712`"),
+        (lambda: wobble.simulate(tmp / "x", sand_waves=(0.2,)), "invalid sand_waves"),
+        (lambda: wobble.simulate_site(tmp / "x", pattern="ring"), "unknown pattern `ring`"),
+        (lambda: wobble.calibrate_site([line(), line()], cell_m=-1.0), "invalid cell_m `-1`"),
+    ]:
+        try:
+            call()
+            raise AssertionError(f"no error, expected {words}")
+        except wobble.WobbleError as e:
+            assert words in str(e), str(e)
+
+
 TESTS = [v for k, v in list(globals().items()) if k.startswith("test_") and callable(v)]
 
 

@@ -1,11 +1,11 @@
 //! `wobble apply`: corrected soundings from a calibration.
 
 use crate::input::read_survey_head;
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use wobble_calibrate::apply_calibration;
+use wobble_app::corrected_soundings;
 use wobble_motion::ErrorParameters;
 use wobble_survey::{CalibrationDocument, Crs, CrsRequest, LocalFrame};
 
@@ -66,15 +66,13 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
     // `Crs::Local` resolves then, and it ignores the frame).
     let frame = survey.origin().copied().unwrap_or_else(|| LocalFrame::new(0.0, 0.0));
     let projector = crs.projector(&frame)?;
-    let (soundings, skipped) = apply_calibration(&survey, &params);
-    if soundings.is_empty() {
-        bail!("no sounding could be corrected");
-    }
+    let corrected = corrected_soundings(&survey, &params)?;
+    let soundings = &corrected.soundings;
     let decimals = if crs == Crs::Geographic { 9 } else { 4 };
     let [first, second] = crs.columns();
     if let SoundingFormat::Las | SoundingFormat::Laz = args.format {
         let compressed = matches!(args.format, SoundingFormat::Laz);
-        write_las(&args.out, &soundings, &projector, compressed)
+        write_las(&args.out, soundings, &projector, compressed)
             .with_context(|| format!("writing {}", args.out.display()))?;
         println!(
             "wrote {} corrected soundings to {} ({}) in {}",
@@ -94,7 +92,7 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
         if matches!(args.format, SoundingFormat::Csv) {
             writeln!(out, "ping,beam,{first},{second},depth_m")?;
         }
-        for s in &soundings {
+        for s in soundings {
             let (a, b) = projector.project(s.north_m, s.east_m).map_err(std::io::Error::other)?;
             match args.format {
                 SoundingFormat::Csv => writeln!(
@@ -116,10 +114,8 @@ pub fn apply(args: ApplyArgs) -> Result<()> {
         args.out.display(),
         crs.describe()
     );
-    if skipped > 0 {
-        eprintln!(
-            "warning: {skipped} soundings could not be corrected (outside the attitude record or no geometric solution)"
-        );
+    if let Some(w) = corrected.skipped_warning() {
+        eprintln!("warning: {w}");
     }
     Ok(())
 }

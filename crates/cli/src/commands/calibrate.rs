@@ -1,15 +1,15 @@
 //! `wobble calibrate`: one line, several lines jointly, or with the split-half check.
 
 use super::installation_values::report_installation;
-use super::summary::{print_summary, progress_bar, run_with_progress};
+use super::summary::{print_summary, progress_bar, with_progress};
 use crate::input::read_heads_in;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, ValueEnum};
+use std::borrow::Cow;
 use std::path::PathBuf;
 use std::time::Instant;
-use wobble_calibrate::{CalibrateError, CalibrationConfig, GlobalMethod, ParameterSet, ProgressEvent, SiteOptions};
-use wobble_fitness::seabed::SeabedSurfaceConfig;
-use wobble_fitness::{SelectionConfig, SurfaceKind};
+use wobble_app::{CalibrateOptions, Surface, calibrate_line};
+use wobble_calibrate::{CalibrateError, CalibrationConfig, GlobalMethod, ParameterSet, ProgressEvent};
 use wobble_survey::interchange;
 
 /// Surfaces on the command line.
@@ -49,7 +49,7 @@ pub struct CalibrateArgs {
     #[arg(long, default_value = "de")]
     pub method: GlobalMethod,
     /// Seed of the global search.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = CalibrateOptions::default().seed)]
     pub seed: u64,
     /// Parameters to solve, comma-separated: latency, roll_scale, yaw_misalignment, lever_arm_x,
     /// lever_arm_y (the wobble errors) and boresight_roll, boresight_pitch, boresight_heading,
@@ -125,6 +125,36 @@ fn parse_range(s: &str) -> Result<(usize, usize), String> {
     Ok((a, b))
 }
 
+impl From<SurfaceArg> for Surface {
+    fn from(surface: SurfaceArg) -> Self {
+        match surface {
+            SurfaceArg::Plane => Surface::Plane,
+            SurfaceArg::Quadric => Surface::Quadric,
+            SurfaceArg::Seabed => Surface::Seabed,
+        }
+    }
+}
+
+impl CalibrateArgs {
+    /// The calibration's options.
+    fn options(&self) -> CalibrateOptions {
+        CalibrateOptions {
+            method: self.method,
+            seed: self.seed,
+            solve: self.solve,
+            surface: self.surface.map(Surface::from),
+            pings: self.pings,
+            max_across_m: self.max_across_m,
+            beam_angles: self.beam_angles,
+            flat_area: self.flat_area,
+            symmetric: self.symmetric,
+            split_half: self.split_half,
+            cell_m: self.cell_m,
+            smoothing_m: self.smoothing_m,
+        }
+    }
+}
+
 /// `wobble calibrate`.
 pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     let start = Instant::now();
@@ -149,25 +179,8 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
             lines.len()
         );
     }
-    let config = CalibrationConfig {
-        solve: args.solve.unwrap_or_default(),
-        method: args.method,
-        seed: args.seed,
-        surface: match args.surface {
-            Some(SurfaceArg::Quadric) => SurfaceKind::Quadric,
-            _ => SurfaceKind::Plane,
-        },
-        selection: SelectionConfig {
-            ping_range: args.pings,
-            symmetric: args.symmetric,
-            max_across_track_m: args.max_across_m,
-            min_abs_beam_angle_deg: args.beam_angles.map_or(0.0, |r| r.0),
-            max_abs_beam_angle_deg: args.beam_angles.map_or(90.0, |r| r.1),
-            flat_area: args.flat_area.then(Default::default),
-            ..SelectionConfig::default()
-        },
-        ..CalibrationConfig::default()
-    };
+    let options = args.options();
+    let config = options.config()?;
     if let Some(path) = &args.selection_report {
         let (_, report) = wobble_fitness::select_soundings(&lines[0].1, &config.selection);
         if let Some(report) = report {
@@ -199,11 +212,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     };
     if args.joint {
         if lines.len() > 1 && matches!(args.surface, None | Some(SurfaceArg::Seabed)) {
-            let config = CalibrationConfig {
-                solve: args.solve.unwrap_or_else(ParameterSet::site),
-                ..config
-            };
-            return calibrate_site_lines(&args, lines, &config, start);
+            return calibrate_site_lines(&args, lines, &options, start);
         }
         if config.solve.has_site() {
             return Err(site_errors_need_a_site());
@@ -215,26 +224,21 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     }
     let (name, survey) = lines.pop().context("no line read")?;
     let recorded_installation = survey.installation().clone();
-    let (cal, supported) = if args.split_half {
+    let line = if args.split_half {
         if !args.quiet {
             eprintln!("split-half check: calibrating each half of the line alone, then only what they agree on");
         }
-        let supported = wobble_calibrate::calibrate_supported(&survey, &config)
-            .with_context(|| format!("calibrating {name} with the split-half check"))?;
-        (supported.calibration.clone(), Some(supported))
+        calibrate_line(Cow::Owned(survey), &name, &options, &mut |_| {})?
     } else {
-        let cal = run_with_progress(survey, &config, args.quiet).with_context(|| format!("calibrating {name}"))?;
-        (cal, None)
+        with_progress(args.quiet, |sink| calibrate_line(Cow::Owned(survey), &name, &options, sink))?
     };
-    let doc = match &supported {
-        Some(s) => s.to_document(),
-        None => cal.to_document(),
-    };
-    doc.write(&args.out)
+    let (cal, supported) = (&line.calibration, &line.supported);
+    line.to_document()
+        .write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
-    print_summary(&cal, None, start.elapsed().as_secs_f64());
-    report_installation(&cal, &recorded_installation, args.out_installation.as_deref())?;
-    match &supported {
+    print_summary(cal, None, start.elapsed().as_secs_f64());
+    report_installation(cal, &recorded_installation, args.out_installation.as_deref())?;
+    match supported {
         Some(s) => {
             for h in &s.checks {
                 print_split_half(h);
@@ -289,18 +293,12 @@ fn print_split_half(h: &wobble_calibrate::SplitHalf) {
 fn calibrate_site_lines(
     args: &CalibrateArgs,
     lines: Vec<(String, wobble_survey::Survey)>,
-    config: &CalibrationConfig,
+    options: &CalibrateOptions,
     start: Instant,
 ) -> Result<()> {
     let (names, surveys): (Vec<String>, Vec<wobble_survey::Survey>) = lines.into_iter().unzip();
-    let options = SiteOptions {
-        surface: SeabedSurfaceConfig {
-            cell_m: args.cell_m,
-            ..SeabedSurfaceConfig::default()
-        },
-        smoothing_m: args.smoothing_m,
-        ..SiteOptions::default()
-    };
+    let config = &options.site_config()?;
+    let site_options = options.site_options();
     if let Some(c) = args.cell_m {
         if !(c.is_finite() && c > 0.0) {
             bail!("--cell-m must be a positive number of metres");
@@ -308,7 +306,7 @@ fn calibrate_site_lines(
     }
     let bar = progress_bar(args.quiet);
     bar.set_message("site calibration: a plane per line first");
-    let result = wobble_calibrate::calibrate_site(&surveys, config, &options, &mut |e| match e {
+    let result = wobble_calibrate::calibrate_site(&surveys, config, &site_options, &mut |e| match e {
         ProgressEvent::Global { generation, of, .. } => {
             bar.set_length(of as u64);
             bar.set_position(generation as u64);

@@ -9,7 +9,7 @@ use clap::Args;
 use std::io::Write as _;
 use wobble_calibrate::{CalibrationConfig, Parameter, ParameterSet, SiteCalibration, SiteOptions, calibrate_site};
 use wobble_motion::ErrorParameters;
-use wobble_sim::{SimConfig, SiteConfig, SitePattern, SonarKind, simulate_site};
+use wobble_sim::{SimConfig, SiteConfig, SitePattern, simulate_site};
 
 /// Arguments of `wobble plan-site`.
 #[derive(Args, Debug)]
@@ -136,10 +136,7 @@ fn simulate_and_calibrate(args: &PlanSiteArgs, pattern: &Pattern) -> Result<Site
         lines: pattern.lines,
         seed: args.seed,
         line: SimConfig {
-            sonar: match args.sonar {
-                SonarArg::Em2040 => SonarKind::Em2040,
-                SonarArg::Em1002 => SonarKind::Em1002,
-            },
+            sonar: args.sonar.into(),
             pings: args.pings,
             depth_m: Some(args.depth_m),
             heading_deg,

@@ -2,10 +2,12 @@
 //! centre over one seabed) into one interchange directory per line.
 
 use super::simulate::LineArgs;
-use anyhow::{Context, Result};
+use crate::input::print_warnings;
+use anyhow::Result;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
-use wobble_sim::{SiteConfig, SitePattern, simulate_site as run_site};
+use wobble_app::SiteSimulationOptions;
+use wobble_sim::SitePattern;
 
 /// Site patterns on the command line.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -34,10 +36,10 @@ pub struct SimulateSiteArgs {
     #[arg(long, value_enum, default_value_t = PatternArg::Reciprocal)]
     pub pattern: PatternArg,
     /// Number of lines.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = SiteSimulationOptions::default().lines)]
     pub lines: usize,
     /// Seconds between one line's last attitude record and the next line's first.
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = SiteSimulationOptions::default().turn_s)]
     pub turn_s: f64,
     /// The lines' options (see the note after the options).
     #[command(flatten)]
@@ -46,22 +48,19 @@ pub struct SimulateSiteArgs {
 
 /// `wobble simulate-site`.
 pub fn simulate_site(args: SimulateSiteArgs) -> Result<()> {
-    let line = args.line.config()?;
-    let config = SiteConfig {
+    let options = SiteSimulationOptions {
         pattern: match args.pattern {
             PatternArg::Reciprocal => SitePattern::Reciprocal,
             PatternArg::Cross => SitePattern::Cross,
             PatternArg::Star => SitePattern::Star,
         },
         lines: args.lines,
-        seed: line.seed,
-        seabed_seed: line.seabed_seed,
-        centre_m: line.line_centre_m.unwrap_or((0.0, 0.0)),
         turn_s: args.turn_s,
-        line,
+        line: args.line.options()?,
     };
-    let site = run_site(&config).context("simulating the site")?;
-    wobble_sim::write_site(&args.outdir, &site)?;
+    let run = options.config()?;
+    print_warnings(&run.warnings);
+    let site = run.simulate(&args.outdir)?;
     let headings: Vec<String> = site
         .line_configs
         .iter()
@@ -71,7 +70,7 @@ pub fn simulate_site(args: SimulateSiteArgs) -> Result<()> {
         "wrote {}: {} {} lines (headings {}), {} soundings, one seabed; truth.json for the site",
         args.outdir.display(),
         site.lines.len(),
-        config.pattern.name(),
+        run.config.pattern.name(),
         headings.join(", "),
         site.lines.iter().map(|s| s.survey.beam_count()).sum::<usize>()
     );

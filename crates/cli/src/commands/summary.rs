@@ -1,9 +1,8 @@
 //! What the calibrating commands share: the progress bar and the printed summary.
 
-use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write;
-use wobble_calibrate::{Calibration, CalibrationConfig, Parameter, ProgressEvent, calibrate_owned as run_calibration};
+use wobble_calibrate::{Calibration, Parameter, ProgressEvent};
 use wobble_motion::ErrorParameters;
 
 pub(super) fn progress_bar(quiet: bool) -> ProgressBar {
@@ -19,13 +18,8 @@ pub(super) fn progress_bar(quiet: bool) -> ProgressBar {
     bar
 }
 
-/// Calibrates `survey`, which is dropped once it is prepared (see
-/// [`wobble_calibrate::calibrate_owned`]).
-pub(super) fn run_with_progress(
-    survey: wobble_survey::Survey,
-    config: &CalibrationConfig,
-    quiet: bool,
-) -> Result<Calibration> {
+/// Runs `run` with a progress bar fed by its calibration's progress events.
+pub(super) fn with_progress<R>(quiet: bool, run: impl FnOnce(&mut dyn FnMut(ProgressEvent)) -> R) -> R {
     let bar = progress_bar(quiet);
     let mut sink = |e: ProgressEvent| match e {
         ProgressEvent::Global {
@@ -41,9 +35,9 @@ pub(super) fn run_with_progress(
             bar.set_message(format!("refining (iteration {iteration}), RMS {rms_m:.5} m"));
         }
     };
-    let result = run_calibration(survey, config, &mut sink);
+    let result = run(&mut sink);
     bar.finish_and_clear();
-    Ok(result?)
+    result
 }
 
 pub(super) fn print_summary(cal: &Calibration, truth: Option<&ErrorParameters>, seconds: f64) {

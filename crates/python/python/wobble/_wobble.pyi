@@ -1,7 +1,7 @@
 """Type stubs of the extension module (re-exported by ``wobble``)."""
 
 import os
-from typing import Any, Dict, List, Optional, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy.typing as npt
 
@@ -34,6 +34,8 @@ class Survey:
     def warnings(self) -> List[str]: ...
 
 def read_survey(path: _Path, *, head: int = 1) -> Survey: ...
+# Keyword options: those of the application layer shared with the CLI
+# (wobble_app::LineOptions, SiteSimulationOptions, CalibrateOptions).
 def simulate(
     outdir: _Path,
     *,
@@ -44,19 +46,36 @@ def simulate(
     yaw_deg: float = 2.0,
     lever_dx: float = 0.5,
     lever_dy: float = 0.5,
+    origin: Optional[Tuple[float, float]] = None,
+    boresight_roll_deg: float = 0.0,
+    boresight_pitch_deg: float = 0.0,
+    boresight_heading_deg: float = 0.0,
+    sss_error_m_per_s: float = 0.0,
     beams: Optional[int] = None,
     depth_m: Optional[float] = None,
     slope_deg: float = 0.0,
     roughness_m: float = 0.0,
+    sand_waves: Optional[Sequence[float]] = None,
+    bank: Optional[Sequence[float]] = None,
+    seabed_seed: Optional[int] = None,
+    line_centre: Optional[Tuple[float, float]] = None,
     sonar: str = "em2040",
     svp: bool = False,
     noise_fraction: float = 0.0003,
+    heading_deg: float = 30.0,
+    speed_ms: float = 4.0,
+    motion_scale: float = 1.0,
+    max_steer_deg: float = 90.0,
+    installation_from: Optional[_Path] = None,
+    head: int = 1,
+    installation: Optional[_Path] = None,
 ) -> str: ...
 def simulate_site(
     outdir: _Path,
     *,
     pattern: str = "reciprocal",
     lines: int = 2,
+    turn_s: float = 60.0,
     seed: int = 1,
     pings: int = 400,
     latency_ms: float = 10.0,
@@ -64,8 +83,29 @@ def simulate_site(
     yaw_deg: float = 2.0,
     lever_dx: float = 0.5,
     lever_dy: float = 0.5,
+    origin: Optional[Tuple[float, float]] = None,
+    boresight_roll_deg: float = 0.0,
+    boresight_pitch_deg: float = 0.0,
+    boresight_heading_deg: float = 0.0,
+    sss_error_m_per_s: float = 0.0,
+    beams: Optional[int] = None,
+    depth_m: Optional[float] = None,
+    slope_deg: float = 0.0,
     roughness_m: float = 0.0,
-    sand_waves: Optional[Tuple[float, float, float]] = None,
+    sand_waves: Optional[Sequence[float]] = None,
+    bank: Optional[Sequence[float]] = None,
+    seabed_seed: Optional[int] = None,
+    line_centre: Optional[Tuple[float, float]] = None,
+    sonar: str = "em2040",
+    svp: bool = False,
+    noise_fraction: float = 0.0003,
+    heading_deg: float = 30.0,
+    speed_ms: float = 4.0,
+    motion_scale: float = 1.0,
+    max_steer_deg: float = 90.0,
+    installation_from: Optional[_Path] = None,
+    head: int = 1,
+    installation: Optional[_Path] = None,
 ) -> List[str]: ...
 def calibrate(
     survey_or_path: Union[Survey, _Path],
@@ -77,13 +117,21 @@ def calibrate(
     pings: Optional[Tuple[int, int]] = None,
     symmetric: bool = False,
     flat_area: bool = False,
+    max_across_m: Optional[float] = None,
+    beam_angles: Optional[Tuple[float, float]] = None,
+    split_half: bool = False,
 ) -> Dict[str, Any]: ...
 def calibrate_site(
     surveys: List[Union[Survey, _Path]],
     *,
     method: str = "de",
     seed: int = 1,
-    solve: str = "latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y",
+    solve: str = "site",
+    pings: Optional[Tuple[int, int]] = None,
+    symmetric: bool = False,
+    flat_area: bool = False,
+    max_across_m: Optional[float] = None,
+    beam_angles: Optional[Tuple[float, float]] = None,
     cell_m: Optional[float] = None,
     smoothing_m: Optional[float] = None,
 ) -> Dict[str, Any]: ...
