@@ -38,12 +38,11 @@ pub fn calibrate_line(
 ) -> Result<LineCalibration, AppError> {
     let config = options.config()?;
     if options.split_half {
-        let supported = wobble_calibrate::calibrate_supported(&survey, &config).map_err(|source| {
-            AppError::SplitHalf {
+        let supported =
+            wobble_calibrate::calibrate_supported(&survey, &config).map_err(|source| AppError::SplitHalf {
                 label: label.into(),
                 source,
-            }
-        })?;
+            })?;
         return Ok(LineCalibration {
             calibration: supported.calibration.clone(),
             supported: Some(supported),

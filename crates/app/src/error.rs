@@ -77,9 +77,10 @@ pub enum AppError {
         /// Why.
         source: Box<AppError>,
     },
-    /// An input that could not be read.
+    /// An input that could not be read (boxed: the reader's error is large,
+    /// and every result of this crate carries this type).
     #[error(transparent)]
-    Input(#[from] InputError),
+    Input(Box<InputError>),
     /// An input that held no survey.
     #[error("no survey read")]
     NothingRead,
@@ -119,4 +120,10 @@ pub enum AppError {
     /// `apply` found no sounding it could correct.
     #[error("no sounding could be corrected")]
     NothingCorrected,
+}
+
+impl From<InputError> for AppError {
+    fn from(e: InputError) -> Self {
+        Self::Input(Box::new(e))
+    }
 }

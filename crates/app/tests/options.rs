@@ -109,7 +109,10 @@ fn inputs_are_read_or_refused_as_the_cli_does() {
     let none = InstallationPatch::default();
     let missing = tmp.path().join("nope");
     let e = read_line(&missing, 1, &none).expect_err("missing");
-    assert_eq!(e.to_string(), format!("{}: no such file or directory", missing.display()));
+    assert_eq!(
+        e.to_string(),
+        format!("{}: no such file or directory", missing.display())
+    );
     let e = read_line(tmp.path(), 1, &none).expect_err("empty dir");
     assert!(
         e.to_string()
@@ -124,7 +127,10 @@ fn inputs_are_read_or_refused_as_the_cli_does() {
         ..LineOptions::default()
     };
     let e = from.config().expect_err("no installation to take");
-    assert_eq!(e.to_string(), format!("taking the installation from {}", missing.display()));
+    assert_eq!(
+        e.to_string(),
+        format!("taking the installation from {}", missing.display())
+    );
 }
 
 #[test]
@@ -132,9 +138,11 @@ fn too_short_a_line_is_refused_with_the_cli_chain() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let line = small_line(tmp.path(), 20);
     let (survey, _) = read_line(&line, 1, &InstallationPatch::default()).expect("read");
-    let e = calibrate_line(Cow::Borrowed(&survey), "L", &CalibrateOptions::default(), &mut |_| {})
-        .expect_err("too short");
-    let source = std::error::Error::source(&e).map(ToString::to_string).unwrap_or_default();
+    let e =
+        calibrate_line(Cow::Borrowed(&survey), "L", &CalibrateOptions::default(), &mut |_| {}).expect_err("too short");
+    let source = std::error::Error::source(&e)
+        .map(ToString::to_string)
+        .unwrap_or_default();
     assert_eq!(e.to_string(), "calibrating L");
     assert!(source.starts_with("cannot calibrate: "), "{source}");
     let corrected = corrected_soundings(&survey, &ErrorParameters::NONE).expect("apply");

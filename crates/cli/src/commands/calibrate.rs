@@ -230,7 +230,9 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         }
         calibrate_line(Cow::Owned(survey), &name, &options, &mut |_| {})?
     } else {
-        with_progress(args.quiet, |sink| calibrate_line(Cow::Owned(survey), &name, &options, sink))?
+        with_progress(args.quiet, |sink| {
+            calibrate_line(Cow::Owned(survey), &name, &options, sink)
+        })?
     };
     let (cal, supported) = (&line.calibration, &line.supported);
     line.to_document()
