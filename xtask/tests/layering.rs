@@ -34,6 +34,17 @@ fn allowed() -> BTreeMap<&'static str, &'static [&'static str]> {
             ][..],
         ),
         ("report", &["wobble-survey", "wobble-fitness", "wobble-motion"][..]),
+        (
+            "app",
+            &[
+                "wobble-motion",
+                "wobble-survey",
+                "wobble-formats",
+                "wobble-sim",
+                "wobble-fitness",
+                "wobble-calibrate",
+            ][..],
+        ),
     ])
 }
 
@@ -94,6 +105,20 @@ fn the_engine_knows_nothing_of_sonar() {
                 .collect::<Vec<_>>()
                 .join("\n");
             assert!(!code.contains(word), "{} mentions `{word}`", path.display());
+        }
+    }
+}
+
+#[test]
+fn the_application_layer_knows_neither_clap_nor_pyo3() {
+    let root = xtask::workspace_root();
+    let manifest = std::fs::read_to_string(root.join("crates/app/Cargo.toml")).expect("crates/app/Cargo.toml");
+    for line in manifest.lines().map(str::trim) {
+        for face in ["clap", "pyo3", "numpy", "anyhow"] {
+            assert!(
+                !line.starts_with(face),
+                "crates/app depends on {face}: the faces' syntax stays in the CLI and the Python module"
+            );
         }
     }
 }
