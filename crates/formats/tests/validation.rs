@@ -81,7 +81,7 @@ fn wobble_geometry_reproduces_the_sonar() {
     assert_eq!(rows.iter().filter(|r| r.skipped.is_some()).count(), 2);
 }
 
-/// The interchange midpoint origin (wobble before issue 6) is 4–19 times
+/// The interchange midpoint origin (`RayOrigin::Midpoint`) is 4–19 times
 /// worse in depth wherever the arrays are apart, and no worse where they
 /// nearly coincide (the EM2040C).
 #[test]

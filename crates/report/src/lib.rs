@@ -84,7 +84,6 @@ mod plots;
 pub mod relief;
 mod report;
 mod site;
-mod site_html;
 mod survey;
 mod svg;
 mod write;

@@ -44,7 +44,7 @@ pub enum Geometry {
     /// wobble: `georeference_beam(survey, NONE, beam)` on the survey as
     /// read (bistatic offset origin).
     Wobble,
-    /// The interchange §4 midpoint origin (wobble before issue 6): the
+    /// The interchange §4 midpoint origin: the
     /// reader with `ray_origin: RayOrigin::Midpoint`.
     Midpoint,
     /// Diagnostic: exact bistatic straight rays (the survey without its

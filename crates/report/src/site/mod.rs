@@ -16,6 +16,7 @@
 mod fit;
 mod grids;
 mod lines;
+mod page;
 mod settings;
 
 pub use settings::{RecordedSettings, SiteSurfaceSettings};
@@ -443,7 +444,7 @@ pub fn build_site_report(
         .collect();
     let mut table = ReportInput::default();
     table.set_calibration(doc);
-    let html = crate::site_html::page(
+    let html = page::html(
         input,
         &settings,
         &summary,

@@ -1,11 +1,11 @@
 //! The self-contained HTML page of a site report.
 
+use super::{SiteReportInput, SiteReportSummary, SiteSurfaceSettings};
 use crate::GridFormat;
 use crate::html::{
     Figure, correlation_table, escape, estimate_text, figures, grid_files_text, num, page_head, pct, warnings_list,
 };
 use crate::input::{ParameterRow, ReportInput, change_percent, display_name};
-use crate::site::{SiteReportInput, SiteReportSummary, SiteSurfaceSettings};
 use std::fmt::Write as _;
 use wobble_survey::{CalibrationDocument, ParameterUncertainties, ParameterValues};
 
@@ -77,7 +77,7 @@ fn per_line_rows(doc: &CalibrationDocument) -> Vec<(String, Result<[f64; 5], Str
 /// The page. `table` holds the calibration's parameter rows, correlation,
 /// recorded RMS and warnings (see [`ReportInput::set_calibration`]);
 /// `grid_format` is the surface grid file's.
-pub(crate) fn page(
+pub(super) fn html(
     input: &SiteReportInput<'_>,
     settings: &SiteSurfaceSettings,
     summary: &SiteReportSummary,
