@@ -19,7 +19,8 @@
 //! `linearize` and `jacobian` the derivatives behind Gauss–Newton steps.
 
 use crate::attitude_table::AttitudeTable;
-use crate::selection::{SelectionConfig, SoundingIndex, SoundingRuns, select_soundings};
+use crate::selection::{SelectionConfig, select_soundings};
+use crate::soundings::{SoundingIndex, SoundingRuns};
 use crate::surface::{SurfaceKind, fit_surface};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -30,6 +31,7 @@ use wobble_survey::Survey;
 mod blocks;
 mod conditioning;
 mod context;
+mod dispatch;
 mod jacobian;
 mod linearize;
 mod prepare;

@@ -36,13 +36,13 @@ pub mod reference;
 pub mod seabed;
 mod selection;
 mod series;
+mod soundings;
 mod straight_lanes;
 mod surface;
 
 pub use evaluator::{FitnessError, FitnessEvaluator, Linearization, MAX_LINEARIZED, SoundingJacobian, Unsolvable};
-pub use selection::{
-    FlatAreaConfig, FlatAreaReport, FlatCell, SelectionConfig, SoundingIndex, SoundingRuns, select_soundings,
-};
+pub use selection::{FlatAreaConfig, FlatAreaReport, FlatCell, SelectionConfig, select_soundings};
+pub use soundings::{SoundingIndex, SoundingRuns};
 pub use surface::{SurfaceFit, SurfaceKind, fit_surface, fit_surface_coefficients};
 
 #[doc(hidden)]

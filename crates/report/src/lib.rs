@@ -73,6 +73,7 @@
 
 mod canvas;
 pub mod diagnostics;
+mod error;
 mod font;
 mod geotiff;
 mod grid;
@@ -88,6 +89,7 @@ mod survey;
 mod svg;
 mod write;
 
+pub use error::ReportError;
 pub use geotiff::GEOTIFF_NODATA;
 pub use grid::{
     DEFAULT_RIPPLE_LAG_M, Grid, GridFrame, GridGeometry, MAX_GRID_SIDE, MIN_DEFAULT_RESOLUTION_M, default_resolution_m,
@@ -96,8 +98,7 @@ pub use grid::{
 pub use grid_files::{GridFormat, UnknownGridFormat};
 pub use html::{PAPER_MAX_STD_CHANGE_PERCENT, PAPER_MEAN_STD_CHANGE_PERCENT};
 pub use input::{
-    CellStdSummary, Correlation, MIN_SOUNDINGS, ParameterRow, ReportError, ReportInput, ReportOptions, ReportSummary,
-    change_percent,
+    CellStdSummary, Correlation, MIN_SOUNDINGS, ParameterRow, ReportInput, ReportOptions, ReportSummary, change_percent,
 };
 pub use relief::{ReliefStyle, render_relief_compare_png, render_relief_png};
 pub use report::{REPORT_FILES, build_report, write_report};

@@ -24,6 +24,7 @@
 //! assert_eq!(sim.survey.pings().len(), 5);
 //! ```
 
+mod error;
 mod intersect;
 mod motion;
 mod seabed;
@@ -32,9 +33,10 @@ mod site;
 mod site_files;
 mod sonar;
 
+pub use error::SimError;
 pub use motion::VesselMotion;
 pub use seabed::{Bank, Seabed, Undulation};
-pub use simulate::{BankConfig, SimConfig, SimError, Simulation, simulate};
+pub use simulate::{BankConfig, SimConfig, Simulation, simulate};
 pub use site::{Site, SiteConfig, SitePattern, line_name, simulate_site};
 pub use site_files::{SiteWriteError, write_site};
 pub use sonar::{SonarKind, SonarModel};

@@ -2,8 +2,9 @@
 //! all through one centre, so that their swaths overlap and a calibration
 //! can share one seabed surface between them.
 
+use crate::SimError;
 use crate::seabed::Seabed;
-use crate::simulate::{PreparedLine, SimConfig, SimError, Simulation, prepare};
+use crate::simulate::{PreparedLine, SimConfig, Simulation, prepare};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;

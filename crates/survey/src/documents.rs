@@ -182,7 +182,7 @@ impl CalibrationDocument {
             path: path.into(),
             message: e.to_string(),
         })?;
-        crate::interchange::write_atomically(path, text.as_bytes())
+        crate::atomic::write_atomically(path, text.as_bytes())
     }
 }
 

@@ -18,12 +18,11 @@
 //! pieces live in submodules: `installation_file` (`installation.json` both
 //! ways), `origin_file` (`origin.json`), `ordered_tables` (the attitude,
 //! navigation and sound-speed tables), `beams` (`beams.csv`), `write` (the
-//! directory written), `atomic` (temporaries renamed into place), `table`
-//! (the CSV tables streamed in blocks), `json` (the JSON reader) and
-//! `angle` (degrees in the files).
+//! directory written, through the crate's atomic writer), `table` (the CSV
+//! tables streamed in blocks), `json` (the JSON reader) and `angle`
+//! (degrees in the files).
 
 mod angle;
-mod atomic;
 mod beams;
 mod installation_file;
 mod json;
@@ -32,8 +31,8 @@ mod origin_file;
 mod table;
 mod write;
 
+pub use crate::atomic::write_atomically;
 pub use angle::{degrees_for_file, representable_radians};
-pub use atomic::write_atomically;
 pub use installation_file::{SECTOR_OFFSETS_KEY, read_installation_patch, write_installation};
 pub use write::write_survey_dir;
 

@@ -27,6 +27,7 @@
 //! assert_eq!(inst.sound_speed_ms, 1500.0);
 //! ```
 
+mod atomic;
 pub mod binary;
 mod crs;
 mod documents;

@@ -4,7 +4,7 @@
 //! candidate, as every sounding of an event shares it).
 
 use super::FitnessEvaluator;
-use super::blocks::dispatch;
+use super::dispatch::dispatch;
 use super::prepare::Rays;
 use crate::attitude_table::Candidate;
 use crate::straight_lanes::{

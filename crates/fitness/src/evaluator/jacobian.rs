@@ -3,8 +3,9 @@
 //! lines) and so need each sounding's horizontal motion as well as its
 //! depth change.
 
-use super::blocks::{BlockPositions, dispatch};
+use super::blocks::BlockPositions;
 use super::context::Context;
+use super::dispatch::dispatch;
 use super::linearize::{MAX_LINEARIZED, single_perturbation};
 use super::{CHUNK, FitnessEvaluator};
 use crate::straight_lanes::{BlockOutputs, Derivatives, EXACT_PARAMETERS, LANES};

@@ -3,8 +3,9 @@
 //! exact derivatives where one parameter moves alone and forward
 //! differences otherwise.
 
-use super::blocks::{BlockPositions, dispatch};
+use super::blocks::BlockPositions;
 use super::context::Context;
+use super::dispatch::dispatch;
 use super::{CHUNK, FitnessEvaluator};
 use crate::straight_lanes::{BlockOutputs, Derivatives, EXACT_PARAMETERS, LANES};
 use crate::surface::solve_spd;

@@ -6,7 +6,7 @@
 use super::{FitnessError, FitnessEvaluator};
 use crate::attitude_table::AttitudeTable;
 use crate::profile_lanes::Layers;
-use crate::selection::{SoundingIndex, SoundingRuns};
+use crate::soundings::{SoundingIndex, SoundingRuns};
 use crate::surface::SurfaceKind;
 use glam::DVec3;
 use rayon::prelude::*;

@@ -3,8 +3,9 @@
 //! order, so no result depends on the thread count), and the RMS and
 //! fitness of one candidate or a population from them.
 
-use super::blocks::{BlockPositions, dispatch};
+use super::blocks::BlockPositions;
 use super::context::Context;
+use super::dispatch::dispatch;
 use super::{CHUNK, FitnessEvaluator};
 use crate::straight_lanes::LANES;
 use crate::surface::solve_spd;

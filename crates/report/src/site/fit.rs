@@ -2,7 +2,7 @@
 //! parameters, and the RMS of its residuals.
 
 use super::RecordedSettings;
-use crate::input::ReportError;
+use crate::ReportError;
 use wobble_fitness::FitnessEvaluator;
 use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteError, SiteSurface};
 use wobble_motion::ErrorParameters;

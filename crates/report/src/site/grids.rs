@@ -3,9 +3,9 @@
 
 use super::ResidualMapSummary;
 use super::fit::Fit;
+use crate::ReportError;
 use crate::diagnostics::quantile;
 use crate::grid::{Grid, GridFrame, GridGeometry, MAX_GRID_SIDE};
-use crate::input::ReportError;
 use std::collections::HashSet;
 
 /// The surface's nodes next to a cell holding a sounding of `data`, as a

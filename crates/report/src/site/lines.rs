@@ -3,7 +3,7 @@
 //! after correction.
 
 use super::{RecordedSettings, SiteLine};
-use crate::input::ReportError;
+use crate::ReportError;
 use wobble_fitness::{FitnessEvaluator, SelectionConfig, SurfaceKind, select_soundings};
 use wobble_motion::ErrorParameters;
 

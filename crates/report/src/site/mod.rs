@@ -21,11 +21,12 @@ mod settings;
 
 pub use settings::{RecordedSettings, SiteSurfaceSettings};
 
+use crate::ReportError;
 use crate::diagnostics::{quantile, shared_edges};
 use crate::grid::{GridFrame, GridGeometry};
 use crate::grid_files::{grid_crs, resampled_in};
 use crate::html::{Figure, Picture};
-use crate::input::{ReportError, ReportInput, ReportOptions, change_percent};
+use crate::input::{ReportInput, ReportOptions, change_percent};
 use crate::maps::render_value_maps_png;
 use crate::relief::render_relief_png;
 use crate::report::{REPORT_FILES, histogram_svg, relief_maps, relief_style};

@@ -1,7 +1,7 @@
 //! How the shared seabed surface is rebuilt: the settings a site
 //! calibration records in `calibration.json`, read back.
 
-use crate::input::ReportError;
+use crate::ReportError;
 use wobble_fitness::SelectionConfig;
 use wobble_motion::ErrorParameters;
 use wobble_survey::{CalibrationDocument, ParameterValues};

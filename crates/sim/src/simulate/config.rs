@@ -1,7 +1,7 @@
 //! What to simulate: [`SimConfig`] with its defaults, and the checks a
 //! configuration passes before anything is drawn.
 
-use super::SimError;
+use crate::SimError;
 use crate::seabed::Seabed;
 use crate::sonar::SonarKind;
 use wobble_motion::ErrorParameters;

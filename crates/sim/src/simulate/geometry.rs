@@ -2,7 +2,7 @@
 //! and receive time, each beam's straight or profile ray to the seabed, and
 //! the beams the arrays can form.
 
-use super::SimError;
+use crate::SimError;
 use crate::intersect::intersect_straight;
 use crate::seabed::SeabedDepth;
 use crate::sonar::SonarModel;

@@ -2,10 +2,11 @@
 //! (random numbers drawn serially, geometry in parallel), then the injected
 //! errors, the survey and its truth.
 
+use super::Simulation;
 use super::config::SimConfig;
 use super::geometry::{ArrayFrame, LineGeometry};
 use super::setup::{Setup, default_profile, record_margin_s, setup};
-use super::{SimError, Simulation};
+use crate::SimError;
 use crate::motion::VesselMotion;
 use crate::seabed::{Seabed, SeabedDepth};
 use crate::sonar::SonarModel;

@@ -2,8 +2,8 @@
 //! sonar, the nominal depth, the line's duration and middle, the seabed (its
 //! random parts in their fixed order) and the sound-speed profile.
 
-use super::SimError;
 use super::config::{SimConfig, check};
+use crate::SimError;
 use crate::seabed::{Bank, Seabed, Undulation};
 use crate::sonar::SonarModel;
 use rand::{RngExt, SeedableRng};

@@ -1,13 +1,13 @@
 //! Writing a survey directory: every file staged under a temporary name,
 //! then all renamed into place; the CSV tables' text.
 
-use super::atomic::{Staged, commit_all};
 use super::installation_file::installation_json;
 use super::origin_file::origin_json;
 use super::{
     ATTITUDE_FILE, BEAMS_FILE, INSTALLATION_FILE, NAVIGATION_FILE, ORIGIN_FILE, SVP_FILE, TRUTH_FILE, bad_document,
     degrees_for_file,
 };
+use crate::atomic::{Staged, commit_all};
 use crate::{AttitudeSeries, Navigation, Ping, RayOrigin, SoundSpeedProfile, Survey, SurveyError, TruthDocument};
 use std::fmt::Write as _;
 use std::path::Path;

@@ -12,7 +12,7 @@ static TEMPORARY_COUNTER: AtomicU64 = AtomicU64::new(0);
 /// A file written under a temporary name beside its target, not yet
 /// renamed. Dropping it without [`Staged::commit`] removes the temporary.
 #[derive(Debug)]
-pub(super) struct Staged {
+pub(crate) struct Staged {
     temporary: PathBuf,
     target: PathBuf,
     committed: bool,
@@ -22,7 +22,7 @@ impl Staged {
     /// Writes `bytes` to a new temporary file beside `target` and flushes
     /// it to disk. Fails early (creating nothing) when `target` is a
     /// directory, which the rename could not replace.
-    pub(super) fn new(target: &Path, bytes: &[u8]) -> Result<Self, SurveyError> {
+    pub(crate) fn new(target: &Path, bytes: &[u8]) -> Result<Self, SurveyError> {
         if std::fs::symlink_metadata(target).is_ok_and(|m| m.is_dir()) {
             return Err(SurveyError::io(
                 target,
@@ -79,7 +79,7 @@ impl Drop for Staged {
 
 /// Renames every staged file in order; on the first failure the remaining
 /// temporaries are removed and the error returned.
-pub(super) fn commit_all(staged: Vec<Staged>) -> Result<(), SurveyError> {
+pub(crate) fn commit_all(staged: Vec<Staged>) -> Result<(), SurveyError> {
     for file in staged {
         file.commit()?;
     }
