@@ -102,6 +102,23 @@ pub(crate) fn figures(h: &mut String, figures: &[Figure<'_>]) {
     }
 }
 
+/// The end of a report page: the command line that made it and the
+/// version of the report that wrote it.
+pub(crate) fn page_foot(h: &mut String, command_line: &str) {
+    h.push_str("<h2>Command line</h2>\n");
+    let shown = if command_line.is_empty() {
+        "(not given)".to_string()
+    } else {
+        escape(command_line)
+    };
+    let _ = writeln!(h, "<pre>{shown}</pre>");
+    let _ = writeln!(
+        h,
+        "<p>Made by wobble-report {}.</p>\n</body>\n</html>",
+        env!("CARGO_PKG_VERSION")
+    );
+}
+
 /// Says in which format and coordinates the grid files `names` are.
 pub(crate) fn grid_files_text(names: &[String], format: GridFormat, crs: &str) -> String {
     let list = names
@@ -375,21 +392,7 @@ pub(crate) fn page(
         grid_files_text(&grids, options.grid_format, &summary.grid_crs)
     );
 
-    h.push_str("<h2>Command line</h2>\n");
-    let _ = writeln!(
-        h,
-        "<pre>{}</pre>",
-        if input.command_line.is_empty() {
-            "(not given)".to_string()
-        } else {
-            escape(&input.command_line)
-        }
-    );
-    let _ = writeln!(
-        h,
-        "<p>Made by wobble-report {}.</p>\n</body>\n</html>",
-        env!("CARGO_PKG_VERSION")
-    );
+    page_foot(&mut h, &input.command_line);
     h
 }
 

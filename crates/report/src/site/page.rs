@@ -3,7 +3,8 @@
 use super::{SiteReportInput, SiteReportSummary, SiteSurfaceSettings};
 use crate::GridFormat;
 use crate::html::{
-    Figure, correlation_table, escape, estimate_text, figures, grid_files_text, num, page_head, pct, warnings_list,
+    Figure, correlation_table, escape, estimate_text, figures, grid_files_text, num, page_foot, page_head, pct,
+    warnings_list,
 };
 use crate::input::{ParameterRow, ReportInput, change_percent, display_name};
 use std::fmt::Write as _;
@@ -276,20 +277,6 @@ pub(super) fn html(
         "</ul>\n<p>{} The surface grid is the shared surface resampled on cells of its own size. <code>site_summary.json</code> holds this page's numbers; the chart is also written as an <code>.svg</code> file.</p>",
         grid_files_text(&grids, grid_format, &summary.surface_grid_crs)
     );
-    h.push_str("<h2>Command line</h2>\n");
-    let _ = writeln!(
-        h,
-        "<pre>{}</pre>",
-        if input.command_line.is_empty() {
-            "(not given)".to_string()
-        } else {
-            escape(&input.command_line)
-        }
-    );
-    let _ = writeln!(
-        h,
-        "<p>Made by wobble-report {}.</p>\n</body>\n</html>",
-        env!("CARGO_PKG_VERSION")
-    );
+    page_foot(&mut h, &input.command_line);
     h
 }
