@@ -26,7 +26,9 @@ impl LineCalibration {
     }
 }
 
-/// Calibrates one line; `label` names it in the refusal. An owned survey is
+/// Calibrates one line; `label` names it in the refusal. The site errors
+/// (boresight, surface sound speed) are refused: one line cannot determine
+/// them. An owned survey is
 /// dropped once it is prepared (see [`wobble_calibrate::calibrate_owned`]);
 /// the split-half check calibrates the halves alone and reports no
 /// progress.
@@ -37,6 +39,9 @@ pub fn calibrate_line(
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<LineCalibration, AppError> {
     let config = options.config()?;
+    if config.solve.has_site() {
+        return Err(AppError::SiteErrorsNeedASite);
+    }
     if options.split_half {
         let supported =
             wobble_calibrate::calibrate_supported(&survey, &config).map_err(|source| AppError::SplitHalf {

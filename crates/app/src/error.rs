@@ -109,6 +109,26 @@ pub enum AppError {
         /// Why.
         source: CalibrateError,
     },
+    /// Site errors asked of what cannot determine them: one line, or a
+    /// plane per line.
+    #[error(
+        "boresight and surface sound speed errors need a calibration site: several lines over one seabed, \
+         calibrated with --joint and a shared seabed surface (a plane per line absorbs a constant tilt of each line)"
+    )]
+    SiteErrorsNeedASite,
+    /// The lines of a site could not be calibrated on their shared seabed
+    /// surface.
+    #[error("site calibration")]
+    CalibrateSite(#[source] CalibrateError),
+    /// Lines could not be calibrated jointly with a plane per line.
+    #[error("joint calibration")]
+    CalibrateJoint(#[source] CalibrateError),
+    /// A receive head that is neither a number from 1 nor `all`.
+    #[error("`{0}` is not a receive head: give 1, 2, … or all")]
+    InvalidHead(String),
+    /// A surface name that is not one of a joint calibration's.
+    #[error("invalid surface `{0}`: expected plane, quadric or seabed")]
+    InvalidJointSurface(String),
     /// A line could not be calibrated with the split-half check.
     #[error("calibrating {label} with the split-half check")]
     SplitHalf {

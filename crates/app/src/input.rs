@@ -4,7 +4,7 @@
 //! face to show (the CLI on stderr, Python as `UserWarning`s).
 
 use crate::AppError;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use wobble_formats::Heads;
 use wobble_survey::{InstallationPatch, Survey};
 
@@ -67,4 +67,20 @@ pub fn read_heads_in(
             warnings: r.warnings,
         })
         .collect())
+}
+
+/// Reads the chosen RX heads of every input, in order, in one local frame
+/// (see [`read_heads_in`]): the lines of `wobble calibrate L1 L2 …`. A
+/// refusal names the input that could not be read.
+pub fn read_inputs(
+    paths: &[PathBuf],
+    heads: Heads,
+    installation: &InstallationPatch,
+) -> Result<Vec<ReadLine>, AppError> {
+    let mut origin_deg = None;
+    let mut lines = Vec::new();
+    for path in paths {
+        lines.extend(read_heads_in(path, heads, installation, &mut origin_deg)?);
+    }
+    Ok(lines)
 }

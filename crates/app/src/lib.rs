@@ -15,8 +15,15 @@
 //! - [`CalibrateOptions`] → [`wobble_calibrate::CalibrationConfig`] and
 //!   [`wobble_calibrate::SiteOptions`]; [`calibrate_line`] (`wobble
 //!   calibrate LINE`, with or without the split-half check);
+//!   [`calibrate_joint`] → [`JointRun`] → [`JointRun::check_lines`] →
+//!   [`CheckedJoint::to_document`] (`wobble calibrate L1 L2 … --joint`: one
+//!   shared seabed surface, or a plane per line, then each line alone);
+//! - [`InstallationValues`] (the values to enter, and
+//!   `--out-installation`'s files), [`write_selection_report`]
+//!   (`--selection-report`);
 //! - [`read_line`], [`read_heads_in`] (`wobble_formats::read_any_heads_in`
-//!   with the names the outputs give each line), [`read_installation`];
+//!   with the names the outputs give each line), [`read_inputs`] (several
+//!   inputs in one local frame), [`read_installation`];
 //! - [`corrected_soundings`] (`wobble apply`'s soundings);
 //! - [`parse`]: the option values by name, as Python passes them;
 //! - [`AppError`]: every refusal, worded as the user reads it.
@@ -33,7 +40,10 @@ mod calibrate;
 mod calibrate_options;
 mod error;
 mod input;
+mod installation_values;
+mod joint;
 pub mod parse;
+mod selection_report;
 mod simulate;
 mod simulate_site;
 
@@ -41,6 +51,10 @@ pub use apply::{Corrected, corrected_soundings, skipped_warning};
 pub use calibrate::{LineCalibration, calibrate_line};
 pub use calibrate_options::{CalibrateOptions, Surface};
 pub use error::AppError;
-pub use input::{ReadLine, read_heads_in, read_installation, read_line};
+pub use input::{ReadLine, read_heads_in, read_inputs, read_installation, read_line};
+pub use installation_values::{InstallationValues, remaining_path};
+pub use joint::{CheckedJoint, JointEstimate, JointRun, LineChecks, PlanesComparison, calibrate_joint, uses_site_surface};
+pub use selection_report::write_selection_report;
+pub use wobble_formats::Heads;
 pub use simulate::{Bank, LineConfig, LineOptions, SandWaves, SimulatedLine};
 pub use simulate_site::{SiteRun, SiteSimulationOptions, line_dirs};

@@ -2,6 +2,7 @@
 //! arguments with clap, whose refusals name the flag).
 
 use crate::{AppError, Bank, SandWaves, Surface};
+use wobble_formats::Heads;
 use wobble_calibrate::{GlobalMethod, ParameterSet};
 use wobble_sim::{SitePattern, SonarKind};
 
@@ -46,6 +47,27 @@ pub fn line_surface(name: &str) -> Result<Surface, AppError> {
         "plane" => Ok(Surface::Plane),
         "quadric" => Ok(Surface::Quadric),
         other => Err(AppError::InvalidSurface(other.into())),
+    }
+}
+
+/// A joint calibration's surface: `plane`, `quadric` or `seabed` (one
+/// shared seabed surface).
+pub fn joint_surface(name: &str) -> Result<Surface, AppError> {
+    match name {
+        "seabed" => Ok(Surface::Seabed),
+        "plane" | "quadric" => line_surface(name),
+        other => Err(AppError::InvalidJointSurface(other.into())),
+    }
+}
+
+/// Receive heads: a number from 1, or `all` (in any case).
+pub fn heads(text: &str) -> Result<Heads, AppError> {
+    if text.eq_ignore_ascii_case("all") {
+        return Ok(Heads::All);
+    }
+    match text.parse::<u8>() {
+        Ok(n) if n >= 1 => Ok(Heads::One(n)),
+        _ => Err(AppError::InvalidHead(text.into())),
     }
 }
 
@@ -118,6 +140,20 @@ mod tests {
                 .is_some_and(|m| m.contains("expected plane or quadric"))
         );
         assert!(pattern("ring").is_err());
+        assert_eq!(joint_surface("seabed").ok(), Some(Surface::Seabed));
+        assert_eq!(joint_surface("plane").ok(), Some(Surface::Plane));
+        assert!(
+            joint_surface("cubic")
+                .map_err(message)
+                .err()
+                .is_some_and(|m| m.contains("expected plane, quadric or seabed"))
+        );
+        assert_eq!(heads("ALL").ok(), Some(Heads::All));
+        assert_eq!(heads("2").ok(), Some(Heads::One(2)));
+        assert_eq!(
+            heads("0").map_err(message).err().as_deref(),
+            Some("`0` is not a receive head: give 1, 2, … or all")
+        );
         assert_eq!(
             sand_waves(&[0.3, 25.0]).ok(),
             Some(SandWaves {

@@ -43,13 +43,7 @@ pub fn read_survey_head(path: &Path, head: u8, installation: &InstallationPatch)
 
 /// Parses `--head`: a head number from 1, or `all`.
 pub fn parse_heads(text: &str) -> Result<wobble_formats::Heads, String> {
-    if text.eq_ignore_ascii_case("all") {
-        return Ok(wobble_formats::Heads::All);
-    }
-    match text.parse::<u8>() {
-        Ok(n) if n >= 1 => Ok(wobble_formats::Heads::One(n)),
-        _ => Err(format!("`{text}` is not a receive head: give 1, 2, … or all")),
-    }
+    wobble_app::parse::heads(text).map_err(|e| e.to_string())
 }
 
 /// Reads the chosen RX heads of an input: (name, survey) per head, the name

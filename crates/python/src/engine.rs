@@ -7,9 +7,10 @@
 use anyhow::{Context, Result};
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
-use wobble_app::{CalibrateOptions, LineOptions, SiteSimulationOptions};
+use wobble_app::{CalibrateOptions, Heads, InstallationValues, LineOptions, ReadLine, SiteSimulationOptions};
+use wobble_calibrate::Calibration;
 use wobble_motion::{AttitudeSeries, ErrorParameters};
-use wobble_survey::{Survey, binary};
+use wobble_survey::{Installation, InstallationPatch, Survey, binary};
 
 /// Reads an interchange directory, a binary (`.wbs`) survey, or a Kongsberg
 /// `.all` / `.kmall` or GSF file, exactly as `wobble calibrate` does (both
@@ -66,27 +67,77 @@ pub fn simulate_site(outdir: &Path, options: &SiteSimulationOptions) -> Result<(
     Ok((wobble_app::line_dirs(outdir, &site), run.warnings))
 }
 
+/// The further outputs of a calibration, as the CLI's
+/// `--out-installation` and `--selection-report`.
+#[derive(Debug, Clone, Default)]
+pub struct Outputs {
+    /// Where to write the corrected installation.json, with the remaining
+    /// calibration beside it (`NAME.remaining.json`).
+    pub out_installation: Option<PathBuf>,
+    /// Where to write the flat-area selection's cells (of the first line).
+    pub selection_report: Option<PathBuf>,
+}
+
+impl Outputs {
+    /// The selection report of `survey`, before calibrating.
+    fn write_selection_report(&self, survey: &Survey, options: &CalibrateOptions) -> Result<()> {
+        if let Some(path) = &self.selection_report {
+            wobble_app::write_selection_report(survey, &options.config()?.selection, path)?;
+        }
+        Ok(())
+    }
+
+    /// The corrected installation `calibration` implies for `installation`.
+    fn write_installation(&self, calibration: &Calibration, installation: &Installation) -> Result<()> {
+        if let Some(path) = &self.out_installation {
+            InstallationValues::new(calibration, installation).write(path)?;
+        }
+        Ok(())
+    }
+}
+
+/// Reads the chosen receive heads of an input in the local frame kept in
+/// `origin_deg` (see `wobble_app::read_heads_in`): every vendor file of one
+/// call lands in the frame of the first, as on the CLI.
+pub fn read_heads(
+    path: &Path,
+    heads: Heads,
+    installation: &InstallationPatch,
+    origin_deg: &mut Option<(f64, f64)>,
+) -> Result<Vec<ReadLine>> {
+    Ok(wobble_app::read_heads_in(path, heads, installation, origin_deg)?)
+}
+
 /// Calibrates one line as `wobble calibrate LINE` does and returns the
 /// `calibration.json` document as JSON text (the file the CLI writes, before
 /// pretty-printing). `label` names the line in the error chain.
 /// With `options.split_half`, as `wobble calibrate --split-half`: only the
 /// parameters both halves of the line support are estimated.
-pub fn calibrate(survey: &Survey, label: &str, options: &CalibrateOptions) -> Result<String> {
+pub fn calibrate(survey: &Survey, label: &str, options: &CalibrateOptions, outputs: &Outputs) -> Result<String> {
+    outputs.write_selection_report(survey, options)?;
     let line = wobble_app::calibrate_line(Cow::Borrowed(survey), label, options, &mut |_| {})?;
+    outputs.write_installation(&line.calibration, survey.installation())?;
     serde_json::to_string(&line.to_document()).context("encoding the calibration")
 }
 
-/// Calibrates the lines of a site as `wobble calibrate L1 L2 … --joint`
-/// does with the shared seabed surface and returns the document as JSON
-/// text, with the lines' labels in `lines` (without the CLI's per-line
-/// checks).
-pub fn calibrate_site(surveys: &[Survey], labels: &[String], options: &CalibrateOptions) -> Result<String> {
-    let config = options.site_config()?;
-    let result = wobble_calibrate::calibrate_site(surveys, &config, &options.site_options(), &mut |_| {})
-        .with_context(|| format!("calibrating the site {}", labels.join(", ")))?;
-    let mut doc = result.to_document();
-    doc.extra.insert("lines".into(), labels.to_vec().into());
-    serde_json::to_string(&doc).context("encoding the calibration")
+/// Calibrates `lines` (name, survey) jointly as `wobble calibrate L1 L2 …
+/// --joint` does (`wobble_app::calibrate_joint`, then each line alone) and
+/// returns the document as JSON text, and the note the CLI prints when the
+/// lines did not overlap and a plane per line was used instead.
+pub fn calibrate_site(
+    lines: Vec<(String, Survey)>,
+    options: &CalibrateOptions,
+    outputs: &Outputs,
+) -> Result<(String, Option<String>)> {
+    if let Some((_, first)) = lines.first() {
+        outputs.write_selection_report(first, options)?;
+    }
+    let run = wobble_app::calibrate_joint(lines, options, &mut |_| {})?;
+    outputs.write_installation(run.estimate.calibration(), run.recorded_installation())?;
+    let note = run.fallback_note();
+    let checked = run.check_lines();
+    let json = serde_json::to_string(&checked.to_document()).context("encoding the calibration")?;
+    Ok((json, note))
 }
 
 /// Corrected soundings as columns.
@@ -173,7 +224,7 @@ mod tests {
         let tmp = tempfile::tempdir().expect("tempdir");
         let line = small_line(tmp.path(), 20);
         let (survey, _) = read_survey_head(&line, 1, None).expect("read");
-        let e = calibrate(&survey, "L", &CalibrateOptions::default()).expect_err("too short");
+        let e = calibrate(&survey, "L", &CalibrateOptions::default(), &Outputs::default()).expect_err("too short");
         assert!(
             format!("{e:#}").starts_with("calibrating L: cannot calibrate: "),
             "{e:#}"

@@ -77,6 +77,19 @@ pub struct PySurvey {
 }
 
 impl PySurvey {
+    /// A line the application layer read, its name as the source; its
+    /// warnings are issued as `UserWarning`s.
+    fn from_read(py: Python<'_>, read: wobble_app::ReadLine) -> PyResult<Self> {
+        for w in &read.warnings {
+            warn(py, w)?;
+        }
+        Ok(Self {
+            inner: Arc::new(read.survey),
+            source: Some(read.name),
+            warnings: read.warnings,
+        })
+    }
+
     fn read(py: Python<'_>, path: PathBuf, head: u8, installation: Option<PathBuf>) -> PyResult<Self> {
         if head == 0 {
             return Err(wobble_err(anyhow::anyhow!("`head` counts from 1")));
@@ -232,6 +245,31 @@ fn read_survey(py: Python<'_>, path: PathBuf, head: u8, installation: Option<Pat
     PySurvey::read(py, path, head, installation)
 }
 
+/// Reads the receive heads `head` of an input: `"all"` (the default) for
+/// every head of a vendor file, one `Survey` each, or a head number, as the
+/// CLI's `--head`. Each `Survey.source` is the line's name in the CLI's
+/// outputs (`PATH (head N)`), so `calibrate_site(read_surveys(path))`
+/// names the lines as `wobble calibrate PATH --head all --joint` does.
+/// `installation` as `read_survey`'s. Interchange directories and `.wbs`
+/// surveys have one head.
+#[pyfunction]
+#[pyo3(signature = (path, **options))]
+fn read_surveys(py: Python<'_>, path: PathBuf, options: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<PySurvey>> {
+    let kw = options::Kwargs::new(py, "read_surveys", options)?;
+    let given_head = options.map(|o| o.contains("head")).transpose()?.unwrap_or(false);
+    let heads = if given_head {
+        options::heads(&kw)?
+    } else {
+        wobble_app::Heads::All
+    };
+    let installation = options::installation(&kw)?;
+    kw.finish()?;
+    let reads = py
+        .detach(|| engine::read_heads(&path, heads, &installation, &mut None))
+        .map_err(wobble_err)?;
+    reads.into_iter().map(|r| PySurvey::from_read(py, r)).collect()
+}
+
 /// Simulates a survey line with known wobble errors into the interchange
 /// directory `outdir` (with `truth.json`), as `wobble simulate` does, and
 /// returns `outdir` as a string. The keywords are the CLI's options with
@@ -289,7 +327,9 @@ fn simulate_site(py: Python<'_>, outdir: PathBuf, options: Option<&Bound<'_, PyD
 /// does, and returns the `calibration.json` document as a dict
 /// (`parameters`, `uncertainty_1sigma`, `rms_before_m`, `rms_after_m`,
 /// `soundings_used`, `evaluations`, `solved`, `correlation`, `warnings`,
-/// `method`, `motion`). `survey_or_path` is a `Survey` or a path to read.
+/// `method`, `motion`). `survey_or_path` is a `Survey` or a path to read
+/// (receive head `head=1` of a vendor file, `installation` an
+/// installation.json over the file's, as `--head` and `--installation`).
 /// Keywords, as the CLI's options: `method` "de" (default), "ga" or "none";
 /// `seed=1`; `solve` a comma-separated subset of
 /// latency,roll_scale,yaw_misalignment,lever_arm_x,lever_arm_y (default:
@@ -298,8 +338,13 @@ fn simulate_site(py: Python<'_>, outdir: PathBuf, options: Option<&Bound<'_, PyD
 /// `max_across_m` (|across-track| at most, m), `beam_angles` (`(MIN, MAX)`
 /// |steering|, degrees); `split_half=True` estimates only the parameters
 /// whose halves of the line agree, as `--split-half` (its checks are in
-/// the result's `split_half`). Same inputs and seed, same result as the
-/// CLI, bit for bit. Runs without the GIL.
+/// the result's `split_half`); `out_installation` a path: the corrected
+/// installation.json written there and the calibration of what it cannot
+/// hold beside it as `NAME.remaining.json`, as `--out-installation`;
+/// `selection_report` a path (with `flat_area=True`): the flat-area
+/// selection's cells written there as JSON, as `--selection-report`. Same
+/// inputs and seed, same result as the CLI, bit for bit. Runs without the
+/// GIL.
 #[pyfunction]
 #[pyo3(signature = (survey_or_path, **options))]
 fn calibrate<'py>(
@@ -309,26 +354,76 @@ fn calibrate<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let kw = options::Kwargs::new(py, "calibrate", options)?;
     let options = options::calibrate_options(&kw, false)?;
+    let io = options::calibrate_io(&kw, &options)?;
     kw.finish()?;
-    let (survey, label) = survey_arg(py, survey_or_path)?;
+    let mut lines = lines_arg(py, std::slice::from_ref(survey_or_path), &io)?;
+    if lines.len() > 1 {
+        return Err(WobbleError::new_err(format!(
+            "{} has {} receive heads: calibrate them together with calibrate_site (they share the motion \
+             sensor), or choose one with head=",
+            lines[0].0,
+            lines.len()
+        )));
+    }
+    let (label, survey) = lines.pop().ok_or_else(|| wobble_err(anyhow::anyhow!("no line read")))?;
     let json = py
-        .detach(|| engine::calibrate(&survey, &label, &options))
+        .detach(|| engine::calibrate(&survey, &label, &options, &io.outputs))
         .map_err(wobble_err)?;
     py.import("json")?.call_method1("loads", (json,))
 }
 
-/// Calibrates the lines of a calibration site with one shared seabed
-/// surface, as `wobble calibrate L1 L2 … --joint` does for lines over one
-/// seabed: `surveys` is a list of `wobble.Survey`s or paths (two or more,
-/// overlapping). Keywords: `method`, `seed`, the selection (`pings`,
-/// `symmetric`, `flat_area`, `max_across_m`, `beam_angles`) as
-/// `calibrate`'s; `solve` (default "site": all nine, leaving out what the
-/// lines cannot determine); `cell_m` and `smoothing_m` as `--cell-m` and
-/// `--smoothing-m` (default: chosen from the data). Returns the
-/// calibration.json document with `seabed_surface` (cell size, smoothing
-/// length, relief, line overlaps and offsets) and `planes_estimate` (what a
-/// plane per line says). Raises `WobbleError` for one line or lines that do
-/// not overlap. Runs without the GIL.
+/// The lines of `items` (`Survey`s, used as they are, or paths, read with
+/// the receive heads and installation of `io`, every vendor file in the
+/// local frame of the first): (name, survey) each, the name a `Survey`'s
+/// source or the CLI's name of the line read.
+fn lines_arg(
+    py: Python<'_>,
+    items: &[Bound<'_, PyAny>],
+    io: &options::CalibrateIo,
+) -> PyResult<Vec<(String, Arc<wobble_survey::Survey>)>> {
+    let mut lines = Vec::with_capacity(items.len());
+    let mut origin_deg = None;
+    for item in items {
+        if let Ok(s) = item.cast::<PySurvey>() {
+            let s = s.get();
+            let name = s.source.clone().unwrap_or_else(|| "survey".into());
+            lines.push((name, Arc::clone(&s.inner)));
+            continue;
+        }
+        let Ok(path) = item.extract::<PathBuf>() else {
+            let kind = item.get_type().name()?;
+            return Err(PyTypeError::new_err(format!(
+                "expected a wobble.Survey or a path (str or os.PathLike), got {kind}"
+            )));
+        };
+        let reads = py
+            .detach(|| engine::read_heads(&path, io.heads, &io.installation, &mut origin_deg))
+            .map_err(wobble_err)?;
+        for r in reads {
+            let s = PySurvey::from_read(py, r)?;
+            lines.push((s.source.unwrap_or_default(), s.inner));
+        }
+    }
+    Ok(lines)
+}
+
+/// Calibrates the lines of a calibration site jointly, as `wobble calibrate
+/// L1 L2 … --joint` does: `surveys` is a list of `wobble.Survey`s or paths
+/// (read with `head` and `installation` as `--head` and `--installation`:
+/// `head="all"` makes each receive head of a vendor file a line; every
+/// vendor file in the local frame of the first). With several lines they
+/// share one seabed surface (`surface="seabed"`, the default; lines that do
+/// not overlap fall back to a plane per line for the wobble errors, with a
+/// `UserWarning` saying so) and `solve` defaults to all nine, leaving out
+/// what the lines cannot determine; `surface="plane"` (or "quadric") is
+/// the joint-planes mode: one parameter vector, a plane per line, the five
+/// wobble errors. Keywords otherwise as `calibrate`'s (`method`, `seed`,
+/// the selection, `out_installation`, `selection_report` of the first
+/// line), and `cell_m`, `smoothing_m` as `--cell-m` and `--smoothing-m`
+/// (default: chosen from the data). Returns the calibration.json document
+/// the CLI writes: with the shared surface `seabed_surface`,
+/// `observability` and `planes_estimate`; always `lines`, `per_line` (each
+/// line calibrated alone) and `inconsistent`. Runs without the GIL.
 #[pyfunction]
 #[pyo3(signature = (surveys, **options))]
 fn calibrate_site<'py>(
@@ -338,20 +433,18 @@ fn calibrate_site<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let kw = options::Kwargs::new(py, "calibrate_site", options)?;
     let options = options::calibrate_options(&kw, true)?;
+    let io = options::calibrate_io(&kw, &options)?;
     kw.finish()?;
-    let mut lines = Vec::with_capacity(surveys.len());
-    let mut labels = Vec::with_capacity(surveys.len());
-    for s in &surveys {
-        let (survey, label) = survey_arg(py, s)?;
-        lines.push(survey);
-        labels.push(label);
-    }
-    let json = py
+    let lines = lines_arg(py, &surveys, &io)?;
+    let (json, note) = py
         .detach(|| {
-            let owned: Vec<wobble_survey::Survey> = lines.iter().map(|s| (**s).clone()).collect();
-            engine::calibrate_site(&owned, &labels, &options)
+            let owned = lines.iter().map(|(name, s)| (name.clone(), (**s).clone())).collect();
+            engine::calibrate_site(owned, &options, &io.outputs)
         })
         .map_err(wobble_err)?;
+    if let Some(note) = note {
+        warn(py, &note)?;
+    }
     py.import("json")?.call_method1("loads", (json,))
 }
 
@@ -445,7 +538,9 @@ fn apply<'py>(
 #[pymodule(name = "_wobble")]
 mod wobble_module {
     #[pymodule_export]
-    use super::{PySurvey, WobbleError, apply, calibrate, calibrate_site, read_survey, simulate, simulate_site};
+    use super::{
+        PySurvey, WobbleError, apply, calibrate, calibrate_site, read_survey, read_surveys, simulate, simulate_site,
+    };
 
     #[pymodule_export]
     #[allow(non_upper_case_globals, reason = "Python's name for a package version")]

@@ -4,12 +4,14 @@
 //! name, its default the struct's, so the module has the CLI's options by
 //! construction.
 
+use crate::engine::Outputs;
 use crate::{WobbleError, wobble_err};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
-use wobble_app::{CalibrateOptions, LineOptions, SiteSimulationOptions, parse};
+use wobble_app::{CalibrateOptions, Heads, LineOptions, SiteSimulationOptions, parse};
+use wobble_survey::InstallationPatch;
 
 /// The keyword arguments of one call, taken one by one; any left over is
 /// refused as Python refuses an unknown keyword.
@@ -107,9 +109,7 @@ pub(crate) fn line_options(kw: &Kwargs<'_>) -> PyResult<LineOptions> {
     if o.head == 0 {
         return Err(wobble_err(anyhow::anyhow!("`head` counts from 1")));
     }
-    if let Some(Some(path)) = kw.take::<Option<PathBuf>>("installation")? {
-        o.installation = wobble_app::read_installation(&path).map_err(app_err)?;
-    }
+    o.installation = installation(kw)?;
     Ok(o)
 }
 
@@ -127,8 +127,9 @@ pub(crate) fn site_simulation_options(kw: &Kwargs<'_>) -> PyResult<SiteSimulatio
 
 /// `calibrate`'s and `calibrate_site`'s keywords onto
 /// [`CalibrateOptions`]: the search, the parameters and the selection for
-/// both; `surface` and `split_half` for a line, `cell_m` and
-/// `smoothing_m` for a site.
+/// both; `split_half` for a line, `cell_m` and `smoothing_m` for a site;
+/// `surface` for both (a line's "plane" or "quadric"; on a site also
+/// "seabed", the default when the lines overlap).
 pub(crate) fn calibrate_options(kw: &Kwargs<'_>, site: bool) -> PyResult<CalibrateOptions> {
     let mut o = CalibrateOptions::default();
     if let Some(name) = kw.take::<String>("method")? {
@@ -143,6 +144,14 @@ pub(crate) fn calibrate_options(kw: &Kwargs<'_>, site: bool) -> PyResult<Calibra
     kw.set("flat_area", &mut o.flat_area)?;
     kw.set("max_across_m", &mut o.max_across_m)?;
     kw.set("beam_angles", &mut o.beam_angles)?;
+    if let Some(Some(name)) = kw.take::<Option<String>>("surface")? {
+        o.surface = Some(if site {
+            parse::joint_surface(&name)
+        } else {
+            parse::line_surface(&name)
+        }
+        .map_err(app_err)?);
+    }
     if site {
         for (name, target) in [("cell_m", &mut o.cell_m), ("smoothing_m", &mut o.smoothing_m)] {
             kw.set(name, target)?;
@@ -155,9 +164,6 @@ pub(crate) fn calibrate_options(kw: &Kwargs<'_>, site: bool) -> PyResult<Calibra
             }
         }
     } else {
-        if let Some(name) = kw.take::<String>("surface")? {
-            o.surface = Some(parse::line_surface(&name).map_err(app_err)?);
-        }
         kw.set("split_half", &mut o.split_half)?;
     }
     // Refuse bad options before reading a large file.
@@ -167,6 +173,65 @@ pub(crate) fn calibrate_options(kw: &Kwargs<'_>, site: bool) -> PyResult<Calibra
         o.config().map_err(app_err)?;
     }
     Ok(o)
+}
+
+/// A receive head as Python gives it: a number from 1, or `"all"`.
+#[derive(FromPyObject)]
+enum HeadArg {
+    Number(u8),
+    Name(String),
+}
+
+/// The `head` keyword (`1` when not given), as the CLI's `--head`.
+pub(crate) fn heads(kw: &Kwargs<'_>) -> PyResult<Heads> {
+    match kw.take::<HeadArg>("head")? {
+        None => Ok(Heads::One(1)),
+        Some(HeadArg::Number(n)) => parse::heads(&n.to_string()).map_err(app_err),
+        Some(HeadArg::Name(name)) => parse::heads(&name).map_err(app_err),
+    }
+}
+
+/// The `installation` keyword: an installation.json over the input's own
+/// (none when not given), as the CLI's `--installation`.
+pub(crate) fn installation(kw: &Kwargs<'_>) -> PyResult<InstallationPatch> {
+    match kw.take::<Option<PathBuf>>("installation")? {
+        Some(Some(path)) => wobble_app::read_installation(&path).map_err(app_err),
+        _ => Ok(InstallationPatch::default()),
+    }
+}
+
+/// What a calibration reads and writes beside its options: how the paths
+/// it is given are read (`head`, `installation`, as `--head` and
+/// `--installation`) and the CLI's further outputs (`out_installation`,
+/// `selection_report`, as `--out-installation` and `--selection-report`).
+pub(crate) struct CalibrateIo {
+    /// The receive heads of each path.
+    pub(crate) heads: Heads,
+    /// The user's installation over each path's own.
+    pub(crate) installation: InstallationPatch,
+    /// The further outputs.
+    pub(crate) outputs: Outputs,
+}
+
+/// `calibrate`'s and `calibrate_site`'s reading and output keywords; a
+/// selection report needs `flat_area` (in `options`), as on the CLI.
+pub(crate) fn calibrate_io(kw: &Kwargs<'_>, options: &CalibrateOptions) -> PyResult<CalibrateIo> {
+    let heads = heads(kw)?;
+    let installation = installation(kw)?;
+    let outputs = Outputs {
+        out_installation: kw.take::<Option<PathBuf>>("out_installation")?.flatten(),
+        selection_report: kw.take::<Option<PathBuf>>("selection_report")?.flatten(),
+    };
+    if outputs.selection_report.is_some() && !options.flat_area {
+        return Err(WobbleError::new_err(
+            "selection_report needs flat_area=True: it reports the flat-area selection's cells",
+        ));
+    }
+    Ok(CalibrateIo {
+        heads,
+        installation,
+        outputs,
+    })
 }
 
 /// An application error as a `WobbleError`, with its chain.

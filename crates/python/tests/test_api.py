@@ -289,6 +289,9 @@ def test_calibrate_site_matches_the_cli():
         assert rel_close(got["parameters"][key], w), f"site: {key} = {got['parameters'][key]!r}, the CLI says {w!r}"
     for key in ("kind", "cell_m", "smoothing_m", "nodes"):
         assert got["seabed_surface"][key] == want["seabed_surface"][key], key
+    # One flow for both: the whole document, each line's own calibration too.
+    assert got == want, "calibrate_site's dict is not the CLI's calibration.json"
+    assert [p["line"] for p in got["per_line"]] == [str(x) for x in lines], got["per_line"]
     assert abs(got["parameters"]["latency_s"] - 0.010) < 3e-4, got["parameters"]["latency_s"]
     # The same site simulated from Python: the same files as the CLI's.
     from_python = workdir("site_py")
@@ -296,11 +299,118 @@ def test_calibrate_site_matches_the_cli():
     assert [Path(d).name for d in dirs] == ["line1", "line2"], dirs
     for name in ("line1/beams.csv", "line2/attitude.csv", "truth.json"):
         assert (from_python / name).read_bytes() == (site / name).read_bytes(), name
+    # One line cannot determine the site errors, on the CLI or here.
+    p = cli("calibrate", lines[0], "--joint", "--solve", "site", "--out", os.devnull, "--quiet", check=False)
     try:
-        wobble.calibrate_site([str(lines[0])])
-        raise AssertionError("one line accepted")
+        wobble.calibrate_site([str(lines[0])], solve="site")
+        raise AssertionError("site errors of one line accepted")
     except wobble.WobbleError as e:
-        assert "at least two lines" in str(e), str(e)
+        assert "need a calibration site" in str(e), str(e)
+        assert p.stderr.strip() == f"error: {e}", (p.stderr, str(e))
+
+
+def small_site(name):
+    """A reciprocal pair of 120 pings over sand waves: the line directories."""
+    return wobble.simulate_site(workdir(name), pings=120, beams=64, sand_waves=(0.2, 25.0, 100.0))
+
+
+def test_calibrate_site_with_planes_is_the_cli_joint_planes_mode():
+    lines = small_site("site_planes")
+    out = Path(lines[0]).parent / "cli.json"
+    cli("calibrate", *lines, "--joint", "--surface", "plane", "--method", "none", "--out", out, "--quiet")
+    want = json.loads(out.read_text())
+    got = wobble.calibrate_site(lines, surface="plane", method="none")
+    assert got == want, "surface='plane' is not `--joint --surface plane`"
+    assert "seabed_surface" not in got and len(got["per_line"]) == 2, sorted(got)
+    assert got["solved"] == ["latency_s", "roll_scale", "yaw_misalignment_deg", "lever_arm_error_x_m",
+                             "lever_arm_error_y_m"], got["solved"]
+    # The shared surface's document differs: the modes are not the same run.
+    site = wobble.calibrate_site(lines, method="none", solve="latency,roll_scale")
+    assert "seabed_surface" in site and site["parameters"] != got["parameters"]
+    try:
+        wobble.calibrate_site(lines, surface="cubic")
+        raise AssertionError("no error")
+    except wobble.WobbleError as e:
+        assert "expected plane, quadric or seabed" in str(e), str(e)
+
+
+def test_calibrate_site_reads_every_receive_head():
+    lines = small_site("site_heads")
+    out = Path(lines[0]).parent / "cli.json"
+    cli("calibrate", *lines, "--joint", "--head", "all", "--surface", "plane", "--method", "none", "--out", out,
+        "--quiet")
+    want = json.loads(out.read_text())
+    got = wobble.calibrate_site(lines, head="all", surface="plane", method="none")
+    assert got == want, "head='all' is not `--head all`"
+    assert got["lines"] == [f"{line} (head 1)" for line in lines], got["lines"]
+    surveys = [s for line in lines for s in wobble.read_surveys(line)]
+    assert [s.source for s in surveys] == got["lines"], [s.source for s in surveys]
+    assert wobble.calibrate_site(surveys, surface="plane", method="none") == want
+    assert [s.source for s in wobble.read_surveys(lines[0], head=1)] == [lines[0]]
+    try:
+        wobble.calibrate_site(lines, head="both")
+        raise AssertionError("no error")
+    except wobble.WobbleError as e:
+        assert "`both` is not a receive head" in str(e), str(e)
+    dual = REPO.parent / "shared" / "data" / "all" / "em2040_0077_20221109_123655_Belgica.all"
+    if not dual.exists():
+        assert os.environ.get("CI") != "true", f"{dual} not found: CI needs the shared sample files"
+        return
+    # Both heads of a dual-head file read and calibrated together: the same
+    # refusal, in the same words, as the CLI's (these 4 s are too short).
+    p = cli("calibrate", dual, "--head", "all", "--joint", "--out", os.devnull, "--quiet", check=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert len(wobble.read_surveys(dual)) == 2
+        try:
+            wobble.calibrate_site([dual], head="all")
+            raise AssertionError("no error")
+        except wobble.WobbleError as e:
+            assert "too few pings" in str(e), str(e)
+            assert p.stderr.strip().endswith(f"error: {e}"), (p.stderr, str(e))
+
+
+def test_calibrate_writes_the_corrected_installation_as_the_cli():
+    tmp = workdir("out_installation")
+    cli("calibrate", line(), "--method", "none", "--out", tmp / "cal.json", "--out-installation",
+        tmp / "cli.json", "--quiet")
+    got = wobble.calibrate(line(), method="none", out_installation=tmp / "py.json")
+    assert got == json.loads((tmp / "cal.json").read_text())
+    for name in ("{}.json", "{}.remaining.json"):
+        a, b = tmp / name.format("py"), tmp / name.format("cli")
+        assert a.read_bytes() == b.read_bytes(), f"{a.name} differs from the CLI's {b.name}"
+    remaining = json.loads((tmp / "py.remaining.json").read_text())
+    assert remaining["parameters"]["lever_arm_error_x_m"] == 0.0
+    assert remaining["parameters"]["latency_s"] == got["parameters"]["latency_s"]
+    lines = small_site("site_installation")
+    cli("calibrate", *lines, "--joint", "--surface", "plane", "--method", "none", "--out", tmp / "site.json",
+        "--out-installation", tmp / "site-cli.json", "--quiet")
+    wobble.calibrate_site(lines, surface="plane", method="none", out_installation=tmp / "site-py.json")
+    for name in ("site-{}.json", "site-{}.remaining.json"):
+        a, b = tmp / name.format("py"), tmp / name.format("cli")
+        assert a.read_bytes() == b.read_bytes(), f"{a.name} differs from the CLI's {b.name}"
+
+
+def test_calibrate_writes_the_selection_report_as_the_cli():
+    tmp = workdir("selection_report")
+    cli("calibrate", line(), "--flat-area", "--method", "none", "--selection-report", tmp / "cli.json",
+        "--out", tmp / "cal.json", "--quiet")
+    got = wobble.calibrate(line(), flat_area=True, method="none", selection_report=tmp / "py.json")
+    assert got == json.loads((tmp / "cal.json").read_text())
+    assert (tmp / "py.json").read_bytes() == (tmp / "cli.json").read_bytes()
+    report = json.loads((tmp / "py.json").read_text())
+    assert 0 < report["soundings_kept"] <= report["soundings_before"] and report["cells"], sorted(report)
+    lines = small_site("site_selection_report")
+    wobble.calibrate_site(lines, surface="plane", flat_area=True, method="none", selection_report=tmp / "site.json")
+    cli("calibrate", *lines, "--joint", "--surface", "plane", "--flat-area", "--method", "none",
+        "--selection-report", tmp / "site-cli.json", "--out", os.devnull, "--quiet")
+    assert (tmp / "site.json").read_bytes() == (tmp / "site-cli.json").read_bytes()
+    try:
+        wobble.calibrate(line(), selection_report=tmp / "none.json")
+        raise AssertionError("no error")
+    except wobble.WobbleError as e:
+        assert "selection_report needs flat_area=True" in str(e), str(e)
+    assert not (tmp / "none.json").exists()
 
 
 def same_files(ours, theirs, what):
@@ -399,7 +509,7 @@ def test_unknown_or_mistyped_options_are_type_errors():
         (lambda: wobble.simulate(tmp / "x", pings="many"), "argument 'pings'"),
         (lambda: wobble.simulate_site(tmp / "x", split_half=True), "unexpected keyword argument 'split_half'"),
         (lambda: wobble.calibrate(line(), cell_m=2.0), "calibrate() got an unexpected keyword argument 'cell_m'"),
-        (lambda: wobble.calibrate_site([line(), line()], surface="plane"), "unexpected keyword argument 'surface'"),
+        (lambda: wobble.calibrate_site([line(), line()], split_half=True), "unexpected keyword argument 'split_half'"),
     ]:
         try:
             call()

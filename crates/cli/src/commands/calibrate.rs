@@ -2,15 +2,15 @@
 
 use super::installation_values::report_installation;
 use super::summary::{print_summary, progress_bar, with_progress};
-use crate::input::read_heads_in;
-use anyhow::{Context, Result, anyhow, bail};
+use crate::input::print_warnings;
+use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use std::borrow::Cow;
 use std::path::PathBuf;
 use std::time::Instant;
-use wobble_app::{CalibrateOptions, Surface, calibrate_line};
-use wobble_calibrate::{CalibrateError, CalibrationConfig, GlobalMethod, ParameterSet, ProgressEvent};
-use wobble_survey::interchange;
+use wobble_app::{CalibrateOptions, CheckedJoint, JointEstimate, Surface, calibrate_line};
+use wobble_calibrate::{GlobalMethod, ParameterSet, ProgressEvent, SiteCalibration};
+use wobble_survey::Survey;
 
 /// Surfaces on the command line.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -165,13 +165,15 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
         );
     }
     let installation = args.installation.patch()?;
-    let mut lines = Vec::new();
     // Vendor files in the local frame of the first, so that lines over one
     // seabed overlap.
-    let mut origin_deg = None;
-    for path in &args.inputs {
-        lines.extend(read_heads_in(path, args.head, &installation, &mut origin_deg)?);
-    }
+    let mut lines: Vec<(String, Survey)> = wobble_app::read_inputs(&args.inputs, args.head, &installation)?
+        .into_iter()
+        .map(|r| {
+            print_warnings(&r.warnings);
+            (r.name, r.survey)
+        })
+        .collect();
     if lines.len() > 1 && !args.joint {
         bail!(
             "{} has {} receive heads: add --joint to calibrate them together (they share the motion sensor), or choose one with --head",
@@ -182,11 +184,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     let options = args.options();
     let config = options.config()?;
     if let Some(path) = &args.selection_report {
-        let (_, report) = wobble_fitness::select_soundings(&lines[0].1, &config.selection);
-        if let Some(report) = report {
-            let text = serde_json::to_string_pretty(&report)?;
-            interchange::write_atomically(path, text.as_bytes())
-                .with_context(|| format!("writing {}", path.display()))?;
+        if let Some(report) = wobble_app::write_selection_report(&lines[0].1, &config.selection, path)? {
             println!(
                 "flat-area selection: kept {} of {} soundings in {} of {} cells of {:.1} m (details in {})",
                 report.soundings_kept,
@@ -204,23 +202,8 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
              wobble is itself a smooth field along the track, and a surface free enough to follow relief follows it too"
         );
     }
-    let site_errors_need_a_site = || {
-        anyhow!(
-            "boresight and surface sound speed errors need a calibration site: several lines over one seabed, \
-             calibrated with --joint and a shared seabed surface (a plane per line absorbs a constant tilt of each line)"
-        )
-    };
     if args.joint {
-        if lines.len() > 1 && matches!(args.surface, None | Some(SurfaceArg::Seabed)) {
-            return calibrate_site_lines(&args, lines, &options, start);
-        }
-        if config.solve.has_site() {
-            return Err(site_errors_need_a_site());
-        }
-        return calibrate_joint_lines(&args, lines, &config, start);
-    }
-    if config.solve.has_site() {
-        return Err(site_errors_need_a_site());
+        return calibrate_jointly(&args, lines, &options, start);
     }
     let (name, survey) = lines.pop().context("no line read")?;
     let recorded_installation = survey.installation().clone();
@@ -290,62 +273,76 @@ fn print_split_half(h: &wobble_calibrate::SplitHalf) {
     }
 }
 
-/// The lines of a site on one shared seabed surface; without `--surface
-/// seabed`, lines that do not overlap fall back to a plane per line.
-fn calibrate_site_lines(
+/// `--joint`: the lines with one parameter vector (`wobble_app::calibrate_joint`:
+/// on one shared seabed surface when they overlap), then each alone.
+fn calibrate_jointly(
     args: &CalibrateArgs,
-    lines: Vec<(String, wobble_survey::Survey)>,
+    lines: Vec<(String, Survey)>,
     options: &CalibrateOptions,
     start: Instant,
 ) -> Result<()> {
-    let (names, surveys): (Vec<String>, Vec<wobble_survey::Survey>) = lines.into_iter().unzip();
-    let config = &options.site_config()?;
-    let site_options = options.site_options();
-    if let Some(c) = args.cell_m {
-        if !(c.is_finite() && c > 0.0) {
-            bail!("--cell-m must be a positive number of metres");
+    let line_count = lines.len();
+    let site = wobble_app::uses_site_surface(line_count, options);
+    if site {
+        if let Some(c) = args.cell_m {
+            if !(c.is_finite() && c > 0.0) {
+                bail!("--cell-m must be a positive number of metres");
+            }
         }
     }
     let bar = progress_bar(args.quiet);
-    bar.set_message("site calibration: a plane per line first");
-    let result = wobble_calibrate::calibrate_site(&surveys, config, &site_options, &mut |e| match e {
+    bar.set_message(if site {
+        "site calibration: a plane per line first"
+    } else {
+        "joint calibration"
+    });
+    let result = wobble_app::calibrate_joint(lines, options, &mut |e| match e {
         ProgressEvent::Global { generation, of, .. } => {
             bar.set_length(of as u64);
             bar.set_position(generation as u64);
         }
         ProgressEvent::Refine { iteration, rms_m } => {
-            bar.set_message(format!("refining (iteration {iteration}), RMS {rms_m:.5} m"));
+            if site {
+                bar.set_message(format!("refining (iteration {iteration}), RMS {rms_m:.5} m"));
+            }
         }
     });
     bar.finish_and_clear();
-    let site = match result {
-        Ok(site) => site,
-        Err(e @ CalibrateError::NoOverlap { .. })
-            if args.surface.is_none() && !args.solve.is_some_and(|s| s.has_site()) =>
-        {
+    let run = result?;
+    if let Some(note) = run.fallback_note() {
+        println!("note: {note}");
+    }
+    let cal = run.estimate.calibration();
+    match &run.estimate {
+        JointEstimate::Site(site) => {
+            let s = &site.surface;
             println!(
-                "note: {e}; calibrating the wobble errors with a plane per line instead (no boresight or sound speed \
-                 without a shared seabed)"
+                "site estimate over {line_count} lines with one shared seabed surface ({} nodes, cell {} m, smoothing length {} m, relief {:.3} m RMS):",
+                s.nodes, s.cell_m, s.smoothing_m, s.relief_m
             );
-            let lines = names.into_iter().zip(surveys).collect();
-            let config = CalibrationConfig {
-                solve: config.solve.wobble_part(),
-                ..config.clone()
-            };
-            return calibrate_joint_lines(args, lines, &config, start);
+            print_summary(cal, None, start.elapsed().as_secs_f64());
+            print_site(site, &run.estimate, &run.names);
         }
-        Err(e) => return Err(e).context("site calibration"),
-    };
-    let s = &site.surface;
-    println!(
-        "site estimate over {} lines with one shared seabed surface ({} nodes, cell {} m, smoothing length {} m, relief {:.3} m RMS):",
-        surveys.len(),
-        s.nodes,
-        s.cell_m,
-        s.smoothing_m,
-        s.relief_m
-    );
-    print_summary(&site.calibration, None, start.elapsed().as_secs_f64());
+        JointEstimate::Planes(_) => {
+            println!("joint estimate over {line_count} lines:");
+            print_summary(cal, None, start.elapsed().as_secs_f64());
+        }
+    }
+    report_installation(cal, run.recorded_installation(), args.out_installation.as_deref())?;
+    let checked = run.check_lines();
+    print_per_line(&checked);
+    checked
+        .to_document()
+        .write(&args.out)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// What a site calibration adds to the summary: what the lines determine,
+/// the planes stage against the site estimate, and each line's overlap and
+/// offset.
+fn print_site(site: &SiteCalibration, estimate: &JointEstimate, names: &[String]) {
     let o = &site.observability;
     if let Some(w) = &o.weakest {
         println!("observability: {w}");
@@ -363,25 +360,18 @@ fn calibrate_site_lines(
         "{:<18} {:>14} {:>12} {:>16} {:>5}",
         "parameter", "planes", "± 1σ", "minus site (σ)", "unit"
     );
-    let (site_values, plane_values) = (
-        site.calibration.parameters.to_all_array(),
-        site.planes.parameters.to_all_array(),
-    );
-    for p in site.planes.solved.members() {
-        let k = p.index();
-        let z = match (site.planes.sigma[k], site.calibration.sigma[k]) {
-            (Some(a), Some(b)) => format!("{:+.1}", (plane_values[k] - site_values[k]) / (a * a + b * b).sqrt()),
-            _ => "n/a".into(),
-        };
+    for c in estimate.planes_comparison() {
+        let p = c.parameter;
         println!(
             "{:<18} {:>14.6} {:>12} {:>16} {:>5}",
             p.cli_name(),
-            p.to_display(plane_values[k]),
-            site.planes.sigma[k].map_or("n/a".into(), |v| format!("{:.6}", p.to_display(v))),
-            z,
+            p.to_display(c.planes),
+            c.planes_sigma.map_or("n/a".into(), |v| format!("{:.6}", p.to_display(v))),
+            c.minus_site_sigmas.map_or("n/a".into(), |z| format!("{z:+.1}")),
             p.display_unit()
         );
     }
+    let s = &site.surface;
     println!("\nlines:");
     println!("{:<40} {:>10} {:>14} {:>10}", "line", "overlap", "offset m", "± 1σ m");
     for (l, name) in names.iter().enumerate() {
@@ -394,32 +384,14 @@ fn calibrate_site_lines(
         );
     }
     println!("(offsets: each line's vertical offset against the first, for tide and draft differences)");
-    report_installation(
-        &site.calibration,
-        surveys[0].installation(),
-        args.out_installation.as_deref(),
-    )?;
-    let (per_line, inconsistent) = wobble_calibrate::per_line_checks(&surveys, config, &site.calibration);
-    print_per_line(&names, &per_line, &inconsistent, true);
-    let mut doc = site.to_document();
-    wobble_calibrate::add_per_line(&mut doc, &names, &per_line, &inconsistent);
-    doc.write(&args.out)
-        .with_context(|| format!("writing {}", args.out.display()))?;
-    println!("wrote {}", args.out.display());
-    Ok(())
 }
 
 /// Prints each line's own calibration and the inconsistencies (the
-/// document records them with [`wobble_calibrate::add_per_line`]).
-fn print_per_line(
-    names: &[String],
-    per_line: &wobble_calibrate::PerLine,
-    found: &[(usize, wobble_calibrate::Parameter, f64)],
-    site: bool,
-) {
+/// document records them).
+fn print_per_line(joint: &CheckedJoint) {
     println!(
         "\nper line (alone{}):",
-        if site {
+        if matches!(joint.estimate, JointEstimate::Site(_)) {
             ", each with its own plane: over relief these carry the relief's bias"
         } else {
             ""
@@ -429,7 +401,7 @@ fn print_per_line(
         "{:<40} {:>11} {:>11} {:>10} {:>9} {:>9}",
         "line", "latency ms", "roll scale", "yaw deg", "x m", "y m"
     );
-    for (name, r) in names.iter().zip(per_line) {
+    for (name, r) in joint.names.iter().zip(&joint.checks.per_line) {
         match r {
             Ok(c) => {
                 let p = c.parameters;
@@ -446,43 +418,11 @@ fn print_per_line(
             Err(e) => println!("{name:<40} cannot be calibrated alone: {e}"),
         }
     }
-    for (line, p, z) in found {
-        let name = &names[*line];
+    for (line, p, z) in &joint.checks.inconsistent {
+        let name = &joint.names[*line];
         println!(
             "warning: {name}: {} differs from the joint estimate by {z:+.1} σ",
             p.cli_name()
         );
     }
-}
-
-fn calibrate_joint_lines(
-    args: &CalibrateArgs,
-    lines: Vec<(String, wobble_survey::Survey)>,
-    config: &CalibrationConfig,
-    start: Instant,
-) -> Result<()> {
-    let (names, surveys): (Vec<String>, Vec<wobble_survey::Survey>) = lines.into_iter().unzip();
-    let bar = progress_bar(args.quiet);
-    bar.set_message("joint calibration");
-    let joint = wobble_calibrate::calibrate_joint(&surveys, config, &mut |e| {
-        if let ProgressEvent::Global { generation, of, .. } = e {
-            bar.set_length(of as u64);
-            bar.set_position(generation as u64);
-        }
-    })
-    .context("joint calibration")?;
-    bar.finish_and_clear();
-    println!("joint estimate over {} lines:", surveys.len());
-    print_summary(&joint.joint, None, start.elapsed().as_secs_f64());
-    report_installation(
-        &joint.joint,
-        surveys[0].installation(),
-        args.out_installation.as_deref(),
-    )?;
-    print_per_line(&names, &joint.per_line, &joint.inconsistent, false);
-    let doc = joint.to_document(&names);
-    doc.write(&args.out)
-        .with_context(|| format!("writing {}", args.out.display()))?;
-    println!("wrote {}", args.out.display());
-    Ok(())
 }

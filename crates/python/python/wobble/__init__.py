@@ -22,6 +22,7 @@ from ._wobble import (
     calibrate,
     calibrate_site,
     read_survey,
+    read_surveys,
     simulate,
     simulate_site,
 )
@@ -34,6 +35,7 @@ __all__ = [
     "calibrate",
     "calibrate_site",
     "read_survey",
+    "read_surveys",
     "simulate",
     "simulate_site",
 ]

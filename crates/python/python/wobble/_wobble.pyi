@@ -34,6 +34,9 @@ class Survey:
     def warnings(self) -> List[str]: ...
 
 def read_survey(path: _Path, *, head: int = 1, installation: Optional[_Path] = None) -> Survey: ...
+def read_surveys(
+    path: _Path, *, head: Union[int, str] = "all", installation: Optional[_Path] = None
+) -> List[Survey]: ...
 # Keyword options: those of the application layer shared with the CLI
 # (wobble_app::LineOptions, SiteSimulationOptions, CalibrateOptions).
 def simulate(
@@ -120,13 +123,18 @@ def calibrate(
     max_across_m: Optional[float] = None,
     beam_angles: Optional[Tuple[float, float]] = None,
     split_half: bool = False,
+    head: int = 1,
+    installation: Optional[_Path] = None,
+    out_installation: Optional[_Path] = None,
+    selection_report: Optional[_Path] = None,
 ) -> Dict[str, Any]: ...
 def calibrate_site(
     surveys: List[Union[Survey, _Path]],
     *,
     method: str = "de",
     seed: int = 1,
-    solve: str = "site",
+    solve: Optional[str] = None,
+    surface: Optional[str] = None,
     pings: Optional[Tuple[int, int]] = None,
     symmetric: bool = False,
     flat_area: bool = False,
@@ -134,6 +142,10 @@ def calibrate_site(
     beam_angles: Optional[Tuple[float, float]] = None,
     cell_m: Optional[float] = None,
     smoothing_m: Optional[float] = None,
+    head: Union[int, str] = 1,
+    installation: Optional[_Path] = None,
+    out_installation: Optional[_Path] = None,
+    selection_report: Optional[_Path] = None,
 ) -> Dict[str, Any]: ...
 def apply(
     survey_or_path: Union[Survey, _Path],
