@@ -140,8 +140,15 @@ fn a_bad_line_path_is_refused_with_its_name() {
 #[test]
 fn the_corrected_installation_and_the_selection_report_are_written() {
     let tmp = tempfile::tempdir().expect("tmp");
-    let paths = small_site(tmp.path());
-    let lines = read(&paths[..1]);
+    // One line long enough to be calibrated alone.
+    let path = tmp.path().join("line");
+    let line = LineOptions {
+        pings: 200,
+        beams: Some(64),
+        ..LineOptions::default()
+    };
+    line.config().expect("config").simulate(&path).expect("simulate");
+    let lines = read(&[path]);
     let (name, survey) = &lines[0];
     let options = CalibrateOptions {
         method: GlobalMethod::None,
@@ -154,9 +161,10 @@ fn the_corrected_installation_and_the_selection_report_are_written() {
         .expect("report")
         .expect("a flat-area report");
     assert!(report.soundings_kept > 0 && report.soundings_kept <= report.soundings_before);
-    let written: wobble_fitness::FlatAreaReport =
+    // As JSON values: a cell without a fit has a NaN curvature, written null.
+    let written: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report_path).expect("reads")).expect("parses");
-    assert_eq!(written, report);
+    assert_eq!(written, serde_json::to_value(&report).expect("value"));
     let no_flat_area = CalibrateOptions::default().config().expect("config").selection;
     let unused = tmp.path().join("unused.json");
     assert!(write_selection_report(survey, &no_flat_area, &unused).expect("none").is_none());
