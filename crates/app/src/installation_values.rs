@@ -84,7 +84,9 @@ impl InstallationValues {
         };
         interchange::write_installation(path, &self.corrected.installation).map_err(written(path))?;
         let remaining = remaining_path(path);
-        self.remaining_document().write(&remaining).map_err(written(&remaining))?;
+        self.remaining_document()
+            .write(&remaining)
+            .map_err(written(&remaining))?;
         Ok(remaining)
     }
 }

@@ -10,7 +10,7 @@
 
 use crate::{AppError, CalibrateOptions, Surface};
 use wobble_calibrate::{
-    Calibration, CalibrationConfig, CalibrateError, Parameter, PerLine, ProgressEvent, SiteCalibration,
+    CalibrateError, Calibration, CalibrationConfig, Parameter, PerLine, ProgressEvent, SiteCalibration,
 };
 use wobble_survey::{CalibrationDocument, Installation, Survey};
 

@@ -53,8 +53,10 @@ pub use calibrate_options::{CalibrateOptions, Surface};
 pub use error::AppError;
 pub use input::{ReadLine, read_heads_in, read_inputs, read_installation, read_line};
 pub use installation_values::{InstallationValues, remaining_path};
-pub use joint::{CheckedJoint, JointEstimate, JointRun, LineChecks, PlanesComparison, calibrate_joint, uses_site_surface};
+pub use joint::{
+    CheckedJoint, JointEstimate, JointRun, LineChecks, PlanesComparison, calibrate_joint, uses_site_surface,
+};
 pub use selection_report::write_selection_report;
-pub use wobble_formats::Heads;
 pub use simulate::{Bank, LineConfig, LineOptions, SandWaves, SimulatedLine};
 pub use simulate_site::{SiteRun, SiteSimulationOptions, line_dirs};
+pub use wobble_formats::Heads;

@@ -2,8 +2,8 @@
 //! arguments with clap, whose refusals name the flag).
 
 use crate::{AppError, Bank, SandWaves, Surface};
-use wobble_formats::Heads;
 use wobble_calibrate::{GlobalMethod, ParameterSet};
+use wobble_formats::Heads;
 use wobble_sim::{SitePattern, SonarKind};
 
 /// `em2040` or `em1002`, in any case.

@@ -77,7 +77,11 @@ fn a_site_through_the_app_layer_is_the_calibration_crates_site() {
         comparison.iter().map(|c| c.parameter).collect::<Vec<_>>(),
         direct.planes.solved.members()
     );
-    assert!(comparison.iter().all(|c| c.minus_site_sigmas.is_some_and(f64::is_finite)));
+    assert!(
+        comparison
+            .iter()
+            .all(|c| c.minus_site_sigmas.is_some_and(f64::is_finite))
+    );
     let checked = run.check_lines();
     assert_eq!(checked.checks.per_line, per_line);
     assert_eq!(json(&checked.to_document()), json(&want));
@@ -107,7 +111,10 @@ fn planes_per_line_are_the_calibration_crates_joint_calibration() {
     };
     assert_eq!(*joint, direct.joint);
     assert!(run.estimate.planes_comparison().is_empty());
-    assert_eq!(json(&run.check_lines().to_document()), json(&direct.to_document(&names)));
+    assert_eq!(
+        json(&run.check_lines().to_document()),
+        json(&direct.to_document(&names))
+    );
 
     // A plane per line cannot see the site errors.
     let site_errors = CalibrateOptions {
@@ -130,7 +137,10 @@ fn a_bad_line_path_is_refused_with_its_name() {
         &InstallationPatch::default(),
     )
     .expect_err("missing line");
-    assert_eq!(e.to_string(), format!("{}: no such file or directory", missing.display()));
+    assert_eq!(
+        e.to_string(),
+        format!("{}: no such file or directory", missing.display())
+    );
     let e = read_inputs(&[paths[0].clone()], Heads::One(2), &InstallationPatch::default()).expect_err("head 2");
     assert!(e.to_string().contains("no RX head 2"), "{e}");
     let e = calibrate_joint(Vec::new(), &CalibrateOptions::default(), &mut |_| {}).expect_err("no line");
@@ -167,7 +177,11 @@ fn the_corrected_installation_and_the_selection_report_are_written() {
     assert_eq!(written, serde_json::to_value(&report).expect("value"));
     let no_flat_area = CalibrateOptions::default().config().expect("config").selection;
     let unused = tmp.path().join("unused.json");
-    assert!(write_selection_report(survey, &no_flat_area, &unused).expect("none").is_none());
+    assert!(
+        write_selection_report(survey, &no_flat_area, &unused)
+            .expect("none")
+            .is_none()
+    );
     assert!(!unused.exists());
 
     let line = wobble_app::calibrate_line(
@@ -196,6 +210,52 @@ fn the_corrected_installation_and_the_selection_report_are_written() {
     let doc = CalibrationDocument::read(&remaining).expect("remaining calibration");
     assert_eq!(doc.parameters.lever_arm_error_x_m, 0.0);
     assert_eq!(doc.parameters.latency_s, line.calibration.parameters.latency_s);
-    let e = values.write(&tmp.path().join("no-such-dir").join("inst.json")).expect_err("no directory");
+    let e = values
+        .write(&tmp.path().join("no-such-dir").join("inst.json"))
+        .expect_err("no directory");
     assert!(e.to_string().starts_with("writing "), "{e}");
+}
+
+#[test]
+fn lines_that_do_not_overlap_fall_back_to_a_plane_per_line_and_say_so() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let mut paths = Vec::new();
+    for (name, seed, centre) in [("a", 2, (0.0, 0.0)), ("b", 4, (3000.0, 3000.0))] {
+        let path = tmp.path().join(name);
+        let line = LineOptions {
+            pings: 200,
+            beams: Some(64),
+            seed,
+            line_centre: Some(centre),
+            ..LineOptions::default()
+        };
+        line.config().expect("config").simulate(&path).expect("simulate");
+        paths.push(path);
+    }
+    let lines = read(&paths);
+    let options = CalibrateOptions {
+        method: GlobalMethod::None,
+        ..CalibrateOptions::default()
+    };
+    let run = calibrate_joint(lines.clone(), &options, &mut |_| {}).expect("planes instead");
+    assert!(matches!(run.estimate, JointEstimate::Planes(_)));
+    assert!(matches!(
+        run.no_overlap,
+        Some(wobble_calibrate::CalibrateError::NoOverlap { .. })
+    ));
+    let note = run.fallback_note().expect("a note");
+    assert!(note.contains("with a plane per line instead"), "{note}");
+    // The wobble errors only: a plane per line cannot see the site errors.
+    assert_eq!(run.estimate.calibration().solved, ParameterSet::site().wobble_part());
+    // Asked for, the shared surface is refused rather than replaced.
+    let seabed = CalibrateOptions {
+        surface: Some(Surface::Seabed),
+        ..options
+    };
+    let e = calibrate_joint(lines, &seabed, &mut |_| {}).expect_err("no shared seabed");
+    assert!(matches!(
+        e,
+        AppError::CalibrateSite(wobble_calibrate::CalibrateError::NoOverlap { .. })
+    ));
+    assert_eq!(e.to_string(), "site calibration");
 }

@@ -145,12 +145,14 @@ pub(crate) fn calibrate_options(kw: &Kwargs<'_>, site: bool) -> PyResult<Calibra
     kw.set("max_across_m", &mut o.max_across_m)?;
     kw.set("beam_angles", &mut o.beam_angles)?;
     if let Some(Some(name)) = kw.take::<Option<String>>("surface")? {
-        o.surface = Some(if site {
-            parse::joint_surface(&name)
-        } else {
-            parse::line_surface(&name)
-        }
-        .map_err(app_err)?);
+        o.surface = Some(
+            if site {
+                parse::joint_surface(&name)
+            } else {
+                parse::line_surface(&name)
+            }
+            .map_err(app_err)?,
+        );
     }
     if site {
         for (name, target) in [("cell_m", &mut o.cell_m), ("smoothing_m", &mut o.smoothing_m)] {

@@ -366,7 +366,8 @@ fn print_site(site: &SiteCalibration, estimate: &JointEstimate, names: &[String]
             "{:<18} {:>14.6} {:>12} {:>16} {:>5}",
             p.cli_name(),
             p.to_display(c.planes),
-            c.planes_sigma.map_or("n/a".into(), |v| format!("{:.6}", p.to_display(v))),
+            c.planes_sigma
+                .map_or("n/a".into(), |v| format!("{:.6}", p.to_display(v))),
             c.minus_site_sigmas.map_or("n/a".into(), |z| format!("{z:+.1}")),
             p.display_unit()
         );
