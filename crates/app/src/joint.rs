@@ -24,10 +24,10 @@ pub fn uses_site_surface(line_count: usize, options: &CalibrateOptions) -> bool 
 /// The joint estimate.
 #[derive(Debug, Clone)]
 pub enum JointEstimate {
-    /// One shared seabed surface (boxed: it carries the surface's report).
+    /// One shared seabed surface.
     Site(Box<SiteCalibration>),
     /// One parameter vector, a plane (or quadric) per line.
-    Planes(Calibration),
+    Planes(Box<Calibration>),
 }
 
 /// Each line calibrated alone against the joint estimate.
@@ -243,7 +243,7 @@ fn planes(
     Ok(JointRun {
         names,
         surveys,
-        estimate: JointEstimate::Planes(joint.joint),
+        estimate: JointEstimate::Planes(Box::new(joint.joint)),
         no_overlap,
         config,
         checks: Some(LineChecks {

@@ -109,7 +109,7 @@ fn planes_per_line_are_the_calibration_crates_joint_calibration() {
     let JointEstimate::Planes(joint) = &run.estimate else {
         panic!("a plane per line was asked for");
     };
-    assert_eq!(*joint, direct.joint);
+    assert_eq!(**joint, direct.joint);
     assert!(run.estimate.planes_comparison().is_empty());
     assert_eq!(
         json(&run.check_lines().to_document()),

@@ -7,14 +7,15 @@
 //!
 //! - `read_survey(path) -> Survey`: an interchange directory, a `.wbs`
 //!   survey, or a Kongsberg `.all` / `.kmall` or GSF file (as the CLI reads
-//!   them);
+//!   them), and `read_surveys(path) -> list[Survey]`: every receive head;
 //! - `simulate(outdir, **options) -> str`: `wobble simulate`, and
 //!   `simulate_site(outdir, **options) -> list[str]`: `wobble
 //!   simulate-site`;
 //! - `calibrate(survey_or_path, **options) -> dict`: `wobble calibrate`,
 //!   returning the `calibration.json` document, and
-//!   `calibrate_site(surveys, **options) -> dict`: `wobble calibrate
-//!   --joint` on a site;
+//!   `calibrate_site(surveys, **options) -> dict`: `wobble calibrate L1
+//!   L2 … --joint` (the application layer's joint flow, the CLI's
+//!   document);
 //! - `apply(survey_or_path, calibration) -> dict` of NumPy arrays (`ping`,
 //!   `beam`, `north_m`, `east_m`, `depth_m`): `wobble apply`;
 //! - `WobbleError` (a `ValueError`) carries the CLI's error text.
