@@ -257,12 +257,7 @@ fn read_survey(py: Python<'_>, path: PathBuf, head: u8, installation: Option<Pat
 #[pyo3(signature = (path, **options))]
 fn read_surveys(py: Python<'_>, path: PathBuf, options: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<PySurvey>> {
     let kw = options::Kwargs::new(py, "read_surveys", options)?;
-    let given_head = options.map(|o| o.contains("head")).transpose()?.unwrap_or(false);
-    let heads = if given_head {
-        options::heads(&kw)?
-    } else {
-        wobble_app::Heads::All
-    };
+    let heads = options::heads(&kw, wobble_app::Heads::All)?;
     let installation = options::installation(&kw)?;
     kw.finish()?;
     let reads = py

@@ -184,10 +184,10 @@ enum HeadArg {
     Name(String),
 }
 
-/// The `head` keyword (`1` when not given), as the CLI's `--head`.
-pub(crate) fn heads(kw: &Kwargs<'_>) -> PyResult<Heads> {
+/// The `head` keyword (`default` when not given), as the CLI's `--head`.
+pub(crate) fn heads(kw: &Kwargs<'_>, default: Heads) -> PyResult<Heads> {
     match kw.take::<HeadArg>("head")? {
-        None => Ok(Heads::One(1)),
+        None => Ok(default),
         Some(HeadArg::Number(n)) => parse::heads(&n.to_string()).map_err(app_err),
         Some(HeadArg::Name(name)) => parse::heads(&name).map_err(app_err),
     }
@@ -218,7 +218,7 @@ pub(crate) struct CalibrateIo {
 /// `calibrate`'s and `calibrate_site`'s reading and output keywords; a
 /// selection report needs `flat_area` (in `options`), as on the CLI.
 pub(crate) fn calibrate_io(kw: &Kwargs<'_>, options: &CalibrateOptions) -> PyResult<CalibrateIo> {
-    let heads = heads(kw)?;
+    let heads = heads(kw, Heads::One(1))?;
     let installation = installation(kw)?;
     let outputs = Outputs {
         out_installation: kw.take::<Option<PathBuf>>("out_installation")?.flatten(),
