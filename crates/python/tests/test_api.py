@@ -370,6 +370,27 @@ def test_calibrate_site_reads_every_receive_head():
             assert p.stderr.strip().endswith(f"error: {e}"), (p.stderr, str(e))
 
 
+def test_calibrate_site_of_lines_apart_is_planes_with_the_cli_note():
+    tmp = workdir("site_apart")
+    lines = [
+        wobble.simulate(tmp / "a", seed=2, pings=200, beams=64, line_centre=(0.0, 0.0)),
+        wobble.simulate(tmp / "b", seed=4, pings=200, beams=64, line_centre=(3000.0, 3000.0)),
+    ]
+    p = cli("calibrate", *lines, "--joint", "--method", "none", "--out", tmp / "cli.json", "--quiet")
+    note = next(line for line in p.stdout.splitlines() if line.startswith("note: "))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        got = wobble.calibrate_site(lines, method="none")
+    assert [str(w.message) for w in caught] == [note[len("note: "):]], [str(w.message) for w in caught]
+    assert got == json.loads((tmp / "cli.json").read_text())
+    assert "seabed_surface" not in got
+    try:
+        wobble.calibrate_site(lines, method="none", surface="seabed")
+        raise AssertionError("no error")
+    except wobble.WobbleError as e:
+        assert str(e).startswith("site calibration: line 1 shares only"), str(e)
+
+
 def test_calibrate_writes_the_corrected_installation_as_the_cli():
     tmp = workdir("out_installation")
     cli("calibrate", line(), "--method", "none", "--out", tmp / "cal.json", "--out-installation",
