@@ -5,7 +5,8 @@
 
 use crate::AppError;
 use std::path::{Path, PathBuf};
-use wobble_calibrate::{Calibration, CorrectedInstallation, Parameter, corrected_installation};
+use wobble_calibrate::{Calibration, CorrectedInstallation, Parameter, ParameterSet, corrected_installation};
+use wobble_motion::ErrorParameters;
 use wobble_survey::{CalibrationDocument, Installation, ParameterValues, interchange};
 
 /// The installation values a calibration implies: the corrected
@@ -36,8 +37,14 @@ pub struct InstallationValues {
 impl InstallationValues {
     /// The values `calibration` implies for `installation`, as recorded.
     pub fn new(calibration: &Calibration, installation: &Installation) -> Self {
-        let solved = |p: Parameter| calibration.solved.contains(p);
-        let p = &calibration.parameters;
+        Self::of(&calibration.parameters, calibration.solved, installation)
+    }
+
+    /// The values the estimate `parameters`, of which `solved` were solved
+    /// (as a calibration.json records them), imply for `installation`.
+    pub fn of(parameters: &ErrorParameters, solved: ParameterSet, installation: &Installation) -> Self {
+        let p = parameters;
+        let solved = |q: Parameter| solved.contains(q);
         Self {
             recorded: installation.clone(),
             corrected: corrected_installation(installation, p),
@@ -55,6 +62,35 @@ impl InstallationValues {
             surface_sound_speed_error_m_per_s: solved(Parameter::SurfaceSoundSpeed)
                 .then_some(p.surface_sound_speed_error_m_per_s),
         }
+    }
+
+    /// The values to enter as JSON, degrees at the edge: `lever_arm_tx_m`,
+    /// `lever_arm_rx_m` (`{"recorded": [x, y, z], "corrected": [x, y, z]}`,
+    /// null unless a lever-arm error was solved), `mount_tx_deg`,
+    /// `mount_rx_deg` (roll, pitch, heading likewise, null unless a
+    /// boresight angle was solved), `latency_s`, `roll_scale`,
+    /// `yaw_misalignment_deg`, `surface_sound_speed_error_m_per_s` (null
+    /// unless solved) and `remaining`, [`Self::remaining_document`].
+    pub fn to_json(&self) -> serde_json::Value {
+        let (old, new) = (&self.recorded, &self.corrected.installation);
+        let pair = |show: bool, recorded: [f64; 3], corrected: [f64; 3]| {
+            if show {
+                serde_json::json!({"recorded": recorded, "corrected": corrected})
+            } else {
+                serde_json::Value::Null
+            }
+        };
+        serde_json::json!({
+            "lever_arm_tx_m": pair(self.lever_arms, old.lever_arm_tx_m.to_array(), new.lever_arm_tx_m.to_array()),
+            "lever_arm_rx_m": pair(self.lever_arms, old.lever_arm_rx_m.to_array(), new.lever_arm_rx_m.to_array()),
+            "mount_tx_deg": pair(self.mounts, old.mount_tx.to_degrees(), new.mount_tx.to_degrees()),
+            "mount_rx_deg": pair(self.mounts, old.mount_rx.to_degrees(), new.mount_rx.to_degrees()),
+            "latency_s": self.latency_s,
+            "roll_scale": self.roll_scale,
+            "yaw_misalignment_deg": self.yaw_misalignment_rad.map(f64::to_degrees),
+            "surface_sound_speed_error_m_per_s": self.surface_sound_speed_error_m_per_s,
+            "remaining": self.remaining_document(),
+        })
     }
 
     /// The calibration of what the corrected installation cannot hold

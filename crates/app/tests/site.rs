@@ -198,6 +198,26 @@ fn the_corrected_installation_and_the_selection_report_are_written() {
     assert!(values.lever_arms && !values.mounts);
     assert_eq!(values.latency_s, Some(line.calibration.parameters.latency_s));
     assert_eq!(values.surface_sound_speed_error_m_per_s, None);
+    assert_eq!(
+        InstallationValues::of(
+            &line.calibration.parameters,
+            line.calibration.solved,
+            survey.installation()
+        ),
+        values
+    );
+    let shown = values.to_json();
+    let corrected_x = values.corrected.installation.lever_arm_tx_m.x;
+    assert_eq!(shown["lever_arm_tx_m"]["corrected"][0].as_f64(), Some(corrected_x));
+    assert!(shown["mount_tx_deg"].is_null() && shown["surface_sound_speed_error_m_per_s"].is_null());
+    assert_eq!(
+        shown["yaw_misalignment_deg"].as_f64(),
+        Some(line.calibration.parameters.yaw_misalignment_rad.to_degrees())
+    );
+    assert_eq!(
+        shown["remaining"]["parameters"]["lever_arm_error_x_m"].as_f64(),
+        Some(0.0)
+    );
     let out = tmp.path().join("inst.json");
     let remaining = values.write(&out).expect("writes");
     assert_eq!(remaining, tmp.path().join("inst.remaining.json"));

@@ -16,6 +16,8 @@
 //!   `calibrate_site(surveys, **options) -> dict`: `wobble calibrate L1
 //!   L2 … --joint` (the application layer's joint flow, the CLI's
 //!   document);
+//! - `installation_values(survey_or_path, calibration) -> dict`: the
+//!   values to enter that `wobble calibrate` prints;
 //! - `apply(survey_or_path, calibration) -> dict` of NumPy arrays (`ping`,
 //!   `beam`, `north_m`, `east_m`, `depth_m`): `wobble apply`;
 //! - `WobbleError` (a `ValueError`) carries the CLI's error text.
@@ -44,6 +46,7 @@ use pyo3::types::{PyBytes, PyDict, PyTuple};
 use std::ffi::CString;
 use std::path::PathBuf;
 use std::sync::Arc;
+use wobble_calibrate::{Parameter, ParameterSet};
 use wobble_motion::ErrorParameters;
 use wobble_survey::{CalibrationDocument, ParameterValues};
 
@@ -499,6 +502,62 @@ fn calibration_arg(obj: &Bound<'_, PyAny>) -> PyResult<ErrorParameters> {
     Ok(doc.parameters.into())
 }
 
+/// The parameters solved by a calibration: its `solved` list of file keys
+/// (a dict as `calibrate` returns, or a path to calibration.json).
+fn solved_arg(obj: &Bound<'_, PyAny>) -> PyResult<ParameterSet> {
+    let keys: Vec<String> = if let Ok(dict) = obj.cast::<PyDict>() {
+        match dict.get_item("solved")? {
+            Some(v) => v.extract()?,
+            None => Vec::new(),
+        }
+    } else {
+        let path: PathBuf = obj.extract()?;
+        let doc = CalibrationDocument::read(&path).map_err(|e| wobble_err(e.into()))?;
+        match doc.extra.get("solved") {
+            Some(v) => serde_json::from_value(v.clone()).map_err(|e| wobble_err(e.into()))?,
+            None => Vec::new(),
+        }
+    };
+    if keys.is_empty() {
+        return Err(WobbleError::new_err(
+            "calibration: no `solved` parameters (expected a calibration.json document as wobble.calibrate returns)",
+        ));
+    }
+    keys.iter().try_fold(ParameterSet::none(), |set, key| {
+        Parameter::ALL
+            .into_iter()
+            .find(|p| p.file_key() == key)
+            .map(|p| set.with(p))
+            .ok_or_else(|| WobbleError::new_err(format!("calibration: unknown parameter `{key}` in `solved`")))
+    })
+}
+
+/// The installation values a calibration implies, as `wobble calibrate`
+/// prints them under "values to enter": a dict with `lever_arm_tx_m`,
+/// `lever_arm_rx_m` (`{"recorded": [x, y, z], "corrected": [x, y, z]}`,
+/// vessel frame, m; `None` unless a lever-arm error was solved),
+/// `mount_tx_deg`, `mount_rx_deg` (roll, pitch, heading likewise; `None`
+/// unless a boresight angle was solved), `latency_s`, `roll_scale`,
+/// `yaw_misalignment_deg`, `surface_sound_speed_error_m_per_s` (`None`
+/// unless solved), and `remaining`: the calibration of what an
+/// installation cannot hold, the document `out_installation` writes
+/// beside it. `survey_or_path` is the line as recorded (for a site, the
+/// first line); `calibration` a dict as `calibrate` or `calibrate_site`
+/// returns, or a path to calibration.json.
+#[pyfunction]
+fn installation_values<'py>(
+    py: Python<'py>,
+    survey_or_path: &Bound<'py, PyAny>,
+    calibration: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let params = calibration_arg(calibration)?;
+    let solved = solved_arg(calibration)?;
+    let (survey, _) = survey_arg(py, survey_or_path)?;
+    let values = wobble_app::InstallationValues::of(&params, solved, survey.installation());
+    let json = values.to_json().to_string();
+    py.import("json")?.call_method1("loads", (json,))
+}
+
 /// Applies a calibration, as `wobble apply` does: every sounding of
 /// `survey_or_path` georeferenced with the errors corrected. `calibration`
 /// is a dict as `calibrate` returns (or a path to calibration.json).
@@ -535,7 +594,8 @@ fn apply<'py>(
 mod wobble_module {
     #[pymodule_export]
     use super::{
-        PySurvey, WobbleError, apply, calibrate, calibrate_site, read_survey, read_surveys, simulate, simulate_site,
+        PySurvey, WobbleError, apply, calibrate, calibrate_site, installation_values, read_survey, read_surveys,
+        simulate, simulate_site,
     };
 
     #[pymodule_export]

@@ -403,6 +403,22 @@ def test_calibrate_writes_the_corrected_installation_as_the_cli():
     remaining = json.loads((tmp / "py.remaining.json").read_text())
     assert remaining["parameters"]["lever_arm_error_x_m"] == 0.0
     assert remaining["parameters"]["latency_s"] == got["parameters"]["latency_s"]
+    # The values the CLI prints, as a dict.
+    values = wobble.installation_values(line(), got)
+    assert values == wobble.installation_values(wobble.read_survey(line()), tmp / "cal.json")
+    assert values["remaining"] == remaining, (values["remaining"], remaining)
+    corrected = json.loads((tmp / "py.json").read_text())
+    assert values["lever_arm_tx_m"]["corrected"] == corrected["lever_arm_tx_m"], values["lever_arm_tx_m"]
+    assert values["mount_tx_deg"] is None and values["surface_sound_speed_error_m_per_s"] is None
+    printed = cli("calibrate", line(), "--method", "none", "--out", os.devnull, "--quiet").stdout
+    ms = values["latency_s"] * 1e3
+    assert f"motion-sensor time delay: {ms:+.2f} ms" in printed, (ms, printed)
+    assert f"scale the sensor's roll by {1.0 / values['roll_scale']:.5f}" in printed, printed
+    try:
+        wobble.installation_values(line(), {"format": "wobble-calibration/1", "parameters": got["parameters"]})
+        raise AssertionError("no error")
+    except wobble.WobbleError as e:
+        assert "no `solved` parameters" in str(e), str(e)
     lines = small_site("site_installation")
     cli("calibrate", *lines, "--joint", "--surface", "plane", "--method", "none", "--out", tmp / "site.json",
         "--out-installation", tmp / "site-cli.json", "--quiet")

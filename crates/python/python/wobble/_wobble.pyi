@@ -147,6 +147,10 @@ def calibrate_site(
     out_installation: Optional[_Path] = None,
     selection_report: Optional[_Path] = None,
 ) -> Dict[str, Any]: ...
+def installation_values(
+    survey_or_path: Union[Survey, _Path],
+    calibration: Union[Dict[str, Any], _Path],
+) -> Dict[str, Any]: ...
 def apply(
     survey_or_path: Union[Survey, _Path],
     calibration: Union[Dict[str, Any], _Path],
