@@ -147,9 +147,10 @@ impl JointRun {
         self.surveys[0].installation()
     }
 
-    /// Calibrates each line alone (on a site now; with planes the joint
-    /// calibration already did) and names those that disagree with the
-    /// joint estimate. The surveys are dropped.
+    /// Calibrates each line alone and names those that disagree with the
+    /// joint estimate (with planes, `wobble_calibrate::calibrate_joint`
+    /// made the checks with the estimate, and they are taken as made). The
+    /// surveys are dropped.
     pub fn check_lines(self) -> CheckedJoint {
         let recorded_installation = self.recorded_installation().clone();
         let checks = self.checks.unwrap_or_else(|| {

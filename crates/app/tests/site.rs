@@ -56,8 +56,7 @@ fn a_site_through_the_app_layer_is_the_calibration_crates_site() {
     let options = CalibrateOptions::default();
     assert!(uses_site_surface(2, &options) && !uses_site_surface(1, &options));
 
-    // The calibration crate's calls, as the CLI made them before the app
-    // layer held the flow.
+    // The calibration crate's own calls, which the flow must equal.
     let config = options.site_config().expect("site config");
     let direct =
         wobble_calibrate::calibrate_site(&surveys, &config, &options.site_options(), &mut |_| {}).expect("direct");
