@@ -21,7 +21,9 @@ from ._wobble import (
     apply,
     calibrate,
     calibrate_site,
+    installation_values,
     read_survey,
+    read_surveys,
     simulate,
     simulate_site,
 )
@@ -33,7 +35,9 @@ __all__ = [
     "apply",
     "calibrate",
     "calibrate_site",
+    "installation_values",
     "read_survey",
+    "read_surveys",
     "simulate",
     "simulate_site",
 ]
