@@ -39,6 +39,8 @@ mod installation;
 mod objective;
 mod observability;
 mod params;
+#[doc(hidden)]
+pub mod phase_timing;
 mod refine;
 mod relief;
 mod site;

@@ -190,11 +190,13 @@ pub fn calibrate_site(
         },
     };
     let (lines, planes) = joint_planes(surveys, &planes_config, progress)?;
+    crate::phase_timing::mark("joint planes");
     // Only the evaluators of all soundings from here on (the subsamples of
     // the global search and the coarse refinement are released).
     let lines: Vec<FitnessEvaluator> = lines.into_iter().map(|l| l.full).collect();
     let evaluators: Vec<&FitnessEvaluator> = lines.iter().collect();
     let surface = SiteSurface::new(evaluators, &planes.parameters, &options.surface).map_err(site_error)?;
+    crate::phase_timing::mark("site surface new");
     for (l, &fraction) in surface.line_overlap().iter().enumerate() {
         if fraction < options.min_overlap {
             return Err(CalibrateError::NoOverlap {
@@ -208,6 +210,7 @@ pub fn calibrate_site(
     let first_length = options.smoothing_m.unwrap_or(4.0 * cell_m);
     let start = planes.parameters;
     let coarse = CoarseSite::plan(surveys, &lines, surface.soundings(), cell_m, options, config);
+    crate::phase_timing::mark("coarse plan");
     // What the lines can determine, from the information at the start
     // (only when site errors are asked for: a request of the five alone is
     // solved as asked).
@@ -286,6 +289,7 @@ pub fn calibrate_site(
     } else {
         (covariance, report, Vec::new())
     };
+    crate::phase_timing::mark("solve loop + smoothing check");
     let SiteSolution {
         mut refined,
         ladder,
@@ -371,6 +375,7 @@ pub fn calibrate_site(
         };
         Warning::new(code, l.to_string())
     }));
+    crate::phase_timing::mark("before-surface + sigma");
     let relief_m = relief_of(&surface, &refined.nodes);
     let calibration = Calibration {
         parameters: refined.parameters,
@@ -387,6 +392,7 @@ pub fn calibrate_site(
         relief: None,
         method: planes.method,
     };
+    crate::phase_timing::mark("relief + warnings");
     Ok(SiteCalibration {
         calibration,
         planes,

@@ -158,6 +158,7 @@ impl CalibrateArgs {
 /// `wobble calibrate`.
 pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     let start = Instant::now();
+    wobble_calibrate::phase_timing::mark("start");
     if args.inputs.len() > 1 && !args.joint {
         bail!(
             "{} lines given: add --joint to calibrate them together, or use `wobble batch` to calibrate each alone",
@@ -172,6 +173,7 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     for path in &args.inputs {
         lines.extend(read_heads_in(path, args.head, &installation, &mut origin_deg)?);
     }
+    wobble_calibrate::phase_timing::mark("read");
     if lines.len() > 1 && !args.joint {
         bail!(
             "{} has {} receive heads: add --joint to calibrate them together (they share the motion sensor), or choose one with --head",
@@ -399,12 +401,15 @@ fn calibrate_site_lines(
         surveys[0].installation(),
         args.out_installation.as_deref(),
     )?;
+    wobble_calibrate::phase_timing::mark("site printed");
     let (per_line, inconsistent) = wobble_calibrate::per_line_checks(&surveys, config, &site.calibration);
+    wobble_calibrate::phase_timing::mark("per-line checks");
     print_per_line(&names, &per_line, &inconsistent, true);
     let mut doc = site.to_document();
     wobble_calibrate::add_per_line(&mut doc, &names, &per_line, &inconsistent);
     doc.write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
+    wobble_calibrate::phase_timing::mark("document written");
     println!("wrote {}", args.out.display());
     Ok(())
 }
