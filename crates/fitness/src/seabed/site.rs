@@ -230,16 +230,24 @@ impl<'a> SiteSurface<'a> {
         if lines.is_empty() || lines.iter().any(|l| l.is_empty()) {
             return Err(SiteError::NoSoundings);
         }
-        // The soundings' horizontal positions are streamed (recomputed in
-        // batches) rather than stored: a site's surface must not cost a
-        // position per sounding on top of the lines it is built from.
-        for line in &lines {
-            let solvable = line.sounding_positions(params, 0..line.chunks(), |_, _| ());
-            if solvable.is_none() {
-                return Err(SiteError::Unsolvable);
-            }
-        }
-        let points = Horizontal::new(&lines, params);
+        // The soundings' horizontal positions, computed once for the three
+        // walks over them below (the density grid, the overlap, the grid);
+        // they are dropped with this constructor, before any of the
+        // site's larger work space exists.
+        let horizontal = lines
+            .iter()
+            .map(|line| {
+                line.sounding_positions(params, 0..line.chunks(), |_, rows| {
+                    rows.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>()
+                })
+                .map(|parts| parts.concat())
+                .ok_or(SiteError::Unsolvable)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let points = horizontal
+            .iter()
+            .enumerate()
+            .flat_map(|(l, line)| line.iter().map(move |&(n, e)| (l, n, e)));
         let soundings: usize = lines.iter().map(|l| l.len()).sum();
         // Density over the area the soundings cover at 4 m resolution.
         let coarse =
@@ -259,6 +267,7 @@ impl<'a> SiteSurface<'a> {
                 max: super::grid::MAX_GRID_NODES,
             },
         )?;
+        drop(horizontal);
         let system = SurfaceSystem::new(&grid)?;
         Ok(Self {
             line_offsets: config.line_offsets && lines.len() > 1,
@@ -652,63 +661,9 @@ fn record(grid: &SeabedGrid, row: &SoundingJacobian, surface: &[f64], offset_m: 
     })
 }
 
-/// The soundings' (line, north, east) under fixed parameters, line after
-/// line, recomputed in batches of chunks (in parallel) as they are walked.
-/// The parameters must have been checked solvable: an unsolvable chunk is
-/// skipped.
-#[derive(Clone)]
-struct Horizontal<'s, 'a> {
-    lines: &'s [&'a FitnessEvaluator],
-    params: ErrorParameters,
-    line: usize,
-    next_chunk: usize,
-    buffer: Vec<(f64, f64)>,
-    at: usize,
-}
-
-impl<'s, 'a> Horizontal<'s, 'a> {
-    fn new(lines: &'s [&'a FitnessEvaluator], params: &ErrorParameters) -> Self {
-        Self {
-            lines,
-            params: *params,
-            line: 0,
-            next_chunk: 0,
-            buffer: Vec::new(),
-            at: 0,
-        }
-    }
-}
-
-impl Iterator for Horizontal<'_, '_> {
-    type Item = (usize, f64, f64);
-    fn next(&mut self) -> Option<Self::Item> {
-        while self.at >= self.buffer.len() {
-            let line = self.lines.get(self.line)?;
-            if self.next_chunk >= line.chunks() {
-                self.line += 1;
-                self.next_chunk = 0;
-                continue;
-            }
-            // A few chunks at a time: enough for both cores, little memory.
-            let end = (self.next_chunk + 4).min(line.chunks());
-            let parts = line
-                .sounding_positions(&self.params, self.next_chunk..end, |_, rows| {
-                    rows.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>()
-                })
-                .unwrap_or_default();
-            self.buffer = parts.concat();
-            self.at = 0;
-            self.next_chunk = end;
-        }
-        let (n, e) = self.buffer[self.at];
-        self.at += 1;
-        Some((self.line, n, e))
-    }
-}
-
 /// The number of cells of `grid` with soundings, and per line the fraction
 /// of its occupied cells that another line occupies too.
-fn occupancy(grid: &SeabedGrid, points: Horizontal<'_, '_>, lines: usize) -> (usize, Vec<f64>) {
+fn occupancy(grid: &SeabedGrid, points: impl Iterator<Item = (usize, f64, f64)>, lines: usize) -> (usize, Vec<f64>) {
     // Per cell, the lines that occupy it (a bit each; lines past 64 share
     // the last bit, which only makes their overlap look larger).
     let mut lines_in = vec![0u64; grid.cells()];
