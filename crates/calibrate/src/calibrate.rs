@@ -352,18 +352,28 @@ pub type PerLine = Vec<Result<Calibration, CalibrateError>>;
 
 /// Each line calibrated alone (with its own plane or quadric), and the lines
 /// whose estimate differs from `joint` by more than 3 combined σ: (line
-/// index, parameter, difference in combined σ).
+/// index, parameter, difference in combined σ). [`each_line_alone`] then
+/// [`inconsistent_lines`].
 pub fn per_line_checks(
     surveys: &[Survey],
     config: &CalibrationConfig,
     joint: &Calibration,
 ) -> (PerLine, Vec<(usize, Parameter, f64)>) {
+    let per_line = each_line_alone(surveys, config);
+    let inconsistent = inconsistent_lines(&per_line, config, joint);
+    (per_line, inconsistent)
+}
+
+/// Each line calibrated alone (with its own plane or quadric; the wobble
+/// errors of `config` only): what does not need the joint estimate, so that
+/// a caller can make it while it still has the surveys.
+pub fn each_line_alone(surveys: &[Survey], config: &CalibrationConfig) -> PerLine {
     // One line alone determines only the wobble errors.
     let config = &CalibrationConfig {
         solve: config.solve.wobble_part(),
         ..config.clone()
     };
-    let per_line: PerLine = surveys
+    surveys
         .iter()
         .map(|s| {
             if config.solve.is_empty() {
@@ -371,13 +381,24 @@ pub fn per_line_checks(
             }
             calibrate(s, config, &mut |_| {})
         })
-        .collect();
+        .collect()
+}
+
+/// The lines of `per_line` whose estimate differs from `joint` by more than
+/// 3 combined σ in a wobble error of `config`: (line index, parameter,
+/// difference in combined σ).
+pub fn inconsistent_lines(
+    per_line: &PerLine,
+    config: &CalibrationConfig,
+    joint: &Calibration,
+) -> Vec<(usize, Parameter, f64)> {
+    let wobble = config.solve.wobble_part();
     let mut inconsistent = Vec::new();
     let joint_values = joint.parameters.to_all_array();
     for (i, line) in per_line.iter().enumerate() {
         let Ok(line) = line else { continue };
         let values = line.parameters.to_all_array();
-        for p in config.solve.members() {
+        for p in wobble.members() {
             let k = p.index();
             if let (Some(a), Some(b)) = (line.sigma[k], joint.sigma[k]) {
                 let z = (values[k] - joint_values[k]) / (a * a + b * b).sqrt();
@@ -387,7 +408,7 @@ pub fn per_line_checks(
             }
         }
     }
-    (per_line, inconsistent)
+    inconsistent
 }
 
 fn combine_motion(m: &[MotionSummary]) -> MotionSummary {

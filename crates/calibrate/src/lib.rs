@@ -49,7 +49,7 @@ mod warning;
 
 pub use apply::{CorrectedSounding, apply_calibration};
 pub use calibrate::{
-    Calibration, JointCalibration, PerLine, ProgressEvent, calibrate, calibrate_joint, calibrate_owned, per_line_checks,
+    Calibration, JointCalibration, PerLine, ProgressEvent, calibrate, calibrate_joint, calibrate_owned, each_line_alone, inconsistent_lines, per_line_checks,
 };
 pub use config::{CalibrationConfig, GlobalMethod};
 pub use document::add_per_line;
@@ -61,6 +61,6 @@ pub use observability::{Correlated, LeftOut, LeftOutReason, Observability, WeakD
 pub use params::{Bounds, Parameter, ParameterSet};
 pub use refine::{Refinement, refine};
 pub use relief::{RELIEF_RATIO, Relief};
-pub use site::{LadderRung, SiteCalibration, SiteOptions, SiteSurfaceReport, calibrate_site};
+pub use site::{LadderRung, PreparedSite, SiteCalibration, SiteOptions, SiteSurfaceReport, calibrate_site, prepare_site};
 pub use split_half::{HalfComparison, SplitHalf, SupportedCalibration, calibrate_supported, split_half};
 pub use warning::{Warning, WarningCode};

@@ -49,7 +49,7 @@ enum Command {
 }
 
 fn main() {
-    memory::single_allocator_arena();
+    memory::configure_allocator();
     pipe::default_sigpipe();
     let cli = Cli::parse();
     let result: Result<()> = match cli.command {

@@ -1,4 +1,5 @@
-//! The process's memory: one allocator arena, and its peak resident set.
+//! The process's memory: one allocator arena, large blocks mapped on their
+//! own, free pages handed back, and the peak resident set.
 
 /// Makes glibc's allocator use a single arena for all threads. By default
 /// each thread that allocates gets an arena of its own; the reader's worker
@@ -6,23 +7,52 @@
 /// calibration, allocating from other threads, never reuses. One arena
 /// lowers the peak resident set of `wobble calibrate` on a 5·10^5-sounding
 /// line by ~3 MiB (~6 B per sounding) and does not slow the parallel reader
-/// measurably (`docs/performance.md`, "Memory"). Call it first thing in
-/// `main`, before any thread is started. Only glibc has this setting;
+/// measurably (`docs/performance.md`, "Memory"). Also maps every block of
+/// a mebibyte or more on its own, so that it goes back to the system when
+/// freed: glibc's default threshold rises with the blocks freed (up to
+/// 32 MiB), and the large arrays of one stage (a subsample's evaluators and
+/// factorisation) then stay resident in the heap beside the next stage's,
+/// which a site calibration's peak counts twice. Call it first thing in
+/// `main`, before any thread is started. Only glibc has these settings;
 /// elsewhere this does nothing.
-#[allow(unsafe_code)] // one FFI call into glibc, documented below
-pub fn single_allocator_arena() {
+#[allow(unsafe_code)] // two FFI calls into glibc, documented below
+pub fn configure_allocator() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
-        /// glibc's `M_ARENA_MAX` (malloc.h).
+        /// glibc's `M_ARENA_MAX` and `M_MMAP_THRESHOLD` (malloc.h).
         const M_ARENA_MAX: i32 = -8;
+        const M_MMAP_THRESHOLD: i32 = -3;
         unsafe extern "C" {
             fn mallopt(param: i32, value: i32) -> i32;
         }
         // SAFETY: `mallopt` takes two integers and no pointers; called
-        // before any other thread exists, it only sets a limit that the
-        // allocator reads when a thread first allocates.
+        // before any other thread exists, it only sets limits that the
+        // allocator reads when it allocates.
         unsafe {
             mallopt(M_ARENA_MAX, 1);
+            mallopt(M_MMAP_THRESHOLD, 1 << 20);
+        }
+    }
+}
+
+/// Hands the allocator's free pages back to the system. Memory freed in
+/// many small blocks (a survey's pings) stays resident in glibc's heap
+/// between live blocks, and the large blocks allocated later (a sparse
+/// factorisation) are mapped anew instead of reusing it; after a large
+/// release this keeps it from counting twice in the peak resident set.
+/// Only glibc has this call; elsewhere this does nothing.
+#[allow(unsafe_code)] // one FFI call into glibc, documented below
+pub fn release_free_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        unsafe extern "C" {
+            fn malloc_trim(pad: usize) -> i32;
+        }
+        // SAFETY: `malloc_trim` takes an integer and no pointers; it only
+        // returns the allocator's free pages to the system, and is safe
+        // to call from any thread at any time.
+        unsafe {
+            malloc_trim(0);
         }
     }
 }

@@ -19,23 +19,22 @@ const COARSE_FRACTION: usize = 4;
 /// their cost (positions, derivatives and sparse sums of a quarter of the
 /// soundings; a factorisation of a quarter of the nodes), so that the
 /// whole site starts within about its σ of its minimum and needs only the
-/// last steps. The subsample's evaluators and surface are made when used
-/// and dropped before the whole site's refinement, so they add nothing to
-/// its peak memory.
-pub(super) struct CoarseSite<'a> {
-    surveys: &'a [Survey],
-    lines: &'a [FitnessEvaluator],
-    /// Each line's subsample.
-    subsets: Vec<Vec<wobble_fitness::SoundingIndex>>,
+/// last steps. The subsample's evaluators are made with the surveys (a
+/// quarter of the lines' memory), its surface when used; the caller drops
+/// the subsample before the whole site's work space, so that it adds
+/// nothing to the peak memory.
+pub(super) struct CoarseSite {
+    /// Each line's subsample, prepared.
+    lines: Vec<FitnessEvaluator>,
     surface: SeabedSurfaceConfig,
 }
 
-impl<'a> CoarseSite<'a> {
+impl CoarseSite {
     /// The subsample plan for a site of `soundings` on `cell_m` cells, or
     /// `None` for a site small enough to refine whole.
     pub(super) fn plan(
-        surveys: &'a [Survey],
-        lines: &'a [FitnessEvaluator],
+        surveys: &[Survey],
+        lines: &[FitnessEvaluator],
         soundings: usize,
         cell_m: f64,
         options: &SiteOptions,
@@ -49,10 +48,14 @@ impl<'a> CoarseSite<'a> {
             .enumerate()
             .map(|(l, line)| random_runs(line, line.len() / COARSE_FRACTION, 8, config.seed ^ (l as u64 + 1)))
             .collect::<Option<Vec<_>>>()?;
+        let lines = lines
+            .iter()
+            .zip(surveys)
+            .zip(&subsets)
+            .map(|((line, survey), subset)| line.subset(survey, subset).ok())
+            .collect::<Option<Vec<_>>>()?;
         Some(Self {
-            surveys,
             lines,
-            subsets,
             surface: SeabedSurfaceConfig {
                 cell_m: Some(2.0 * cell_m),
                 ..options.surface
@@ -71,14 +74,7 @@ impl<'a> CoarseSite<'a> {
         config: &CalibrationConfig,
         progress: &mut dyn FnMut(ProgressEvent),
     ) -> Option<ErrorParameters> {
-        let evaluators = self
-            .lines
-            .iter()
-            .zip(self.surveys)
-            .zip(&self.subsets)
-            .map(|((line, survey), subset)| line.subset(survey, subset).ok())
-            .collect::<Option<Vec<_>>>()?;
-        let surface = SiteSurface::new(evaluators.iter().collect(), start, &self.surface).ok()?;
+        let surface = SiteSurface::new(self.lines.iter().collect(), start, &self.surface).ok()?;
         refine_site(&surface, set, start, smoothing_m, None, config, progress)
             .ok()
             .map(|r| r.parameters)

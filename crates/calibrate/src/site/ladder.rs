@@ -26,11 +26,13 @@ pub(super) struct SiteSolution {
 /// ladder there (unless the options fix the length) and refines again at
 /// the length chosen. With `coarse`, the subsample's refinement takes the
 /// place of the first one: the ladder is walked at its minimum and the
-/// whole site refined once, at the length chosen.
+/// whole site refined once, at the length chosen; the subsample is dropped
+/// after its refinement unless `keep_coarse`.
 #[allow(clippy::too_many_arguments, reason = "the stages' inputs, each used once")]
 pub(super) fn solve_site(
     surface: &SiteSurface<'_>,
-    coarse: Option<&CoarseSite<'_>>,
+    coarse: &mut Option<CoarseSite>,
+    keep_coarse: bool,
     set: &ParameterSet,
     start: &ErrorParameters,
     first_length: f64,
@@ -44,7 +46,13 @@ pub(super) fn solve_site(
     // whole site's: that moves a rung's sum of squares by about one noise
     // variance, far inside the ladder's test of several standard
     // deviations of the excess, so the ladder can be walked there.
-    let (mut refined, at) = match coarse.and_then(|c| c.refine(set, start, first_length, config, progress)) {
+    let near = coarse
+        .as_ref()
+        .and_then(|c| c.refine(set, start, first_length, config, progress));
+    if !keep_coarse {
+        *coarse = None;
+    }
+    let (mut refined, at) = match near {
         Some(near) => (None, near),
         None => {
             let r = refine_site(surface, set, start, first_length, None, config, progress)?;

@@ -41,7 +41,7 @@ use faer::{Mat, Side};
 use ladder::{SiteSolution, solve_site};
 use smoothing_check::smoothing_check;
 use wobble_fitness::FitnessEvaluator;
-use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteError, SiteSurface};
+use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteError, SiteLayout, SiteSurface};
 use wobble_motion::ErrorParameters;
 use wobble_survey::Survey;
 
@@ -163,6 +163,33 @@ pub fn calibrate_site(
     options: &SiteOptions,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<SiteCalibration, CalibrateError> {
+    prepare_site(surveys, config, options, progress)?.calibrate(progress)
+}
+
+/// A site with everything that needs its surveys done: the joint estimate
+/// with a plane per line, the lines' prepared soundings, the layout of the
+/// shared surface (its overlap checked) and the subsample of a large site.
+/// [`calibrate_site`] in two steps, so that the caller can release the
+/// surveys between them (the surface's factorisation, the largest work
+/// space, then does not come on top of them).
+pub struct PreparedSite {
+    config: CalibrationConfig,
+    options: SiteOptions,
+    lines: Vec<FitnessEvaluator>,
+    planes: Calibration,
+    layout: SiteLayout,
+    coarse: Option<CoarseSite>,
+}
+
+/// The first step of [`calibrate_site`]: what needs the surveys, and the
+/// refusals that can be known from the planes (one line, lines that do not
+/// overlap).
+pub fn prepare_site(
+    surveys: &[Survey],
+    config: &CalibrationConfig,
+    options: &SiteOptions,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<PreparedSite, CalibrateError> {
     if options.ladder_cells.is_empty() && options.smoothing_m.is_none() {
         return Err(ConfigError::NoSmoothingLength.into());
     }
@@ -174,11 +201,10 @@ pub fn calibrate_site(
     if surveys.len() < 2 {
         return Err(Insufficient::OneLineSite.into());
     }
-    let requested = config.solve;
     // The planes stage (a plane per line) solves the wobble errors only: a
     // plane per line absorbs a constant tilt of each line, so it sees
     // little of the site errors, which the shared surface then resolves.
-    let planes_config = match requested.wobble_part() {
+    let planes_config = match config.solve.wobble_part() {
         w if w.is_empty() => CalibrationConfig {
             method: GlobalMethod::None,
             refine: false,
@@ -195,9 +221,9 @@ pub fn calibrate_site(
     // the global search and the coarse refinement are released).
     let lines: Vec<FitnessEvaluator> = lines.into_iter().map(|l| l.full).collect();
     let evaluators: Vec<&FitnessEvaluator> = lines.iter().collect();
-    let surface = SiteSurface::new(evaluators, &planes.parameters, &options.surface).map_err(site_error)?;
-    crate::phase_timing::mark("site surface new");
-    for (l, &fraction) in surface.line_overlap().iter().enumerate() {
+    let layout = SiteLayout::new(&evaluators, &planes.parameters, &options.surface).map_err(site_error)?;
+    crate::phase_timing::mark("site layout");
+    for (l, &fraction) in layout.line_overlap().iter().enumerate() {
         if fraction < options.min_overlap {
             return Err(CalibrateError::NoOverlap {
                 line: l + 1,
@@ -206,16 +232,56 @@ pub fn calibrate_site(
             });
         }
     }
+    let soundings = lines.iter().map(|l| l.len()).sum();
+    let coarse = CoarseSite::plan(surveys, &lines, soundings, layout.grid().cell_m(), options, config);
+    crate::phase_timing::mark("coarse plan");
+    Ok(PreparedSite {
+        config: config.clone(),
+        options: options.clone(),
+        lines,
+        planes,
+        layout,
+        coarse,
+    })
+}
+
+impl PreparedSite {
+    /// The second step of [`calibrate_site`]: the refinement with the
+    /// shared surface, the smoothing ladder, σ and the warnings.
+    pub fn calibrate(self, progress: &mut dyn FnMut(ProgressEvent)) -> Result<SiteCalibration, CalibrateError> {
+        let PreparedSite {
+            config,
+            options,
+            lines,
+            planes,
+            layout,
+            mut coarse,
+        } = self;
+        let evaluators: Vec<&FitnessEvaluator> = lines.iter().collect();
+        let surface = SiteSurface::on_layout(evaluators, layout).map_err(site_error)?;
+        finish_site(&surface, &lines, planes, &mut coarse, &config, &options, progress)
+    }
+}
+
+/// Everything of a site calibration after its preparation.
+fn finish_site(
+    surface: &SiteSurface<'_>,
+    lines: &[FitnessEvaluator],
+    planes: Calibration,
+    coarse: &mut Option<CoarseSite>,
+    config: &CalibrationConfig,
+    options: &SiteOptions,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<SiteCalibration, CalibrateError> {
+    let requested = config.solve;
     let cell_m = surface.grid().cell_m();
     let first_length = options.smoothing_m.unwrap_or(4.0 * cell_m);
     let start = planes.parameters;
-    let coarse = CoarseSite::plan(surveys, &lines, surface.soundings(), cell_m, options, config);
-    crate::phase_timing::mark("coarse plan");
     // What the lines can determine, from the information at the start
     // (only when site errors are asked for: a request of the five alone is
     // solved as asked).
     let (mut set, mut left_out) = if requested.has_site() {
-        match site_information(&surface, &requested, &start, first_length)? {
+        match site_information(surface, &requested, &start, first_length)? {
             Some((matrix, noise)) => {
                 // Only what no data constrain is settled here; what is
                 // reported is decided at the solution.
@@ -235,9 +301,13 @@ pub fn calibrate_site(
         if set.is_empty() {
             return Err(Insufficient::NothingObservable { left_out }.into());
         }
+        // The subsample is used once when only the five are solved (the
+        // loop then runs once); with site errors the set may shrink and the
+        // site be solved again, from the subsample again.
         let solution = solve_site(
-            &surface,
-            coarse.as_ref(),
+            surface,
+            coarse,
+            requested.has_site(),
             &set,
             &start,
             first_length,
@@ -277,7 +347,7 @@ pub fn calibrate_site(
     };
     let (covariance, report, smoothing_warnings) = if requested.has_site() {
         smoothing_check(
-            &surface,
+            surface,
             &set,
             &solution,
             covariance,
@@ -376,7 +446,7 @@ pub fn calibrate_site(
         Warning::new(code, l.to_string())
     }));
     crate::phase_timing::mark("before-surface + sigma");
-    let relief_m = relief_of(&surface, &refined.nodes);
+    let relief_m = relief_of(surface, &refined.nodes);
     let calibration = Calibration {
         parameters: refined.parameters,
         solved: report,

@@ -310,7 +310,7 @@ fn calibrate_site_lines(
     }
     let bar = progress_bar(args.quiet);
     bar.set_message("site calibration: a plane per line first");
-    let result = wobble_calibrate::calibrate_site(&surveys, config, &site_options, &mut |e| match e {
+    let mut on_progress = |e| match e {
         ProgressEvent::Global { generation, of, .. } => {
             bar.set_length(of as u64);
             bar.set_position(generation as u64);
@@ -318,13 +318,21 @@ fn calibrate_site_lines(
         ProgressEvent::Refine { iteration, rms_m } => {
             bar.set_message(format!("refining (iteration {iteration}), RMS {rms_m:.5} m"));
         }
+    };
+    // Everything that needs the surveys first (the planes, the site's
+    // layout, each line alone); the surveys are then released before the
+    // shared surface's factorisation, the largest work space.
+    let result = wobble_calibrate::prepare_site(&surveys, config, &site_options, &mut on_progress).and_then(|site| {
+        let per_line = wobble_calibrate::each_line_alone(&surveys, config);
+        wobble_calibrate::phase_timing::mark("per-line checks");
+        Ok((site, per_line))
     });
-    bar.finish_and_clear();
-    let site = match result {
-        Ok(site) => site,
+    let (prepared, per_line) = match result {
+        Ok(r) => r,
         Err(e @ CalibrateError::NoOverlap { .. })
             if args.surface.is_none() && !args.solve.is_some_and(|s| s.has_site()) =>
         {
+            bar.finish_and_clear();
             println!(
                 "note: {e}; calibrating the wobble errors with a plane per line instead (no boresight or sound speed \
                  without a shared seabed)"
@@ -336,12 +344,21 @@ fn calibrate_site_lines(
             };
             return calibrate_joint_lines(args, lines, &config, start);
         }
-        Err(e) => return Err(e).context("site calibration"),
+        Err(e) => {
+            bar.finish_and_clear();
+            return Err(e).context("site calibration");
+        }
     };
+    let (line_count, installation) = (surveys.len(), surveys[0].installation().clone());
+    drop(surveys);
+    crate::memory::release_free_memory();
+    let result = prepared.calibrate(&mut on_progress);
+    bar.finish_and_clear();
+    let site = result.context("site calibration")?;
     let s = &site.surface;
     println!(
         "site estimate over {} lines with one shared seabed surface ({} nodes, cell {} m, smoothing length {} m, relief {:.3} m RMS):",
-        surveys.len(),
+        line_count,
         s.nodes,
         s.cell_m,
         s.smoothing_m,
@@ -396,14 +413,8 @@ fn calibrate_site_lines(
         );
     }
     println!("(offsets: each line's vertical offset against the first, for tide and draft differences)");
-    report_installation(
-        &site.calibration,
-        surveys[0].installation(),
-        args.out_installation.as_deref(),
-    )?;
-    wobble_calibrate::phase_timing::mark("site printed");
-    let (per_line, inconsistent) = wobble_calibrate::per_line_checks(&surveys, config, &site.calibration);
-    wobble_calibrate::phase_timing::mark("per-line checks");
+    report_installation(&site.calibration, &installation, args.out_installation.as_deref())?;
+    let inconsistent = wobble_calibrate::inconsistent_lines(&per_line, config, &site.calibration);
     print_per_line(&names, &per_line, &inconsistent, true);
     let mut doc = site.to_document();
     wobble_calibrate::add_per_line(&mut doc, &names, &per_line, &inconsistent);

@@ -15,6 +15,7 @@
 //! `Φ = Σr² + μ·sᵀPs`.
 
 use super::grid::{GridPoint, SeabedGrid};
+use super::layout::SiteLayout;
 use super::system::{Factored, HatTraces, SurfaceSystem, SystemError};
 use crate::evaluator::{FitnessEvaluator, MAX_LINEARIZED, SoundingJacobian};
 use faer::Mat;
@@ -75,6 +76,9 @@ pub enum SiteError {
     /// Sparse algebra failure.
     #[error(transparent)]
     System(#[from] SystemError),
+    /// A layout made from other lines.
+    #[error("the site's layout was made from other lines")]
+    LayoutMismatch,
 }
 
 /// The lines of a site on one grid.
@@ -227,55 +231,32 @@ impl<'a> SiteSurface<'a> {
         params: &ErrorParameters,
         config: &SeabedSurfaceConfig,
     ) -> Result<Self, SiteError> {
-        if lines.is_empty() || lines.iter().any(|l| l.is_empty()) {
-            return Err(SiteError::NoSoundings);
-        }
-        // The soundings' horizontal positions, computed once for the three
-        // walks over them below (the density grid, the overlap, the grid);
-        // they are dropped with this constructor, before any of the
-        // site's larger work space exists.
-        let horizontal = lines
-            .iter()
-            .map(|line| {
-                line.sounding_positions(params, 0..line.chunks(), |_, rows| {
-                    rows.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>()
-                })
-                .map(|parts| parts.concat())
-                .ok_or(SiteError::Unsolvable)
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let points = horizontal
-            .iter()
-            .enumerate()
-            .flat_map(|(l, line)| line.iter().map(move |&(n, e)| (l, n, e)));
+        let layout = SiteLayout::new(&lines, params, config)?;
+        Self::on_layout(lines, layout)
+    }
+
+    /// The lines on a layout made from them ([`SiteLayout::new`] with the
+    /// same lines in the same order); `Err(LayoutMismatch)` for other lines.
+    pub fn on_layout(lines: Vec<&'a FitnessEvaluator>, layout: SiteLayout) -> Result<Self, SiteError> {
         let soundings: usize = lines.iter().map(|l| l.len()).sum();
-        // Density over the area the soundings cover at 4 m resolution.
-        let coarse =
-            SeabedGrid::covering(points.clone().map(|(_, n, e)| (n, e)), 4.0, 0.0).ok_or(SiteError::TooLarge {
-                cell_m: 4.0,
-                max: super::grid::MAX_GRID_NODES,
-            })?;
-        let (occupied_cells, line_overlap) = occupancy(&coarse, points.clone(), lines.len());
-        let density_per_m2 = soundings as f64 / (occupied_cells as f64 * 16.0).max(1.0);
-        let cell_m = config.cell_m.unwrap_or_else(|| {
-            let spacing_m = density_per_m2.powf(-0.5);
-            (((3.0 * spacing_m) * 4.0).ceil().max(1.0) / 4.0).max(config.min_cell_m)
-        });
-        let grid = SeabedGrid::covering(points.map(|(_, n, e)| (n, e)), cell_m, config.pad_m.max(cell_m)).ok_or(
-            SiteError::TooLarge {
-                cell_m,
-                max: super::grid::MAX_GRID_NODES,
-            },
-        )?;
-        drop(horizontal);
-        let system = SurfaceSystem::new(&grid)?;
+        if lines.len() != layout.line_overlap.len() || soundings != layout.soundings {
+            return Err(SiteError::LayoutMismatch);
+        }
+        let SiteLayout {
+            grid,
+            system,
+            density_per_m2,
+            soundings,
+            line_offsets,
+            line_overlap,
+        } = layout;
         Ok(Self {
-            line_offsets: config.line_offsets && lines.len() > 1,
             lines,
             grid,
             system,
             density_per_m2,
             soundings,
+            line_offsets,
             line_overlap,
         })
     }
@@ -659,34 +640,6 @@ fn record(grid: &SeabedGrid, row: &SoundingJacobian, surface: &[f64], offset_m: 
         residual: p.z - value - offset_m,
         jacobian,
     })
-}
-
-/// The number of cells of `grid` with soundings, and per line the fraction
-/// of its occupied cells that another line occupies too.
-fn occupancy(grid: &SeabedGrid, points: impl Iterator<Item = (usize, f64, f64)>, lines: usize) -> (usize, Vec<f64>) {
-    // Per cell, the lines that occupy it (a bit each; lines past 64 share
-    // the last bit, which only makes their overlap look larger).
-    let mut lines_in = vec![0u64; grid.cells()];
-    for (l, n, e) in points {
-        if let Some(g) = grid.locate(n, e) {
-            lines_in[g.cell as usize] |= 1 << l.min(63);
-        }
-    }
-    let occupied = lines_in.iter().filter(|m| **m != 0).count();
-    let overlap = (0..lines)
-        .map(|l| {
-            let bit = 1u64 << l.min(63);
-            let (mut own, mut shared) = (0usize, 0usize);
-            for &mask in &lines_in {
-                if mask & bit != 0 {
-                    own += 1;
-                    shared += usize::from(mask & !bit != 0);
-                }
-            }
-            shared as f64 / own.max(1) as f64
-        })
-        .collect();
-    (occupied, overlap)
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
