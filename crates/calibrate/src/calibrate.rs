@@ -148,6 +148,13 @@ pub(crate) fn random_runs(
 }
 
 fn prepare_line(survey: &Survey, config: &CalibrationConfig, lines: usize) -> Result<PreparedLine, CalibrateError> {
+    let full = select_line(survey, config)?;
+    let (global, coarse) = subsamples(survey, &full, config, lines)?;
+    Ok(PreparedLine { full, global, coarse })
+}
+
+/// The selected soundings of `survey`, prepared.
+fn select_line(survey: &Survey, config: &CalibrationConfig) -> Result<FitnessEvaluator, CalibrateError> {
     let latency_bounds = config.bounds.of(Parameter::Latency);
     let margin = if config.solve.contains(Parameter::Latency) {
         latency_bounds.0.abs().max(latency_bounds.1.abs())
@@ -175,21 +182,31 @@ fn prepare_line(survey: &Survey, config: &CalibrationConfig, lines: usize) -> Re
         }
         .into());
     }
-    let full = FitnessEvaluator::from_selection(survey, selected, config.surface, margin)?;
+    Ok(FitnessEvaluator::from_selection(survey, selected, config.surface, margin)?)
+}
+
+/// The random subsamples of `full` (prepared from `survey`) for the global
+/// search and the first refinement of one of `lines` lines.
+fn subsamples(
+    survey: &Survey,
+    full: &FitnessEvaluator,
+    config: &CalibrationConfig,
+    lines: usize,
+) -> Result<(FitnessEvaluator, Option<FitnessEvaluator>), CalibrateError> {
     let per_line = |n: usize| n.div_ceil(lines.max(1));
-    let global = match random_runs(&full, per_line(config.global_soundings), 8, config.seed) {
+    let global = match random_runs(full, per_line(config.global_soundings), 8, config.seed) {
         Some(s) => full.subset(survey, &s)?,
         None => full.clone(),
     };
     let coarse = if full.len() > 2 * per_line(config.refine_subsample) {
-        match random_runs(&full, per_line(config.refine_subsample), 1, config.seed ^ 0x5eed) {
+        match random_runs(full, per_line(config.refine_subsample), 1, config.seed ^ 0x5eed) {
             Some(s) => Some(full.subset(survey, &s)?),
             None => None,
         }
     } else {
         None
     };
-    Ok(PreparedLine { full, global, coarse })
+    Ok((global, coarse))
 }
 
 /// Calibrates `survey`. `progress` receives events as the work goes on.
@@ -200,6 +217,22 @@ pub fn calibrate(
 ) -> Result<Calibration, CalibrateError> {
     let (line, motion, warning) = prepare_single(survey, config)?;
     finish_single(&line, motion, warning, config, progress)
+}
+
+/// [`calibrate`] of `survey` with its selected soundings already prepared
+/// (`full`, as `calibrate` prepares them for `config`): the same result
+/// without selecting and preparing them again.
+pub(crate) fn calibrate_prepared(
+    survey: &Survey,
+    full: &FitnessEvaluator,
+    config: &CalibrationConfig,
+) -> Result<Calibration, CalibrateError> {
+    config.check()?;
+    let motion = summarize_motion(survey);
+    check_motion(&motion, config)?;
+    let (global, coarse) = subsamples(survey, full, config, 1)?;
+    let warning = unsolvable_warning(survey, full);
+    finish_line(full, &global, coarse.as_ref(), motion, warning, config, &mut |_| {})
 }
 
 /// [`calibrate`] taking the survey by value: it is dropped as soon as the
@@ -237,13 +270,25 @@ fn finish_single(
     config: &CalibrationConfig,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<Calibration, CalibrateError> {
-    let coarse = line.coarse.as_ref().map(|c| c as &dyn Objective);
-    let mut cal = solve(&line.full, &line.global, coarse, motion, config, progress)?;
+    finish_line(&line.full, &line.global, line.coarse.as_ref(), motion, warning, config, progress)
+}
+
+fn finish_line(
+    full: &FitnessEvaluator,
+    global: &FitnessEvaluator,
+    coarse: Option<&FitnessEvaluator>,
+    motion: MotionSummary,
+    warning: Option<String>,
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<Calibration, CalibrateError> {
+    let coarse = coarse.map(|c| c as &dyn Objective);
+    let mut cal = solve(full, global, coarse, motion, config, progress)?;
     cal.warnings
         .extend(warning.map(|w| Warning::new(WarningCode::Unsolvable, w)));
     if config.relief_check {
         cal.relief = relief_on_one_line(
-            &line.full,
+            full,
             &cal.parameters,
             cal.solved.len(),
             cal.rms_after_m,
@@ -359,15 +404,20 @@ pub fn per_line_checks(
     config: &CalibrationConfig,
     joint: &Calibration,
 ) -> (PerLine, Vec<(usize, Parameter, f64)>) {
-    let per_line = each_line_alone(surveys, config);
+    let per_line = each_line_alone(surveys, None, config);
     let inconsistent = inconsistent_lines(&per_line, config, joint);
     (per_line, inconsistent)
 }
 
 /// Each line calibrated alone (with its own plane or quadric; the wobble
-/// errors of `config` only): what does not need the joint estimate, so that
-/// a caller can make it while it still has the surveys.
-pub fn each_line_alone(surveys: &[Survey], config: &CalibrationConfig) -> PerLine {
+/// errors of `config` only), each with its selected soundings from
+/// `prepared` when given (prepared for the same wobble errors, as a site's
+/// planes stage prepares them) instead of preparing them again.
+pub(crate) fn each_line_alone(
+    surveys: &[Survey],
+    prepared: Option<&[FitnessEvaluator]>,
+    config: &CalibrationConfig,
+) -> PerLine {
     // One line alone determines only the wobble errors.
     let config = &CalibrationConfig {
         solve: config.solve.wobble_part(),
@@ -375,11 +425,15 @@ pub fn each_line_alone(surveys: &[Survey], config: &CalibrationConfig) -> PerLin
     };
     surveys
         .iter()
-        .map(|s| {
+        .enumerate()
+        .map(|(i, s)| {
             if config.solve.is_empty() {
                 return Err(CalibrateError::NoWobbleOnOneLine);
             }
-            calibrate(s, config, &mut |_| {})
+            match prepared.and_then(|p| p.get(i)) {
+                Some(full) => calibrate_prepared(s, full, config),
+                None => calibrate(s, config, &mut |_| {}),
+            }
         })
         .collect()
 }

@@ -49,7 +49,7 @@ mod warning;
 
 pub use apply::{CorrectedSounding, apply_calibration};
 pub use calibrate::{
-    Calibration, JointCalibration, PerLine, ProgressEvent, calibrate, calibrate_joint, calibrate_owned, each_line_alone, inconsistent_lines, per_line_checks,
+    Calibration, JointCalibration, PerLine, ProgressEvent, calibrate, calibrate_joint, calibrate_owned, inconsistent_lines, per_line_checks,
 };
 pub use config::{CalibrationConfig, GlobalMethod};
 pub use document::add_per_line;

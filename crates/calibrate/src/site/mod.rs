@@ -27,7 +27,7 @@ mod ladder;
 mod refinement;
 mod smoothing_check;
 
-use crate::calibrate::{Calibration, ProgressEvent, joint_planes, warnings};
+use crate::calibrate::{Calibration, PerLine, ProgressEvent, each_line_alone, joint_planes, warnings};
 use crate::config::{CalibrationConfig, GlobalMethod};
 use crate::error::{CalibrateError, ConfigError, Insufficient, RefinementError};
 use crate::observability::{self, Observability};
@@ -246,6 +246,19 @@ pub fn prepare_site(
 }
 
 impl PreparedSite {
+    /// Each line of the site calibrated alone (with its own plane or
+    /// quadric, the wobble errors only), from the soundings prepared for
+    /// the planes: [`crate::per_line_checks`]'s calibrations of `surveys`,
+    /// the surveys this site was prepared from, without preparing their
+    /// soundings again.
+    pub fn each_line_alone(&self, surveys: &[Survey]) -> PerLine {
+        // The planes stage prepared the soundings for the wobble errors,
+        // as a line alone does, so they are the ones it would prepare.
+        let prepared = (surveys.len() == self.lines.len() && !self.config.solve.wobble_part().is_empty())
+            .then_some(self.lines.as_slice());
+        each_line_alone(surveys, prepared, &self.config)
+    }
+
     /// The second step of [`calibrate_site`]: the refinement with the
     /// shared surface, the smoothing ladder, σ and the warnings.
     pub fn calibrate(self, progress: &mut dyn FnMut(ProgressEvent)) -> Result<SiteCalibration, CalibrateError> {

@@ -93,6 +93,10 @@ pub(super) fn refine_site(
         iterations = iteration + 1;
         let base = set.expand(&x, start);
         let perturbed = perturbations(set, &x, start, &h);
+        // The last linearisation did not stop the iteration: it is not
+        // needed past this point, and its surface gains need not sit
+        // beside the next one's factorisation.
+        drop(last.take());
         let lin = surface
             .linearize(&base, &perturbed, &h, &nodes, &offsets, smoothing_m)
             .map_err(site_error)?;

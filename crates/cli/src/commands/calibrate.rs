@@ -323,7 +323,7 @@ fn calibrate_site_lines(
     // layout, each line alone); the surveys are then released before the
     // shared surface's factorisation, the largest work space.
     let result = wobble_calibrate::prepare_site(&surveys, config, &site_options, &mut on_progress).and_then(|site| {
-        let per_line = wobble_calibrate::each_line_alone(&surveys, config);
+        let per_line = site.each_line_alone(&surveys);
         wobble_calibrate::phase_timing::mark("per-line checks");
         Ok((site, per_line))
     });

@@ -577,7 +577,7 @@ impl<'a> SiteSurface<'a> {
                 }
             }
         }
-        let factored = self.system.factor(&gram, mu)?;
+        let factored = self.system.factor_in_place(gram, mu)?;
         // Linearised residual r + J·δ − wᵀ·δs; stationarity in δs gives
         // (G + μP)·δs = b_r − μ·P·s + b_q·δ, so δs = a + C·δ.
         let ps = self.system.penalty_times(surface);

@@ -203,7 +203,15 @@ impl SurfaceSystem {
 
     /// Factorises `G + μ·P` (`gram` the values of G on the pattern).
     pub fn factor(&self, gram: &[f64], mu: f64) -> Result<Factored, SystemError> {
-        let values: Vec<f64> = gram.iter().zip(&self.penalty).map(|(g, p)| g + mu * p).collect();
+        self.factor_in_place(gram.to_vec(), mu)
+    }
+
+    /// [`Self::factor`] taking G's values, which become `G + μ·P` (no
+    /// second copy of the matrix beside the factorisation).
+    pub fn factor_in_place(&self, mut values: Vec<f64>, mu: f64) -> Result<Factored, SystemError> {
+        for (v, p) in values.iter_mut().zip(&self.penalty) {
+            *v += mu * p;
+        }
         let matrix = SparseColMatRef::new(self.symbolic_pattern.as_ref(), &values);
         let llt = Llt::try_new_with_symbolic(self.symbolic.clone(), matrix, Side::Lower)
             .map_err(|e| SystemError::Factorisation(format!("{e:?}")))?;
