@@ -182,7 +182,12 @@ fn select_line(survey: &Survey, config: &CalibrationConfig) -> Result<FitnessEva
         }
         .into());
     }
-    Ok(FitnessEvaluator::from_selection(survey, selected, config.surface, margin)?)
+    Ok(FitnessEvaluator::from_selection(
+        survey,
+        selected,
+        config.surface,
+        margin,
+    )?)
 }
 
 /// The random subsamples of `full` (prepared from `survey`) for the global
@@ -270,7 +275,15 @@ fn finish_single(
     config: &CalibrationConfig,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<Calibration, CalibrateError> {
-    finish_line(&line.full, &line.global, line.coarse.as_ref(), motion, warning, config, progress)
+    finish_line(
+        &line.full,
+        &line.global,
+        line.coarse.as_ref(),
+        motion,
+        warning,
+        config,
+        progress,
+    )
 }
 
 fn finish_line(
@@ -346,7 +359,6 @@ pub(crate) fn joint_planes(
         })?;
         lines.push(line);
     }
-    crate::phase_timing::mark("joint: prepare lines");
     let full = Joint(lines.iter().map(|l| &l.full).collect());
     let global = Joint(lines.iter().map(|l| &l.global).collect());
     let coarse_parts: Vec<&FitnessEvaluator> = lines.iter().map(|l| l.coarse.as_ref().unwrap_or(&l.full)).collect();
@@ -492,7 +504,6 @@ fn solve(
     } else {
         full.rms_m(&config.start)
     };
-    crate::phase_timing::mark("solve: rms before");
     let set = config.solve;
     let mut evaluations = 1;
     let mut global_best = None;
@@ -530,7 +541,6 @@ fn solve(
         best = set.expand(&result.best_x, &config.start);
         global_best = Some(best);
     }
-    crate::phase_timing::mark("solve: global search");
     let mut sigma = [None; PARAMETER_COUNT];
     let mut correlation = None;
     let mut rms_after_m = if config.refine { f64::NAN } else { full.rms_m(&best) };
@@ -542,12 +552,10 @@ fn solve(
                 best = r.parameters;
             }
         }
-        crate::phase_timing::mark("solve: coarse refine");
         let refined = refine(full, &set, &best, &config.bounds, &mut sink).ok_or(RefinementError::NoSolution)?;
         evaluations += refined.evaluations;
         best = refined.parameters;
         rms_after_m = refined.rms_m;
-        crate::phase_timing::mark("solve: full refine");
         if let Some(s) = &refined.sigma {
             for (p, v) in set.members().iter().zip(s) {
                 sigma[p.index()] = Some(*v);

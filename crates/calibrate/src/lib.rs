@@ -39,8 +39,6 @@ mod installation;
 mod objective;
 mod observability;
 mod params;
-#[doc(hidden)]
-pub mod phase_timing;
 mod refine;
 mod relief;
 mod site;
@@ -49,7 +47,8 @@ mod warning;
 
 pub use apply::{CorrectedSounding, apply_calibration};
 pub use calibrate::{
-    Calibration, JointCalibration, PerLine, ProgressEvent, calibrate, calibrate_joint, calibrate_owned, inconsistent_lines, per_line_checks,
+    Calibration, JointCalibration, PerLine, ProgressEvent, calibrate, calibrate_joint, calibrate_owned,
+    inconsistent_lines, per_line_checks,
 };
 pub use config::{CalibrationConfig, GlobalMethod};
 pub use document::add_per_line;
@@ -61,6 +60,8 @@ pub use observability::{Correlated, LeftOut, LeftOutReason, Observability, WeakD
 pub use params::{Bounds, Parameter, ParameterSet};
 pub use refine::{Refinement, refine};
 pub use relief::{RELIEF_RATIO, Relief};
-pub use site::{LadderRung, PreparedSite, SiteCalibration, SiteOptions, SiteSurfaceReport, calibrate_site, prepare_site};
+pub use site::{
+    LadderRung, PreparedSite, SiteCalibration, SiteOptions, SiteSurfaceReport, calibrate_site, prepare_site,
+};
 pub use split_half::{HalfComparison, SplitHalf, SupportedCalibration, calibrate_supported, split_half};
 pub use warning::{Warning, WarningCode};

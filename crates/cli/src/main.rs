@@ -49,7 +49,7 @@ enum Command {
 }
 
 fn main() {
-    memory::configure_allocator();
+    memory::single_allocator_arena();
     pipe::default_sigpipe();
     let cli = Cli::parse();
     let result: Result<()> = match cli.command {

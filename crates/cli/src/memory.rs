@@ -1,5 +1,6 @@
 //! The process's memory: one allocator arena, large blocks mapped on their
-//! own, free pages handed back, and the peak resident set.
+//! own and free pages handed back (a calibration site), and the peak
+//! resident set.
 
 /// Makes glibc's allocator use a single arena for all threads. By default
 /// each thread that allocates gets an arena of its own; the reader's worker
@@ -7,29 +8,48 @@
 /// calibration, allocating from other threads, never reuses. One arena
 /// lowers the peak resident set of `wobble calibrate` on a 5·10^5-sounding
 /// line by ~3 MiB (~6 B per sounding) and does not slow the parallel reader
-/// measurably (`docs/performance.md`, "Memory"). Also maps every block of
-/// a mebibyte or more on its own, so that it goes back to the system when
-/// freed: glibc's default threshold rises with the blocks freed (up to
-/// 32 MiB), and the large arrays of one stage (a subsample's evaluators and
-/// factorisation) then stay resident in the heap beside the next stage's,
-/// which a site calibration's peak counts twice. Call it first thing in
-/// `main`, before any thread is started. Only glibc has these settings;
+/// measurably (`docs/performance.md`, "Memory"). Call it first thing in
+/// `main`, before any thread is started. Only glibc has this setting;
 /// elsewhere this does nothing.
-#[allow(unsafe_code)] // two FFI calls into glibc, documented below
-pub fn configure_allocator() {
+#[allow(unsafe_code)] // one FFI call into glibc, documented below
+pub fn single_allocator_arena() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
-        /// glibc's `M_ARENA_MAX` and `M_MMAP_THRESHOLD` (malloc.h).
+        /// glibc's `M_ARENA_MAX` (malloc.h).
         const M_ARENA_MAX: i32 = -8;
-        const M_MMAP_THRESHOLD: i32 = -3;
         unsafe extern "C" {
             fn mallopt(param: i32, value: i32) -> i32;
         }
         // SAFETY: `mallopt` takes two integers and no pointers; called
-        // before any other thread exists, it only sets limits that the
-        // allocator reads when it allocates.
+        // before any other thread exists, it only sets a limit that the
+        // allocator reads when a thread first allocates.
         unsafe {
             mallopt(M_ARENA_MAX, 1);
+        }
+    }
+}
+
+/// Maps every block of a mebibyte or more on its own from here on, so that
+/// it goes back to the system when freed. glibc's default threshold rises
+/// with the blocks freed (up to 32 MiB), and a calibration site's large
+/// arrays of one stage (a subsample's evaluators and factorisation) then
+/// stay resident in the heap beside the next stage's, which the peak
+/// counts twice. For several lines only: a single line's calibration
+/// frees nothing large before its peak. Only glibc has this setting;
+/// elsewhere this does nothing.
+#[allow(unsafe_code)] // one FFI call into glibc, documented below
+pub fn map_large_blocks_alone() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        /// glibc's `M_MMAP_THRESHOLD` (malloc.h).
+        const M_MMAP_THRESHOLD: i32 = -3;
+        unsafe extern "C" {
+            fn mallopt(param: i32, value: i32) -> i32;
+        }
+        // SAFETY: `mallopt` takes two integers and no pointers; it sets the
+        // threshold under the allocator's lock (the process has one arena,
+        // `single_allocator_arena`), where every allocation reads it.
+        unsafe {
             mallopt(M_MMAP_THRESHOLD, 1 << 20);
         }
     }

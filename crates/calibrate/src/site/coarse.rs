@@ -7,7 +7,7 @@ use crate::calibrate::{ProgressEvent, random_runs};
 use crate::config::CalibrationConfig;
 use crate::params::ParameterSet;
 use wobble_fitness::FitnessEvaluator;
-use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteSurface};
+use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteLayout, SiteSurface};
 use wobble_motion::ErrorParameters;
 use wobble_survey::Survey;
 
@@ -74,7 +74,11 @@ impl CoarseSite {
         config: &CalibrationConfig,
         progress: &mut dyn FnMut(ProgressEvent),
     ) -> Option<ErrorParameters> {
-        let surface = SiteSurface::new(self.lines.iter().collect(), start, &self.surface).ok()?;
+        // The subsample's positions held while its layout is made: the
+        // whole site's peak comes later.
+        let lines: Vec<&FitnessEvaluator> = self.lines.iter().collect();
+        let layout = SiteLayout::new(&lines, start, &self.surface).ok()?;
+        let surface = SiteSurface::on_layout(lines, layout).ok()?;
         refine_site(&surface, set, start, smoothing_m, None, config, progress)
             .ok()
             .map(|r| r.parameters)

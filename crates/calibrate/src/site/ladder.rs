@@ -60,7 +60,6 @@ pub(super) fn solve_site(
             (Some(r), at)
         }
     };
-    crate::phase_timing::mark("coarse refine (or first refine)");
     let mut iterations = refined.as_ref().map_or(0, |r| r.iterations);
     let mut ladder = Vec::new();
     let mut smoothing_m = first_length;
@@ -110,7 +109,6 @@ pub(super) fn solve_site(
             initial = Some((e.surface.clone(), e.offsets_m.clone()));
         }
     }
-    crate::phase_timing::mark("ladder");
     let refined = match refined.take() {
         Some(r) if smoothing_m == first_length => r,
         _ => {
@@ -119,7 +117,6 @@ pub(super) fn solve_site(
             r
         }
     };
-    crate::phase_timing::mark("whole-site refine");
     let hat = match hat {
         Some(h) => h,
         None => surface

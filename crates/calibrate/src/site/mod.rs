@@ -216,13 +216,11 @@ pub fn prepare_site(
         },
     };
     let (lines, planes) = joint_planes(surveys, &planes_config, progress)?;
-    crate::phase_timing::mark("joint planes");
     // Only the evaluators of all soundings from here on (the subsamples of
     // the global search and the coarse refinement are released).
     let lines: Vec<FitnessEvaluator> = lines.into_iter().map(|l| l.full).collect();
     let evaluators: Vec<&FitnessEvaluator> = lines.iter().collect();
     let layout = SiteLayout::new(&evaluators, &planes.parameters, &options.surface).map_err(site_error)?;
-    crate::phase_timing::mark("site layout");
     for (l, &fraction) in layout.line_overlap().iter().enumerate() {
         if fraction < options.min_overlap {
             return Err(CalibrateError::NoOverlap {
@@ -234,7 +232,6 @@ pub fn prepare_site(
     }
     let soundings = lines.iter().map(|l| l.len()).sum();
     let coarse = CoarseSite::plan(surveys, &lines, soundings, layout.grid().cell_m(), options, config);
-    crate::phase_timing::mark("coarse plan");
     Ok(PreparedSite {
         config: config.clone(),
         options: options.clone(),
@@ -372,7 +369,6 @@ fn finish_site(
     } else {
         (covariance, report, Vec::new())
     };
-    crate::phase_timing::mark("solve loop + smoothing check");
     let SiteSolution {
         mut refined,
         ladder,
@@ -458,7 +454,6 @@ fn finish_site(
         };
         Warning::new(code, l.to_string())
     }));
-    crate::phase_timing::mark("before-surface + sigma");
     let relief_m = relief_of(surface, &refined.nodes);
     let calibration = Calibration {
         parameters: refined.parameters,
@@ -475,7 +470,6 @@ fn finish_site(
         relief: None,
         method: planes.method,
     };
-    crate::phase_timing::mark("relief + warnings");
     Ok(SiteCalibration {
         calibration,
         planes,

@@ -101,7 +101,6 @@ pub(super) fn refine_site(
             .linearize(&base, &perturbed, &h, &nodes, &offsets, smoothing_m)
             .map_err(site_error)?;
         evaluations += 1;
-        crate::phase_timing::mark("  linearize");
         sum_sq_at_x = lin.sum_sq_m2;
         count = lin.count;
         let u = lin.unknowns;
@@ -146,7 +145,6 @@ pub(super) fn refine_site(
                 Err(SiteError::OffGrid | SiteError::Unsolvable) => f64::INFINITY,
                 Err(e) => return Err(site_error(e)),
             };
-            crate::phase_timing::mark("  trial cost");
             if cost <= lin.cost {
                 let small = (0..k).all(|i| delta[i].abs() < 1e-7 * members[i].typical_step());
                 let flat = lin.cost - cost <= 1e-12 * lin.cost || negligible;

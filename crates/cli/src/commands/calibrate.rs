@@ -158,12 +158,15 @@ impl CalibrateArgs {
 /// `wobble calibrate`.
 pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     let start = Instant::now();
-    wobble_calibrate::phase_timing::mark("start");
     if args.inputs.len() > 1 && !args.joint {
         bail!(
             "{} lines given: add --joint to calibrate them together, or use `wobble batch` to calibrate each alone",
             args.inputs.len()
         );
+    }
+    if args.joint {
+        // Before reading: the reader's large buffers then go back too.
+        crate::memory::map_large_blocks_alone();
     }
     let installation = args.installation.patch()?;
     let mut lines = Vec::new();
@@ -173,7 +176,6 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
     for path in &args.inputs {
         lines.extend(read_heads_in(path, args.head, &installation, &mut origin_deg)?);
     }
-    wobble_calibrate::phase_timing::mark("read");
     if lines.len() > 1 && !args.joint {
         bail!(
             "{} has {} receive heads: add --joint to calibrate them together (they share the motion sensor), or choose one with --head",
@@ -322,10 +324,9 @@ fn calibrate_site_lines(
     // Everything that needs the surveys first (the planes, the site's
     // layout, each line alone); the surveys are then released before the
     // shared surface's factorisation, the largest work space.
-    let result = wobble_calibrate::prepare_site(&surveys, config, &site_options, &mut on_progress).and_then(|site| {
+    let result = wobble_calibrate::prepare_site(&surveys, config, &site_options, &mut on_progress).map(|site| {
         let per_line = site.each_line_alone(&surveys);
-        wobble_calibrate::phase_timing::mark("per-line checks");
-        Ok((site, per_line))
+        (site, per_line)
     });
     let (prepared, per_line) = match result {
         Ok(r) => r,
@@ -358,11 +359,7 @@ fn calibrate_site_lines(
     let s = &site.surface;
     println!(
         "site estimate over {} lines with one shared seabed surface ({} nodes, cell {} m, smoothing length {} m, relief {:.3} m RMS):",
-        line_count,
-        s.nodes,
-        s.cell_m,
-        s.smoothing_m,
-        s.relief_m
+        line_count, s.nodes, s.cell_m, s.smoothing_m, s.relief_m
     );
     print_summary(&site.calibration, None, start.elapsed().as_secs_f64());
     let o = &site.observability;
@@ -420,7 +417,6 @@ fn calibrate_site_lines(
     wobble_calibrate::add_per_line(&mut doc, &names, &per_line, &inconsistent);
     doc.write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
-    wobble_calibrate::phase_timing::mark("document written");
     println!("wrote {}", args.out.display());
     Ok(())
 }

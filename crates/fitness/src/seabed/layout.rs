@@ -23,6 +23,9 @@ pub struct SiteLayout {
 
 impl SiteLayout {
     /// The lines' soundings under `params` define the grid (with the pad).
+    /// Their horizontal positions are computed once and held while the
+    /// layout is made (16 B per sounding): for a caller whose peak memory
+    /// comes later (a site calibration). [`Self::streamed`] holds none.
     pub fn new(
         lines: &[&FitnessEvaluator],
         params: &ErrorParameters,
@@ -31,10 +34,6 @@ impl SiteLayout {
         if lines.is_empty() || lines.iter().any(|l| l.is_empty()) {
             return Err(SiteError::NoSoundings);
         }
-        // The soundings' horizontal positions, computed once for the three
-        // walks over them below (the density grid, the overlap, the grid);
-        // they are dropped with this constructor, before any of the
-        // site's larger work space exists.
         let horizontal = lines
             .iter()
             .map(|line| {
@@ -49,6 +48,36 @@ impl SiteLayout {
             .iter()
             .enumerate()
             .flat_map(|(l, line)| line.iter().map(move |&(n, e)| (l, n, e)));
+        Self::from_points(lines, points, config)
+    }
+
+    /// [`Self::new`] without holding the positions: they are recomputed in
+    /// batches for each of the walks over them (for a caller at its peak
+    /// memory, such as a single line's relief check).
+    pub fn streamed(
+        lines: &[&FitnessEvaluator],
+        params: &ErrorParameters,
+        config: &SeabedSurfaceConfig,
+    ) -> Result<Self, SiteError> {
+        if lines.is_empty() || lines.iter().any(|l| l.is_empty()) {
+            return Err(SiteError::NoSoundings);
+        }
+        for line in lines {
+            let solvable = line.sounding_positions(params, 0..line.chunks(), |_, _| ());
+            if solvable.is_none() {
+                return Err(SiteError::Unsolvable);
+            }
+        }
+        Self::from_points(lines, Horizontal::new(lines, params), config)
+    }
+
+    /// The layout from the soundings' (line, north, east), walked three
+    /// times (the density grid, the overlap, the grid).
+    fn from_points(
+        lines: &[&FitnessEvaluator],
+        points: impl Iterator<Item = (usize, f64, f64)> + Clone,
+        config: &SeabedSurfaceConfig,
+    ) -> Result<Self, SiteError> {
         let soundings: usize = lines.iter().map(|l| l.len()).sum();
         // Density over the area the soundings cover at 4 m resolution.
         let coarse =
@@ -68,7 +97,6 @@ impl SiteLayout {
                 max: super::grid::MAX_GRID_NODES,
             },
         )?;
-        drop(horizontal);
         let system = SurfaceSystem::new(&grid)?;
         Ok(Self {
             line_offsets: config.line_offsets && lines.len() > 1,
@@ -89,6 +117,60 @@ impl SiteLayout {
     /// The grid.
     pub fn grid(&self) -> &SeabedGrid {
         &self.grid
+    }
+}
+
+/// The soundings' (line, north, east) under fixed parameters, line after
+/// line, recomputed in batches of chunks (in parallel) as they are walked.
+/// The parameters must have been checked solvable: an unsolvable chunk is
+/// skipped.
+#[derive(Clone)]
+struct Horizontal<'s, 'a> {
+    lines: &'s [&'a FitnessEvaluator],
+    params: ErrorParameters,
+    line: usize,
+    next_chunk: usize,
+    buffer: Vec<(f64, f64)>,
+    at: usize,
+}
+
+impl<'s, 'a> Horizontal<'s, 'a> {
+    fn new(lines: &'s [&'a FitnessEvaluator], params: &ErrorParameters) -> Self {
+        Self {
+            lines,
+            params: *params,
+            line: 0,
+            next_chunk: 0,
+            buffer: Vec::new(),
+            at: 0,
+        }
+    }
+}
+
+impl Iterator for Horizontal<'_, '_> {
+    type Item = (usize, f64, f64);
+    fn next(&mut self) -> Option<Self::Item> {
+        while self.at >= self.buffer.len() {
+            let line = self.lines.get(self.line)?;
+            if self.next_chunk >= line.chunks() {
+                self.line += 1;
+                self.next_chunk = 0;
+                continue;
+            }
+            // A few chunks at a time: enough for both cores, little memory.
+            let end = (self.next_chunk + 4).min(line.chunks());
+            let parts = line
+                .sounding_positions(&self.params, self.next_chunk..end, |_, rows| {
+                    rows.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>()
+                })
+                .unwrap_or_default();
+            self.buffer = parts.concat();
+            self.at = 0;
+            self.next_chunk = end;
+        }
+        let (n, e) = self.buffer[self.at];
+        self.at += 1;
+        Some((self.line, n, e))
     }
 }
 
@@ -119,4 +201,3 @@ fn occupancy(grid: &SeabedGrid, points: impl Iterator<Item = (usize, f64, f64)>,
         .collect();
     (occupied, overlap)
 }
-

@@ -225,13 +225,14 @@ const BATCH_CHUNKS: usize = 16;
 const PROBES: usize = 4;
 
 impl<'a> SiteSurface<'a> {
-    /// The lines' soundings under `params` define the grid (with the pad).
+    /// The lines' soundings under `params` define the grid (with the pad);
+    /// no memory per sounding beyond the lines' ([`SiteLayout::streamed`]).
     pub fn new(
         lines: Vec<&'a FitnessEvaluator>,
         params: &ErrorParameters,
         config: &SeabedSurfaceConfig,
     ) -> Result<Self, SiteError> {
-        let layout = SiteLayout::new(&lines, params, config)?;
+        let layout = SiteLayout::streamed(&lines, params, config)?;
         Self::on_layout(lines, layout)
     }
 
