@@ -3,10 +3,13 @@
 //! plane per line otherwise, or when asked for), then each line alone
 //! against the joint estimate, and the calibration.json document of it all.
 //!
-//! Two steps, so that a face can show the estimate before the slower
-//! per-line checks: [`calibrate_joint`] gives a [`JointRun`], and
-//! [`JointRun::check_lines`] a [`CheckedJoint`], whose
-//! [`CheckedJoint::to_document`] is the file the CLI writes.
+//! [`calibrate_joint`] gives a [`JointRun`] (the estimate with each line's
+//! own calibration made), [`JointRun::check_lines`] a [`CheckedJoint`],
+//! whose [`CheckedJoint::to_document`] is the file the CLI writes. On a
+//! site each line alone is calibrated from the soundings the planes stage
+//! prepared, before the shared surface, so that the surveys can be released
+//! before the surface's factorisation, the largest work space
+//! ([`calibrate_joint_releasing`] lets a face return that memory).
 
 use crate::{AppError, CalibrateOptions, Surface};
 use wobble_calibrate::{
@@ -54,22 +57,20 @@ pub struct PlanesComparison {
     pub minus_site_sigmas: Option<f64>,
 }
 
-/// The lines calibrated jointly, before the per-line checks.
+/// The lines calibrated jointly, and each line alone.
 #[derive(Debug, Clone)]
 pub struct JointRun {
     /// The lines' names, in order.
     pub names: Vec<String>,
-    /// The lines.
-    pub surveys: Vec<Survey>,
+    /// The first line's installation as recorded.
+    recorded_installation: Installation,
     /// The estimate.
     pub estimate: JointEstimate,
     /// Why the shared seabed surface, tried by default, gave way to a plane
     /// per line for the wobble errors: the lines do not overlap.
     pub no_overlap: Option<CalibrateError>,
-    /// The configuration the lines are checked alone with.
-    config: CalibrationConfig,
-    /// The checks, when the estimate came with them.
-    checks: Option<LineChecks>,
+    /// Each line alone.
+    checks: LineChecks,
 }
 
 /// The lines calibrated jointly and checked alone.
@@ -143,27 +144,18 @@ impl JointRun {
 
     /// The first line's installation as recorded.
     pub fn recorded_installation(&self) -> &Installation {
-        // `calibrate_joint` refuses an empty list of lines.
-        self.surveys[0].installation()
+        &self.recorded_installation
     }
 
-    /// Calibrates each line alone and names those that disagree with the
-    /// joint estimate (with planes, `wobble_calibrate::calibrate_joint`
-    /// made the checks with the estimate, and they are taken as made). The
-    /// surveys are dropped.
+    /// The run with each line's own calibration and the lines that disagree
+    /// with the joint estimate.
     pub fn check_lines(self) -> CheckedJoint {
-        let recorded_installation = self.recorded_installation().clone();
-        let checks = self.checks.unwrap_or_else(|| {
-            let (per_line, inconsistent) =
-                wobble_calibrate::per_line_checks(&self.surveys, &self.config, self.estimate.calibration());
-            LineChecks { per_line, inconsistent }
-        });
         CheckedJoint {
             names: self.names,
-            recorded_installation,
+            recorded_installation: self.recorded_installation,
             estimate: self.estimate,
             no_overlap: self.no_overlap,
-            checks,
+            checks: self.checks,
         }
     }
 }
@@ -195,21 +187,38 @@ pub fn calibrate_joint(
     options: &CalibrateOptions,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<JointRun, AppError> {
+    calibrate_joint_releasing(lines, options, progress, &mut || {})
+}
+
+/// [`calibrate_joint`], calling `surveys_released` once the surveys are
+/// dropped on a site (before the shared surface's factorisation), e.g. to
+/// hand freed memory back to the system.
+pub fn calibrate_joint_releasing(
+    lines: Vec<(String, Survey)>,
+    options: &CalibrateOptions,
+    progress: &mut dyn FnMut(ProgressEvent),
+    surveys_released: &mut dyn FnMut(),
+) -> Result<JointRun, AppError> {
     if lines.is_empty() {
         return Err(AppError::NothingRead);
     }
     let (names, surveys): (Vec<String>, Vec<Survey>) = lines.into_iter().unzip();
     if uses_site_surface(surveys.len(), options) {
         let config = options.site_config()?;
-        match wobble_calibrate::calibrate_site(&surveys, &config, &options.site_options(), progress) {
-            Ok(site) => {
+        match wobble_calibrate::prepare_site(&surveys, &config, &options.site_options(), progress) {
+            Ok(prepared) => {
+                let per_line = prepared.each_line_alone(&surveys);
+                let recorded_installation = surveys[0].installation().clone();
+                drop(surveys);
+                surveys_released();
+                let site = prepared.calibrate(progress).map_err(AppError::CalibrateSite)?;
+                let inconsistent = wobble_calibrate::inconsistent_lines(&per_line, &config, &site.calibration);
                 return Ok(JointRun {
                     names,
-                    surveys,
+                    recorded_installation,
                     estimate: JointEstimate::Site(Box::new(site)),
                     no_overlap: None,
-                    config,
-                    checks: None,
+                    checks: LineChecks { per_line, inconsistent },
                 });
             }
             Err(e @ CalibrateError::NoOverlap { .. })
@@ -243,13 +252,12 @@ fn planes(
     let joint = wobble_calibrate::calibrate_joint(&surveys, &config, progress).map_err(AppError::CalibrateJoint)?;
     Ok(JointRun {
         names,
-        surveys,
+        recorded_installation: surveys[0].installation().clone(),
         estimate: JointEstimate::Planes(Box::new(joint.joint)),
         no_overlap,
-        config,
-        checks: Some(LineChecks {
+        checks: LineChecks {
             per_line: joint.per_line,
             inconsistent: joint.inconsistent,
-        }),
+        },
     })
 }

@@ -54,7 +54,8 @@ pub use error::AppError;
 pub use input::{ReadLine, read_heads_in, read_inputs, read_installation, read_line};
 pub use installation_values::{InstallationValues, remaining_path};
 pub use joint::{
-    CheckedJoint, JointEstimate, JointRun, LineChecks, PlanesComparison, calibrate_joint, uses_site_surface,
+    CheckedJoint, JointEstimate, JointRun, LineChecks, PlanesComparison, calibrate_joint, calibrate_joint_releasing,
+    uses_site_surface,
 };
 pub use selection_report::write_selection_report;
 pub use simulate::{Bank, LineConfig, LineOptions, SandWaves, SimulatedLine};

@@ -164,6 +164,10 @@ pub fn calibrate(args: CalibrateArgs) -> Result<()> {
             args.inputs.len()
         );
     }
+    if args.joint {
+        // Before reading: the reader's large buffers then go back too.
+        crate::memory::map_large_blocks_alone();
+    }
     let installation = args.installation.patch()?;
     // Vendor files in the local frame of the first, so that lines over one
     // seabed overlap.
@@ -296,7 +300,7 @@ fn calibrate_jointly(
     } else {
         "joint calibration"
     });
-    let result = wobble_app::calibrate_joint(lines, options, &mut |e| match e {
+    let mut on_progress = |e| match e {
         ProgressEvent::Global { generation, of, .. } => {
             bar.set_length(of as u64);
             bar.set_position(generation as u64);
@@ -306,7 +310,13 @@ fn calibrate_jointly(
                 bar.set_message(format!("refining (iteration {iteration}), RMS {rms_m:.5} m"));
             }
         }
-    });
+    };
+    let result = wobble_app::calibrate_joint_releasing(
+        lines,
+        options,
+        &mut on_progress,
+        &mut crate::memory::release_free_memory,
+    );
     bar.finish_and_clear();
     let run = result?;
     if let Some(note) = run.fallback_note() {

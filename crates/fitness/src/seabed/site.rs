@@ -15,6 +15,7 @@
 //! `Φ = Σr² + μ·sᵀPs`.
 
 use super::grid::{GridPoint, SeabedGrid};
+use super::layout::SiteLayout;
 use super::system::{Factored, HatTraces, SurfaceSystem, SystemError};
 use crate::evaluator::{FitnessEvaluator, MAX_LINEARIZED, SoundingJacobian};
 use faer::Mat;
@@ -75,6 +76,9 @@ pub enum SiteError {
     /// Sparse algebra failure.
     #[error(transparent)]
     System(#[from] SystemError),
+    /// A layout made from other lines.
+    #[error("the site's layout was made from other lines")]
+    LayoutMismatch,
 }
 
 /// The lines of a site on one grid.
@@ -221,52 +225,39 @@ const BATCH_CHUNKS: usize = 16;
 const PROBES: usize = 4;
 
 impl<'a> SiteSurface<'a> {
-    /// The lines' soundings under `params` define the grid (with the pad).
+    /// The lines' soundings under `params` define the grid (with the pad);
+    /// no memory per sounding beyond the lines' ([`SiteLayout::streamed`]).
     pub fn new(
         lines: Vec<&'a FitnessEvaluator>,
         params: &ErrorParameters,
         config: &SeabedSurfaceConfig,
     ) -> Result<Self, SiteError> {
-        if lines.is_empty() || lines.iter().any(|l| l.is_empty()) {
-            return Err(SiteError::NoSoundings);
-        }
-        // The soundings' horizontal positions are streamed (recomputed in
-        // batches) rather than stored: a site's surface must not cost a
-        // position per sounding on top of the lines it is built from.
-        for line in &lines {
-            let solvable = line.sounding_positions(params, 0..line.chunks(), |_, _| ());
-            if solvable.is_none() {
-                return Err(SiteError::Unsolvable);
-            }
-        }
-        let points = Horizontal::new(&lines, params);
+        let layout = SiteLayout::streamed(&lines, params, config)?;
+        Self::on_layout(lines, layout)
+    }
+
+    /// The lines on a layout made from them ([`SiteLayout::new`] with the
+    /// same lines in the same order); `Err(LayoutMismatch)` for other lines.
+    pub fn on_layout(lines: Vec<&'a FitnessEvaluator>, layout: SiteLayout) -> Result<Self, SiteError> {
         let soundings: usize = lines.iter().map(|l| l.len()).sum();
-        // Density over the area the soundings cover at 4 m resolution.
-        let coarse =
-            SeabedGrid::covering(points.clone().map(|(_, n, e)| (n, e)), 4.0, 0.0).ok_or(SiteError::TooLarge {
-                cell_m: 4.0,
-                max: super::grid::MAX_GRID_NODES,
-            })?;
-        let (occupied_cells, line_overlap) = occupancy(&coarse, points.clone(), lines.len());
-        let density_per_m2 = soundings as f64 / (occupied_cells as f64 * 16.0).max(1.0);
-        let cell_m = config.cell_m.unwrap_or_else(|| {
-            let spacing_m = density_per_m2.powf(-0.5);
-            (((3.0 * spacing_m) * 4.0).ceil().max(1.0) / 4.0).max(config.min_cell_m)
-        });
-        let grid = SeabedGrid::covering(points.map(|(_, n, e)| (n, e)), cell_m, config.pad_m.max(cell_m)).ok_or(
-            SiteError::TooLarge {
-                cell_m,
-                max: super::grid::MAX_GRID_NODES,
-            },
-        )?;
-        let system = SurfaceSystem::new(&grid)?;
+        if lines.len() != layout.line_overlap.len() || soundings != layout.soundings {
+            return Err(SiteError::LayoutMismatch);
+        }
+        let SiteLayout {
+            grid,
+            system,
+            density_per_m2,
+            soundings,
+            line_offsets,
+            line_overlap,
+        } = layout;
         Ok(Self {
-            line_offsets: config.line_offsets && lines.len() > 1,
             lines,
             grid,
             system,
             density_per_m2,
             soundings,
+            line_offsets,
             line_overlap,
         })
     }
@@ -587,7 +578,7 @@ impl<'a> SiteSurface<'a> {
                 }
             }
         }
-        let factored = self.system.factor(&gram, mu)?;
+        let factored = self.system.factor_in_place(gram, mu)?;
         // Linearised residual r + J·δ − wᵀ·δs; stationarity in δs gives
         // (G + μP)·δs = b_r − μ·P·s + b_q·δ, so δs = a + C·δ.
         let ps = self.system.penalty_times(surface);
@@ -650,88 +641,6 @@ fn record(grid: &SeabedGrid, row: &SoundingJacobian, surface: &[f64], offset_m: 
         residual: p.z - value - offset_m,
         jacobian,
     })
-}
-
-/// The soundings' (line, north, east) under fixed parameters, line after
-/// line, recomputed in batches of chunks (in parallel) as they are walked.
-/// The parameters must have been checked solvable: an unsolvable chunk is
-/// skipped.
-#[derive(Clone)]
-struct Horizontal<'s, 'a> {
-    lines: &'s [&'a FitnessEvaluator],
-    params: ErrorParameters,
-    line: usize,
-    next_chunk: usize,
-    buffer: Vec<(f64, f64)>,
-    at: usize,
-}
-
-impl<'s, 'a> Horizontal<'s, 'a> {
-    fn new(lines: &'s [&'a FitnessEvaluator], params: &ErrorParameters) -> Self {
-        Self {
-            lines,
-            params: *params,
-            line: 0,
-            next_chunk: 0,
-            buffer: Vec::new(),
-            at: 0,
-        }
-    }
-}
-
-impl Iterator for Horizontal<'_, '_> {
-    type Item = (usize, f64, f64);
-    fn next(&mut self) -> Option<Self::Item> {
-        while self.at >= self.buffer.len() {
-            let line = self.lines.get(self.line)?;
-            if self.next_chunk >= line.chunks() {
-                self.line += 1;
-                self.next_chunk = 0;
-                continue;
-            }
-            // A few chunks at a time: enough for both cores, little memory.
-            let end = (self.next_chunk + 4).min(line.chunks());
-            let parts = line
-                .sounding_positions(&self.params, self.next_chunk..end, |_, rows| {
-                    rows.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>()
-                })
-                .unwrap_or_default();
-            self.buffer = parts.concat();
-            self.at = 0;
-            self.next_chunk = end;
-        }
-        let (n, e) = self.buffer[self.at];
-        self.at += 1;
-        Some((self.line, n, e))
-    }
-}
-
-/// The number of cells of `grid` with soundings, and per line the fraction
-/// of its occupied cells that another line occupies too.
-fn occupancy(grid: &SeabedGrid, points: Horizontal<'_, '_>, lines: usize) -> (usize, Vec<f64>) {
-    // Per cell, the lines that occupy it (a bit each; lines past 64 share
-    // the last bit, which only makes their overlap look larger).
-    let mut lines_in = vec![0u64; grid.cells()];
-    for (l, n, e) in points {
-        if let Some(g) = grid.locate(n, e) {
-            lines_in[g.cell as usize] |= 1 << l.min(63);
-        }
-    }
-    let occupied = lines_in.iter().filter(|m| **m != 0).count();
-    let overlap = (0..lines)
-        .map(|l| {
-            let bit = 1u64 << l.min(63);
-            let (mut own, mut shared) = (0usize, 0usize);
-            for &mask in &lines_in {
-                if mask & bit != 0 {
-                    own += 1;
-                    shared += usize::from(mask & !bit != 0);
-                }
-            }
-            shared as f64 / own.max(1) as f64
-        })
-        .collect();
-    (occupied, overlap)
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
