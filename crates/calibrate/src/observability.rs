@@ -81,6 +81,15 @@ pub enum LeftOutReason {
         /// Its 1σ from the data alone, SI.
         sigma: f64,
     },
+    /// Its estimate is biased by the soundings' own noise by more than its
+    /// reportable σ: it moved by `shift` (several `sigma`) when the noise
+    /// variance was doubled.
+    SetByNoise {
+        /// How far the estimate moved, SI (about its bias).
+        shift: f64,
+        /// Its 1σ before the check, SI.
+        sigma: f64,
+    },
 }
 
 /// A parameter the site could not determine.
@@ -125,6 +134,14 @@ impl std::fmt::Display for LeftOut {
             LeftOutReason::SetBySmoothing { shift, sigma } => write!(
                 f,
                 "{} is set by the seabed surface's smoothness, not by the data (it moves by {:.4} {}, {:.0}σ, when the surface is made twice as flexible)",
+                p.cli_name(),
+                p.to_display(*shift),
+                p.display_unit(),
+                shift / sigma.max(f64::MIN_POSITIVE)
+            )?,
+            LeftOutReason::SetByNoise { shift, sigma } => write!(
+                f,
+                "{} is biased by the soundings' noise by about its own σ or more (it moves by {:.4} {}, {:.0}σ, when the noise variance is doubled)",
                 p.cli_name(),
                 p.to_display(*shift),
                 p.display_unit(),
@@ -222,6 +239,11 @@ impl Observability {
                     }
                     LeftOutReason::SetBySmoothing { shift, sigma } => {
                         v["kind"] = "set_by_smoothing".into();
+                        v["shift"] = l.parameter.to_file(*shift).into();
+                        v["sigma"] = l.parameter.to_file(*sigma).into();
+                    }
+                    LeftOutReason::SetByNoise { shift, sigma } => {
+                        v["kind"] = "set_by_noise".into();
                         v["shift"] = l.parameter.to_file(*shift).into();
                         v["sigma"] = l.parameter.to_file(*sigma).into();
                     }

@@ -32,6 +32,9 @@ pub enum WarningCode {
     /// A parameter's estimate follows the seabed surface's smoothness: its
     /// σ was widened to cover that, or it was not reported.
     SetBySmoothing,
+    /// A parameter's estimate is biased by the soundings' own noise: its σ
+    /// was widened to cover that, or it was not reported.
+    SetByNoise,
     /// The site refinement stopped at its iteration limit.
     NotConverged,
     /// The halves of a line disagree on a parameter: it was not estimated.
@@ -53,6 +56,7 @@ impl WarningCode {
             Self::NotObservable => "not_observable",
             Self::TooUncertain => "too_uncertain",
             Self::SetBySmoothing => "set_by_smoothing",
+            Self::SetByNoise => "set_by_noise",
             Self::NotConverged => "not_converged",
             Self::SplitHalfDisagrees => "split_half_disagrees",
         }
@@ -102,6 +106,7 @@ mod tests {
             WarningCode::NotObservable,
             WarningCode::TooUncertain,
             WarningCode::SetBySmoothing,
+            WarningCode::SetByNoise,
             WarningCode::NotConverged,
             WarningCode::SplitHalfDisagrees,
         ] {

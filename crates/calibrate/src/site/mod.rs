@@ -20,10 +20,12 @@
 //!
 //! Here the options, the results and the flow; the refinement itself in
 //! `refinement`, the ladder in `ladder`, the subsample of a large site in
-//! `coarse`, the smoothing check of the solution in `smoothing_check`.
+//! `coarse`, the smoothing check of the solution in `smoothing_check`, the
+//! noise check in `noise_check`.
 
 mod coarse;
 mod ladder;
+mod noise_check;
 mod refinement;
 mod smoothing_check;
 
@@ -39,6 +41,7 @@ use coarse::CoarseSite;
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, Side};
 use ladder::{SiteSolution, solve_site};
+use noise_check::{NoiseCheckSite, noise_check};
 use smoothing_check::smoothing_check;
 use wobble_fitness::FitnessEvaluator;
 use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteError, SiteSurface};
@@ -67,6 +70,9 @@ pub struct SiteOptions {
     /// them on cells twice the size, and the whole site from there (the
     /// same minimum in fewer of its costly steps); `usize::MAX`: never.
     pub subsample_above: usize,
+    /// Refine the solution again with the soundings' noise doubled in
+    /// variance and widen the σ of what moves (see `noise_check`).
+    pub noise_check: bool,
 }
 
 impl Default for SiteOptions {
@@ -78,6 +84,7 @@ impl Default for SiteOptions {
             ladder_sigmas: 3.0,
             min_overlap: 0.1,
             subsample_above: 400_000,
+            noise_check: true,
         }
     }
 }
@@ -286,6 +293,27 @@ pub fn calibrate_site(
     } else {
         (covariance, report, Vec::new())
     };
+    let (covariance, report, noise_warnings) = if options.noise_check {
+        let site = NoiseCheckSite {
+            surveys,
+            lines: &lines,
+            surface: options.surface,
+            cell_m,
+            offsets: surface.offsets(),
+        };
+        noise_check(
+            &site,
+            &set,
+            &solution,
+            covariance,
+            report,
+            &mut left_out,
+            config,
+            progress,
+        )
+    } else {
+        (covariance, report, Vec::new())
+    };
     let SiteSolution {
         mut refined,
         ladder,
@@ -363,11 +391,13 @@ pub fn calibrate_site(
         ));
     }
     warns.extend(smoothing_warnings);
+    warns.extend(noise_warnings);
     warns.extend(left_out.iter().map(|l| {
         let code = match l.reason {
             observability::LeftOutReason::NotObservable { .. } => WarningCode::NotObservable,
             observability::LeftOutReason::TooUncertain { .. } => WarningCode::TooUncertain,
             observability::LeftOutReason::SetBySmoothing { .. } => WarningCode::SetBySmoothing,
+            observability::LeftOutReason::SetByNoise { .. } => WarningCode::SetByNoise,
         };
         Warning::new(code, l.to_string())
     }));

@@ -1,0 +1,254 @@
+//! The noise check of a site solution (first-order SIMEX): how far each
+//! estimate moves when the soundings' range noise is doubled in variance,
+//! and the σ widened to cover that move.
+//!
+//! A sounding's range noise moves it along its ray, so it enters the
+//! sounding's derivatives in the parameters as well as its residual: the
+//! least-squares minimum is then biased by a term ∝ σ², along the direction
+//! the lines determine least (over relief: the sound speed with roll scale
+//! and boresight pitch), and σ, which is ∝ σ, does not cover it once the
+//! site has enough soundings. Adding noise of the data's own level again
+//! (variance σ² → 2σ²) moves a bias ∝ σ² by about the bias itself. The
+//! noise is added in antithetic pairs (+η and −η, the two refinements
+//! averaged) so that the part of the move linear in η, which is the new
+//! noise's own scatter of about σ, cancels, and only the bias's growth is
+//! left.
+
+use super::ladder::SiteSolution;
+use super::refinement::refine_site;
+use crate::calibrate::ProgressEvent;
+use crate::config::CalibrationConfig;
+use crate::observability;
+use crate::params::ParameterSet;
+use crate::warning::{Warning, WarningCode};
+use faer::Mat;
+use rand::{Rng, RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use wobble_fitness::FitnessEvaluator;
+use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteSurface};
+use wobble_motion::ErrorParameters;
+use wobble_survey::Survey;
+
+/// How far (in its σ) an estimate may move when the noise variance is
+/// doubled before its σ is widened to cover the move.
+const NOISE_SHIFT_SIGMAS: f64 = 2.0;
+
+/// The relative change of every two-way time that measures how far a
+/// sounding moves vertically per second of two-way time (its ray's vertical
+/// speed): small enough to be linear, large enough above rounding.
+const TIME_PROBE: f64 = 1e-4;
+
+/// A sounding's vertical speed along its ray is taken at least this fraction
+/// of the line's largest, so that a grazing ray does not take a huge time
+/// perturbation.
+const MIN_VERTICAL_SPEED_FRACTION: f64 = 0.1;
+
+/// What the noise check reads of the site.
+pub(super) struct NoiseCheckSite<'a> {
+    /// The lines as the calibration read them.
+    pub(super) surveys: &'a [Survey],
+    /// Their prepared soundings (all of them).
+    pub(super) lines: &'a [FitnessEvaluator],
+    /// The grid configuration; the cell size is the solution's.
+    pub(super) surface: SeabedSurfaceConfig,
+    /// The solution's cell size, m.
+    pub(super) cell_m: f64,
+    /// Line offsets among the unknowns.
+    pub(super) offsets: usize,
+}
+
+/// The noise check of a site solution: the site refined again from the
+/// solution, twice, with noise of the residuals' level (σ̂, vertical) added
+/// to every sounding's two-way time, once with +η and once with −η; the two
+/// end points averaged. A parameter whose average moves by more than two of
+/// its σ gets a σ that covers the move (`√(σ² + shift²)`, the covariance's
+/// correlations kept); a site error whose σ then exceeds its reportable σ is
+/// not reported (it stays in the adjustment as a nuisance). Returns the
+/// covariance, the parameters to report and the warnings for the widened σ;
+/// the covariance and report unchanged when the check cannot be made.
+#[allow(clippy::too_many_arguments, reason = "the solution's parts, each used once")]
+pub(super) fn noise_check(
+    site: &NoiseCheckSite<'_>,
+    set: &ParameterSet,
+    solution: &SiteSolution,
+    covariance: Option<Mat<f64>>,
+    mut report: ParameterSet,
+    left_out: &mut Vec<observability::LeftOut>,
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> (Option<Mat<f64>>, ParameterSet, Vec<Warning>) {
+    let Some(mut c) = covariance else {
+        return (None, report, Vec::new());
+    };
+    let fitted = &solution.refined.parameters;
+    let Some(shifts) = doubled_noise_shift(site, set, solution, config, progress) else {
+        return (Some(c), report, Vec::new());
+    };
+    let members = set.members();
+    let mut warns = Vec::new();
+    for (i, &p) in members.iter().enumerate() {
+        let sigma = c[(i, i)].max(0.0).sqrt();
+        let shift = shifts[i].abs();
+        if !(shift > NOISE_SHIFT_SIGMAS * sigma) {
+            continue;
+        }
+        let widened = sigma.hypot(shift);
+        let factor = widened / sigma.max(f64::MIN_POSITIVE);
+        for j in 0..c.nrows() {
+            c[(i, j)] *= factor;
+            c[(j, i)] *= factor;
+        }
+        if !report.contains(p) {
+            continue;
+        }
+        if p.is_site() && widened > observability::reportable_sigma(p) {
+            report = report.without(p);
+            left_out.push(observability::LeftOut {
+                parameter: p,
+                reason: observability::LeftOutReason::SetByNoise { shift, sigma },
+                advice: observability::advice(p),
+                solved_as_nuisance: true,
+            });
+        } else {
+            let estimate = set.project(fitted)[i];
+            let d = decimals(p.to_display(sigma));
+            let unit = match p.display_unit() {
+                "" => String::new(),
+                u => format!(" {u}"),
+            };
+            warns.push(Warning::new(
+                WarningCode::SetByNoise,
+                format!(
+                    "{} moves by {:+.*}{} ({:.0}σ) when the soundings' noise variance is doubled: the estimate {:.*} is biased by about that much by the noise itself, and its 1σ is widened from {:.*} to {:.*}{} to cover it",
+                    p.cli_name(),
+                    d,
+                    p.to_display(shifts[i]),
+                    unit,
+                    shift / sigma.max(f64::MIN_POSITIVE),
+                    d,
+                    p.to_display(estimate),
+                    d,
+                    p.to_display(sigma),
+                    d,
+                    p.to_display(widened),
+                    unit
+                ),
+            ));
+        }
+    }
+    (Some(c), report, warns)
+}
+
+/// The average move of the solved parameters (in the solved set's order and
+/// units) when noise of the residuals' level is added with either sign;
+/// `None` when a perturbed site cannot be prepared or refined.
+fn doubled_noise_shift(
+    site: &NoiseCheckSite<'_>,
+    set: &ParameterSet,
+    solution: &SiteSolution,
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Option<Vec<f64>> {
+    let fitted = &solution.refined.parameters;
+    let noise_m = residual_noise_m(set, solution, site.offsets)?;
+    // Per line: each sounding's two-way-time perturbation for unit η.
+    let unit_times: Vec<Vec<f64>> = site
+        .surveys
+        .iter()
+        .zip(site.lines)
+        .enumerate()
+        .map(|(l, (survey, line))| {
+            let speeds = vertical_speeds(survey, line, fitted)?;
+            let seed = config.seed ^ 0x0153_c4ec_u64.wrapping_mul(l as u64 + 1);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            Some(speeds.iter().map(|v| noise_m * standard_normal(&mut rng) / v).collect())
+        })
+        .collect::<Option<_>>()?;
+    let x = set.project(fitted);
+    let mut sum = vec![0.0; x.len()];
+    for sign in [1.0, -1.0] {
+        let noisy: Vec<FitnessEvaluator> = site
+            .surveys
+            .iter()
+            .zip(site.lines)
+            .zip(&unit_times)
+            .map(|((survey, line), dt)| perturbed_line(survey, line, dt, sign))
+            .collect::<Option<_>>()?;
+        let evaluators: Vec<&FitnessEvaluator> = noisy.iter().collect();
+        let surface_config = SeabedSurfaceConfig {
+            cell_m: Some(site.cell_m),
+            ..site.surface
+        };
+        let surface = SiteSurface::new(evaluators, fitted, &surface_config).ok()?;
+        let refined = refine_site(&surface, set, fitted, solution.smoothing_m, None, config, progress).ok()?;
+        for (s, y) in sum.iter_mut().zip(set.project(&refined.parameters)) {
+            *s += 0.5 * y;
+        }
+    }
+    Some(sum.iter().zip(&x).map(|(y, x)| y - x).collect())
+}
+
+/// σ̂ of the solution, m: `Σr²` over the residual degrees of freedom (the
+/// soundings less the surface's absorbed ones, the parameters and the line
+/// offsets), as the covariance takes it.
+fn residual_noise_m(set: &ParameterSet, solution: &SiteSolution, offsets: usize) -> Option<f64> {
+    let refined = &solution.refined;
+    let dof = refined.count as f64 - solution.hat.absorbed() - (set.len() + offsets) as f64;
+    let v = (refined.sum_sq_m2 / dof.max(1.0)).sqrt();
+    (v.is_finite() && v > 0.0).then_some(v)
+}
+
+/// Each sounding's vertical speed along its ray under `params`, m per
+/// second of two-way time (in `line`'s order): how far a two-way-time error
+/// moves it vertically, found by lengthening every two-way time by
+/// [`TIME_PROBE`] of itself. Kept at least
+/// [`MIN_VERTICAL_SPEED_FRACTION`] of the line's largest.
+fn vertical_speeds(survey: &Survey, line: &FitnessEvaluator, params: &ErrorParameters) -> Option<Vec<f64>> {
+    let soundings = line.soundings().to_vec();
+    let times: Vec<f64> = soundings
+        .iter()
+        .map(|s| TIME_PROBE * survey.pings()[s.ping as usize].beams[s.beam as usize].twtt_s)
+        .collect();
+    let probe = perturbed_line(survey, line, &times, 1.0)?;
+    let before = line.positions_all(params)?;
+    let after = probe.positions_all(params)?;
+    let speeds: Vec<f64> = before
+        .iter()
+        .zip(&after)
+        .zip(&times)
+        .map(|((a, b), dt)| ((b.z - a.z) / dt).abs())
+        .collect();
+    let floor = MIN_VERTICAL_SPEED_FRACTION * speeds.iter().copied().fold(0.0, f64::max);
+    (floor > 0.0).then(|| speeds.iter().map(|v| v.max(floor)).collect())
+}
+
+/// `line`'s soundings prepared again from `survey` with `sign·dt` added to
+/// each one's two-way time (`dt` in `line`'s order, s); `None` if the
+/// perturbed survey or its soundings differ in what can be prepared.
+fn perturbed_line(survey: &Survey, line: &FitnessEvaluator, dt: &[f64], sign: f64) -> Option<FitnessEvaluator> {
+    let soundings = line.soundings().to_vec();
+    let (installation, attitude, navigation, mut pings, svp) = survey.clone().into_parts();
+    for (s, dt) in soundings.iter().zip(dt) {
+        let beam = &mut pings[s.ping as usize].beams[s.beam as usize];
+        beam.twtt_s += sign * dt;
+    }
+    let noisy = Survey::new(installation, attitude, navigation, pings, svp).ok()?;
+    let prepared = FitnessEvaluator::from_selection(&noisy, soundings, line.surface(), line.latency_margin_s()).ok()?;
+    (prepared.len() == line.len()).then_some(prepared)
+}
+
+/// Decimals that show two significant digits of `sigma` (display units).
+fn decimals(sigma: f64) -> usize {
+    if !(sigma.is_finite() && sigma > 0.0) {
+        return 4;
+    }
+    (1.0 - sigma.log10().floor()).clamp(0.0, 12.0) as usize
+}
+
+/// A standard normal draw (Box–Muller on two uniforms; the generator is
+/// seeded, so the draws are the same on every run).
+fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>();
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
