@@ -301,16 +301,7 @@ pub fn calibrate_site(
             cell_m,
             offsets: surface.offsets(),
         };
-        noise_check(
-            &site,
-            &set,
-            &solution,
-            covariance,
-            report,
-            &mut left_out,
-            config,
-            progress,
-        )
+        noise_check(&site, &set, &solution, covariance, report, &mut left_out, config)
     } else {
         (covariance, report, Vec::new())
     };

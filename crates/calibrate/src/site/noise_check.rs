@@ -2,26 +2,29 @@
 //! estimate moves when the soundings' range noise is doubled in variance,
 //! and the σ widened to cover that move.
 //!
-//! A sounding's range noise moves it along its ray, so it enters the
-//! sounding's derivatives in the parameters as well as its residual: the
-//! least-squares minimum is then biased by a term ∝ σ², along the direction
-//! the lines determine least (over relief: the sound speed with roll scale
-//! and boresight pitch), and σ, which is ∝ σ, does not cover it once the
-//! site has enough soundings. Adding noise of the data's own level again
-//! (variance σ² → 2σ²) moves a bias ∝ σ² by about the bias itself. The
-//! noise is added in antithetic pairs (+η and −η, the two refinements
-//! averaged) so that the part of the move linear in η, which is the new
-//! noise's own scatter of about σ, cancels, and only the bias's growth is
-//! left.
+//! With a flexible seabed surface (a short smoothing length, as the ladder
+//! chooses over relief) the soundings' range noise biases the least-squares
+//! minimum by a term ∝ σ² along the direction the lines determine least
+//! (the sound speed with roll scale and boresight roll on a reciprocal
+//! pair; `docs/results.md` § Site errors has the measurements). σ, which
+//! is ∝ σ, does not cover it once the site has enough soundings. Adding
+//! noise of the data's own level once more (variance σ² → 2σ²) moves a bias
+//! ∝ σ² by about the bias itself, whatever its mechanism. The noise is
+//! added as an antithetic pair (+η and −η, the two moves averaged), so that
+//! the part of the move linear in η, the new noise's own scatter of about
+//! σ, cancels and only the bias's growth is left. The move is one
+//! Gauss–Newton step from the solution on the noisier soundings: the
+//! solution is the minimum of the data's cost, so that step is where the
+//! noisier data's minimum lies, to first order.
 
 use super::ladder::SiteSolution;
-use super::refinement::refine_site;
-use crate::calibrate::ProgressEvent;
 use crate::config::CalibrationConfig;
 use crate::observability;
 use crate::params::ParameterSet;
+use crate::refine::{perturbations, steps};
 use crate::warning::{Warning, WarningCode};
-use faer::Mat;
+use faer::linalg::solvers::Solve;
+use faer::{Mat, Side};
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use wobble_fitness::FitnessEvaluator;
@@ -57,10 +60,10 @@ pub(super) struct NoiseCheckSite<'a> {
     pub(super) offsets: usize,
 }
 
-/// The noise check of a site solution: the site refined again from the
+/// The noise check of a site solution: one Gauss–Newton step from the
 /// solution, twice, with noise of the residuals' level (σ̂, vertical) added
 /// to every sounding's two-way time, once with +η and once with −η; the two
-/// end points averaged. A parameter whose average moves by more than two of
+/// steps averaged. A parameter whose average moves by more than two of
 /// its σ gets a σ that covers the move (`√(σ² + shift²)`, the covariance's
 /// correlations kept); a site error whose σ then exceeds its reportable σ is
 /// not reported (it stays in the adjustment as a nuisance). Returns the
@@ -75,13 +78,12 @@ pub(super) fn noise_check(
     mut report: ParameterSet,
     left_out: &mut Vec<observability::LeftOut>,
     config: &CalibrationConfig,
-    progress: &mut dyn FnMut(ProgressEvent),
 ) -> (Option<Mat<f64>>, ParameterSet, Vec<Warning>) {
     let Some(mut c) = covariance else {
         return (None, report, Vec::new());
     };
     let fitted = &solution.refined.parameters;
-    let Some(shifts) = doubled_noise_shift(site, set, solution, config, progress) else {
+    let Some(shifts) = doubled_noise_shift(site, set, solution, config) else {
         return (Some(c), report, Vec::new());
     };
     let members = set.members();
@@ -141,13 +143,12 @@ pub(super) fn noise_check(
 
 /// The average move of the solved parameters (in the solved set's order and
 /// units) when noise of the residuals' level is added with either sign;
-/// `None` when a perturbed site cannot be prepared or refined.
+/// `None` when a perturbed site cannot be prepared or linearised.
 fn doubled_noise_shift(
     site: &NoiseCheckSite<'_>,
     set: &ParameterSet,
     solution: &SiteSolution,
     config: &CalibrationConfig,
-    progress: &mut dyn FnMut(ProgressEvent),
 ) -> Option<Vec<f64>> {
     let fitted = &solution.refined.parameters;
     let noise_m = residual_noise_m(set, solution, site.offsets)?;
@@ -164,8 +165,7 @@ fn doubled_noise_shift(
             Some(speeds.iter().map(|v| noise_m * standard_normal(&mut rng) / v).collect())
         })
         .collect::<Option<_>>()?;
-    let x = set.project(fitted);
-    let mut sum = vec![0.0; x.len()];
+    let mut sum = vec![0.0; set.len()];
     for sign in [1.0, -1.0] {
         let noisy: Vec<FitnessEvaluator> = site
             .surveys
@@ -180,12 +180,44 @@ fn doubled_noise_shift(
             ..site.surface
         };
         let surface = SiteSurface::new(evaluators, fitted, &surface_config).ok()?;
-        let refined = refine_site(&surface, set, fitted, solution.smoothing_m, None, config, progress).ok()?;
-        for (s, y) in sum.iter_mut().zip(set.project(&refined.parameters)) {
-            *s += 0.5 * y;
+        let step = gauss_newton_step(&surface, set, fitted, solution.smoothing_m)?;
+        for (s, d) in sum.iter_mut().zip(step) {
+            *s += 0.5 * d;
         }
     }
-    Some(sum.iter().zip(&x).map(|(y, x)| y - x).collect())
+    Some(sum)
+}
+
+/// One Gauss–Newton step of the solved parameters from `params` on
+/// `surface` (the surface fitted there, the line offsets solved with the
+/// parameters and dropped): where the minimum moves to, to first order.
+fn gauss_newton_step(
+    surface: &SiteSurface<'_>,
+    set: &ParameterSet,
+    params: &ErrorParameters,
+    smoothing_m: f64,
+) -> Option<Vec<f64>> {
+    let x = set.project(params);
+    let fitted = surface
+        .surface_equations(params)
+        .and_then(|e| surface.estimate(&e, smoothing_m, false))
+        .ok()?;
+    let h = steps(set);
+    let perturbed = perturbations(set, &x, params, &h);
+    let lin = surface
+        .linearize(params, &perturbed, &h, &fitted.surface, &fitted.offsets_m, smoothing_m)
+        .ok()?;
+    let u = lin.unknowns;
+    // Scaled to unit diagonal for the solve.
+    let d: Vec<f64> = (0..u).map(|i| lin.reduced_jtj[i * u + i].sqrt()).collect();
+    if d.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        return None;
+    }
+    let a = Mat::<f64>::from_fn(u, u, |i, j| lin.reduced_jtj[i * u + j] / (d[i] * d[j]));
+    let mut b = Mat::<f64>::from_fn(u, 1, |i, _| lin.rhs[i] / d[i]);
+    let llt = a.llt(Side::Lower).ok()?;
+    llt.solve_in_place(b.as_mut());
+    Some((0..x.len()).map(|i| b[(i, 0)] / d[i]).collect())
 }
 
 /// σ̂ of the solution, m: `Σr²` over the residual degrees of freedom (the
