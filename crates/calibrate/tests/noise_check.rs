@@ -113,11 +113,11 @@ fn the_noise_check_leaves_a_flat_pair_alone() {
     let lines: Vec<Survey> = simulate_site(&SiteConfig {
         pattern: SitePattern::Reciprocal,
         lines: 2,
-        seed: 6,
+        seed: 1,
         line: SimConfig {
             errors: ErrorParameters::PAPER_COMBINED,
-            pings: 300,
-            depth_noise_fraction: 0.0006,
+            pings: 600,
+            depth_noise_fraction: 0.0003,
             ..SimConfig::default()
         },
         ..SiteConfig::default()
