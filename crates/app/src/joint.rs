@@ -209,9 +209,19 @@ pub fn calibrate_joint_releasing(
             Ok(prepared) => {
                 let per_line = prepared.each_line_alone(&surveys);
                 let recorded_installation = surveys[0].installation().clone();
-                drop(surveys);
-                surveys_released();
-                let site = prepared.calibrate(progress).map_err(AppError::CalibrateSite)?;
+                // The noise check (with site errors) prepares the soundings
+                // again from the surveys; without it they can go before the
+                // surface's factorisation.
+                let kept = if options.site_options().noise_check && config.solve.has_site() {
+                    Some(surveys)
+                } else {
+                    drop(surveys);
+                    surveys_released();
+                    None
+                };
+                let site = prepared
+                    .calibrate(kept.as_deref(), progress)
+                    .map_err(AppError::CalibrateSite)?;
                 let inconsistent = wobble_calibrate::inconsistent_lines(&per_line, &config, &site.calibration);
                 return Ok(JointRun {
                     names,

@@ -70,8 +70,9 @@ pub struct SiteOptions {
     /// them on cells twice the size, and the whole site from there (the
     /// same minimum in fewer of its costly steps); `usize::MAX`: never.
     pub subsample_above: usize,
-    /// Refine the solution again with the soundings' noise doubled in
-    /// variance and widen the σ of what moves (see `noise_check`).
+    /// With site errors solved, step from the solution again with the
+    /// soundings' noise doubled in variance and widen the σ of what moves
+    /// (see `noise_check`).
     pub noise_check: bool,
 }
 
@@ -170,7 +171,7 @@ pub fn calibrate_site(
     options: &SiteOptions,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<SiteCalibration, CalibrateError> {
-    prepare_site(surveys, config, options, progress)?.calibrate(progress)
+    prepare_site(surveys, config, options, progress)?.calibrate(Some(surveys), progress)
 }
 
 /// A site with everything that needs its surveys done: the joint estimate
@@ -264,8 +265,16 @@ impl PreparedSite {
     }
 
     /// The second step of [`calibrate_site`]: the refinement with the
-    /// shared surface, the smoothing ladder, σ and the warnings.
-    pub fn calibrate(self, progress: &mut dyn FnMut(ProgressEvent)) -> Result<SiteCalibration, CalibrateError> {
+    /// shared surface, the smoothing ladder, σ and the warnings. `surveys`
+    /// are the lines this site was prepared from; the noise check
+    /// ([`SiteOptions::noise_check`], made when site errors are solved)
+    /// prepares their soundings again with extra range noise, so without
+    /// them it is not made.
+    pub fn calibrate(
+        self,
+        surveys: Option<&[Survey]>,
+        progress: &mut dyn FnMut(ProgressEvent),
+    ) -> Result<SiteCalibration, CalibrateError> {
         let PreparedSite {
             config,
             options,
@@ -276,14 +285,25 @@ impl PreparedSite {
         } = self;
         let evaluators: Vec<&FitnessEvaluator> = lines.iter().collect();
         let surface = SiteSurface::on_layout(evaluators, layout).map_err(site_error)?;
-        finish_site(&surface, &lines, planes, &mut coarse, &config, &options, progress)
+        finish_site(
+            &surface,
+            &lines,
+            surveys,
+            planes,
+            &mut coarse,
+            &config,
+            &options,
+            progress,
+        )
     }
 }
 
 /// Everything of a site calibration after its preparation.
+#[allow(clippy::too_many_arguments, reason = "the prepared site's parts, each used once")]
 fn finish_site(
     surface: &SiteSurface<'_>,
     lines: &[FitnessEvaluator],
+    surveys: Option<&[Survey]>,
     planes: Calibration,
     coarse: &mut Option<CoarseSite>,
     config: &CalibrationConfig,
@@ -376,18 +396,22 @@ fn finish_site(
     } else {
         (covariance, report, Vec::new())
     };
-    let (covariance, report, noise_warnings) = if options.noise_check {
-        let site = NoiseCheckSite {
-            surveys,
-            lines: &lines,
-            surface: options.surface,
-            cell_m,
-            offsets: surface.offsets(),
+    // Only with site errors: the noise's bias lies along the direction the
+    // sound speed opens with roll scale and boresight roll; the five alone
+    // showed none beyond their σ at twice the default noise.
+    let (covariance, report, noise_warnings) =
+        if let (true, Some(surveys)) = (options.noise_check && requested.has_site(), surveys) {
+            let site = NoiseCheckSite {
+                surveys,
+                lines,
+                surface: options.surface,
+                cell_m,
+                offsets: surface.offsets(),
+            };
+            noise_check(&site, &set, &solution, covariance, report, &mut left_out, config)
+        } else {
+            (covariance, report, Vec::new())
         };
-        noise_check(&site, &set, &solution, covariance, report, &mut left_out, config)
-    } else {
-        (covariance, report, Vec::new())
-    };
     let SiteSolution {
         mut refined,
         ladder,

@@ -25,8 +25,9 @@ use crate::refine::{perturbations, steps};
 use crate::warning::{Warning, WarningCode};
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
-use rand::{Rng, RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 use wobble_fitness::FitnessEvaluator;
 use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteSurface};
 use wobble_motion::ErrorParameters;
@@ -162,7 +163,15 @@ fn doubled_noise_shift(
             let speeds = vertical_speeds(survey, line, fitted)?;
             let seed = config.seed ^ 0x0153_c4ec_u64.wrapping_mul(l as u64 + 1);
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            Some(speeds.iter().map(|v| noise_m * standard_normal(&mut rng) / v).collect())
+            Some(
+                speeds
+                    .iter()
+                    .map(|v| {
+                        let z: f64 = StandardNormal.sample(&mut rng);
+                        noise_m * z / v
+                    })
+                    .collect(),
+            )
         })
         .collect::<Option<_>>()?;
     let mut sum = vec![0.0; set.len()];
@@ -275,12 +284,4 @@ fn decimals(sigma: f64) -> usize {
         return 4;
     }
     (1.0 - sigma.log10().floor()).clamp(0.0, 12.0) as usize
-}
-
-/// A standard normal draw (Box–Muller on two uniforms; the generator is
-/// seeded, so the draws are the same on every run).
-fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    let u1: f64 = 1.0 - rng.random::<f64>();
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }

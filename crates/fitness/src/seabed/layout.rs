@@ -5,8 +5,8 @@
 //! lines on it after they are released.
 
 use super::grid::SeabedGrid;
-use super::site::{SeabedSurfaceConfig, SiteError};
 use super::system::SurfaceSystem;
+use super::{SeabedSurfaceConfig, SiteError};
 use crate::evaluator::FitnessEvaluator;
 use wobble_motion::ErrorParameters;
 

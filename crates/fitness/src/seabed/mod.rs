@@ -5,14 +5,19 @@
 //! factorisation reused), `layout` where a site's surface lies (its grid
 //! and system, without the lines), `site` the soundings of several lines
 //! against one surface: what a Gauss–Newton step with the surface
-//! eliminated needs.
+//! eliminated needs; `config` how the surface is set up and `error` why
+//! it cannot be.
 
+mod config;
+mod error;
 mod grid;
 mod layout;
 mod site;
 mod system;
 
+pub use config::SeabedSurfaceConfig;
+pub use error::SiteError;
 pub use grid::{GridPoint, MAX_GRID_NODES, SeabedGrid};
 pub use layout::SiteLayout;
-pub use site::{SeabedSurfaceConfig, SiteError, SiteLinearization, SiteSurface, SurfaceEquations, SurfaceEstimate};
+pub use site::{SiteLinearization, SiteSurface, SurfaceEquations, SurfaceEstimate};
 pub use system::{HatTraces, SystemError};

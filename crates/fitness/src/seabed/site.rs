@@ -16,70 +16,12 @@
 
 use super::grid::{GridPoint, SeabedGrid};
 use super::layout::SiteLayout;
-use super::system::{Factored, HatTraces, SurfaceSystem, SystemError};
+use super::system::{Factored, HatTraces, SurfaceSystem};
+use super::{SeabedSurfaceConfig, SiteError};
 use crate::evaluator::{FitnessEvaluator, MAX_LINEARIZED, SoundingJacobian};
 use faer::Mat;
 use glam::DVec3;
 use wobble_motion::ErrorParameters;
-
-/// How the shared surface is set up.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct SeabedSurfaceConfig {
-    /// Cell size, m (`None`: three times the mean sounding spacing, rounded
-    /// up to a quarter metre, at least 0.25 m).
-    pub cell_m: Option<f64>,
-    /// Pad around the data, m: soundings moved by a trial correction must
-    /// stay on the grid.
-    pub pad_m: f64,
-    /// Fit one vertical offset per line after the first.
-    pub line_offsets: bool,
-    /// Smallest automatic cell size, m (a floor on the memory the surface
-    /// takes: its factorisation grows with the number of nodes).
-    pub min_cell_m: f64,
-}
-
-impl Default for SeabedSurfaceConfig {
-    fn default() -> Self {
-        Self {
-            cell_m: None,
-            pad_m: 4.0,
-            line_offsets: true,
-            min_cell_m: 0.25,
-        }
-    }
-}
-
-/// Why the site surface cannot be built or evaluated.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum SiteError {
-    /// No line, or a line without soundings.
-    #[error("a site needs at least one line with soundings")]
-    NoSoundings,
-    /// A sounding has no geometric solution under the candidate.
-    #[error("a sounding has no solution under the candidate")]
-    Unsolvable,
-    /// A sounding left the grid under the candidate.
-    #[error("a sounding left the seabed grid under the candidate")]
-    OffGrid,
-    /// The area is too large for the grid at this cell size.
-    #[error("the site's area needs more than {max} grid nodes at {cell_m} m cells")]
-    TooLarge {
-        /// Cell size, m.
-        cell_m: f64,
-        /// Largest number of nodes.
-        max: usize,
-    },
-    /// More parameters than the evaluator linearises at once.
-    #[error("at most {MAX_LINEARIZED} parameters can be solved with a seabed surface")]
-    TooManyParameters,
-    /// Sparse algebra failure.
-    #[error(transparent)]
-    System(#[from] SystemError),
-    /// A layout made from other lines.
-    #[error("the site's layout was made from other lines")]
-    LayoutMismatch,
-}
 
 /// The lines of a site on one grid.
 pub struct SiteSurface<'a> {
