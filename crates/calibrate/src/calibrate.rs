@@ -409,8 +409,8 @@ pub type PerLine = Vec<Result<Calibration, CalibrateError>>;
 
 /// Each line calibrated alone (with its own plane or quadric), and the lines
 /// whose estimate differs from `joint` by more than 3 combined σ: (line
-/// index, parameter, difference in combined σ). [`each_line_alone`] then
-/// [`inconsistent_lines`].
+/// index, parameter, difference in combined σ): each line prepared and
+/// calibrated alone, then [`inconsistent_lines`].
 pub fn per_line_checks(
     surveys: &[Survey],
     config: &CalibrationConfig,
