@@ -28,6 +28,7 @@ mod ladder;
 mod noise_check;
 mod refinement;
 mod smoothing_check;
+mod widening;
 
 use crate::calibrate::{Calibration, PerLine, ProgressEvent, each_line_alone, joint_planes, warnings};
 use crate::config::{CalibrationConfig, GlobalMethod};

@@ -18,6 +18,7 @@
 //! noisier data's minimum lies, to first order.
 
 use super::ladder::SiteSolution;
+use super::widening::widen_to_cover;
 use crate::config::CalibrationConfig;
 use crate::observability;
 use crate::params::ParameterSet;
@@ -87,39 +88,28 @@ pub(super) fn noise_check(
     let Some(shifts) = doubled_noise_shift(site, set, solution, config) else {
         return (Some(c), report, Vec::new());
     };
-    let members = set.members();
-    let mut warns = Vec::new();
-    for (i, &p) in members.iter().enumerate() {
-        let sigma = c[(i, i)].max(0.0).sqrt();
-        let shift = shifts[i].abs();
-        if !(shift > NOISE_SHIFT_SIGMAS * sigma) {
-            continue;
-        }
-        let widened = sigma.hypot(shift);
-        let factor = widened / sigma.max(f64::MIN_POSITIVE);
-        for j in 0..c.nrows() {
-            c[(i, j)] *= factor;
-            c[(j, i)] *= factor;
-        }
-        if !report.contains(p) {
-            continue;
-        }
-        if p.is_site() && widened > observability::reportable_sigma(p) {
-            report = report.without(p);
-            left_out.push(observability::LeftOut {
-                parameter: p,
-                reason: observability::LeftOutReason::SetByNoise { shift, sigma },
-                advice: observability::advice(p),
-                solved_as_nuisance: true,
-            });
-        } else {
-            let estimate = set.project(fitted)[i];
+    let widened = widen_to_cover(
+        &mut c,
+        set,
+        &shifts,
+        NOISE_SHIFT_SIGMAS,
+        &mut report,
+        left_out,
+        |shift, sigma| observability::LeftOutReason::SetByNoise { shift, sigma },
+    );
+    let estimates = set.project(fitted);
+    let warns = widened
+        .iter()
+        .map(|w| {
+            let p = w.parameter;
+            let (i, sigma, shift, widened) = (w.index, w.sigma, w.shift.abs(), w.widened);
+            let estimate = estimates[i];
             let d = decimals(p.to_display(sigma));
             let unit = match p.display_unit() {
                 "" => String::new(),
                 u => format!(" {u}"),
             };
-            warns.push(Warning::new(
+            Warning::new(
                 WarningCode::SetByNoise,
                 format!(
                     "{} moves by {:+.*}{} ({:.0}σ) when the soundings' noise variance is doubled: the estimate {:.*} is biased by about that much by the noise itself, and its 1σ is widened from {:.*} to {:.*}{} to cover it",
@@ -136,9 +126,9 @@ pub(super) fn noise_check(
                     p.to_display(widened),
                     unit
                 ),
-            ));
-        }
-    }
+            )
+        })
+        .collect();
     (Some(c), report, warns)
 }
 

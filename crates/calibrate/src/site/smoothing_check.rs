@@ -4,6 +4,7 @@
 
 use super::ladder::SiteSolution;
 use super::refinement::refine_site;
+use super::widening::widen_to_cover;
 use crate::calibrate::ProgressEvent;
 use crate::config::CalibrationConfig;
 use crate::observability;
@@ -47,46 +48,34 @@ pub(super) fn smoothing_check(
         return (Some(c), report, Vec::new());
     };
     let (x, y) = (set.project(fitted), set.project(&flexible.parameters));
-    let members = set.members();
-    let mut warns = Vec::new();
-    for (i, &p) in members.iter().enumerate() {
-        let sigma = c[(i, i)].max(0.0).sqrt();
-        let shift = (y[i] - x[i]).abs();
-        if !(shift > SMOOTHING_SHIFT_SIGMAS * sigma) {
-            continue;
-        }
-        let widened = sigma.hypot(shift);
-        let factor = widened / sigma.max(f64::MIN_POSITIVE);
-        for j in 0..c.nrows() {
-            c[(i, j)] *= factor;
-            c[(j, i)] *= factor;
-        }
-        if !report.contains(p) {
-            continue;
-        }
-        if p.is_site() && widened > observability::reportable_sigma(p) {
-            report = report.without(p);
-            left_out.push(observability::LeftOut {
-                parameter: p,
-                reason: observability::LeftOutReason::SetBySmoothing { shift, sigma },
-                advice: observability::advice(p),
-                solved_as_nuisance: true,
-            });
-        } else {
-            warns.push(Warning::new(
+    let shifts: Vec<f64> = x.iter().zip(&y).map(|(a, b)| b - a).collect();
+    let widened = widen_to_cover(
+        &mut c,
+        set,
+        &shifts,
+        SMOOTHING_SHIFT_SIGMAS,
+        &mut report,
+        left_out,
+        |shift, sigma| observability::LeftOutReason::SetBySmoothing { shift, sigma },
+    );
+    let warns = widened
+        .iter()
+        .map(|w| {
+            let p = w.parameter;
+            Warning::new(
                 WarningCode::SetBySmoothing,
                 format!(
                     "{} moves by {:.4} {} ({:.0}σ) when the seabed surface is made twice as flexible: its 1σ is widened from {:.4} to {:.4} {} to cover that",
                     p.cli_name(),
-                    p.to_display(shift),
+                    p.to_display(w.shift.abs()),
                     p.display_unit(),
-                    shift / sigma.max(f64::MIN_POSITIVE),
-                    p.to_display(sigma),
-                    p.to_display(widened),
+                    w.shift.abs() / w.sigma.max(f64::MIN_POSITIVE),
+                    p.to_display(w.sigma),
+                    p.to_display(w.widened),
                     p.display_unit()
                 ),
-            ));
-        }
-    }
+            )
+        })
+        .collect();
     (Some(c), report, warns)
 }
