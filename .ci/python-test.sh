@@ -39,8 +39,10 @@ fi
 target_dir=$(cargo metadata --format-version 1 --no-deps |
     "$venv_python" -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
 
-# The CLI: a no-op when `cargo test --workspace --release` already built it.
-cargo build --release -p wobble-cli
+# The CLI, as `cargo test --workspace --release` builds it (for the CLI's
+# own tests): a no-op right after that command. `cargo build -p wobble-cli`
+# would build it again, with the features of that package alone.
+cargo test --workspace --release --no-run
 export WOBBLE_BIN="$target_dir/release/wobble"
 
 "$work/venv/bin/maturin" build --release -m crates/python/Cargo.toml --interpreter "$venv_python" \
