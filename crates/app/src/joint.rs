@@ -209,10 +209,9 @@ pub fn calibrate_joint_releasing(
             Ok(prepared) => {
                 let per_line = prepared.each_line_alone(&surveys);
                 let recorded_installation = surveys[0].installation().clone();
-                // The noise check (with site errors) prepares the soundings
-                // again from the surveys; without it they can go before the
-                // surface's factorisation.
-                let kept = if options.site_options().noise_check && config.solve.has_site() {
+                // Surveys the site's calibration does not read again can go
+                // before the surface's factorisation.
+                let kept = if prepared.needs_surveys() {
                     Some(surveys)
                 } else {
                     drop(surveys);

@@ -251,7 +251,18 @@ pub fn prepare_site(
     })
 }
 
+/// Whether the noise check is made: asked for, and site errors solved.
+fn makes_noise_check(options: &SiteOptions, config: &CalibrationConfig) -> bool {
+    options.noise_check && config.solve.has_site()
+}
+
 impl PreparedSite {
+    /// Whether [`Self::calibrate`] reads the surveys again (for the noise
+    /// check); if not, they may be dropped before it.
+    pub fn needs_surveys(&self) -> bool {
+        makes_noise_check(&self.options, &self.config)
+    }
+
     /// Each line of the site calibrated alone (with its own plane or
     /// quadric, the wobble errors only), from the soundings prepared for
     /// the planes: [`crate::per_line_checks`]'s calibrations of `surveys`,
@@ -401,7 +412,7 @@ fn finish_site(
     // sound speed opens with roll scale and boresight roll; the five alone
     // showed none beyond their σ at twice the default noise.
     let (covariance, report, noise_warnings) =
-        if let (true, Some(surveys)) = (options.noise_check && requested.has_site(), surveys) {
+        if let (true, Some(surveys)) = (makes_noise_check(options, config), surveys) {
             let site = NoiseCheckSite {
                 surveys,
                 lines,
