@@ -205,9 +205,8 @@ pub fn calibrate_joint_releasing(
     let (names, surveys): (Vec<String>, Vec<Survey>) = lines.into_iter().unzip();
     if uses_site_surface(surveys.len(), options) {
         let config = options.site_config()?;
-        match wobble_calibrate::prepare_site(&surveys, &config, &options.site_options(), progress) {
-            Ok(prepared) => {
-                let per_line = prepared.each_line_alone(&surveys);
+        match wobble_calibrate::prepare_site_and_lines(&surveys, &config, &options.site_options(), progress) {
+            Ok((prepared, per_line)) => {
                 let recorded_installation = surveys[0].installation().clone();
                 // Surveys the site's calibration does not read again can go
                 // before the surface's factorisation.

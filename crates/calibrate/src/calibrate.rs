@@ -7,6 +7,7 @@ use crate::error::{CalibrateError, ConfigError, FlatAreaShortfall, Insufficient,
 use crate::feasibility::{MotionSummary, check_motion, summarize_motion};
 use crate::objective::{Joint, Objective};
 use crate::params::{Bounds, Parameter, ParameterSet};
+use crate::progress::{ProgressEvent, Stage};
 use crate::refine::refine;
 use crate::relief::{Relief, relief_on_one_line};
 use crate::warning::{Warning, WarningCode};
@@ -22,27 +23,6 @@ use wobble_survey::Survey;
 
 /// Fewest soundings a line's selection must keep.
 const MIN_SOUNDINGS: usize = 200;
-
-/// Progress of a calibration, for bars and logs.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ProgressEvent {
-    /// A generation of the global search finished.
-    Global {
-        /// Generation number (0 is the initial population).
-        generation: usize,
-        /// Generations planned.
-        of: usize,
-        /// Best RMS so far on the subsample, m.
-        best_rms_m: f64,
-    },
-    /// An iteration of the refinement finished.
-    Refine {
-        /// Iteration.
-        iteration: usize,
-        /// RMS, m.
-        rms_m: f64,
-    },
-}
 
 /// The result of a calibration.
 #[derive(Debug, Clone, PartialEq)]
@@ -344,6 +324,18 @@ pub(crate) fn joint_planes(
     config: &CalibrationConfig,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<(Vec<PreparedLine>, Calibration), CalibrateError> {
+    let (lines, motion) = prepare_lines(surveys, config, progress)?;
+    let joint = planes_of(surveys, &lines, motion, config, progress)?;
+    Ok((lines, joint))
+}
+
+/// The first part of [`joint_planes`]: the lines' motion checked and
+/// their soundings selected and prepared.
+pub(crate) fn prepare_lines(
+    surveys: &[Survey],
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<(Vec<PreparedLine>, MotionSummary), CalibrateError> {
     config.check()?;
     if surveys.is_empty() {
         return Err(ConfigError::NoLine.into());
@@ -351,6 +343,7 @@ pub(crate) fn joint_planes(
     let motions: Vec<MotionSummary> = surveys.iter().map(summarize_motion).collect();
     let total = combine_motion(&motions);
     check_motion(&total, config)?;
+    progress(ProgressEvent::Stage(Stage::PrepareLines));
     let mut lines = Vec::new();
     for (i, s) in surveys.iter().enumerate() {
         let line = prepare_line(s, config, surveys.len()).map_err(|e| Insufficient::Line {
@@ -359,11 +352,24 @@ pub(crate) fn joint_planes(
         })?;
         lines.push(line);
     }
+    Ok((lines, total))
+}
+
+/// The second part of [`joint_planes`]: the joint estimate of the `lines`
+/// prepared from `surveys`, whose combined motion is `motion`.
+pub(crate) fn planes_of(
+    surveys: &[Survey],
+    lines: &[PreparedLine],
+    motion: MotionSummary,
+    config: &CalibrationConfig,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<Calibration, CalibrateError> {
     let full = Joint(lines.iter().map(|l| &l.full).collect());
     let global = Joint(lines.iter().map(|l| &l.global).collect());
     let coarse_parts: Vec<&FitnessEvaluator> = lines.iter().map(|l| l.coarse.as_ref().unwrap_or(&l.full)).collect();
     let any_coarse = lines.iter().any(|l| l.coarse.is_some());
     let coarse = Joint(coarse_parts);
+    progress(ProgressEvent::Stage(Stage::Planes));
     let mut joint = solve(
         &full,
         &global,
@@ -372,18 +378,18 @@ pub(crate) fn joint_planes(
         } else {
             None
         },
-        total,
+        motion,
         config,
         progress,
     )?;
-    for (i, (s, l)) in surveys.iter().zip(&lines).enumerate() {
+    for (i, (s, l)) in surveys.iter().zip(lines).enumerate() {
         if let Some(w) = unsolvable_warning(s, &l.full) {
             joint
                 .warnings
                 .push(Warning::new(WarningCode::Unsolvable, format!("line {}: {w}", i + 1)));
         }
     }
-    Ok((lines, joint))
+    Ok(joint)
 }
 
 /// Calibrates several lines jointly: one parameter vector shared by all
@@ -396,6 +402,7 @@ pub fn calibrate_joint(
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<JointCalibration, CalibrateError> {
     let (_, joint) = joint_planes(surveys, config, progress)?;
+    progress(ProgressEvent::Stage(Stage::EachLineAlone));
     let (per_line, inconsistent) = per_line_checks(surveys, config, &joint);
     Ok(JointCalibration {
         joint,
@@ -427,7 +434,7 @@ pub fn per_line_checks(
 /// planes stage prepares them) instead of preparing them again.
 pub(crate) fn each_line_alone(
     surveys: &[Survey],
-    prepared: Option<&[FitnessEvaluator]>,
+    prepared: Option<&[&FitnessEvaluator]>,
     config: &CalibrationConfig,
 ) -> PerLine {
     // One line alone determines only the wobble errors.
@@ -442,7 +449,7 @@ pub(crate) fn each_line_alone(
             if config.solve.is_empty() {
                 return Err(CalibrateError::NoWobbleOnOneLine);
             }
-            match prepared.and_then(|p| p.get(i)) {
+            match prepared.and_then(|p| p.get(i).copied()) {
                 Some(full) => calibrate_prepared(s, full, config),
                 None => calibrate(s, config, &mut |_| {}),
             }

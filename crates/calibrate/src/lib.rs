@@ -21,7 +21,8 @@
 //!
 //! May depend on: `wobble-frames`, `wobble-motion`, `wobble-survey`,
 //! `wobble-fitness`, `wobble-evolve`, `faer`, `glam`, `rand`,
-//! `rand_chacha`, `serde`, `serde_json`, `thiserror`.
+//! `rand_chacha`, `rayon` (each line alone beside the site's planes), `serde`,
+//! `serde_json`, `thiserror`.
 //!
 //! ```
 //! use wobble_calibrate::{Parameter, ParameterSet};
@@ -39,6 +40,7 @@ mod installation;
 mod objective;
 mod observability;
 mod params;
+mod progress;
 mod refine;
 mod relief;
 mod site;
@@ -47,8 +49,8 @@ mod warning;
 
 pub use apply::{CorrectedSounding, apply_calibration};
 pub use calibrate::{
-    Calibration, JointCalibration, PerLine, ProgressEvent, calibrate, calibrate_joint, calibrate_owned,
-    inconsistent_lines, per_line_checks,
+    Calibration, JointCalibration, PerLine, calibrate, calibrate_joint, calibrate_owned, inconsistent_lines,
+    per_line_checks,
 };
 pub use config::{CalibrationConfig, GlobalMethod};
 pub use document::add_per_line;
@@ -58,10 +60,12 @@ pub use installation::{CorrectedInstallation, corrected_installation};
 pub use objective::{Joint, Objective};
 pub use observability::{Correlated, LeftOut, LeftOutReason, Observability, WeakDirection, advice, reportable_sigma};
 pub use params::{Bounds, Parameter, ParameterSet};
+pub use progress::{ProgressEvent, Stage};
 pub use refine::{Refinement, refine};
 pub use relief::{RELIEF_RATIO, Relief};
 pub use site::{
     LadderRung, PreparedSite, SiteCalibration, SiteOptions, SiteSurfaceReport, calibrate_site, prepare_site,
+    prepare_site_and_lines,
 };
 pub use split_half::{HalfComparison, SplitHalf, SupportedCalibration, calibrate_supported, split_half};
 pub use warning::{Warning, WarningCode};

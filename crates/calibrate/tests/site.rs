@@ -4,7 +4,9 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use wobble_calibrate::{CalibrationConfig, SiteCalibration, SiteOptions, calibrate, calibrate_site};
+use wobble_calibrate::{
+    CalibrationConfig, ProgressEvent, SiteCalibration, SiteOptions, Stage, calibrate, calibrate_site,
+};
 use wobble_motion::ErrorParameters;
 use wobble_sim::{Bank, Seabed, SimConfig, Undulation, simulate};
 use wobble_survey::Survey;
@@ -259,18 +261,35 @@ fn the_subsample_first_reaches_the_whole_sites_minimum() {
     let seabed = relief(12, Some((0.3, 25.0, 30.0 + 70.0)), 0.05);
     let lines = site(&seabed, &[30.0, 210.0], 500, 50, truth);
     let run = |subsample_above: usize| {
-        calibrate_site(
+        let mut stages = Vec::new();
+        let result = calibrate_site(
             &lines,
             &CalibrationConfig::default(),
             &SiteOptions {
                 subsample_above,
                 ..SiteOptions::default()
             },
-            &mut |_| {},
+            &mut |e| {
+                if let ProgressEvent::Stage(s) = e {
+                    stages.push(s);
+                }
+            },
         )
-        .expect("site")
+        .expect("site");
+        (result, stages)
     };
-    let (whole, first) = (run(usize::MAX), run(0));
+    let ((whole, whole_stages), (first, first_stages)) = (run(usize::MAX), run(0));
+    // The five alone: the subsample refined once, while the site is
+    // prepared, and the whole site from its minimum after the ladder.
+    use Stage::*;
+    assert_eq!(
+        first_stages,
+        [PrepareLines, Planes, Layout, Subsample, Ladder, WholeSite, Summary]
+    );
+    assert_eq!(
+        whole_stages,
+        [PrepareLines, Planes, Layout, WholeSite, Ladder, WholeSite, Summary]
+    );
     let (a, b) = (
         whole.calibration.parameters.to_array(),
         first.calibration.parameters.to_array(),

@@ -11,6 +11,7 @@ mod inspect;
 mod memory;
 mod pipe;
 mod report;
+mod timings;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{json, ok, refused};
+use common::{json, ok, refused, wobble};
 
 #[test]
 fn a_site_report_shows_the_residuals_about_the_shared_surface_fall() {
@@ -27,8 +27,25 @@ fn a_site_report_shows_the_residuals_about_the_shared_surface_fall() {
     let (l1, l2) = (l1.to_str().expect("utf8"), l2.to_str().expect("utf8"));
     let cal = tmp.path().join("cal.json");
     let c = cal.to_str().expect("utf8");
-    ok(&["calibrate", l1, l2, "--joint", "--quiet", "--out", c]);
+    let run = wobble(&["calibrate", l1, l2, "--joint", "--quiet", "--timings", "--out", c]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     assert_eq!(json(&cal)["seabed_surface"]["kind"], "shared_grid");
+    // `--timings`: each stage on a line of its own, in the order run.
+    let timings = String::from_utf8_lossy(&run.stderr);
+    let stages = [
+        "reading the inputs",
+        "selecting and preparing each line's soundings",
+        "a plane per line first",
+        "laying out the shared seabed surface",
+        "refining the whole site",
+        "σ, the RMS before and the relief",
+        "in all",
+    ];
+    let at: Vec<usize> = stages
+        .iter()
+        .map(|s| timings.find(s).unwrap_or_else(|| panic!("{s} missing: {timings}")))
+        .collect();
+    assert!(at.windows(2).all(|w| w[0] < w[1]), "{timings}");
 
     let out_dir = tmp.path().join("report");
     let o = out_dir.to_str().expect("utf8");

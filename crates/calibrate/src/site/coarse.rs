@@ -3,9 +3,10 @@
 
 use super::SiteOptions;
 use super::refinement::refine_site;
-use crate::calibrate::{ProgressEvent, random_runs};
+use crate::calibrate::random_runs;
 use crate::config::CalibrationConfig;
 use crate::params::ParameterSet;
+use crate::progress::{ProgressEvent, Stage};
 use wobble_fitness::FitnessEvaluator;
 use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteLayout, SiteSurface};
 use wobble_motion::ErrorParameters;
@@ -24,9 +25,12 @@ const COARSE_FRACTION: usize = 4;
 /// the subsample before the whole site's work space, so that it adds
 /// nothing to the peak memory.
 pub(super) struct CoarseSite {
-    /// Each line's subsample, prepared.
+    /// Each line's subsample, prepared (empty once refined ahead).
     lines: Vec<FitnessEvaluator>,
     surface: SeabedSurfaceConfig,
+    /// The refinement made ahead ([`Self::refine_ahead`]): its set, start,
+    /// smoothing length and minimum.
+    ahead: Option<(ParameterSet, ErrorParameters, f64, Option<ErrorParameters>)>,
 }
 
 impl CoarseSite {
@@ -34,7 +38,7 @@ impl CoarseSite {
     /// `None` for a site small enough to refine whole.
     pub(super) fn plan(
         surveys: &[Survey],
-        lines: &[FitnessEvaluator],
+        lines: &[&FitnessEvaluator],
         soundings: usize,
         cell_m: f64,
         options: &SiteOptions,
@@ -60,12 +64,29 @@ impl CoarseSite {
                 cell_m: Some(2.0 * cell_m),
                 ..options.surface
             },
+            ahead: None,
         })
+    }
+
+    /// [`Self::refine`] made now, while the site is still being prepared,
+    /// for the one refinement the site will ask of it; the subsample is
+    /// then released.
+    pub(super) fn refine_ahead(
+        &mut self,
+        set: &ParameterSet,
+        start: &ErrorParameters,
+        smoothing_m: f64,
+        config: &CalibrationConfig,
+        progress: &mut dyn FnMut(ProgressEvent),
+    ) {
+        let minimum = self.refine(set, start, smoothing_m, config, progress);
+        self.lines = Vec::new();
+        self.ahead = Some((*set, *start, smoothing_m, minimum));
     }
 
     /// `set` refined on the subsample from `start` at `smoothing_m`, or
     /// `None` when the subsample cannot be refined (the whole site then
-    /// starts from `start`).
+    /// starts from `start`); the refinement made ahead when it was this one.
     pub(super) fn refine(
         &self,
         set: &ParameterSet,
@@ -74,6 +95,15 @@ impl CoarseSite {
         config: &CalibrationConfig,
         progress: &mut dyn FnMut(ProgressEvent),
     ) -> Option<ErrorParameters> {
+        if let Some((s, from, length, minimum)) = &self.ahead {
+            if s == set && from == start && *length == smoothing_m {
+                return *minimum;
+            }
+        }
+        if self.lines.is_empty() {
+            return None;
+        }
+        progress(ProgressEvent::Stage(Stage::Subsample));
         // The subsample's positions held while its layout is made: the
         // whole site's peak comes later.
         let lines: Vec<&FitnessEvaluator> = self.lines.iter().collect();

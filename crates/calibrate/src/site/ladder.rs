@@ -5,10 +5,10 @@
 use super::coarse::CoarseSite;
 use super::refinement::{SiteRefinement, refine_site};
 use super::{LadderRung, SiteOptions, site_error};
-use crate::calibrate::ProgressEvent;
 use crate::config::CalibrationConfig;
 use crate::error::{CalibrateError, RefinementError};
 use crate::params::ParameterSet;
+use crate::progress::{ProgressEvent, Stage};
 use wobble_fitness::seabed::{HatTraces, SiteSurface};
 use wobble_motion::ErrorParameters;
 
@@ -55,6 +55,7 @@ pub(super) fn solve_site(
     let (mut refined, at) = match near {
         Some(near) => (None, near),
         None => {
+            progress(ProgressEvent::Stage(Stage::WholeSite));
             let r = refine_site(surface, set, start, first_length, None, config, progress)?;
             let at = r.parameters;
             (Some(r), at)
@@ -70,6 +71,7 @@ pub(super) fn solve_site(
     // change).
     let mut hat = None;
     if options.smoothing_m.is_none() {
+        progress(ProgressEvent::Stage(Stage::Ladder));
         // Rungs from the shortest length up; the walk stops at the first
         // length whose fit misses more than noise.
         let mut sorted = ladder_m.clone();
@@ -112,6 +114,7 @@ pub(super) fn solve_site(
     let refined = match refined.take() {
         Some(r) if smoothing_m == first_length => r,
         _ => {
+            progress(ProgressEvent::Stage(Stage::WholeSite));
             let r = refine_site(surface, set, &at, smoothing_m, initial, config, progress)?;
             iterations += r.iterations;
             r

@@ -30,11 +30,12 @@ mod refinement;
 mod smoothing_check;
 mod widening;
 
-use crate::calibrate::{Calibration, PerLine, ProgressEvent, each_line_alone, joint_planes, warnings};
+use crate::calibrate::{Calibration, PerLine, each_line_alone, planes_of, prepare_lines, warnings};
 use crate::config::{CalibrationConfig, GlobalMethod};
 use crate::error::{CalibrateError, ConfigError, Insufficient, RefinementError};
 use crate::observability::{self, Observability};
 use crate::params::ParameterSet;
+use crate::progress::{ProgressEvent, Stage};
 use crate::refine::{perturbations, steps};
 use crate::relief::relief_of;
 use crate::warning::{Warning, WarningCode};
@@ -199,6 +200,31 @@ pub fn prepare_site(
     options: &SiteOptions,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<PreparedSite, CalibrateError> {
+    prepare(surveys, config, options, false, progress).map(|(site, _)| site)
+}
+
+/// [`prepare_site`] and each line of the site calibrated alone (with its
+/// own plane or quadric, the wobble errors only: [`crate::per_line_checks`]'s
+/// calibrations, from the soundings the planes stage prepared). The lines
+/// alone are calibrated on the other core while the planes and the layout
+/// are worked out, whose serial parts leave it idle; the result does not
+/// depend on that.
+pub fn prepare_site_and_lines(
+    surveys: &[Survey],
+    config: &CalibrationConfig,
+    options: &SiteOptions,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<(PreparedSite, PerLine), CalibrateError> {
+    prepare(surveys, config, options, true, progress).map(|(site, per_line)| (site, per_line.unwrap_or_default()))
+}
+
+fn prepare(
+    surveys: &[Survey],
+    config: &CalibrationConfig,
+    options: &SiteOptions,
+    lines_alone: bool,
+    progress: &mut dyn FnMut(ProgressEvent),
+) -> Result<(PreparedSite, Option<PerLine>), CalibrateError> {
     if options.ladder_cells.is_empty() && options.smoothing_m.is_none() {
         return Err(ConfigError::NoSmoothingLength.into());
     }
@@ -224,31 +250,70 @@ pub fn prepare_site(
             ..config.clone()
         },
     };
-    let (lines, planes) = joint_planes(surveys, &planes_config, progress)?;
-    // Only the evaluators of all soundings from here on (the subsamples of
-    // the global search and the coarse refinement are released).
-    let lines: Vec<FitnessEvaluator> = lines.into_iter().map(|l| l.full).collect();
-    let evaluators: Vec<&FitnessEvaluator> = lines.iter().collect();
-    let layout = SiteLayout::new(&evaluators, &planes.parameters, &options.surface).map_err(site_error)?;
-    for (l, &fraction) in layout.line_overlap().iter().enumerate() {
-        if fraction < options.min_overlap {
-            return Err(CalibrateError::NoOverlap {
-                line: l + 1,
-                fraction,
-                needed: options.min_overlap,
+    let (prepared, motion) = prepare_lines(surveys, &planes_config, progress)?;
+    let mut per_line = None;
+    let planes_and_layout = rayon::in_place_scope(|scope| {
+        if lines_alone {
+            // The planes stage prepared the soundings for the wobble
+            // errors, as a line alone does, so they are the ones it would
+            // prepare.
+            let fulls: Vec<&FitnessEvaluator> = prepared.iter().map(|l| &l.full).collect();
+            let per_line = &mut per_line;
+            scope.spawn(move |_| {
+                let reuse = (!config.solve.wobble_part().is_empty()).then_some(fulls.as_slice());
+                *per_line = Some(each_line_alone(surveys, reuse, config));
             });
         }
-    }
-    let soundings = lines.iter().map(|l| l.len()).sum();
-    let coarse = CoarseSite::plan(surveys, &lines, soundings, layout.grid().cell_m(), options, config);
-    Ok(PreparedSite {
-        config: config.clone(),
-        options: options.clone(),
-        lines,
-        planes,
-        layout,
-        coarse,
-    })
+        let planes = planes_of(surveys, &prepared, motion, &planes_config, progress)?;
+        progress(ProgressEvent::Stage(Stage::Layout));
+        let evaluators: Vec<&FitnessEvaluator> = prepared.iter().map(|l| &l.full).collect();
+        let layout = SiteLayout::new(&evaluators, &planes.parameters, &options.surface).map_err(site_error)?;
+        for (l, &fraction) in layout.line_overlap().iter().enumerate() {
+            if fraction < options.min_overlap {
+                return Err(CalibrateError::NoOverlap {
+                    line: l + 1,
+                    fraction,
+                    needed: options.min_overlap,
+                });
+            }
+        }
+        let soundings = evaluators.iter().map(|l| l.len()).sum();
+        let cell_m = layout.grid().cell_m();
+        let mut coarse = CoarseSite::plan(surveys, &evaluators, soundings, cell_m, options, config);
+        // Without site errors the set refined is the one asked for, so the
+        // subsample's refinement can be made here, beside the lines alone.
+        if let (Some(c), false) = (&mut coarse, config.solve.has_site()) {
+            c.refine_ahead(
+                &config.solve,
+                &planes.parameters,
+                first_length(options, cell_m),
+                config,
+                progress,
+            );
+        }
+        Ok((planes, layout, coarse))
+    });
+    let (planes, layout, coarse) = planes_and_layout?;
+    // Only the evaluators of all soundings from here on (the subsamples of
+    // the global search and the coarse refinement are released).
+    let lines: Vec<FitnessEvaluator> = prepared.into_iter().map(|l| l.full).collect();
+    Ok((
+        PreparedSite {
+            config: config.clone(),
+            options: options.clone(),
+            lines,
+            planes,
+            layout,
+            coarse,
+        },
+        per_line,
+    ))
+}
+
+/// The smoothing length of the first refinement on `cell_m` cells: the
+/// one asked for, or 4 cells.
+fn first_length(options: &SiteOptions, cell_m: f64) -> f64 {
+    options.smoothing_m.unwrap_or(4.0 * cell_m)
 }
 
 /// Whether the noise check is made: asked for, and site errors solved.
@@ -261,19 +326,6 @@ impl PreparedSite {
     /// check); if not, they may be dropped before it.
     pub fn needs_surveys(&self) -> bool {
         makes_noise_check(&self.options, &self.config)
-    }
-
-    /// Each line of the site calibrated alone (with its own plane or
-    /// quadric, the wobble errors only), from the soundings prepared for
-    /// the planes: [`crate::per_line_checks`]'s calibrations of `surveys`,
-    /// the surveys this site was prepared from, without preparing their
-    /// soundings again.
-    pub fn each_line_alone(&self, surveys: &[Survey]) -> PerLine {
-        // The planes stage prepared the soundings for the wobble errors,
-        // as a line alone does, so they are the ones it would prepare.
-        let prepared = (surveys.len() == self.lines.len() && !self.config.solve.wobble_part().is_empty())
-            .then_some(self.lines.as_slice());
-        each_line_alone(surveys, prepared, &self.config)
     }
 
     /// The second step of [`calibrate_site`]: the refinement with the
@@ -324,12 +376,13 @@ fn finish_site(
 ) -> Result<SiteCalibration, CalibrateError> {
     let requested = config.solve;
     let cell_m = surface.grid().cell_m();
-    let first_length = options.smoothing_m.unwrap_or(4.0 * cell_m);
+    let first_length = first_length(options, cell_m);
     let start = planes.parameters;
     // What the lines can determine, from the information at the start
     // (only when site errors are asked for: a request of the five alone is
     // solved as asked).
     let (mut set, mut left_out) = if requested.has_site() {
+        progress(ProgressEvent::Stage(Stage::Observability));
         match site_information(surface, &requested, &start, first_length)? {
             Some((matrix, noise)) => {
                 // Only what no data constrain is settled here; what is
@@ -395,6 +448,7 @@ fn finish_site(
         }
     };
     let (covariance, report, smoothing_warnings) = if requested.has_site() {
+        progress(ProgressEvent::Stage(Stage::SmoothingCheck));
         smoothing_check(
             surface,
             &set,
@@ -413,6 +467,7 @@ fn finish_site(
     // showed none beyond their σ at twice the default noise.
     let (covariance, report, noise_warnings) =
         if let (true, Some(surveys)) = (makes_noise_check(options, config), surveys) {
+            progress(ProgressEvent::Stage(Stage::NoiseCheck));
             let site = NoiseCheckSite {
                 surveys,
                 lines,
@@ -442,6 +497,7 @@ fn finish_site(
     }
     let fitted_parameters = refined.parameters;
     refined.parameters = ErrorParameters::from_all_array(values);
+    progress(ProgressEvent::Stage(Stage::Summary));
     let before = surface
         .surface_equations(&ErrorParameters::NONE)
         .and_then(|e| surface.estimate(&e, smoothing_m, false))

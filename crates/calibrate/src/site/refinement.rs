@@ -3,10 +3,10 @@
 //! point.
 
 use super::site_error;
-use crate::calibrate::ProgressEvent;
 use crate::config::CalibrationConfig;
 use crate::error::CalibrateError;
 use crate::params::ParameterSet;
+use crate::progress::ProgressEvent;
 use crate::refine::{perturbations, steps};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, Side};

@@ -5,10 +5,10 @@
 use super::ladder::SiteSolution;
 use super::refinement::refine_site;
 use super::widening::widen_to_cover;
-use crate::calibrate::ProgressEvent;
 use crate::config::CalibrationConfig;
 use crate::observability;
 use crate::params::ParameterSet;
+use crate::progress::ProgressEvent;
 use crate::warning::{Warning, WarningCode};
 use faer::Mat;
 use wobble_fitness::seabed::SiteSurface;

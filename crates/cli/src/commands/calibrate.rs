@@ -3,6 +3,7 @@
 use super::installation_values::report_installation;
 use super::summary::{print_summary, progress_bar, with_progress};
 use crate::input::print_warnings;
+use crate::timings::StageTimes;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use std::borrow::Cow;
@@ -95,6 +96,10 @@ pub struct CalibrateArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Print the wall time of each stage (reading, the planes, each line alone, the shared
+    /// surface's refinements...) to stderr at the end.
+    #[arg(long)]
+    pub timings: bool,
 }
 
 fn parse_angle_range(s: &str) -> Result<(f64, f64), String> {
@@ -300,6 +305,7 @@ fn calibrate_jointly(
     } else {
         "joint calibration"
     });
+    let mut times = StageTimes::new(start);
     let mut on_progress = |e| match e {
         ProgressEvent::Global { generation, of, .. } => {
             bar.set_length(of as u64);
@@ -310,6 +316,10 @@ fn calibrate_jointly(
                 bar.set_message(format!("refining (iteration {iteration}), RMS {rms_m:.5} m"));
             }
         }
+        ProgressEvent::Stage(stage) => {
+            times.begin(stage);
+            bar.set_message(stage.describe());
+        }
     };
     let result = wobble_app::calibrate_joint_releasing(
         lines,
@@ -318,6 +328,7 @@ fn calibrate_jointly(
         &mut crate::memory::release_free_memory,
     );
     bar.finish_and_clear();
+    times.begin_named("printing and writing the document");
     let run = result?;
     if let Some(note) = run.fallback_note() {
         println!("note: {note}");
@@ -346,6 +357,9 @@ fn calibrate_jointly(
         .write(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     println!("wrote {}", args.out.display());
+    if args.timings {
+        times.print();
+    }
     Ok(())
 }
 

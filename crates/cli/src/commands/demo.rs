@@ -90,6 +90,7 @@ pub fn demo(args: DemoArgs) -> Result<()> {
                 "shared seabed surface, iteration {iteration}, RMS {rms_m:.5} m"
             ));
         }
+        ProgressEvent::Stage(stage) => bar.set_message(stage.describe()),
     });
     bar.finish_and_clear();
     let result = result.context("calibrating the site")?;

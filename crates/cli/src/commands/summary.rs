@@ -34,6 +34,7 @@ pub(super) fn with_progress<R>(quiet: bool, run: impl FnOnce(&mut dyn FnMut(Prog
         ProgressEvent::Refine { iteration, rms_m } => {
             bar.set_message(format!("refining (iteration {iteration}), RMS {rms_m:.5} m"));
         }
+        ProgressEvent::Stage(stage) => bar.set_message(stage.describe()),
     };
     let result = run(&mut sink);
     bar.finish_and_clear();

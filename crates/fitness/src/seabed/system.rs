@@ -12,19 +12,26 @@
 //! `μ = ρ·(L/2π)⁴`, which is how a smoothing length is turned into a weight.
 
 use super::grid::SeabedGrid;
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{LltRef, SymbolicCholesky, factorize_symbolic_cholesky};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{Mat, Side};
+use faer::{Conj, Mat, Par, Side};
 use rand::{RngExt as _, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::sync::{Arc, Mutex};
 
 /// The sparsity pattern (lower triangle, compressed columns), the penalty
 /// on it and the reusable symbolic factorisation.
 #[derive(Debug, Clone)]
 pub struct SurfaceSystem {
     symbolic_pattern: SymbolicSparseColMat<u32>,
-    symbolic: SymbolicLlt<u32>,
+    symbolic: Arc<SymbolicCholesky<u32>>,
+    /// The values of the last factorisation dropped, for the next one: the
+    /// factor of a 1 m grid holds about a hundred values per node, and
+    /// fresh pages for each of a site's factorisations cost more time than
+    /// filling them (a factor is only needed by one computation at a
+    /// time, so this adds nothing to the peak memory).
+    spare: SpareFactor,
     col_ptr: Vec<u32>,
     row_idx: Vec<u32>,
     /// `P = RᵀR` on the pattern.
@@ -50,9 +57,42 @@ const CELL_PAIRS: [(usize, usize); 10] = [
     (2, 3),
 ];
 
-/// A numeric factorisation of `G + μ·P`.
-pub struct Factored {
-    llt: Llt<u32, f64>,
+/// A numeric factorisation of `G + μ·P`; its values go back to the
+/// system when it is dropped.
+pub struct Factored<'a> {
+    system: &'a SurfaceSystem,
+    values: Vec<f64>,
+}
+
+impl Drop for Factored<'_> {
+    fn drop(&mut self) {
+        self.system.spare.put(std::mem::take(&mut self.values));
+    }
+}
+
+/// The values of one factorisation kept for the next (a copy of the system
+/// starts without one).
+#[derive(Debug, Default)]
+struct SpareFactor(Mutex<Vec<f64>>);
+
+impl SpareFactor {
+    fn take(&self) -> Vec<f64> {
+        self.0.lock().map(|mut v| std::mem::take(&mut *v)).unwrap_or_default()
+    }
+
+    fn put(&self, values: Vec<f64>) {
+        if let Ok(mut spare) = self.0.lock() {
+            if values.capacity() > spare.capacity() {
+                *spare = values;
+            }
+        }
+    }
+}
+
+impl Clone for SpareFactor {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
 }
 
 /// Errors of the sparse algebra (out of memory, or a matrix that is not
@@ -104,11 +144,17 @@ impl SurfaceSystem {
             col_ptr.push(row_idx.len() as u32);
         }
         let symbolic_pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr.clone(), None, row_idx.clone());
-        let symbolic = SymbolicLlt::try_new(symbolic_pattern.as_ref(), Side::Lower)
-            .map_err(|e| SystemError::Factorisation(format!("{e:?}")))?;
+        let symbolic = factorize_symbolic_cholesky(
+            symbolic_pattern.as_ref(),
+            Side::Lower,
+            Default::default(),
+            Default::default(),
+        )
+        .map_err(|e| SystemError::Factorisation(format!("{e:?}")))?;
         let mut system = Self {
             symbolic_pattern,
-            symbolic,
+            symbolic: Arc::new(symbolic),
+            spare: SpareFactor::default(),
             col_ptr,
             row_idx,
             penalty: Vec::new(),
@@ -202,20 +248,51 @@ impl SurfaceSystem {
     }
 
     /// Factorises `G + μ·P` (`gram` the values of G on the pattern).
-    pub fn factor(&self, gram: &[f64], mu: f64) -> Result<Factored, SystemError> {
+    pub fn factor(&self, gram: &[f64], mu: f64) -> Result<Factored<'_>, SystemError> {
         self.factor_in_place(gram.to_vec(), mu)
     }
 
     /// [`Self::factor`] taking G's values, which become `G + μ·P` (no
     /// second copy of the matrix beside the factorisation).
-    pub fn factor_in_place(&self, mut values: Vec<f64>, mu: f64) -> Result<Factored, SystemError> {
+    pub fn factor_in_place(&self, mut values: Vec<f64>, mu: f64) -> Result<Factored<'_>, SystemError> {
         for (v, p) in values.iter_mut().zip(&self.penalty) {
             *v += mu * p;
         }
         let matrix = SparseColMatRef::new(self.symbolic_pattern.as_ref(), &values);
-        let llt = Llt::try_new_with_symbolic(self.symbolic.clone(), matrix, Side::Lower)
+        let mut factor = self.spare.take();
+        factor.clear();
+        factor
+            .try_reserve_exact(self.symbolic.len_val())
             .map_err(|e| SystemError::Factorisation(format!("{e:?}")))?;
-        Ok(Factored { llt })
+        factor.resize(self.symbolic.len_val(), 0.0);
+        // One thread: faer's parallel kernels were measured slower than
+        // sequential ones on this machine's two shared cores.
+        let par = Par::Seq;
+        let mut scratch = MemBuffer::try_new(
+            self.symbolic
+                .factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|e| SystemError::Factorisation(format!("{e:?}")))?;
+        let outcome = self
+            .symbolic
+            .factorize_numeric_llt(
+                &mut factor,
+                matrix,
+                Side::Lower,
+                Default::default(),
+                par,
+                MemStack::new(&mut scratch),
+                Default::default(),
+            )
+            .map(|_| ());
+        // Dropped on failure too, so that the values go back.
+        let factored = Factored {
+            system: self,
+            values: factor,
+        };
+        outcome
+            .map(|()| factored)
+            .map_err(|e| SystemError::Factorisation(format!("{e:?}")))
     }
 
     /// `y = A·x` for the symmetric matrix whose lower triangle is `values`.
@@ -266,7 +343,7 @@ impl SurfaceSystem {
                 rhs[(i, probes + p)] = zp[i];
             }
         }
-        factored.llt.solve_in_place(rhs.as_mut());
+        factored.solve_in_place(&mut rhs);
         let (mut trace, mut trace_squared) = (0.0, 0.0);
         for (p, zp) in z.iter().enumerate() {
             trace += (0..n).map(|i| zp[i] * rhs[(i, p)]).sum::<f64>();
@@ -299,9 +376,16 @@ impl HatTraces {
     }
 }
 
-impl Factored {
+impl Factored<'_> {
     /// Solves for every column of `rhs` in place.
     pub fn solve_in_place(&self, rhs: &mut Mat<f64>) {
-        self.llt.solve_in_place(rhs.as_mut());
+        let par = Par::Seq;
+        let mut scratch = MemBuffer::new(self.system.symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par));
+        LltRef::new(&self.system.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            rhs.as_mut(),
+            par,
+            MemStack::new(&mut scratch),
+        );
     }
 }
