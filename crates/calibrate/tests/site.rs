@@ -254,7 +254,7 @@ fn one_line_over_relief_is_named() {
 /// A large site is first refined on a quarter of its soundings on cells
 /// twice the size, the ladder walked at that minimum and the whole site
 /// refined once: the same minimum as refining the whole site throughout
-/// (within a few hundredths of σ, the same σ), in fewer of its steps.
+/// (within a few hundredths of σ, the same σ), in one of its steps.
 #[test]
 fn the_subsample_first_reaches_the_whole_sites_minimum() {
     let truth = ErrorParameters::PAPER_COMBINED;
@@ -309,11 +309,8 @@ fn the_subsample_first_reaches_the_whole_sites_minimum() {
         );
     }
     assert_eq!(whole.surface.smoothing_m, first.surface.smoothing_m);
-    assert!(
-        first.iterations < whole.iterations,
-        "{} vs {}",
-        first.iterations,
-        whole.iterations
-    );
+    // One step of the whole site from the subsample's minimum, ended by
+    // its cost falling as its linearisation predicted.
+    assert_eq!(first.iterations, 1, "against {} throughout", whole.iterations);
     assert_recovered(&truth, &first);
 }

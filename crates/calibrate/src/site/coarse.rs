@@ -2,7 +2,7 @@
 //! site's refinement starts near its minimum.
 
 use super::SiteOptions;
-use super::refinement::refine_site;
+use super::refinement::{Ending, refine_site};
 use crate::calibrate::random_runs;
 use crate::config::CalibrationConfig;
 use crate::params::ParameterSet;
@@ -109,8 +109,17 @@ impl CoarseSite {
         let lines: Vec<&FitnessEvaluator> = self.lines.iter().collect();
         let layout = SiteLayout::new(&lines, start, &self.surface).ok()?;
         let surface = SiteSurface::on_layout(lines, layout).ok()?;
-        refine_site(&surface, set, start, smoothing_m, None, config, progress)
-            .ok()
-            .map(|r| r.parameters)
+        refine_site(
+            &surface,
+            set,
+            start,
+            smoothing_m,
+            None,
+            Ending::Verified,
+            config,
+            progress,
+        )
+        .ok()
+        .map(|r| r.parameters)
     }
 }

@@ -3,7 +3,7 @@
 //! end point, and the refinement again at the length chosen.
 
 use super::coarse::CoarseSite;
-use super::refinement::{SiteRefinement, refine_site};
+use super::refinement::{Ending, SiteRefinement, refine_site};
 use super::{LadderRung, SiteOptions, site_error};
 use crate::config::CalibrationConfig;
 use crate::error::{CalibrateError, RefinementError};
@@ -56,7 +56,16 @@ pub(super) fn solve_site(
         Some(near) => (None, near),
         None => {
             progress(ProgressEvent::Stage(Stage::WholeSite));
-            let r = refine_site(surface, set, start, first_length, None, config, progress)?;
+            let r = refine_site(
+                surface,
+                set,
+                start,
+                first_length,
+                None,
+                Ending::Verified,
+                config,
+                progress,
+            )?;
             let at = r.parameters;
             (Some(r), at)
         }
@@ -111,11 +120,19 @@ pub(super) fn solve_site(
             initial = Some((e.surface.clone(), e.offsets_m.clone()));
         }
     }
+    // From the subsample's minimum the whole site's first step lands at its
+    // own (within a few σ, where the problem is as good as linear), which
+    // the step's cost reduction shows without a second linearisation.
+    let ending = if refined.is_none() {
+        Ending::ModelHeld
+    } else {
+        Ending::Verified
+    };
     let refined = match refined.take() {
         Some(r) if smoothing_m == first_length => r,
         _ => {
             progress(ProgressEvent::Stage(Stage::WholeSite));
-            let r = refine_site(surface, set, &at, smoothing_m, initial, config, progress)?;
+            let r = refine_site(surface, set, &at, smoothing_m, initial, ending, config, progress)?;
             iterations += r.iterations;
             r
         }

@@ -54,14 +54,43 @@ fn covariance_of(a: &[f64], u: usize, noise_variance_m2: f64) -> Option<Mat<f64>
     }))
 }
 
+/// How a refinement may end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Ending {
+    /// When a step is negligible (below a twentieth of every parameter's
+    /// σ) at a linearisation, which also gives the covariance.
+    Verified,
+    /// Also when an accepted step's cost fell by what its linearisation
+    /// predicted (see [`model_held`]): for a start near the minimum (a
+    /// subsample's), whose one step lands there; the covariance is then the
+    /// last linearisation's, a step before the end point.
+    ModelHeld,
+}
+
+/// Whether the step `delta` from a linearisation, accepted with the cost
+/// falling by `actual` where the linearisation predicted `predicted` (both
+/// in units of the noise variance), left less than a twentieth of σ to go.
+/// The remaining step is `H⁻¹·∇e` at the end point, with `e` the cost less
+/// its quadratic model; along the step, an `e` growing as the cube of the
+/// step (the first term the Gauss–Newton model leaves out) has
+/// `|∇e| ≈ 3·|e|/|δ|`, and in units of σ, where `|δ|² ≈ predicted`, the
+/// remaining step is about `3·|actual − predicted| / √predicted`. This
+/// sees the model's failure along the step only, hence only for a start
+/// already near the minimum.
+pub(super) fn model_held(predicted: f64, actual: f64) -> bool {
+    predicted > 0.0 && 3.0 * (actual - predicted).abs() <= 0.05 * predicted.sqrt()
+}
+
 /// Levenberg–Marquardt on the solved parameters and the line offsets with
 /// the surface eliminated, from `start`, at one smoothing length.
+#[allow(clippy::too_many_arguments, reason = "the refinement's inputs, each used once")]
 pub(super) fn refine_site(
     surface: &SiteSurface<'_>,
     set: &ParameterSet,
     start: &ErrorParameters,
     smoothing_m: f64,
     initial: Option<(Vec<f64>, Vec<f64>)>,
+    ending: Ending,
     config: &CalibrationConfig,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<SiteRefinement, CalibrateError> {
@@ -148,13 +177,24 @@ pub(super) fn refine_site(
             if cost <= lin.cost {
                 let small = (0..k).all(|i| delta[i].abs() < 1e-7 * members[i].typical_step());
                 let flat = lin.cost - cost <= 1e-12 * lin.cost || negligible;
+                // The model's reduction 2·rhsᵀδ − δᵀAδ, against the actual.
+                let predicted = (0..u)
+                    .map(|i| {
+                        delta[i]
+                            * (2.0 * lin.rhs[i] - (0..u).map(|j| lin.reduced_jtj[i * u + j] * delta[j]).sum::<f64>())
+                    })
+                    .sum::<f64>();
+                let noise_m2 = lin.sum_sq_m2 / n;
+                let held = ending == Ending::ModelHeld
+                    && lambda <= 1e-6
+                    && model_held(predicted / noise_m2, (lin.cost - cost) / noise_m2);
                 x = trial_x;
                 sum_sq_at_x = cost - surface.penalty_cost(&trial_nodes, smoothing_m);
                 nodes = trial_nodes;
                 offsets = trial_offsets;
                 lambda = (lambda / 10.0).max(1e-12);
                 accepted = true;
-                converged = small || flat;
+                converged = small || flat || held;
                 progress(ProgressEvent::Refine {
                     iteration: iterations,
                     rms_m: (cost / n).sqrt(),

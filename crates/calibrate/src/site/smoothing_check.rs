@@ -3,7 +3,7 @@
 //! that move.
 
 use super::ladder::SiteSolution;
-use super::refinement::refine_site;
+use super::refinement::{Ending, refine_site};
 use super::widening::widen_to_cover;
 use crate::config::CalibrationConfig;
 use crate::observability;
@@ -44,7 +44,16 @@ pub(super) fn smoothing_check(
     };
     let fitted = &solution.refined.parameters;
     let flexible_m = 0.5 * solution.smoothing_m;
-    let Ok(flexible) = refine_site(surface, set, fitted, flexible_m, None, config, progress) else {
+    let Ok(flexible) = refine_site(
+        surface,
+        set,
+        fitted,
+        flexible_m,
+        None,
+        Ending::Verified,
+        config,
+        progress,
+    ) else {
         return (Some(c), report, Vec::new());
     };
     let (x, y) = (set.project(fitted), set.project(&flexible.parameters));
