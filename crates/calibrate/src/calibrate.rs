@@ -217,7 +217,18 @@ pub(crate) fn calibrate_prepared(
     check_motion(&motion, config)?;
     let (global, coarse) = subsamples(survey, full, config, 1)?;
     let warning = unsolvable_warning(survey, full);
-    finish_line(full, &global, coarse.as_ref(), motion, warning, config, &mut |_| {})
+    // A site's lines are checked alone before its peak memory, so the
+    // relief check may hold the positions.
+    finish_line(
+        full,
+        &global,
+        coarse.as_ref(),
+        motion,
+        warning,
+        true,
+        config,
+        &mut |_| {},
+    )
 }
 
 /// [`calibrate`] taking the survey by value: it is dropped as soon as the
@@ -261,17 +272,23 @@ fn finish_single(
         line.coarse.as_ref(),
         motion,
         warning,
+        false,
         config,
         progress,
     )
 }
 
+/// The search and refinement of a prepared line, and its relief check
+/// (holding the soundings' positions for it if `hold_positions`, see
+/// `relief_on_one_line`).
+#[allow(clippy::too_many_arguments, reason = "the prepared line's parts, each used once")]
 fn finish_line(
     full: &FitnessEvaluator,
     global: &FitnessEvaluator,
     coarse: Option<&FitnessEvaluator>,
     motion: MotionSummary,
     warning: Option<String>,
+    hold_positions: bool,
     config: &CalibrationConfig,
     progress: &mut dyn FnMut(ProgressEvent),
 ) -> Result<Calibration, CalibrateError> {
@@ -282,6 +299,7 @@ fn finish_line(
     if config.relief_check {
         cal.relief = relief_on_one_line(
             full,
+            hold_positions,
             &cal.parameters,
             cal.solved.len(),
             cal.rms_after_m,

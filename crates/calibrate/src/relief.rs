@@ -2,7 +2,7 @@
 //! or quadric cannot follow, measured against a flexible seabed surface.
 
 use wobble_fitness::FitnessEvaluator;
-use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteSurface};
+use wobble_fitness::seabed::{SeabedSurfaceConfig, SiteLayout, SiteSurface};
 use wobble_motion::ErrorParameters;
 
 /// Whether one line's seabed has relief a plane cannot follow: the noise
@@ -48,9 +48,14 @@ impl Relief {
 }
 
 /// The relief check of a single line at its estimate (`None` if the
-/// surface cannot be built, e.g. too few soundings).
+/// surface cannot be built, e.g. too few soundings). With `hold_positions`
+/// the soundings' horizontal positions are computed once and held while
+/// the check's grid is laid out (16 B per sounding, [`SiteLayout::new`]):
+/// for a line checked away from its calibration's peak memory (the lines
+/// of a site alone); otherwise they are recomputed for each walk over them.
 pub(crate) fn relief_on_one_line(
     full: &FitnessEvaluator,
+    hold_positions: bool,
     parameters: &ErrorParameters,
     solved: usize,
     rms_after_m: f64,
@@ -64,7 +69,12 @@ pub(crate) fn relief_on_one_line(
         min_cell_m: 4.0,
         ..SeabedSurfaceConfig::default()
     };
-    let surface = SiteSurface::new(vec![full], parameters, &config).ok()?;
+    let surface = if hold_positions {
+        SiteLayout::new(&[full], parameters, &config).and_then(|layout| SiteSurface::on_layout(vec![full], layout))
+    } else {
+        SiteSurface::new(vec![full], parameters, &config)
+    }
+    .ok()?;
     let smoothing_m = 4.0 * surface.grid().cell_m();
     let estimate = surface.fit_surfaces(parameters, &[smoothing_m]).ok()?.remove(0);
     let n = soundings_used as f64;

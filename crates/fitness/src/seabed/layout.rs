@@ -8,6 +8,7 @@ use super::grid::SeabedGrid;
 use super::system::SurfaceSystem;
 use super::{SeabedSurfaceConfig, SiteError};
 use crate::evaluator::FitnessEvaluator;
+use std::cell::Cell;
 use wobble_motion::ErrorParameters;
 
 /// The grid, system, density and overlap of a site's lines (see
@@ -62,13 +63,14 @@ impl SiteLayout {
         if lines.is_empty() || lines.iter().any(|l| l.is_empty()) {
             return Err(SiteError::NoSoundings);
         }
-        for line in lines {
-            let solvable = line.sounding_positions(params, 0..line.chunks(), |_, _| ());
-            if solvable.is_none() {
-                return Err(SiteError::Unsolvable);
-            }
+        // The first walk finds whether every chunk is solvable; the layout
+        // made from a walk that skipped one is then discarded.
+        let unsolvable = Cell::new(false);
+        let layout = Self::from_points(lines, Horizontal::new(lines, params, &unsolvable), config);
+        if unsolvable.get() {
+            return Err(SiteError::Unsolvable);
         }
-        Self::from_points(lines, Horizontal::new(lines, params), config)
+        layout
     }
 
     /// The layout from the soundings' (line, north, east), walked three
@@ -122,11 +124,11 @@ impl SiteLayout {
 
 /// The soundings' (line, north, east) under fixed parameters, line after
 /// line, recomputed in batches of chunks (in parallel) as they are walked.
-/// The parameters must have been checked solvable: an unsolvable chunk is
-/// skipped.
+/// An unsolvable chunk is skipped and sets `unsolvable`.
 #[derive(Clone)]
 struct Horizontal<'s, 'a> {
     lines: &'s [&'a FitnessEvaluator],
+    unsolvable: &'s Cell<bool>,
     params: ErrorParameters,
     line: usize,
     next_chunk: usize,
@@ -135,9 +137,10 @@ struct Horizontal<'s, 'a> {
 }
 
 impl<'s, 'a> Horizontal<'s, 'a> {
-    fn new(lines: &'s [&'a FitnessEvaluator], params: &ErrorParameters) -> Self {
+    fn new(lines: &'s [&'a FitnessEvaluator], params: &ErrorParameters, unsolvable: &'s Cell<bool>) -> Self {
         Self {
             lines,
+            unsolvable,
             params: *params,
             line: 0,
             next_chunk: 0,
@@ -163,7 +166,10 @@ impl Iterator for Horizontal<'_, '_> {
                 .sounding_positions(&self.params, self.next_chunk..end, |_, rows| {
                     rows.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>()
                 })
-                .unwrap_or_default();
+                .unwrap_or_else(|| {
+                    self.unsolvable.set(true);
+                    Vec::new()
+                });
             self.buffer = parts.concat();
             self.at = 0;
             self.next_chunk = end;
