@@ -63,6 +63,8 @@ pub fn run(pings: usize, dir: Option<&std::path::Path>) {
         let kind = match e {
             wobble_calibrate::ProgressEvent::Global { .. } => 1,
             wobble_calibrate::ProgressEvent::Refine { .. } => 2,
+            // A single line has no stages of a site.
+            wobble_calibrate::ProgressEvent::Stage(_) => return,
         };
         if kind != last_kind {
             eprintln!(
