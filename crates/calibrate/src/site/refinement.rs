@@ -248,3 +248,23 @@ pub(super) fn refine_site(
         converged: false,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::model_held;
+
+    #[test]
+    fn a_step_ends_the_refinement_only_when_its_cost_fell_as_predicted() {
+        // A quadratic cost: the model is exact.
+        assert!(model_held(27.0, 27.0));
+        // 3·0.03 / √27 ≈ 0.017σ left: under a twentieth.
+        assert!(model_held(27.0, 27.03));
+        // 3·0.5 / √27 ≈ 0.29σ left.
+        assert!(!model_held(27.0, 27.5));
+        // Twice the predicted fall (a model wrong along the step).
+        assert!(!model_held(256.0, 554.0));
+        // No predicted fall: nothing to judge by.
+        assert!(!model_held(0.0, 0.0));
+        assert!(!model_held(f64::NAN, 1.0));
+    }
+}

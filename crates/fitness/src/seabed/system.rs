@@ -389,3 +389,69 @@ impl Factored<'_> {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A system over a 28 × 22 m patch of points on 1 m cells.
+    fn system() -> SurfaceSystem {
+        let points: Vec<(f64, f64)> = (0..40)
+            .flat_map(|i| (0..25).map(move |j| (f64::from(i) * 0.7, f64::from(j) * 0.9)))
+            .collect();
+        let grid = SeabedGrid::covering(points.iter().copied(), 1.0, 1.0).expect("grid");
+        SurfaceSystem::new(&grid).expect("system")
+    }
+
+    /// Values of a G on the pattern: a positive diagonal.
+    fn gram(system: &SurfaceSystem, scale: f64) -> Vec<f64> {
+        let mut g = vec![0.0; system.entries()];
+        for i in 0..system.nodes() as u32 {
+            g[system.slot(i, i).expect("diagonal")] = scale * (1.0 + f64::from(i % 7));
+        }
+        g
+    }
+
+    #[test]
+    fn a_factorisation_into_the_last_ones_values_solves_as_a_fresh_one() {
+        let system = system();
+        let n = system.nodes();
+        let rhs = Mat::<f64>::from_fn(n, 2, |i, j| ((i * 3 + j) % 5) as f64 - 2.0);
+        // The first factorisation's values go back to the system when it is
+        // dropped, and the next one is made into them.
+        let spare = |s: &SurfaceSystem| s.spare.0.lock().expect("lock").len();
+        drop(system.factor(&gram(&system, 2.0), 0.3).expect("first"));
+        assert_eq!(spare(&system), system.symbolic.len_val());
+        let reused = system.factor(&gram(&system, 1.0), 0.7).expect("reused");
+        assert_eq!(spare(&system), 0, "the spare values were taken");
+        // A copy of the system starts without spare values.
+        let copy = system.clone();
+        assert_eq!(spare(&copy), 0);
+        let fresh = copy.factor(&gram(&copy, 1.0), 0.7).expect("fresh");
+        let (mut a, mut b) = (rhs.clone(), rhs.clone());
+        reused.solve_in_place(&mut a);
+        fresh.solve_in_place(&mut b);
+        for i in 0..n {
+            for j in 0..2 {
+                assert_eq!(a[(i, j)].to_bits(), b[(i, j)].to_bits(), "({i}, {j})");
+            }
+        }
+        // And it solves (G + μP)·x = rhs.
+        let mut matrix = gram(&system, 1.0);
+        for (v, p) in matrix.iter_mut().zip(&system.penalty) {
+            *v += 0.7 * p;
+        }
+        for j in 0..2 {
+            let x: Vec<f64> = (0..n).map(|i| a[(i, j)]).collect();
+            let back = system.multiply(&matrix, &x);
+            for i in 0..n {
+                assert!(
+                    (back[i] - rhs[(i, j)]).abs() < 1e-9,
+                    "({i}, {j}): {} vs {}",
+                    back[i],
+                    rhs[(i, j)]
+                );
+            }
+        }
+    }
+}
