@@ -99,7 +99,8 @@ fn main() -> Result<()> {
         } => {
             let text = xtask::paper::run(seeds, pings, relief_seeds, coverage_sites, coverage_pings)?;
             let path = root.join("docs/results.md");
-            std::fs::write(&path, text)?;
+            let old = std::fs::read_to_string(&path).unwrap_or_default();
+            std::fs::write(&path, xtask::paper::with_notes(&text, &old))?;
             println!("wrote {}", path.display());
         }
         Command::PatchTest {

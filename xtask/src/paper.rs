@@ -567,7 +567,51 @@ pub fn run(
 
     writeln!(md)?;
     crate::relief::write(&mut md, relief_seeds, pings, coverage_sites, coverage_pings)?;
-    crate::patch_test::write(&mut md, relief_seeds, coverage_pings, coverage_sites)?;
-    writeln!(md, "Total run time {:.0} s.", started.elapsed().as_secs_f64())?;
+    // The patch-test sections last, so that the notes written after them by
+    // hand are kept (`with_notes`).
+    let mut patch_test = String::new();
+    crate::patch_test::write(&mut patch_test, relief_seeds, coverage_pings, coverage_sites)?;
+    writeln!(
+        md,
+        "Total run time {:.0} s.
+",
+        started.elapsed().as_secs_f64()
+    )?;
+    md.push_str(&patch_test);
     Ok(md)
+}
+
+/// The `generated` results.md (ending with the patch-test sections) with the
+/// notes that follow those sections in the `old` one: measurements written
+/// by hand, which a regeneration must not drop.
+pub fn with_notes(generated: &str, old: &str) -> String {
+    let notes = old
+        .find(crate::patch_test::END)
+        .map_or("", |b| &old[b + crate::patch_test::END.len()..]);
+    let generated = match generated.rfind(crate::patch_test::END) {
+        Some(b) => &generated[..b + crate::patch_test::END.len()],
+        None => generated.trim_end(),
+    };
+    format!("{generated}{notes}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::with_notes;
+    use crate::patch_test::{BEGIN, END};
+
+    #[test]
+    fn a_regeneration_keeps_the_notes_after_the_patch_test_sections() {
+        let old = format!("# old tables\n{BEGIN}\nold\n{END}\n\n### a note\nmeasured by hand\n");
+        let generated = format!("# new tables\nTotal run time 9 s.\n\n{BEGIN}\nnew\n{END}\n");
+        assert_eq!(
+            with_notes(&generated, &old),
+            format!("# new tables\nTotal run time 9 s.\n\n{BEGIN}\nnew\n{END}\n\n### a note\nmeasured by hand\n")
+        );
+        // Without notes (or without an old file) the generated text alone.
+        assert_eq!(
+            with_notes(&generated, ""),
+            format!("# new tables\nTotal run time 9 s.\n\n{BEGIN}\nnew\n{END}")
+        );
+    }
 }
