@@ -12,14 +12,28 @@ use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, SiteConfig, SitePattern, simulate_site};
 use wobble_survey::Survey;
 
-/// A reciprocal pair at 20 m over sand waves and roughness, with the
-/// paper's combined wobble errors and depth noise `noise_fraction` of depth.
-fn pair(seed: u64, noise_fraction: f64) -> Vec<Survey> {
+/// A reciprocal pair of `line`s from site seed `seed`.
+fn reciprocal(seed: u64, line: SimConfig) -> Vec<Survey> {
     simulate_site(&SiteConfig {
         pattern: SitePattern::Reciprocal,
         lines: 2,
         seed,
-        line: SimConfig {
+        line,
+        ..SiteConfig::default()
+    })
+    .expect("simulates")
+    .lines
+    .into_iter()
+    .map(|l| l.survey)
+    .collect()
+}
+
+/// A reciprocal pair at 20 m over sand waves and roughness, with the
+/// paper's combined wobble errors and depth noise `noise_fraction` of depth.
+fn pair(seed: u64, noise_fraction: f64) -> Vec<Survey> {
+    reciprocal(
+        seed,
+        SimConfig {
             errors: ErrorParameters::PAPER_COMBINED,
             pings: 400,
             sand_waves: Some((0.3, 25.0)),
@@ -28,13 +42,7 @@ fn pair(seed: u64, noise_fraction: f64) -> Vec<Survey> {
             depth_noise_fraction: noise_fraction,
             ..SimConfig::default()
         },
-        ..SiteConfig::default()
-    })
-    .expect("simulates")
-    .lines
-    .into_iter()
-    .map(|l| l.survey)
-    .collect()
+    )
 }
 
 /// The five and the patch test's roll, pitch and sound speed (a reciprocal
@@ -110,23 +118,15 @@ fn the_noise_check_widens_what_the_range_noise_biases() {
 
 #[test]
 fn the_noise_check_leaves_a_flat_pair_alone() {
-    let lines: Vec<Survey> = simulate_site(&SiteConfig {
-        pattern: SitePattern::Reciprocal,
-        lines: 2,
-        seed: 1,
-        line: SimConfig {
+    let lines = reciprocal(
+        1,
+        SimConfig {
             errors: ErrorParameters::PAPER_COMBINED,
             pings: 600,
             depth_noise_fraction: 0.0003,
             ..SimConfig::default()
         },
-        ..SiteConfig::default()
-    })
-    .expect("simulates")
-    .lines
-    .into_iter()
-    .map(|l| l.survey)
-    .collect();
+    );
     let r = solve(&lines, true);
     for w in &r.calibration.warnings {
         println!("warning [{}]: {}", w.code.as_str(), w.message);

@@ -251,22 +251,21 @@ fn prepare(
         },
     };
     let (prepared, motion) = prepare_lines(surveys, &planes_config, progress)?;
+    let evaluators: Vec<&FitnessEvaluator> = prepared.iter().map(|l| &l.full).collect();
     let mut per_line = None;
     let planes_and_layout = rayon::in_place_scope(|scope| {
         if lines_alone {
             // The planes stage prepared the soundings for the wobble
             // errors, as a line alone does, so they are the ones it would
             // prepare.
-            let fulls: Vec<&FitnessEvaluator> = prepared.iter().map(|l| &l.full).collect();
-            let per_line = &mut per_line;
+            let (evaluators, per_line) = (&evaluators, &mut per_line);
             scope.spawn(move |_| {
-                let reuse = (!config.solve.wobble_part().is_empty()).then_some(fulls.as_slice());
+                let reuse = (!config.solve.wobble_part().is_empty()).then_some(evaluators.as_slice());
                 *per_line = Some(each_line_alone(surveys, reuse, config));
             });
         }
         let planes = planes_of(surveys, &prepared, motion, &planes_config, progress)?;
         progress(ProgressEvent::Stage(Stage::Layout));
-        let evaluators: Vec<&FitnessEvaluator> = prepared.iter().map(|l| &l.full).collect();
         let layout = SiteLayout::new(&evaluators, &planes.parameters, &options.surface).map_err(site_error)?;
         for (l, &fraction) in layout.line_overlap().iter().enumerate() {
             if fraction < options.min_overlap {
@@ -293,6 +292,7 @@ fn prepare(
         }
         Ok((planes, layout, coarse))
     });
+    drop(evaluators);
     let (planes, layout, coarse) = planes_and_layout?;
     // Only the evaluators of all soundings from here on (the subsamples of
     // the global search and the coarse refinement are released).
