@@ -5,7 +5,8 @@
 //! prior.
 
 use wobble_calibrate::{
-    CalibrationConfig, LeftOutReason, Parameter, ParameterSet, SiteCalibration, SiteOptions, calibrate_site,
+    CalibrationConfig, LeftOutReason, Parameter, ParameterSet, SiteCalibration, SiteOptions, WarningCode,
+    calibrate_site,
 };
 use wobble_motion::ErrorParameters;
 use wobble_sim::{SimConfig, SiteConfig, SitePattern, simulate_site};
@@ -321,4 +322,50 @@ fn a_reciprocal_pair_over_sand_waves_widens_what_the_smoothness_sets() {
             );
         }
     }
+}
+
+/// A reciprocal pair over rough ground, all nine asked for. The boresight
+/// heading with the yaw misalignment is the combination such a pair hardly
+/// sees: each line moves a point the same way whichever way it is run, so
+/// what tells them apart is mostly what the surface's smoothing cannot
+/// follow, and along it Gauss–Newton's curvature is about twice the cost's
+/// own. The refinement still settles (no not-converged warning) and the
+/// parameters outside that combination are within 3σ of the truth. Yaw,
+/// heading and lever y are not asserted: on this site the cost's minimum
+/// puts yaw and heading 0.33° low and lever y 6 mm high, about 4σ even
+/// with the σ the smoothing check widened, because the minimum along the
+/// combination is set by the smoothing rather than by the data.
+#[test]
+fn a_reciprocal_pair_over_rough_ground_settles_on_all_nine() {
+    let lines = site(
+        SitePattern::Reciprocal,
+        2,
+        14,
+        SimConfig {
+            pings: 400,
+            roughness_m: 0.1,
+            ..SimConfig::default()
+        },
+    );
+    let r = solve(&lines, ParameterSet::site());
+    print("reciprocal pair over rough ground", &r);
+    assert!(
+        !r.calibration
+            .warnings
+            .iter()
+            .any(|w| w.code == WarningCode::NotConverged),
+        "{:?}",
+        r.calibration.warnings
+    );
+    check(
+        &r,
+        &[
+            (Parameter::Latency, 0.5),
+            (Parameter::RollScale, 2e-3),
+            (Parameter::LeverArmX, 0.02),
+            (Parameter::BoresightRoll, 0.01),
+            (Parameter::BoresightPitch, 0.03),
+            (Parameter::SurfaceSoundSpeed, 1.5),
+        ],
+    );
 }

@@ -27,6 +27,7 @@ mod coarse;
 mod ladder;
 mod noise_check;
 mod refinement;
+mod second_order;
 mod smoothing_check;
 mod widening;
 

@@ -2,6 +2,7 @@
 //! seabed surface eliminated at every step, and the covariance of its end
 //! point.
 
+use super::second_order::SecondOrder;
 use super::site_error;
 use crate::config::CalibrationConfig;
 use crate::error::CalibrateError;
@@ -10,7 +11,7 @@ use crate::progress::ProgressEvent;
 use crate::refine::{perturbations, steps};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, Side};
-use wobble_fitness::seabed::{SiteError, SiteSurface};
+use wobble_fitness::seabed::{SiteError, SiteLinearization, SiteSurface};
 use wobble_motion::ErrorParameters;
 
 /// The refinement's end point and its reduced normal matrix.
@@ -81,6 +82,76 @@ pub(super) fn model_held(predicted: f64, actual: f64) -> bool {
     predicted > 0.0 && 3.0 * (actual - predicted).abs() <= 0.05 * predicted.sqrt()
 }
 
+/// A step is lengthened when its cost fell by more than this multiple of
+/// the fall its model predicted (1 for an exact model; 2 when the cost
+/// does not curve at all along the step).
+const LONGER_STEP_RATIO: f64 = 1.25;
+
+/// The longest step tried, in multiples of the model's step.
+const MAX_STEP_MULTIPLE: f64 = 16.0;
+
+/// A trial step's end point, the surface there and its cost.
+struct Trial {
+    params: Vec<f64>,
+    nodes: Vec<f64>,
+    offsets: Vec<f64>,
+    cost: f64,
+}
+
+/// The trial at `x + step` (`step` over the unknowns: the parameters, then
+/// the line offsets) from the linearisation `lin` about (`x`, `nodes`,
+/// `offsets`): with the surface and offsets fitted afresh there if
+/// `refit`, otherwise moved by their linear response to the step. Off the
+/// grid, or unsolvable, its cost is infinite.
+#[allow(clippy::too_many_arguments, reason = "the refinement's state at one step")]
+fn trial_step(
+    surface: &SiteSurface<'_>,
+    set: &ParameterSet,
+    start: &ErrorParameters,
+    smoothing_m: f64,
+    lin: &SiteLinearization,
+    x: &[f64],
+    nodes: &[f64],
+    offsets: &[f64],
+    step: &[f64],
+    refit: bool,
+) -> Result<Trial, CalibrateError> {
+    let k = x.len();
+    let params: Vec<f64> = (0..k).map(|i| x[i] + step[i]).collect();
+    let at = set.expand(&params, start);
+    let (nodes, offsets, cost) = if refit {
+        match surface
+            .surface_equations(&at)
+            .and_then(|e| surface.estimate(&e, smoothing_m, false))
+        {
+            Ok(f) => {
+                let cost = f.sum_sq_m2 + surface.penalty_cost(&f.surface, smoothing_m);
+                (f.surface, f.offsets_m, Ok(cost))
+            }
+            Err(e) => (nodes.to_vec(), offsets.to_vec(), Err(e)),
+        }
+    } else {
+        let nodes = lin.surface_after(nodes, step);
+        let mut offsets = offsets.to_vec();
+        for (o, d) in step[k..].iter().enumerate() {
+            offsets[o + 1] += d;
+        }
+        let cost = surface.cost(&at, &nodes, &offsets, smoothing_m);
+        (nodes, offsets, cost)
+    };
+    let cost = match cost {
+        Ok(c) => c,
+        Err(SiteError::OffGrid | SiteError::Unsolvable) => f64::INFINITY,
+        Err(e) => return Err(site_error(e)),
+    };
+    Ok(Trial {
+        params,
+        nodes,
+        offsets,
+        cost,
+    })
+}
+
 /// Levenberg–Marquardt on the solved parameters and the line offsets with
 /// the surface eliminated, from `start`, at one smoothing length.
 #[allow(clippy::too_many_arguments, reason = "the refinement's inputs, each used once")]
@@ -118,6 +189,19 @@ pub(super) fn refine_site(
     let mut evaluations = 1;
     let mut iterations = 0;
     let mut last = None;
+    // Once a step's cost has fallen by other than its linearisation
+    // predicted, the Gauss–Newton model is not to be trusted along the
+    // steps: from then on a trial's surface is fitted afresh rather than
+    // moved by its linear response (the linearisation of the next step is
+    // then made about the surface that belongs to the parameters), the
+    // model carries the secant estimate of what it leaves out (`second`,
+    // updated from the last step and its right-hand side, `previous`),
+    // and a step whose cost falls well beyond the model's is lengthened.
+    // A refinement whose model holds (one step from a subsample's minimum)
+    // never pays for these.
+    let mut mispredicted = false;
+    let mut second: Option<SecondOrder> = None;
+    let mut previous: Option<(Vec<f64>, Vec<f64>)> = None;
     for iteration in 0..30 {
         iterations = iteration + 1;
         let base = set.expand(&x, start);
@@ -133,6 +217,16 @@ pub(super) fn refine_site(
         sum_sq_at_x = lin.sum_sq_m2;
         count = lin.count;
         let u = lin.unknowns;
+        if let Some((step, rhs_before)) = previous.take() {
+            if mispredicted {
+                second.get_or_insert_with(|| SecondOrder::new(u)).update(
+                    &step,
+                    &rhs_before,
+                    &lin.rhs,
+                    &lin.reduced_jtj,
+                );
+            }
+        }
         // A step below a twentieth of every parameter's 1σ (from the noise
         // of this linearisation) changes nothing measurable: the minimum.
         let sigma: Option<Vec<f64>> = covariance_of(&lin.reduced_jtj, u, lin.sum_sq_m2 / n)
@@ -140,8 +234,12 @@ pub(super) fn refine_site(
         let mut accepted = false;
         let mut converged = false;
         for _ in 0..12 {
+            let model = match &second {
+                Some(s) => s.model(&lin.reduced_jtj),
+                None => lin.reduced_jtj.clone(),
+            };
             let a = Mat::<f64>::from_fn(u, u, |i, j| {
-                let v = lin.reduced_jtj[i * u + j];
+                let v = model[i * u + j];
                 if i == j { v * (1.0 + lambda) } else { v }
             });
             let Ok(llt) = a.llt(Side::Lower) else {
@@ -154,7 +252,6 @@ pub(super) fn refine_site(
             for i in 0..k {
                 delta[i] = (x[i] + delta[i]).clamp(limits[i].0, limits[i].1) - x[i];
             }
-            let trial_x: Vec<f64> = (0..k).map(|i| x[i] + delta[i]).collect();
             let negligible = sigma
                 .as_ref()
                 .is_some_and(|s| (0..k).all(|i| delta[i].abs() <= 0.05 * s[i]));
@@ -163,32 +260,91 @@ pub(super) fn refine_site(
                 converged = true;
                 break;
             }
-            let trial_nodes = lin.surface_after(&nodes, &delta);
-            let mut trial_offsets = offsets.clone();
-            for o in 0..u - k {
-                trial_offsets[o + 1] += delta[k + o];
-            }
-            evaluations += 1;
-            let cost = match surface.cost(&set.expand(&trial_x, start), &trial_nodes, &trial_offsets, smoothing_m) {
-                Ok(c) => c,
-                Err(SiteError::OffGrid | SiteError::Unsolvable) => f64::INFINITY,
-                Err(e) => return Err(site_error(e)),
-            };
-            if cost <= lin.cost {
-                let small = (0..k).all(|i| delta[i].abs() < 1e-7 * members[i].typical_step());
-                let flat = lin.cost - cost <= 1e-12 * lin.cost || negligible;
-                // The model's reduction 2·rhsᵀδ − δᵀAδ, against the actual.
-                let predicted = (0..u)
+            // The step `t·δ`, the parameters kept within their bounds.
+            let refit = mispredicted;
+            let trial = |t: f64| {
+                let step: Vec<f64> = (0..u)
                     .map(|i| {
-                        delta[i]
-                            * (2.0 * lin.rhs[i] - (0..u).map(|j| lin.reduced_jtj[i * u + j] * delta[j]).sum::<f64>())
+                        if i < k {
+                            (x[i] + t * delta[i]).clamp(limits[i].0, limits[i].1) - x[i]
+                        } else {
+                            t * delta[i]
+                        }
                     })
-                    .sum::<f64>();
+                    .collect();
+                trial_step(
+                    surface,
+                    set,
+                    start,
+                    smoothing_m,
+                    &lin,
+                    &x,
+                    &nodes,
+                    &offsets,
+                    &step,
+                    refit,
+                )
+            };
+            evaluations += 1;
+            let mut best = trial(1.0)?;
+            if best.cost <= lin.cost {
+                let small = (0..k).all(|i| delta[i].abs() < 1e-7 * members[i].typical_step());
+                let flat = lin.cost - best.cost <= 1e-12 * lin.cost || negligible;
+                // The model's fall (the surface's own step, then
+                // 2·rhsᵀδ − δᵀAδ), against the actual.
+                let predicted = lin.shift_reduction
+                    + (0..u)
+                        .map(|i| {
+                            delta[i] * (2.0 * lin.rhs[i] - (0..u).map(|j| model[i * u + j] * delta[j]).sum::<f64>())
+                        })
+                        .sum::<f64>();
+                let actual = lin.cost - best.cost;
                 let noise_m2 = lin.sum_sq_m2 / n;
                 let held = ending == Ending::ModelHeld
                     && lambda <= 1e-6
-                    && model_held(predicted / noise_m2, (lin.cost - cost) / noise_m2);
-                x = trial_x;
+                    && model_held(predicted / noise_m2, actual / noise_m2);
+                // A fall well beyond the model's: along the step the cost
+                // curves less than the model says, and the step stops
+                // short of the minimum along it. The cost along the step as
+                // a parabola through the model's fall and slope
+                // (2·rhsᵀδ, exact) at its start and the fall at δ gives a
+                // longer step to try.
+                if lambda <= 1e-6 && !(small || flat || held) && actual > LONGER_STEP_RATIO * predicted {
+                    let slope = 2.0 * (0..u).map(|i| lin.rhs[i] * delta[i]).sum::<f64>();
+                    let curvature = lin.shift_reduction + slope - actual;
+                    let t = if curvature > 0.0 {
+                        (slope / (2.0 * curvature)).min(MAX_STEP_MULTIPLE)
+                    } else {
+                        MAX_STEP_MULTIPLE
+                    };
+                    if t > 1.0 {
+                        evaluations += 1;
+                        let longer = trial(t)?;
+                        if longer.cost < best.cost {
+                            best = longer;
+                        }
+                    }
+                }
+                if !(0.8 * predicted..=1.25 * predicted).contains(&actual) {
+                    mispredicted = true;
+                }
+                let Trial {
+                    params,
+                    nodes: trial_nodes,
+                    offsets: trial_offsets,
+                    cost,
+                } = best;
+                let taken: Vec<f64> = (0..u)
+                    .map(|i| {
+                        if i < k {
+                            params[i] - x[i]
+                        } else {
+                            trial_offsets[i - k + 1] - offsets[i - k + 1]
+                        }
+                    })
+                    .collect();
+                previous = Some((taken, lin.rhs.clone()));
+                x = params;
                 sum_sq_at_x = cost - surface.penalty_cost(&trial_nodes, smoothing_m);
                 nodes = trial_nodes;
                 offsets = trial_offsets;
@@ -200,6 +356,11 @@ pub(super) fn refine_site(
                     rms_m: (cost / n).sqrt(),
                 });
                 break;
+            }
+            // A rejected step of the corrected model is tried again with
+            // Gauss–Newton's own before it is damped.
+            if second.take().is_some() {
+                continue;
             }
             lambda *= 10.0;
         }

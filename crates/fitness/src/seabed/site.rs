@@ -46,6 +46,11 @@ pub struct SiteLinearization {
     pub rhs: Vec<f64>,
     /// Surface update for δ = 0 (the surface's own Gauss–Newton step).
     surface_shift: Vec<f64>,
+    /// What that update alone takes off Φ in the linearised model, m²
+    /// (zero when the surface is already the one fitted at these
+    /// parameters): a step `δ` is predicted to take off this and
+    /// `2·rhsᵀδ − δᵀ·JᵀMJ·δ`.
+    pub shift_reduction: f64,
     /// Surface update per unit of each unknown (nodes × unknowns).
     surface_gain: Mat<f64>,
     /// Φ = Σr² + μ·sᵀPs at the linearisation point.
@@ -118,6 +123,12 @@ pub struct SurfaceEquations {
     line_z: Vec<f64>,
     zz: f64,
     count: usize,
+    /// The depths above are less this one (the first sounding's), so that
+    /// `zz` and the rest are sums over the relief and the noise rather than
+    /// the depth and Σr² from their expansion keeps its digits; the
+    /// thin-plate penalty does not see a constant, so the fitted surface is
+    /// the one of the depths themselves less it.
+    reference_m: Option<f64>,
 }
 
 /// One sounding's part of the linearisation.
@@ -263,6 +274,7 @@ impl<'a> SiteSurface<'a> {
             line_z: vec![0.0; offsets],
             zz: 0.0,
             count: 0,
+            reference_m: None,
         };
         for (l, line) in self.lines.iter().enumerate() {
             let offset = self.offset_index(l);
@@ -276,6 +288,7 @@ impl<'a> SiteSurface<'a> {
                     .ok_or(SiteError::Unsolvable)?;
                 for chunk in batch {
                     for (g, z) in chunk.ok_or(SiteError::OffGrid)? {
+                        let z = z - *e.reference_m.get_or_insert(z);
                         self.system.add_weights(g.cell, &g.weights, &mut e.gram);
                         for k in 0..4 {
                             e.b_z[g.nodes[k] as usize] += g.weights[k] * z;
@@ -308,7 +321,7 @@ impl<'a> SiteSurface<'a> {
         let e = equations;
         let nodes = self.grid.nodes();
         let factored = self.system.factor(&e.gram, self.weight_of(smoothing_m))?;
-        let (surface, offsets_m) =
+        let (mut surface, offsets_m) =
             self.solve_with_offsets(&factored, &e.b_z, &e.line_weights, &e.line_counts, &e.line_z);
         // Σr² = Σ(z − wᵀs − d)², expanded.
         let gs = self.system.multiply(&e.gram, &surface);
@@ -319,6 +332,10 @@ impl<'a> SiteSurface<'a> {
             sum_sq += -2.0 * d * e.line_z[o] + 2.0 * d * ws + d * d * e.line_counts[o];
         }
         let hat = traces.then(|| self.system.hat_traces(&factored, &e.gram, PROBES));
+        let reference = e.reference_m.unwrap_or(0.0);
+        for v in &mut surface {
+            *v += reference;
+        }
         Ok(SurfaceEstimate {
             smoothing_m,
             surface,
@@ -531,8 +548,10 @@ impl<'a> SiteSurface<'a> {
                 rhs_mat[(i, c + 1)] = b_q[i * unknowns + c];
             }
         }
+        let surface_force: Vec<f64> = (0..nodes).map(|i| rhs_mat[(i, 0)]).collect();
         factored.solve_in_place(&mut rhs_mat);
         let surface_shift: Vec<f64> = (0..nodes).map(|i| rhs_mat[(i, 0)]).collect();
+        let shift_reduction = dot(&surface_force, &surface_shift);
         let surface_gain = Mat::<f64>::from_fn(nodes, unknowns, |i, c| rhs_mat[(i, c + 1)]);
         // Stationarity in δ: Jᵀr + JᵀJ·δ − b_qᵀ·δs = 0, so
         // (JᵀJ − b_qᵀC)·δ = −Jᵀr + b_qᵀa.
@@ -559,6 +578,7 @@ impl<'a> SiteSurface<'a> {
             reduced_jtj,
             rhs,
             surface_shift,
+            shift_reduction,
             surface_gain,
             cost: sum_sq + mu * dot(surface, &ps),
             sum_sq_m2: sum_sq,
