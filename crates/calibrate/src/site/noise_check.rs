@@ -12,20 +12,18 @@
 //! ∝ σ² by about the bias itself, whatever its mechanism. The noise is
 //! added as an antithetic pair (+η and −η, the two moves averaged), so that
 //! the part of the move linear in η, the new noise's own scatter of about
-//! σ, cancels and only the bias's growth is left. The move is one
-//! Gauss–Newton step from the solution on the noisier soundings: the
-//! solution is the minimum of the data's cost, so that step is where the
-//! noisier data's minimum lies, to first order.
+//! σ, cancels and only the bias's growth is left. The move is the site
+//! refined again from the solution on the noisier soundings, to the noisier
+//! data's minimum.
 
 use super::ladder::SiteSolution;
+use super::refinement::{Ending, refine_site};
 use super::widening::widen_to_cover;
 use crate::config::CalibrationConfig;
 use crate::observability;
 use crate::params::ParameterSet;
-use crate::refine::{perturbations, steps};
 use crate::warning::{Warning, WarningCode};
-use faer::linalg::solvers::Solve;
-use faer::{Mat, Side};
+use faer::Mat;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -62,10 +60,10 @@ pub(super) struct NoiseCheckSite<'a> {
     pub(super) offsets: usize,
 }
 
-/// The noise check of a site solution: one Gauss–Newton step from the
+/// The noise check of a site solution: the site refined again from the
 /// solution, twice, with noise of the residuals' level (σ̂, vertical) added
 /// to every sounding's two-way time, once with +η and once with −η; the two
-/// steps averaged. A parameter whose average moves by more than two of
+/// moves averaged. A parameter whose average moves by more than two of
 /// its σ gets a σ that covers the move (`√(σ² + shift²)`, the covariance's
 /// correlations kept); a site error whose σ then exceeds its reportable σ is
 /// not reported (it stays in the adjustment as a nuisance). Returns the
@@ -179,7 +177,7 @@ fn doubled_noise_shift(
             ..site.surface
         };
         let surface = SiteSurface::new(evaluators, fitted, &surface_config).ok()?;
-        let step = gauss_newton_step(&surface, set, fitted, solution.smoothing_m)?;
+        let step = minimum_move(&surface, set, fitted, solution.smoothing_m, config)?;
         for (s, d) in sum.iter_mut().zip(step) {
             *s += 0.5 * d;
         }
@@ -187,36 +185,33 @@ fn doubled_noise_shift(
     Some(sum)
 }
 
-/// One Gauss–Newton step of the solved parameters from `params` on
-/// `surface` (the surface fitted there, the line offsets solved with the
-/// parameters and dropped): where the minimum moves to, to first order.
-fn gauss_newton_step(
+/// How far the solved parameters' minimum moves from `params` on
+/// `surface`: the site refined there to its minimum. One Gauss–Newton step
+/// gives that to first order only, and along the combination a reciprocal
+/// pair hardly sees (boresight heading with yaw misalignment) the
+/// linearisation's curvature is several times the cost's: on a rough
+/// reciprocal pair one step moved yaw by 0.016° where the minimum moved by
+/// 0.099°.
+fn minimum_move(
     surface: &SiteSurface<'_>,
     set: &ParameterSet,
     params: &ErrorParameters,
     smoothing_m: f64,
+    config: &CalibrationConfig,
 ) -> Option<Vec<f64>> {
-    let x = set.project(params);
-    let fitted = surface
-        .surface_equations(params)
-        .and_then(|e| surface.estimate(&e, smoothing_m, false))
-        .ok()?;
-    let h = steps(set);
-    let perturbed = perturbations(set, &x, params, &h);
-    let lin = surface
-        .linearize(params, &perturbed, &h, &fitted.surface, &fitted.offsets_m, smoothing_m)
-        .ok()?;
-    let u = lin.unknowns;
-    // Scaled to unit diagonal for the solve.
-    let d: Vec<f64> = (0..u).map(|i| lin.reduced_jtj[i * u + i].sqrt()).collect();
-    if d.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-        return None;
-    }
-    let a = Mat::<f64>::from_fn(u, u, |i, j| lin.reduced_jtj[i * u + j] / (d[i] * d[j]));
-    let mut b = Mat::<f64>::from_fn(u, 1, |i, _| lin.rhs[i] / d[i]);
-    let llt = a.llt(Side::Lower).ok()?;
-    llt.solve_in_place(b.as_mut());
-    Some((0..x.len()).map(|i| b[(i, 0)] / d[i]).collect())
+    let refined = refine_site(
+        surface,
+        set,
+        params,
+        smoothing_m,
+        None,
+        Ending::Verified,
+        config,
+        &mut |_| {},
+    )
+    .ok()?;
+    let (from, to) = (set.project(params), set.project(&refined.parameters));
+    Some(from.iter().zip(&to).map(|(a, b)| b - a).collect())
 }
 
 /// σ̂ of the solution, m: `Σr²` over the residual degrees of freedom (the
