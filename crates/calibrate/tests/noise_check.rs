@@ -133,3 +133,54 @@ fn the_noise_check_leaves_a_flat_pair_alone() {
     }
     assert!(Parameter::ALL.iter().all(|&p| !set_by_noise(&r, p)));
 }
+
+/// All nine on a 600-ping reciprocal pair over sand waves with no site
+/// errors (the site of `wobble simulate-site mid --lines 2 --pings 600
+/// --sand-waves 0.3,25,100 --roughness-m 0.05`). The pair hardly sees
+/// boresight heading with yaw misalignment; at the refinement's minimum
+/// the smoothing check finds them moving by less than 2σ, and one
+/// Gauss–Newton step on the noisier soundings moves them by a fraction of
+/// what their minimum moves: the noise check refines the noisier site to
+/// its minimum, and widens their σ to cover the truth. With one step this
+/// test fails: neither is widened, and the command above reads heading
+/// 0.080 ± 0.009° for a true 0.
+#[test]
+fn the_noise_check_covers_heading_with_yaw_on_a_reciprocal_pair() {
+    let lines = reciprocal(
+        SimConfig::default().seed,
+        SimConfig {
+            errors: ErrorParameters::PAPER_COMBINED,
+            pings: 600,
+            sand_waves: Some((0.3, 25.0)),
+            sand_wave_crest_direction_rad: Some(100f64.to_radians()),
+            roughness_m: 0.05,
+            ..SimConfig::default()
+        },
+    );
+    let config = CalibrationConfig {
+        solve: ParameterSet::site(),
+        ..CalibrationConfig::default()
+    };
+    let r = calibrate_site(&lines, &config, &SiteOptions::default(), &mut |_| {}).expect("calibrates");
+    for w in &r.calibration.warnings {
+        println!("warning [{}]: {}", w.code.as_str(), w.message);
+    }
+    assert!(set_by_noise(&r, Parameter::BoresightHeading) || set_by_noise(&r, Parameter::YawMisalignment));
+    for p in [Parameter::YawMisalignment, Parameter::BoresightHeading] {
+        let (error, sigma) = error_of(&r, p);
+        if let Some(sigma) = sigma {
+            println!(
+                "{}: error {:.4}°, σ {:.4}°",
+                p.cli_name(),
+                error.to_degrees(),
+                sigma.to_degrees()
+            );
+            assert!(
+                error.abs() <= 3.0 * sigma,
+                "{}: error {error} beyond 3σ = {}",
+                p.cli_name(),
+                3.0 * sigma
+            );
+        }
+    }
+}
