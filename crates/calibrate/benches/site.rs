@@ -28,10 +28,7 @@ fn sand_wave_pair(pings: usize) -> Vec<Survey> {
         ..SiteConfig::default()
     })
     .expect("simulates")
-    .lines
-    .into_iter()
-    .map(|s| s.survey)
-    .collect()
+    .into_surveys()
 }
 
 fn bench(c: &mut Criterion) {

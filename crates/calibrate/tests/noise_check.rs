@@ -22,27 +22,26 @@ fn reciprocal(seed: u64, line: SimConfig) -> Vec<Survey> {
         ..SiteConfig::default()
     })
     .expect("simulates")
-    .lines
-    .into_iter()
-    .map(|l| l.survey)
-    .collect()
+    .into_surveys()
 }
 
-/// A reciprocal pair at 20 m over sand waves and roughness, with the
+/// A line of `pings` at 20 m over sand waves and roughness, with the
 /// paper's combined wobble errors and depth noise `noise_fraction` of depth.
+fn sand_wave_line(pings: usize, noise_fraction: f64) -> SimConfig {
+    SimConfig {
+        errors: ErrorParameters::PAPER_COMBINED,
+        pings,
+        sand_waves: Some((0.3, 25.0)),
+        sand_wave_crest_direction_rad: Some(100f64.to_radians()),
+        roughness_m: 0.05,
+        depth_noise_fraction: noise_fraction,
+        ..SimConfig::default()
+    }
+}
+
+/// A reciprocal pair of 400-ping [`sand_wave_line`]s.
 fn pair(seed: u64, noise_fraction: f64) -> Vec<Survey> {
-    reciprocal(
-        seed,
-        SimConfig {
-            errors: ErrorParameters::PAPER_COMBINED,
-            pings: 400,
-            sand_waves: Some((0.3, 25.0)),
-            sand_wave_crest_direction_rad: Some(100f64.to_radians()),
-            roughness_m: 0.05,
-            depth_noise_fraction: noise_fraction,
-            ..SimConfig::default()
-        },
-    )
+    reciprocal(seed, sand_wave_line(400, noise_fraction))
 }
 
 /// The five and the patch test's roll, pitch and sound speed (a reciprocal
@@ -67,6 +66,28 @@ fn error_of(r: &SiteCalibration, p: Parameter) -> (f64, Option<f64>) {
         r.calibration.parameters.to_all_array()[k] - truth[k],
         r.calibration.sigma[k],
     )
+}
+
+/// Each of `parameters` that is reported is within 3σ of the truth.
+fn assert_covered(r: &SiteCalibration, parameters: &[Parameter]) {
+    for &p in parameters {
+        let (error, sigma) = error_of(r, p);
+        if let Some(sigma) = sigma {
+            println!(
+                "{}: error {:.3e} {}, σ {:.3e}",
+                p.cli_name(),
+                p.to_display(error),
+                p.display_unit(),
+                p.to_display(sigma)
+            );
+            assert!(
+                error.abs() <= 3.0 * sigma,
+                "{}: error {error} beyond 3σ = {}",
+                p.cli_name(),
+                3.0 * sigma
+            );
+        }
+    }
 }
 
 fn set_by_noise(r: &SiteCalibration, p: Parameter) -> bool {
@@ -95,23 +116,15 @@ fn the_noise_check_widens_what_the_range_noise_biases() {
     assert!(error.abs() > 4.0 * sigma, "no bias to catch: {error} vs σ {sigma}");
     // With it, what moved is named and every reported σ covers the truth.
     assert!(set_by_noise(&with, Parameter::SurfaceSoundSpeed));
-    for p in [
-        Parameter::RollScale,
-        Parameter::SurfaceSoundSpeed,
-        Parameter::BoresightRoll,
-        Parameter::BoresightPitch,
-    ] {
-        let (error, sigma) = error_of(&with, p);
-        if let Some(sigma) = sigma {
-            println!("with the check: {} error {error:.3e}, σ {sigma:.3e}", p.cli_name());
-            assert!(
-                error.abs() <= 3.0 * sigma,
-                "{}: error {error} beyond 3σ = {}",
-                p.cli_name(),
-                3.0 * sigma
-            );
-        }
-    }
+    assert_covered(
+        &with,
+        &[
+            Parameter::RollScale,
+            Parameter::SurfaceSoundSpeed,
+            Parameter::BoresightRoll,
+            Parameter::BoresightPitch,
+        ],
+    );
     // The estimate itself is not changed by the check.
     assert_eq!(with.calibration.parameters, without.calibration.parameters);
 }
@@ -148,14 +161,7 @@ fn the_noise_check_leaves_a_flat_pair_alone() {
 fn the_noise_check_covers_heading_with_yaw_on_a_reciprocal_pair() {
     let lines = reciprocal(
         SimConfig::default().seed,
-        SimConfig {
-            errors: ErrorParameters::PAPER_COMBINED,
-            pings: 600,
-            sand_waves: Some((0.3, 25.0)),
-            sand_wave_crest_direction_rad: Some(100f64.to_radians()),
-            roughness_m: 0.05,
-            ..SimConfig::default()
-        },
+        sand_wave_line(600, SimConfig::default().depth_noise_fraction),
     );
     let config = CalibrationConfig {
         solve: ParameterSet::site(),
@@ -166,21 +172,5 @@ fn the_noise_check_covers_heading_with_yaw_on_a_reciprocal_pair() {
         println!("warning [{}]: {}", w.code.as_str(), w.message);
     }
     assert!(set_by_noise(&r, Parameter::BoresightHeading) || set_by_noise(&r, Parameter::YawMisalignment));
-    for p in [Parameter::YawMisalignment, Parameter::BoresightHeading] {
-        let (error, sigma) = error_of(&r, p);
-        if let Some(sigma) = sigma {
-            println!(
-                "{}: error {:.4}°, σ {:.4}°",
-                p.cli_name(),
-                error.to_degrees(),
-                sigma.to_degrees()
-            );
-            assert!(
-                error.abs() <= 3.0 * sigma,
-                "{}: error {error} beyond 3σ = {}",
-                p.cli_name(),
-                3.0 * sigma
-            );
-        }
-    }
+    assert_covered(&r, &[Parameter::YawMisalignment, Parameter::BoresightHeading]);
 }

@@ -32,10 +32,7 @@ fn site(pattern: SitePattern, lines: usize, seed: u64, line: SimConfig) -> Vec<S
         ..SiteConfig::default()
     })
     .expect("simulates")
-    .lines
-    .into_iter()
-    .map(|l| l.survey)
-    .collect()
+    .into_surveys()
 }
 
 fn solve(lines: &[Survey], solve: ParameterSet) -> SiteCalibration {

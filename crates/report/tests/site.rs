@@ -41,7 +41,7 @@ fn case() -> &'static Case {
             ..SiteConfig::default()
         })
         .expect("simulates");
-        let surveys: Vec<Survey> = site.lines.into_iter().map(|s| s.survey).collect();
+        let surveys = site.into_surveys();
         let result = calibrate_site(
             &surveys,
             &CalibrationConfig::default(),

@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
-use wobble_survey::TruthDocument;
+use wobble_survey::{Survey, TruthDocument};
 
 /// How the lines of a site are laid out around its centre.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -108,6 +108,13 @@ pub struct Site {
     /// line), the seabed, and under `site` and `lines` the pattern, seeds,
     /// centre and each line's name, heading, seed and start time.
     pub truth: TruthDocument,
+}
+
+impl Site {
+    /// The lines' surveys, in the order they were run.
+    pub fn into_surveys(self) -> Vec<Survey> {
+        self.lines.into_iter().map(|l| l.survey).collect()
+    }
 }
 
 /// The name of line `index` (from 0) of a site: `line1`, `line2`, … (the

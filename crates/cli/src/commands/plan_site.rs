@@ -148,7 +148,7 @@ fn simulate_and_calibrate(args: &PlanSiteArgs, pattern: &Pattern) -> Result<Site
         },
         ..SiteConfig::default()
     })?;
-    let lines: Vec<_> = site.lines.into_iter().map(|l| l.survey).collect();
+    let lines = site.into_surveys();
     let config = CalibrationConfig {
         solve: ParameterSet::site(),
         ..CalibrationConfig::default()
